@@ -1,0 +1,392 @@
+//! Half-edge adjacency for triangle meshes, built after welding vertices by position.
+//!
+//! Real meshes are messy: seams split vertices (spot), scans have holes (the bunny), modelled
+//! meshes have non-manifold seams (the teapot). None of these is an error here: boundary and
+//! non-manifold edges are detected, counted and left without a twin, never a panic.
+//!
+//! Half-edge `3 f + k` belongs to face `f` and runs from its vertex `k` to vertex `k + 1`.
+
+use std::collections::HashMap;
+
+use glam::Vec3;
+
+use crate::mesh::Mesh;
+
+/// Marks a missing twin (boundary or non-manifold edge).
+pub const NONE: u32 = u32::MAX;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct HalfEdge {
+    /// Vertex the half-edge starts at (welded index).
+    pub origin: u32,
+    /// The opposite half-edge of the neighbouring face, or [`NONE`].
+    pub twin: u32,
+    /// Next half-edge around the same face.
+    pub next: u32,
+    pub face: u32,
+}
+
+/// Result of welding: unique positions and, for every input vertex, its welded index.
+pub struct Weld {
+    pub positions: Vec<Vec3>,
+    pub remap: Vec<u32>,
+}
+
+/// Merges vertices closer than a tolerance relative to the mesh size (1e-6 of the bounding
+/// box diagonal: far below any modelled feature, far above float noise in exported seams).
+pub fn weld_by_position(positions: &[Vec3]) -> Weld {
+    let bounds = crate::mesh::Aabb::from_points(positions.iter().copied());
+    let diag = if bounds.is_empty() {
+        1.0
+    } else {
+        bounds.extent().length().max(f32::MIN_POSITIVE)
+    };
+    let eps = diag * 1e-6;
+    let key = |p: Vec3| {
+        let q = (p / eps).floor();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
+    let mut out = Weld {
+        positions: Vec::new(),
+        remap: Vec::with_capacity(positions.len()),
+    };
+    for &p in positions {
+        let (kx, ky, kz) = key(p);
+        let mut found = None;
+        'search: for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(cands) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                        for &c in cands {
+                            if out.positions[c as usize].distance(p) <= eps {
+                                found = Some(c);
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let idx = found.unwrap_or_else(|| {
+            let i = out.positions.len() as u32;
+            out.positions.push(p);
+            grid.entry((kx, ky, kz)).or_default().push(i);
+            i
+        });
+        out.remap.push(idx);
+    }
+    out
+}
+
+/// Counts that describe how clean a mesh is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshReport {
+    pub vertices: usize,
+    pub faces: usize,
+    /// Undirected edges.
+    pub edges: usize,
+    /// Edges with exactly one face.
+    pub boundary_edges: usize,
+    /// Edges with more than two faces, or two faces that disagree on orientation.
+    pub non_manifold_edges: usize,
+    /// Triangles dropped because two of their welded corners coincide.
+    pub degenerate_faces: usize,
+}
+
+impl MeshReport {
+    pub fn is_closed_manifold(&self) -> bool {
+        self.boundary_edges == 0 && self.non_manifold_edges == 0
+    }
+    /// V − E + F: 2 for a sphere, 0 for a torus (for closed meshes, 2 − 2·genus).
+    pub fn euler_characteristic(&self) -> i64 {
+        self.vertices as i64 - self.edges as i64 + self.faces as i64
+    }
+}
+
+pub struct HalfEdgeMesh {
+    /// Welded vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Triangles over welded vertices (degenerate ones removed).
+    pub triangles: Vec<[u32; 3]>,
+    pub half_edges: Vec<HalfEdge>,
+    /// One outgoing half-edge per vertex (a boundary one where there is one), or [`NONE`]
+    /// for a vertex no triangle uses.
+    pub vertex_edge: Vec<u32>,
+    /// Per half-edge: true where its edge is non-manifold (so it has no twin but is no boundary).
+    pub non_manifold: Vec<bool>,
+    pub report: MeshReport,
+}
+
+impl HalfEdgeMesh {
+    pub fn from_mesh(mesh: &Mesh) -> HalfEdgeMesh {
+        Self::build(&mesh.positions, &mesh.indices)
+    }
+
+    pub fn build(positions: &[Vec3], indices: &[u32]) -> HalfEdgeMesh {
+        let weld = weld_by_position(positions);
+        let mut report = MeshReport::default();
+        let mut triangles = Vec::with_capacity(indices.len() / 3);
+        for t in indices.chunks_exact(3) {
+            let w = [0, 1, 2].map(|k| weld.remap[t[k] as usize]);
+            if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
+                report.degenerate_faces += 1;
+            } else {
+                triangles.push(w);
+            }
+        }
+
+        let mut half_edges = Vec::with_capacity(triangles.len() * 3);
+        for (f, t) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                half_edges.push(HalfEdge {
+                    origin: t[k],
+                    twin: NONE,
+                    next: (3 * f + (k + 1) % 3) as u32,
+                    face: f as u32,
+                });
+            }
+        }
+
+        // Group half-edges by undirected edge, then pair the clean ones.
+        let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::with_capacity(half_edges.len());
+        for (h, he) in half_edges.iter().enumerate() {
+            let dest = half_edges[he.next as usize].origin;
+            let key = (he.origin.min(dest), he.origin.max(dest));
+            edges.entry(key).or_default().push(h as u32);
+        }
+        report.edges = edges.len();
+        let mut non_manifold = vec![false; half_edges.len()];
+        for list in edges.values() {
+            match list.as_slice() {
+                [_] => report.boundary_edges += 1,
+                &[a, b] if half_edges[a as usize].origin != half_edges[b as usize].origin => {
+                    half_edges[a as usize].twin = b;
+                    half_edges[b as usize].twin = a;
+                }
+                _ => {
+                    report.non_manifold_edges += 1;
+                    for &h in list {
+                        non_manifold[h as usize] = true;
+                    }
+                }
+            }
+        }
+
+        let mut vertex_edge = vec![NONE; weld.positions.len()];
+        for (h, he) in half_edges.iter().enumerate() {
+            let slot = &mut vertex_edge[he.origin as usize];
+            if *slot == NONE || he.twin == NONE {
+                *slot = h as u32;
+            }
+        }
+        report.vertices = vertex_edge.iter().filter(|&&h| h != NONE).count();
+        report.faces = triangles.len();
+
+        HalfEdgeMesh {
+            positions: weld.positions,
+            triangles,
+            half_edges,
+            vertex_edge,
+            non_manifold,
+            report,
+        }
+    }
+
+    pub fn dest(&self, h: u32) -> u32 {
+        self.half_edges[self.half_edges[h as usize].next as usize].origin
+    }
+
+    pub fn prev(&self, h: u32) -> u32 {
+        let n = self.half_edges[h as usize].next;
+        self.half_edges[n as usize].next
+    }
+
+    /// The outgoing half-edges of vertex `v`, in order around it. At a boundary vertex the walk
+    /// starts at the boundary; at a non-manifold vertex it covers one fan of faces only.
+    pub fn outgoing(&self, v: u32) -> Vec<u32> {
+        let start = self.vertex_edge[v as usize];
+        let mut out = Vec::new();
+        if start == NONE {
+            return out;
+        }
+        // Rotate one way: h -> twin(prev(h)) keeps the origin at v.
+        let mut h = start;
+        loop {
+            out.push(h);
+            let t = self.half_edges[self.prev(h) as usize].twin;
+            if t == NONE || t == start || out.len() > self.half_edges.len() {
+                if t == start {
+                    return out; // closed fan
+                }
+                break;
+            }
+            h = t;
+        }
+        // Open fan: also rotate the other way from the start: h -> next(twin(h)).
+        let mut h = start;
+        loop {
+            let t = self.half_edges[h as usize].twin;
+            if t == NONE {
+                break;
+            }
+            h = self.half_edges[t as usize].next;
+            if out.contains(&h) {
+                break;
+            }
+            out.insert(0, h);
+        }
+        out
+    }
+
+    /// The neighbouring vertices of `v` (its one-ring), in order around it.
+    pub fn one_ring(&self, v: u32) -> Vec<u32> {
+        let out = self.outgoing(v);
+        let mut ring: Vec<u32> = out.iter().map(|&h| self.dest(h)).collect();
+        // At a boundary the last neighbour is reached only by the previous edge of the last face.
+        if let Some(&last) = out.last() {
+            let p = self.prev(last);
+            if self.half_edges[p as usize].twin == NONE {
+                let o = self.half_edges[p as usize].origin;
+                if !ring.contains(&o) {
+                    ring.push(o);
+                }
+            }
+        }
+        ring
+    }
+
+    /// Closed loops of boundary half-edges (holes of an open mesh), as vertex lists.
+    /// Non-manifold edges are not boundaries; where several boundary loops touch at one vertex,
+    /// loops are split there.
+    pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
+        let mut by_origin: HashMap<u32, Vec<u32>> = HashMap::new();
+        let mut boundary = Vec::new();
+        for (h, he) in self.half_edges.iter().enumerate() {
+            if self.is_boundary(h as u32) {
+                by_origin.entry(he.origin).or_default().push(h as u32);
+                boundary.push(h as u32);
+            }
+        }
+        let mut used = vec![false; self.half_edges.len()];
+        let mut loops = Vec::new();
+        for &start in &boundary {
+            if used[start as usize] {
+                continue;
+            }
+            let mut lp = Vec::new();
+            let mut h = start;
+            loop {
+                used[h as usize] = true;
+                lp.push(self.half_edges[h as usize].origin);
+                let d = self.dest(h);
+                let next = by_origin
+                    .get(&d)
+                    .and_then(|c| c.iter().copied().find(|&c| !used[c as usize]));
+                match next {
+                    Some(n) => h = n,
+                    None => break,
+                }
+            }
+            loops.push(lp);
+        }
+        loops
+    }
+
+    /// True when half-edge `h` lies on an edge with exactly one face (not a non-manifold one).
+    pub fn is_boundary(&self, h: u32) -> bool {
+        self.half_edges[h as usize].twin == NONE && !self.non_manifold[h as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn closed(m: &Mesh) -> HalfEdgeMesh {
+        let he = HalfEdgeMesh::from_mesh(m);
+        assert!(he.report.is_closed_manifold(), "{:?}", he.report);
+        assert!(he.half_edges.iter().all(|h| h.twin != NONE));
+        for (i, h) in he.half_edges.iter().enumerate() {
+            let t = &he.half_edges[h.twin as usize];
+            assert_eq!(t.twin as usize, i);
+            assert_eq!(t.origin, he.dest(i as u32));
+        }
+        he
+    }
+
+    #[test]
+    fn every_half_edge_of_a_closed_mesh_has_a_twin() {
+        closed(&Mesh::cuboid(Vec3::ONE, 3));
+        closed(&Mesh::cylinder(0.5, 1.0, 24));
+    }
+
+    #[test]
+    fn euler_characteristic_of_sphere_and_torus() {
+        assert_eq!(
+            closed(&Mesh::sphere(1.0, 32, 16))
+                .report
+                .euler_characteristic(),
+            2
+        );
+        assert_eq!(
+            closed(&Mesh::torus(1.0, 0.3, 32, 12))
+                .report
+                .euler_characteristic(),
+            0
+        );
+        // The box repeats positions along every edge: welding makes it one closed surface.
+        assert_eq!(closed(&Mesh::cuboid(Vec3::ONE, 1)).report.vertices, 8);
+    }
+
+    #[test]
+    fn one_ring_of_interior_and_boundary_vertices() {
+        // Sphere pole: every vertex of the first ring, in order.
+        let he = closed(&Mesh::sphere(1.0, 12, 6));
+        let ring = he.one_ring(0);
+        assert_eq!(ring.len(), 12);
+        // A tiled plane: the centre vertex of a 2x2 tiling has 6 neighbours (two diagonals),
+        // a corner vertex 2 or 3 depending on the diagonal.
+        let m = Mesh::cuboid(Vec3::ONE, 2);
+        let he = HalfEdgeMesh::from_mesh(&m);
+        for v in 0..he.positions.len() as u32 {
+            let ring = he.one_ring(v);
+            let faces = he.outgoing(v).len();
+            assert_eq!(ring.len(), faces, "closed fan: as many neighbours as faces");
+        }
+        let plane = {
+            let mut p = Mesh::default();
+            p.append(&Mesh::plane(1.0, 1.0, 1));
+            p
+        };
+        let he = HalfEdgeMesh::from_mesh(&plane);
+        assert_eq!(he.report.boundary_edges, 4);
+        let total: usize = (0..4).map(|v| he.one_ring(v).len()).sum();
+        assert_eq!(
+            total,
+            2 + 3 + 2 + 3,
+            "two corners on the diagonal see 3 neighbours"
+        );
+    }
+
+    #[test]
+    fn open_and_non_manifold_meshes_are_counted_not_fatal() {
+        // Two triangles sharing an edge with the same orientation: non-manifold (flipped face).
+        let p = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)];
+        let he = HalfEdgeMesh::build(&p, &[0, 1, 2, 0, 1, 3]);
+        assert_eq!(he.report.non_manifold_edges, 1);
+        assert_eq!(he.report.boundary_edges, 4);
+        // Three faces on one edge.
+        let p = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z, -Vec3::Y];
+        let he = HalfEdgeMesh::build(&p, &[0, 1, 2, 1, 0, 3, 1, 0, 4]);
+        assert_eq!(he.report.non_manifold_edges, 1);
+        // An open box (top removed) has one boundary loop of 4 vertices.
+        let mut m = Mesh::cuboid(Vec3::ONE, 1);
+        m.indices.drain(12..18); // the +y face
+        let he = HalfEdgeMesh::from_mesh(&m);
+        assert_eq!(he.report.boundary_edges, 4);
+        let loops = he.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        assert_eq!(loops[0].len(), 4);
+    }
+}

@@ -1,0 +1,14 @@
+//! penumbra's scene description, free of any GPU: meshes and their half-edge adjacency,
+//! scenes with lights and a camera, loaders for TOML, OBJ and glTF, and the built-in scenes.
+
+pub mod builtin;
+pub mod halfedge;
+pub mod load;
+pub mod mesh;
+pub mod scene;
+
+pub use builtin::{BUILTIN_SCENES, load_scene};
+pub use halfedge::{HalfEdgeMesh, MeshReport};
+pub use load::SceneError;
+pub use mesh::{Aabb, Mesh};
+pub use scene::{Camera, Light, LightKind, Object, Scene};

@@ -1,0 +1,154 @@
+//! The scene: objects (mesh + transform + colour), lights and a camera, all in world space (`_ws`).
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+
+use crate::mesh::{Aabb, Mesh};
+
+#[derive(Clone, Debug)]
+pub struct Object {
+    pub name: String,
+    pub mesh: Arc<Mesh>,
+    /// Object space to world space.
+    pub transform: Mat4,
+    /// Linear RGB albedo.
+    pub color: Vec3,
+}
+
+impl Object {
+    pub fn bounds_ws(&self) -> Aabb {
+        Aabb::from_points(
+            self.mesh
+                .positions
+                .iter()
+                .map(|p| self.transform.transform_point3(*p)),
+        )
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    Point,
+    Spot,
+    Directional,
+}
+
+impl LightKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            LightKind::Point => "point",
+            LightKind::Spot => "spot",
+            LightKind::Directional => "directional",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Point and spot: the emitter's centre.
+    pub position_ws: Vec3,
+    /// Directional and spot: the (unit) direction the light travels.
+    pub direction_ws: Vec3,
+    /// Point and spot: radius of the spherical emitter; 0 is a hard point light.
+    pub radius: f32,
+    /// Directional: angular radius of the emitter disc, in degrees.
+    pub angular_radius_deg: f32,
+    /// Spot: half-angle of the cone, in degrees (full intensity inside `0.8 ×` of it).
+    pub cone_angle_deg: f32,
+    pub intensity: f32,
+    /// Linear RGB.
+    pub color: Vec3,
+}
+
+impl Light {
+    /// Unit vector from `p_ws` towards the light's centre.
+    pub fn dir_to_light(&self, p_ws: Vec3) -> Vec3 {
+        match self.kind {
+            LightKind::Directional => -self.direction_ws,
+            _ => (self.position_ws - p_ws).normalize_or(Vec3::Y),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Camera {
+    pub position_ws: Vec3,
+    pub target_ws: Vec3,
+    pub up_ws: Vec3,
+    /// Vertical field of view in degrees.
+    pub fov_y_deg: f32,
+    /// Clip planes; `None` fits them to the scene.
+    pub near: Option<f32>,
+    pub far: Option<f32>,
+}
+
+impl Camera {
+    pub fn view(&self) -> Mat4 {
+        let fwd = (self.target_ws - self.position_ws).normalize_or(-Vec3::Z);
+        // An up vector parallel to the view direction would make look_at degenerate.
+        let up = if fwd.cross(self.up_ws).length_squared() < 1e-8 {
+            Vec3::Z
+        } else {
+            self.up_ws
+        };
+        Mat4::look_at_rh(self.position_ws, self.target_ws, up)
+    }
+
+    /// Near and far planes: as given, or fitted to the scene bounds (far just beyond the
+    /// farthest corner; near a thousandth of it, which keeps 24-bit depth precise enough).
+    pub fn clip_planes(&self, bounds: &Aabb) -> (f32, f32) {
+        let far_fit = bounds
+            .corners()
+            .iter()
+            .map(|c| c.distance(self.position_ws))
+            .fold(0.0f32, f32::max)
+            * 1.05
+            + 1e-3;
+        let far = self.far.unwrap_or(far_fit);
+        let near = self.near.unwrap_or((far * 1e-3).max(1e-4));
+        (near, far.max(near * 2.0))
+    }
+
+    /// Right-handed perspective with WebGPU's [0, 1] depth range.
+    pub fn projection(&self, aspect: f32, bounds: &Aabb) -> Mat4 {
+        let (near, far) = self.clip_planes(bounds);
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, near, far)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub objects: Vec<Object>,
+    pub lights: Vec<Light>,
+    pub camera: Camera,
+    /// Ambient light level (added to albedo × ambient, unshadowed).
+    pub ambient: f32,
+}
+
+impl Scene {
+    pub fn bounds_ws(&self) -> Aabb {
+        self.objects
+            .iter()
+            .fold(Aabb::EMPTY, |b, o| b.union(&o.bounds_ws()))
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    /// All triangles in world space, one after another (for ray tracers and tests).
+    pub fn triangles_ws(&self) -> Vec<[Vec3; 3]> {
+        let mut out = Vec::with_capacity(self.triangle_count());
+        for o in &self.objects {
+            out.extend(
+                o.mesh
+                    .triangles()
+                    .map(|t| t.map(|p| o.transform.transform_point3(p))),
+            );
+        }
+        out
+    }
+}
