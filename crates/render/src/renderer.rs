@@ -1,0 +1,515 @@
+//! The forward renderer. A frame is three steps:
+//!
+//! 1. **G-buffer / depth pre-pass** (camera): depth-stencil, exact world position and normal.
+//! 2. **Visibility** (the active technique): one layer per light, 1 = lit.
+//! 3. **Lighting** (camera, depth test `Equal` against step 1): Lambert + Blinn-Phong per light
+//!    times its visibility, plus ambient.
+//!
+//! Then everything is read back: the lit image, positions, normals and visibility.
+
+use std::time::Instant;
+
+use glam::{Vec3, Vec4};
+use wgpu::util::DeviceExt;
+
+use crate::RenderError;
+use crate::gpu::{Gpu, Readback};
+use crate::scene_gpu::{SceneGpu, VERTEX_LAYOUT};
+use crate::technique::{FrameContext, FrameLayouts, Technique, VISIBILITY_FORMAT, ViewInfo};
+use crate::uniforms::ViewUniform;
+
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub const GBUFFER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// Linear RGB of pixels no surface covers.
+pub const BACKGROUND: wgpu::Color = wgpu::Color {
+    r: 0.32,
+    g: 0.40,
+    b: 0.52,
+    a: 1.0,
+};
+
+/// Everything a frame produced, on the CPU. Row 0 is the top of the image.
+pub struct FrameOutput {
+    pub width: u32,
+    pub height: u32,
+    pub lights: usize,
+    /// sRGB-encoded RGBA8.
+    pub color: Vec<u8>,
+    /// World-space position per pixel, NaN where no surface.
+    pub position: Vec<[f32; 3]>,
+    /// Unit world-space normal (facing the camera), NaN where no surface.
+    pub normal: Vec<[f32; 3]>,
+    /// Visibility in [0, 1], `lights` values per pixel (pixel-major).
+    pub visibility: Vec<f32>,
+    /// Wall-clock time of the technique's prepare and GPU work plus the frame, in ms.
+    pub wall_ms: f64,
+}
+
+impl FrameOutput {
+    pub fn is_surface(&self, i: usize) -> bool {
+        !self.position[i][0].is_nan()
+    }
+}
+
+pub struct Renderer {
+    pub layouts: FrameLayouts,
+    vis_layout: wgpu::BindGroupLayout,
+    gbuffer_pipeline: wgpu::RenderPipeline,
+    lighting_pipeline: wgpu::RenderPipeline,
+}
+
+fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: vis,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+pub fn texture_entry(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+    dim: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension: dim,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+impl Renderer {
+    pub fn new(gpu: &Gpu) -> Renderer {
+        let device = &gpu.device;
+        let all =
+            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame"),
+            entries: &[
+                uniform_entry(0, all),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: all,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let uint = wgpu::TextureSampleType::Uint;
+        let d2 = wgpu::TextureViewDimension::D2;
+        let gbuffer = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("gbuffer"),
+            entries: &[texture_entry(0, uint, d2), texture_entry(1, uint, d2)],
+        });
+        let vis_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("visibility"),
+            entries: &[texture_entry(
+                0,
+                wgpu::TextureSampleType::Float { filterable: false },
+                wgpu::TextureViewDimension::D2Array,
+            )],
+        });
+
+        let gb_src = crate::shaders::gbuffer();
+        let gb_mod = gpu.shader("gbuffer", &gb_src);
+        let gb_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("gbuffer"),
+            bind_group_layouts: &[Some(&frame)],
+            immediate_size: 0,
+        });
+        let gbuffer_target = Some(wgpu::ColorTargetState {
+            format: GBUFFER_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        });
+        let gbuffer_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("gbuffer"),
+            layout: Some(&gb_layout),
+            vertex: wgpu::VertexState {
+                module: &gb_mod,
+                entry_point: Some("vs_scene"),
+                compilation_options: Default::default(),
+                buffers: &[Some(VERTEX_LAYOUT)],
+            },
+            primitive: wgpu::PrimitiveState::default(), // two-sided: no culling
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: gpu.depth_stencil_format,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &gb_mod,
+                entry_point: Some("fs_gbuffer"),
+                compilation_options: Default::default(),
+                targets: &[gbuffer_target.clone(), gbuffer_target],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let li_src = crate::shaders::lighting();
+        let li_mod = gpu.shader("lighting", &li_src);
+        let li_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lighting"),
+            bind_group_layouts: &[Some(&frame), Some(&vis_layout)],
+            immediate_size: 0,
+        });
+        let lighting_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("lighting"),
+            layout: Some(&li_layout),
+            vertex: wgpu::VertexState {
+                module: &li_mod,
+                entry_point: Some("vs_scene"),
+                compilation_options: Default::default(),
+                buffers: &[Some(VERTEX_LAYOUT)],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: gpu.depth_stencil_format,
+                depth_write_enabled: Some(false),
+                // Same vertex shader as the pre-pass: identical depths, so only the visible
+                // surface is shaded, once.
+                depth_compare: Some(wgpu::CompareFunction::Equal),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &li_mod,
+                entry_point: Some("fs_lighting"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        Renderer {
+            layouts: FrameLayouts { frame, gbuffer },
+            vis_layout,
+            gbuffer_pipeline,
+            lighting_pipeline,
+        }
+    }
+
+    /// Renders one frame of `scene` with `technique` and reads it all back.
+    pub fn render(
+        &self,
+        gpu: &Gpu,
+        scene: &SceneGpu,
+        technique: &mut dyn Technique,
+        width: u32,
+        height: u32,
+    ) -> Result<FrameOutput, RenderError> {
+        gpu.check_texture_size("image", width, height)?;
+        let start = Instant::now();
+        let device = &gpu.device;
+        let cam = &scene.scene.camera;
+        let view_m = cam.view();
+        let proj = cam.projection(width as f32 / height as f32, &scene.bounds_ws);
+        let view_proj = proj * view_m;
+        let lights = scene.light_count();
+        let view_u = ViewUniform {
+            view_proj,
+            inv_view_proj: view_proj.inverse(),
+            camera_ws: cam.position_ws.extend(1.0),
+            viewport: Vec4::new(
+                width as f32,
+                height as f32,
+                1.0 / width as f32,
+                1.0 / height as f32,
+            ),
+            ambient: scene.scene.ambient,
+            light_count: lights as u32,
+            _pad: [0; 2],
+        };
+        let view_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("view"),
+            contents: bytemuck::bytes_of(&view_u),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let frame_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &self.layouts.frame,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: view_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: scene.lights.as_entire_binding(),
+                },
+            ],
+        });
+
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let target = |label: &str, format, layers: u32, extra: wgpu::TextureUsages| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    depth_or_array_layers: layers,
+                    ..size
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | extra,
+                view_formats: &[],
+            })
+        };
+        let sampled_copy = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+        let depth = target(
+            "depth-stencil",
+            gpu.depth_stencil_format,
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let position = target("gbuffer position", GBUFFER_FORMAT, 1, sampled_copy);
+        let normal = target("gbuffer normal", GBUFFER_FORMAT, 1, sampled_copy);
+        let color = target("color", COLOR_FORMAT, 1, wgpu::TextureUsages::COPY_SRC);
+        // At least one layer (a scene may have no light) and, for GL, at least two: a
+        // one-layer array texture can be mistaken there for a plain 2-D texture.
+        let vis_layers = (lights as u32).max(2);
+        let visibility = target("visibility", VISIBILITY_FORMAT, vis_layers, sampled_copy);
+        let view_of = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let depth_view = view_of(&depth);
+        let position_view = view_of(&position);
+        let normal_view = view_of(&normal);
+        let color_view = view_of(&color);
+        let vis_layer_views: Vec<wgpu::TextureView> = (0..vis_layers)
+            .map(|i| {
+                visibility.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("visibility layer"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: i,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let vis_array_view = visibility.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let gbuffer_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("gbuffer"),
+            layout: &self.layouts.gbuffer,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&position_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&normal_view),
+                },
+            ],
+        });
+        let vis_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("visibility"),
+            layout: &self.vis_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&vis_array_view),
+            }],
+        });
+
+        let mut enc = device.create_command_encoder(&Default::default());
+        // 1. G-buffer and depth pre-pass.
+        {
+            let clear_u = wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                store: wgpu::StoreOp::Store,
+            };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("gbuffer"),
+                color_attachments: &[
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &position_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: clear_u,
+                    }),
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &normal_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: clear_u,
+                    }),
+                ],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.gbuffer_pipeline);
+            pass.set_bind_group(0, &frame_bg, &[]);
+            scene.draw(&mut pass);
+        }
+        // 2. Visibility: clear every layer to 1 (lit), then let the technique write.
+        for v in &vis_layer_views {
+            enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("clear visibility"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: v,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+        }
+        let ctx = FrameContext {
+            gpu,
+            scene,
+            view: ViewInfo {
+                width,
+                height,
+                view: view_m,
+                proj,
+            },
+            layouts: &self.layouts,
+            frame_bind_group: &frame_bg,
+            gbuffer_bind_group: &gbuffer_bg,
+            depth_stencil: &depth_view,
+            visibility_layers: &vis_layer_views[..lights],
+        };
+        technique.prepare(&ctx)?;
+        technique.record(&ctx, &mut enc);
+        // 3. Lighting.
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("lighting"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(BACKGROUND),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.lighting_pipeline);
+            pass.set_bind_group(0, &frame_bg, &[]);
+            pass.set_bind_group(1, &vis_bg, &[]);
+            scene.draw(&mut pass);
+        }
+        let rb_color = Readback::record(gpu, &mut enc, &color, 0);
+        let rb_pos = Readback::record(gpu, &mut enc, &position, 0);
+        let rb_nrm = Readback::record(gpu, &mut enc, &normal, 0);
+        let rb_vis: Vec<Readback> = (0..lights as u32)
+            .map(|l| Readback::record(gpu, &mut enc, &visibility, l))
+            .collect();
+        gpu.queue.submit([enc.finish()]);
+
+        let color_px = rb_color.finish(gpu)?;
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        let decode = |bytes: Vec<u8>| -> Vec<([f32; 3], bool)> {
+            bytemuck::cast_slice::<u8, [u32; 4]>(&bytes)
+                .iter()
+                .map(|p| {
+                    (
+                        [
+                            f32::from_bits(p[0]),
+                            f32::from_bits(p[1]),
+                            f32::from_bits(p[2]),
+                        ],
+                        p[3] != 0,
+                    )
+                })
+                .collect()
+        };
+        let pos = decode(rb_pos.finish(gpu)?);
+        let nrm = decode(rb_nrm.finish(gpu)?);
+        let nan = [f32::NAN; 3];
+        let position: Vec<[f32; 3]> = pos
+            .iter()
+            .map(|(p, ok)| if *ok { *p } else { nan })
+            .collect();
+        let normal: Vec<[f32; 3]> = pos
+            .iter()
+            .zip(&nrm)
+            .map(|((_, ok), (n, _))| {
+                if *ok {
+                    Vec3::from_array(*n).normalize_or_zero().to_array()
+                } else {
+                    nan
+                }
+            })
+            .collect();
+        let n_px = (width * height) as usize;
+        let mut visibility_out = vec![0f32; n_px * lights];
+        for (l, rb) in rb_vis.into_iter().enumerate() {
+            let bytes = rb.finish(gpu)?;
+            let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
+            for i in 0..n_px {
+                visibility_out[i * lights + l] = halves[4 * i].to_f32().clamp(0.0, 1.0);
+            }
+        }
+        Ok(FrameOutput {
+            width,
+            height,
+            lights,
+            color: color_px,
+            position,
+            normal,
+            visibility: visibility_out,
+            wall_ms,
+        })
+    }
+}

@@ -1,0 +1,13 @@
+//! The registry: one module per technique, one entry each here.
+
+pub mod none;
+pub mod shadow_map;
+
+use crate::technique::TechniqueInfo;
+
+pub static REGISTRY: &[TechniqueInfo] = &[none::INFO, shadow_map::INFO];
+
+/// Structs the techniques share with their WGSL, for the layout test.
+pub fn shared_structs() -> Vec<(&'static str, usize)> {
+    vec![("ShadowLight", size_of::<shadow_map::ShadowLightGpu>())]
+}

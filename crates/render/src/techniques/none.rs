@@ -1,0 +1,29 @@
+//! `none`: no shadows at all, visibility 1 everywhere. The baseline every technique beats.
+
+use crate::RenderError;
+use crate::gpu::Gpu;
+use crate::params::Params;
+use crate::technique::{FrameContext, FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "none",
+    description: "no shadows: every light fully visible everywhere (the baseline)",
+    kind: ShadowKind::Hard,
+    params: &[],
+    create,
+    shaders: Vec::new,
+};
+
+struct NoShadows;
+
+fn create(_: &Gpu, _: &FrameLayouts, _: &Params) -> Result<Box<dyn Technique>, RenderError> {
+    Ok(Box::new(NoShadows))
+}
+
+impl Technique for NoShadows {
+    fn prepare(&mut self, _: &FrameContext) -> Result<(), RenderError> {
+        Ok(())
+    }
+    // The renderer clears every visibility layer to 1: nothing to do.
+    fn record(&self, _: &FrameContext, _: &mut wgpu::CommandEncoder) {}
+}
