@@ -28,13 +28,16 @@ impl ShadowKind {
     }
 }
 
+/// Builds a technique from its parameters, against the renderer's frame layouts.
+pub type CreateFn = fn(&Gpu, &FrameLayouts, &Params) -> Result<Box<dyn Technique>, RenderError>;
+
 /// One entry of the registry.
 pub struct TechniqueInfo {
     pub name: &'static str,
     pub description: &'static str,
     pub kind: ShadowKind,
     pub params: &'static [ParamSpec],
-    pub create: fn(&Gpu, &FrameLayouts, &Params) -> Result<Box<dyn Technique>, RenderError>,
+    pub create: CreateFn,
     /// Every WGSL module the technique compiles (validated by a unit test).
     pub shaders: fn() -> Vec<(&'static str, String)>,
 }

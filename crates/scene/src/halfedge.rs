@@ -138,9 +138,9 @@ impl HalfEdgeMesh {
 
         let mut half_edges = Vec::with_capacity(triangles.len() * 3);
         for (f, t) in triangles.iter().enumerate() {
-            for k in 0..3 {
+            for (k, &origin) in t.iter().enumerate() {
                 half_edges.push(HalfEdge {
-                    origin: t[k],
+                    origin,
                     twin: NONE,
                     next: (3 * f + (k + 1) % 3) as u32,
                     face: f as u32,

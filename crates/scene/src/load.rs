@@ -855,9 +855,8 @@ rotate_y_deg = 90.0
             .unwrap_err()
             .0;
         assert!(e.contains("missing.obj") && e.contains("not found"), "{e}");
-        for e in [&parse("").unwrap_err().0] {
-            assert!(e.contains("no [[object]]"), "{e}");
-        }
+        let e = parse("").unwrap_err().0;
+        assert!(e.contains("no [[object]]"), "{e}");
     }
 
     #[test]

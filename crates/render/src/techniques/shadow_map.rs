@@ -40,7 +40,7 @@ pub const PARAMS: &[ParamSpec] = &[
             min: 0.0,
             max: 100.0,
         },
-        default: "0.02",
+        default: "0.05",
         help: "constant depth bias in world units along the light's view axis (0 shows acne, large values peter-panning)",
     },
 ];

@@ -1,0 +1,256 @@
+//! End-to-end tests of the `penumbra` binary: bad input gives one clear line and no output;
+//! a good render writes its PNG and the four dump files with the documented shapes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+struct Run {
+    code: i32,
+    stderr_lines: Vec<String>,
+    stdout: String,
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("penumbra-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("tmp dir");
+    d
+}
+
+fn penumbra(dir: &Path, args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run penumbra");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        // Mesa's adapters print this without a display; it is not ours.
+        stderr_lines: stderr
+            .lines()
+            .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+            .map(str::to_string)
+            .collect(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+    }
+}
+
+/// Runs a render that must fail with one line mentioning every `needles`, and leave no PNG.
+fn fails(dir: &Path, args: &[&str], needles: &[&str]) {
+    let mut full = vec!["render", "--out", "out.png"];
+    if !args
+        .iter()
+        .any(|a| a.starts_with("--width") || a.starts_with("--height"))
+    {
+        full.extend_from_slice(&["--width", "64", "--height", "36"]);
+    }
+    full.extend_from_slice(args);
+    let r = penumbra(dir, &full);
+    assert_ne!(r.code, 0, "{args:?} must fail");
+    assert_eq!(
+        r.stderr_lines.len(),
+        1,
+        "{args:?}: one line, got {:?}",
+        r.stderr_lines
+    );
+    let line = &r.stderr_lines[0];
+    assert!(!line.contains("panicked"), "{line}");
+    assert!(line.starts_with("error: "), "{line}");
+    for n in needles {
+        assert!(line.contains(n), "{args:?}: {line:?} should mention {n:?}");
+    }
+    assert!(
+        !dir.join("out.png").exists(),
+        "{args:?}: no output on failure"
+    );
+    assert!(!dir.join("out.png.tmp").exists());
+}
+
+const GOOD: &str = r#"
+[camera]
+position = [0.0, 2.0, 6.0]
+target = [0.0, 0.5, 0.0]
+
+[[light]]
+kind = "point"
+position = [2.0, 5.0, 2.0]
+
+[[object]]
+mesh = "plane"
+size = [10.0, 10.0]
+
+[[object]]
+mesh = "MESH"
+"#;
+
+#[test]
+fn bad_input_gives_one_clear_line_and_no_output() {
+    let d = tmpdir("bad");
+    let w = |name: &str, text: &str| std::fs::write(d.join(name), text).expect("write");
+    w("missing-mesh.toml", &GOOD.replace("MESH", "nothere.obj"));
+    w("bad.obj", "v 0 0 0\nv 1 0 0\nv oops 1 0\nf 1 2 3\n");
+    w("bad-obj.toml", &GOOD.replace("MESH", "bad.obj"));
+    w("empty.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    w("empty-obj.toml", &GOOD.replace("MESH", "empty.obj"));
+    w(
+        "bad.gltf",
+        "{ \"asset\": { \"version\": \"2.0\" }, \"nodes\": [ }",
+    );
+    w("bad.toml", "[camera]\nposition = [0.0, 2.0\n");
+    w(
+        "nan.toml",
+        &GOOD
+            .replace("MESH", "sphere")
+            .replace("[2.0, 5.0, 2.0]", "[2.0, nan, 2.0]"),
+    );
+
+    fails(
+        &d,
+        &["--scene", "nofile.toml"],
+        &["nofile.toml", "not found"],
+    );
+    fails(
+        &d,
+        &["--scene", "missing-mesh.toml"],
+        &["nothere.obj", "not found"],
+    );
+    fails(
+        &d,
+        &["--scene", "bad-obj.toml"],
+        &["bad.obj:3", "malformed OBJ"],
+    );
+    fails(
+        &d,
+        &["--scene", "empty-obj.toml"],
+        &["empty.obj", "no triangles"],
+    );
+    fails(
+        &d,
+        &["--scene", "bad.gltf"],
+        &["bad.gltf", "malformed glTF", "line 1"],
+    );
+    fails(&d, &["--scene", "bad.toml"], &["bad.toml:2"]);
+    fails(
+        &d,
+        &["--scene", "nan.toml"],
+        &["nan.toml", "light[0].position[1]", "finite"],
+    );
+    fails(
+        &d,
+        &["--scene", "nosuchscene"],
+        &["nosuchscene", "default, pillars, room"],
+    );
+    fails(
+        &d,
+        &["--technique", "raytrace-magic"],
+        &["raytrace-magic", "none, shadow-map"],
+    );
+    fails(&d, &["--set", "bais=0.1"], &["bais", "map_size, bias"]);
+    fails(&d, &["--set", "bias=nan"], &["bias", "finite"]);
+    fails(&d, &["--width", "0"], &["--width", "at least 1"]);
+    fails(&d, &["--height", "0"], &["--height", "at least 1"]);
+    fails(
+        &d,
+        &["--width", "100000"],
+        &["100000", "max_texture_dimension_2d"],
+    );
+    fails(&d, &["--set", "map_size=100000"], &["map_size", "16384"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn no_adapter_names_the_package_to_install() {
+    let d = tmpdir("noadapter");
+    // Point the Vulkan loader at no driver: no adapter at all.
+    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
+        .args(["render", "--out", "out.png"])
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .current_dir(&d)
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("mesa-vulkan-drivers") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert!(!d.join("out.png").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn render_writes_png_and_dump_with_documented_shapes() {
+    let d = tmpdir("good");
+    let r = penumbra(
+        &d,
+        &[
+            "render",
+            "--scene",
+            "default",
+            "--technique",
+            "shadow-map",
+            "--width",
+            "160",
+            "--height",
+            "90",
+            "--out",
+            "a.png",
+            "--dump",
+            "dump",
+        ],
+    );
+    assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
+    let png = std::fs::read(d.join("a.png")).expect("png");
+    assert_eq!(&png[1..4], b"PNG");
+    let shape =
+        |name: &str| penumbra_metrics::read_npy_f32(&d.join("dump").join(name)).expect(name);
+    let (s, pos) = shape("position.npy");
+    assert_eq!(s, vec![90, 160, 3]);
+    assert_eq!(shape("normal.npy").0, vec![90, 160, 3]);
+    let (s, vis) = shape("visibility.npy");
+    assert_eq!(s, vec![90, 160, 1]);
+    // Row 0 is the top of the image: the default camera sees sky there, ground at the bottom.
+    assert!(
+        pos[..160 * 3].iter().all(|v| v.is_nan()),
+        "top row is background"
+    );
+    let last = &pos[89 * 160 * 3..];
+    assert!(last.iter().all(|v| v.is_finite()), "bottom row is ground");
+    // The default scene has shadows: some surface pixels are dark, most are lit.
+    let dark = vis.iter().filter(|v| **v < 0.5).count();
+    assert!(dark > 100 && dark < vis.len() / 2, "{dark}");
+    assert!(d.join("dump/image.png").exists());
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("dump/frame.json")).expect("json"))
+            .expect("parse");
+    assert!(["vulkan", "gl"].contains(&meta["backend"].as_str().unwrap_or("")));
+    assert!(meta["params"]["bias"].is_number() && meta["params"]["map_size"].is_number());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn list_and_scenes_export_round_trip() {
+    let d = tmpdir("list");
+    let r = penumbra(&d, &["list"]);
+    assert_eq!(r.code, 0);
+    assert!(
+        r.stdout.contains("shadow-map") && r.stdout.contains("none") && r.stdout.contains("bias")
+    );
+    let r = penumbra(&d, &["scenes"]);
+    assert!(
+        r.stdout.contains("default") && r.stdout.contains("pillars") && r.stdout.contains("room")
+    );
+    let r = penumbra(&d, &["scenes", "--export", "room"]);
+    assert_eq!(r.code, 0);
+    std::fs::write(d.join("room.toml"), &r.stdout).expect("write");
+    let scene = penumbra_scene::load_scene(d.join("room.toml").to_str().expect("utf8"))
+        .expect("exported scene loads");
+    assert_eq!(scene.name, "room");
+    let r = penumbra(&d, &["scenes", "--export", "nope"]);
+    assert_ne!(r.code, 0);
+    assert!(r.stderr_lines[0].contains("default, pillars, room"));
+    std::fs::remove_dir_all(&d).ok();
+}
