@@ -1,5 +1,9 @@
 //! `penumbra`: every classic real-time shadow technique, measured against ray-traced truth.
 
+mod bench;
+mod compare;
+mod report;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -40,6 +44,82 @@ enum Command {
     },
     /// Render one frame of a scene with one technique; optionally dump per-pixel data as NPY.
     Render(RenderArgs),
+    /// Score techniques against the ray-traced reference on one scene (JSON, images, NPY).
+    Compare(CompareArgs),
+    /// Run `compare` for every technique on each scene and write an offline HTML report.
+    Report(ReportArgs),
+    /// Benchmarks (`penumbra bench reference`).
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchWhat {
+    /// Shadow rays per second of the CPU reference (hard and area visibility) and BVH size,
+    /// on the default scene and the Stanford bunny (examples/bunny.toml, when
+    /// ../shared/models is there).
+    Reference {
+        /// Scenes to measure (default: default and the bunny).
+        #[arg(long)]
+        scene: Vec<String>,
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// Samples per light for area visibility.
+        #[arg(long, default_value_t = 64)]
+        samples: u32,
+        /// Also write the figures as JSON.
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<PathBuf>,
+    },
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
+    #[arg(long, default_value = "default")]
+    scene: String,
+    /// Technique name (see `penumbra list`), or `all`.
+    #[arg(long, default_value = "all")]
+    technique: String,
+    /// Set a technique parameter (repeatable); with `all`, it goes to the techniques that
+    /// have that parameter.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Stratified samples per light for the area-light reference.
+    #[arg(long, default_value_t = 64)]
+    samples: u32,
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    #[arg(long, default_value_t = 360)]
+    height: u32,
+    /// Where to write the scores (JSON).
+    #[arg(long, value_name = "FILE.json")]
+    json: PathBuf,
+    /// Also write each technique's image, heat map and dump (DIR/<technique>/), and
+    /// reference_hard/area .npy and .png.
+    #[arg(long, value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// Scenes to report on (repeatable; built-in names or files). Default: default.
+    #[arg(long)]
+    scene: Vec<String>,
+    /// Output directory (index.html, results.json and one folder per scene).
+    #[arg(long, default_value = "report")]
+    out: PathBuf,
+    /// Stratified samples per light for the area-light reference.
+    #[arg(long, default_value_t = 64)]
+    samples: u32,
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    #[arg(long, default_value_t = 360)]
+    height: u32,
 }
 
 #[derive(clap::Args)]
@@ -88,6 +168,17 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Scenes { export } => scenes(export.as_deref()),
         Command::Render(args) => render(&args, cli.verbose),
+        Command::Compare(args) => compare_cmd(&args, cli.verbose),
+        Command::Report(args) => report_cmd(&args, cli.verbose),
+        Command::Bench {
+            what: BenchWhat::Reference {
+                scene,
+                width,
+                height,
+                samples,
+                json,
+            },
+        } => bench_cmd(&scene, width, height, samples, json.as_deref(), cli.verbose),
     }
 }
 
@@ -162,28 +253,6 @@ fn load_scene_verbose(spec: &str, verbose: bool) -> Result<Scene> {
     Ok(scene)
 }
 
-fn adapter_json(gpu: &Gpu) -> serde_json::Value {
-    json!({
-        "backend": gpu.summary.backend,
-        "adapter": gpu.summary.name,
-        "driver": gpu.summary.driver,
-        "device_type": gpu.summary.device_type,
-    })
-}
-
-fn params_json(p: &Params) -> serde_json::Value {
-    let mut m = serde_json::Map::new();
-    for (k, v) in &p.0 {
-        let val = match v {
-            penumbra_render::ParamValue::Float(x) => json!(x),
-            penumbra_render::ParamValue::Int(x) => json!(x),
-            penumbra_render::ParamValue::Choice(s) => json!(s),
-        };
-        m.insert(k.clone(), val);
-    }
-    serde_json::Value::Object(m)
-}
-
 fn open_gpu(verbose: bool) -> Result<Gpu> {
     let gpu = Gpu::new()?;
     if verbose {
@@ -214,41 +283,22 @@ fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
     }
 
     if let Some(dir) = &a.dump {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create directory", dir.display()))?;
-        let (h, w, l) = (a.height as u64, a.width as u64, frame.lights as u64);
-        let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
-        penumbra_metrics::write_npy_f32(
-            &dir.join("position.npy"),
-            &[h, w, 3],
-            &flat(&frame.position),
-        )?;
-        penumbra_metrics::write_npy_f32(&dir.join("normal.npy"), &[h, w, 3], &flat(&frame.normal))?;
-        penumbra_metrics::write_npy_f32(
-            &dir.join("visibility.npy"),
-            &[h, w, l],
-            &frame.visibility,
-        )?;
-        penumbra_metrics::write_png_rgba8(&dir.join("image.png"), a.width, a.height, &frame.color)?;
+        compare::write_dump(dir, &frame)?;
         let meta = json!({
             "scene": scene.name,
             "technique": info.name,
             "kind": info.kind.name(),
-            "params": params_json(&params),
+            "params": compare::params_json(&params),
             "width": a.width,
             "height": a.height,
             "lights": frame.lights,
             "backend": gpu.summary.backend,
             "adapter": gpu.summary.name,
-            "gpu": adapter_json(&gpu),
+            "driver": gpu.summary.driver,
             "wall_ms": frame.wall_ms,
+            "gpu_ms": frame.gpu_ms,
         });
-        let text = serde_json::to_string_pretty(&meta)?;
-        penumbra_metrics::write_atomic(&dir.join("frame.json"), |w| {
-            use std::io::Write;
-            w.write_all(text.as_bytes())?;
-            Ok(())
-        })?;
+        compare::write_json(&dir.join("frame.json"), &meta)?;
     }
     penumbra_metrics::write_png_rgba8(&a.out, a.width, a.height, &frame.color)?;
     if verbose {
@@ -276,6 +326,147 @@ fn check_output_file(path: &Path, ext: &str) -> Result<()> {
             path.display(),
             parent.display()
         );
+    }
+    Ok(())
+}
+
+fn techniques_for(name: &str) -> Result<Vec<&'static penumbra_render::TechniqueInfo>> {
+    if name == "all" {
+        Ok(penumbra_render::REGISTRY.iter().collect())
+    } else {
+        Ok(vec![find_technique(name)?])
+    }
+}
+
+fn compare_cmd(a: &CompareArgs, verbose: bool) -> Result<()> {
+    check_size("width", a.width)?;
+    check_size("height", a.height)?;
+    let techniques = techniques_for(&a.technique)?;
+    compare::split_sets(&techniques, &a.sets)?; // fail on bad --set before any work
+    let scene = load_scene_verbose(&a.scene, verbose)?;
+    check_output_file(&a.json, "json")?;
+    let gpu = open_gpu(verbose)?;
+    let c = compare::compare(
+        &gpu,
+        &scene,
+        &compare::CompareOptions {
+            techniques,
+            sets: &a.sets,
+            samples: a.samples,
+            width: a.width,
+            height: a.height,
+            verbose,
+        },
+    )?;
+    if let Some(dir) = &a.out_dir {
+        c.write_dir(dir)?;
+    }
+    compare::write_json(&a.json, &c.to_json())?;
+    print_summary(&c);
+    Ok(())
+}
+
+fn print_summary(c: &compare::Comparison) {
+    println!(
+        "{:<16} {:>5} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>9}",
+        "technique", "light", "wrong%", "fshadow%", "flight%", "mae", "pen.mae", "flip", "wall ms"
+    );
+    for r in &c.runs {
+        for (l, s) in r.scores.iter().enumerate() {
+            println!(
+                "{:<16} {:>5} {:>8.2} {:>8.2} {:>8.2} {:>8.4} {:>8} {:>7.4} {:>9.1}",
+                r.info.name,
+                l,
+                s.wrong_pct,
+                s.false_shadow_pct,
+                s.false_light_pct,
+                s.mae,
+                s.penumbra_mae.map_or("-".into(), |v| format!("{v:.4}")),
+                r.flip_mean,
+                r.wall_ms
+            );
+        }
+    }
+}
+
+fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
+    check_size("width", a.width)?;
+    check_size("height", a.height)?;
+    let specs = if a.scene.is_empty() { vec!["default".to_string()] } else { a.scene.clone() };
+    let scenes: Vec<Scene> = specs.iter().map(|s| load_scene_verbose(s, verbose)).collect::<Result<_>>()?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create directory", a.out.display()))?;
+    let gpu = open_gpu(verbose)?;
+    let mut done = Vec::new();
+    let mut all_json = Vec::new();
+    for scene in &scenes {
+        eprintln!("report: scene {}", scene.name);
+        let c = compare::compare(
+            &gpu,
+            scene,
+            &compare::CompareOptions {
+                techniques: penumbra_render::REGISTRY.iter().collect(),
+                sets: &[],
+                samples: a.samples,
+                width: a.width,
+                height: a.height,
+                verbose,
+            },
+        )?;
+        let mut dir = report::scene_dir(&scene.name);
+        while done.iter().any(|(d, _): &(String, compare::Comparison)| *d == dir) {
+            dir.push('_');
+        }
+        c.write_dir(&a.out.join(&dir))?;
+        let j = c.to_json();
+        compare::write_json(&a.out.join(&dir).join("results.json"), &j)?;
+        all_json.push(j);
+        print_summary(&c);
+        done.push((dir, c));
+    }
+    compare::write_json(&a.out.join("results.json"), &serde_json::Value::Array(all_json))?;
+    report::write_index(&a.out, &done)?;
+    eprintln!("wrote {}", a.out.join("index.html").display());
+    Ok(())
+}
+
+fn bench_cmd(scenes: &[String], width: u32, height: u32, samples: u32, json: Option<&Path>, verbose: bool) -> Result<()> {
+    check_size("width", width)?;
+    check_size("height", height)?;
+    let mut specs: Vec<String> = scenes.to_vec();
+    if specs.is_empty() {
+        specs.push("default".into());
+        match bench::bunny_scene_path() {
+            Some(p) => specs.push(p.display().to_string()),
+            None => eprintln!("bench: skipping the bunny (examples/bunny.toml or ../shared/models/stanford-bunny.obj not found)"),
+        }
+    }
+    if let Some(j) = json {
+        check_output_file(j, "json")?;
+    }
+    let gpu = open_gpu(verbose)?;
+    println!(
+        "{} threads; {width}x{height}; area: {samples} samples per light",
+        rayon::current_num_threads()
+    );
+    println!(
+        "{:<12} {:>10} {:>10} {:>9} {:>14} {:>14}",
+        "scene", "triangles", "build ms", "BVH MB", "hard Mrays/s", "area Mrays/s"
+    );
+    let mut rows = Vec::new();
+    for s in &specs {
+        let scene = load_scene_verbose(s, verbose)?;
+        let r = bench::bench_scene(&gpu, &scene, width, height, samples, 3)?;
+        println!(
+            "{:<12} {:>10} {:>10.1} {:>9.2} {:>14.2} {:>14.2}",
+            r.scene, r.triangles, r.build_ms, r.bvh_mb, r.hard_mrays, r.area_mrays
+        );
+        rows.push(r.to_json());
+    }
+    if let Some(j) = json {
+        compare::write_json(
+            j,
+            &json!({ "threads": rayon::current_num_threads(), "width": width, "height": height, "samples": samples, "rows": rows }),
+        )?;
     }
     Ok(())
 }

@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use npyz::WriterBuilder;
 
+pub mod score;
+
 /// Writes through `f` into `path.tmp`, then renames it to `path`.
 pub fn write_atomic(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> Result<()>) -> Result<()> {
     let tmp: PathBuf = {

@@ -275,35 +275,37 @@ pub fn pixel_seed(seed: u64, pixel: usize, light: usize) -> u64 {
     seed ^ ((pixel as u64) << 8) ^ (light as u64).wrapping_mul(0x1000_0000_01B3)
 }
 
-/// Per-pixel reference visibility for a frame: `lights` values per pixel (pixel-major), NaN
-/// where `positions` has no surface.
-pub struct FrameReference {
-    pub hard: Vec<f32>,
-    pub area: Vec<f32>,
-    /// Shadow rays traced (hard + area), for rays-per-second figures.
-    pub rays: u64,
+/// What to trace per pixel and light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// One ray to the emitter's centre.
+    Hard,
+    /// Stratified samples over the emitter (this many).
+    Area { samples: u32 },
 }
 
-/// Traces hard and area visibility for every surface pixel, rows in parallel. `progress` is
-/// called with the number of rows finished (from several threads).
+/// Per-pixel reference visibility for a frame: `lights` values per pixel (pixel-major), NaN
+/// where there is no surface. Rows are traced in parallel; `progress` is called once per row
+/// finished (from several threads). Returns the values and the number of rays traced.
 pub fn trace_frame(
     tracer: &Tracer,
     lights: &[Light],
     width: usize,
     positions: &[[f32; 3]],
     normals: &[[f32; 3]],
-    samples: u32,
+    quantity: Quantity,
     seed: u64,
-    progress: &(dyn Fn(usize) + Sync),
-) -> FrameReference {
+    progress: &(dyn Fn() + Sync),
+) -> (Vec<f32>, u64) {
     let l = lights.len();
-    let mut hard = vec![f32::NAN; positions.len() * l];
-    let mut area = vec![f32::NAN; positions.len() * l];
-    let rays: u64 = hard
-        .par_chunks_mut(width * l.max(1))
-        .zip(area.par_chunks_mut(width * l.max(1)))
+    let mut out = vec![f32::NAN; positions.len() * l];
+    if l == 0 || width == 0 {
+        return (out, 0);
+    }
+    let rays: u64 = out
+        .par_chunks_mut(width * l)
         .enumerate()
-        .map(|(row, (h_row, a_row))| {
+        .map(|(row, out_row)| {
             let mut rays = 0u64;
             for x in 0..width {
                 let i = row * width + x;
@@ -312,16 +314,23 @@ pub fn trace_frame(
                     continue;
                 }
                 for (li, light) in lights.iter().enumerate() {
-                    h_row[x * l + li] = tracer.hard_visibility(light, p, n);
-                    a_row[x * l + li] = tracer.area_visibility(light, p, n, samples, pixel_seed(seed, i, li));
-                    rays += 1 + if has_extent(light) { samples as u64 } else { 1 };
+                    out_row[x * l + li] = match quantity {
+                        Quantity::Hard => {
+                            rays += 1;
+                            tracer.hard_visibility(light, p, n)
+                        }
+                        Quantity::Area { samples } => {
+                            rays += if has_extent(light) && samples > 1 { samples as u64 } else { 1 };
+                            tracer.area_visibility(light, p, n, samples, pixel_seed(seed, i, li))
+                        }
+                    };
                 }
             }
-            progress(1);
+            progress();
             rays
         })
         .sum();
-    FrameReference { hard, area, rays }
+    (out, rays)
 }
 
 pub fn has_extent(light: &Light) -> bool {

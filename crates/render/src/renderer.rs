@@ -41,13 +41,71 @@ pub struct FrameOutput {
     pub normal: Vec<[f32; 3]>,
     /// Visibility in [0, 1], `lights` values per pixel (pixel-major).
     pub visibility: Vec<f32>,
-    /// Wall-clock time of the technique's prepare and GPU work plus the frame, in ms.
+    /// Wall-clock time of the whole frame (pre-pass, technique, lighting, read-back), in ms.
     pub wall_ms: f64,
+    /// GPU time of the technique's passes alone (timestamp queries), where the adapter has them.
+    pub gpu_ms: Option<f64>,
 }
 
 impl FrameOutput {
     pub fn is_surface(&self, i: usize) -> bool {
         !self.position[i][0].is_nan()
+    }
+}
+
+/// Two timestamps around a stretch of GPU work.
+struct GpuTimer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    period_ns: f32,
+}
+
+impl GpuTimer {
+    fn new(gpu: &Gpu) -> GpuTimer {
+        let set = gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("technique timer"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2,
+        });
+        let buf = |usage| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        GpuTimer {
+            set,
+            resolve: buf(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            read: buf(wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
+            period_ns: gpu.queue.get_timestamp_period(),
+        }
+    }
+    fn resolve(&self, enc: &mut wgpu::CommandEncoder) {
+        enc.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
+        enc.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
+    }
+    fn read_ms(self, gpu: &Gpu) -> Result<f64, RenderError> {
+        let slice = self.read.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        gpu.wait()?;
+        rx.recv()
+            .map_err(|_| RenderError::Gpu("timestamp read-back never ran".into()))?
+            .map_err(|e| RenderError::Gpu(format!("timestamp read-back failed: {e}")))?;
+        let t: [u64; 2] = {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Gpu(format!("timestamp mapping failed: {e}")))?;
+            let v: &[u64] = bytemuck::cast_slice(&data);
+            [v[0], v[1]]
+        };
+        self.read.unmap();
+        Ok(t[1].saturating_sub(t[0]) as f64 * self.period_ns as f64 * 1e-6)
     }
 }
 
@@ -297,7 +355,12 @@ impl Renderer {
         // At least one layer (a scene may have no light) and, for GL, at least two: a
         // one-layer array texture can be mistaken there for a plain 2-D texture.
         let vis_layers = (lights as u32).max(2);
-        let visibility = target("visibility", VISIBILITY_FORMAT, vis_layers, sampled_copy);
+        let visibility = target(
+            "visibility",
+            VISIBILITY_FORMAT,
+            vis_layers,
+            sampled_copy | wgpu::TextureUsages::COPY_DST,
+        );
         let view_of = |t: &wgpu::Texture| t.create_view(&Default::default());
         let depth_view = view_of(&depth);
         let position_view = view_of(&position);
@@ -416,9 +479,19 @@ impl Renderer {
             gbuffer_bind_group: &gbuffer_bg,
             depth_stencil: &depth_view,
             visibility_layers: &vis_layer_views[..lights],
+            visibility_texture: &visibility,
         };
         technique.prepare(&ctx)?;
+        // GPU time of the technique's own passes, from timestamps around them.
+        let timer = gpu.timestamps.then(|| GpuTimer::new(gpu));
+        if let Some(t) = &timer {
+            enc.write_timestamp(&t.set, 0);
+        }
         technique.record(&ctx, &mut enc);
+        if let Some(t) = &timer {
+            enc.write_timestamp(&t.set, 1);
+            t.resolve(&mut enc);
+        }
         // 3. Lighting.
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -459,6 +532,10 @@ impl Renderer {
 
         let color_px = rb_color.finish(gpu)?;
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        let gpu_ms = match timer {
+            Some(t) => Some(t.read_ms(gpu)?),
+            None => None,
+        };
         let decode = |bytes: Vec<u8>| -> Vec<([f32; 3], bool)> {
             bytemuck::cast_slice::<u8, [u32; 4]>(&bytes)
                 .iter()
@@ -510,6 +587,7 @@ impl Renderer {
             normal,
             visibility: visibility_out,
             wall_ms,
+            gpu_ms,
         })
     }
 }

@@ -84,6 +84,8 @@ pub struct FrameContext<'a> {
     pub depth_stencil: &'a wgpu::TextureView,
     /// One render-target view per light: Rgba16Float, visibility in red, cleared to 1.
     pub visibility_layers: &'a [wgpu::TextureView],
+    /// The texture behind `visibility_layers` (layer i = light i), for copies.
+    pub visibility_texture: &'a wgpu::Texture,
 }
 
 pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;

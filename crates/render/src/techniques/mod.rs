@@ -1,5 +1,6 @@
 //! The registry: one module per technique, one entry each here.
 
+pub mod given;
 pub mod none;
 pub mod shadow_map;
 

@@ -1,0 +1,158 @@
+//! Scoring a technique's visibility against the ray-traced reference, per light, over the
+//! surface pixels that face that light (N·L > 0: attached shadow is lighting's business).
+
+use glam::Vec3;
+use penumbra_scene::Light;
+
+/// |V − V_ref| above this counts a pixel as wrong (a hard misclassification).
+pub const WRONG_THRESHOLD: f32 = 0.5;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VisibilityScore {
+    /// Pixels scored (surface, facing the light).
+    pub pixels: usize,
+    /// % of them with |V − V_ref| > 0.5 (= false_shadow_pct + false_light_pct).
+    pub wrong_pct: f64,
+    /// Technique dark, truth lit (acne, over-darkening).
+    pub false_shadow_pct: f64,
+    /// Technique lit, truth dark (leaks, peter-panning, missed occluders).
+    pub false_light_pct: f64,
+    /// Mean |V − V_ref|.
+    pub mae: f64,
+    /// Mean |V − V_ref| where 0 < V_ref < 1; None when the reference has no penumbra.
+    pub penumbra_mae: Option<f64>,
+    pub penumbra_pixels: usize,
+}
+
+/// Which pixels face `light`: N·L > 0 at a surface point.
+pub fn facing_mask(positions: &[[f32; 3]], normals: &[[f32; 3]], light: &Light) -> Vec<bool> {
+    positions
+        .iter()
+        .zip(normals)
+        .map(|(p, n)| {
+            let (p, n) = (Vec3::from_array(*p), Vec3::from_array(*n));
+            p.is_finite() && n.is_finite() && n.dot(light.dir_to_light(p)) > 0.0
+        })
+        .collect()
+}
+
+/// Scores light `l` of `lights` (pixel-major arrays with `lights` values per pixel).
+pub fn score(vis: &[f32], reference: &[f32], mask: &[bool], lights: usize, l: usize) -> VisibilityScore {
+    let mut s = VisibilityScore::default();
+    let (mut abs_sum, mut pen_sum) = (0.0f64, 0.0f64);
+    let (mut false_shadow, mut false_light) = (0usize, 0usize);
+    for (i, &m) in mask.iter().enumerate() {
+        if !m {
+            continue;
+        }
+        let (v, r) = (vis[i * lights + l], reference[i * lights + l]);
+        if r.is_nan() {
+            continue;
+        }
+        s.pixels += 1;
+        let d = (v - r).abs();
+        abs_sum += d as f64;
+        if d > WRONG_THRESHOLD {
+            if v < r {
+                false_shadow += 1;
+            } else {
+                false_light += 1;
+            }
+        }
+        if r > 0.0 && r < 1.0 {
+            s.penumbra_pixels += 1;
+            pen_sum += d as f64;
+        }
+    }
+    if s.pixels > 0 {
+        let n = s.pixels as f64;
+        s.false_shadow_pct = 100.0 * false_shadow as f64 / n;
+        s.false_light_pct = 100.0 * false_light as f64 / n;
+        s.wrong_pct = 100.0 * (false_shadow + false_light) as f64 / n;
+        s.mae = abs_sum / n;
+    }
+    s.penumbra_mae = (s.penumbra_pixels > 0).then(|| pen_sum / s.penumbra_pixels as f64);
+    s
+}
+
+/// Colours of the error heat map.
+pub const FALSE_SHADOW_RGB: [u8; 3] = [230, 30, 160]; // magenta: dark where truth is lit
+pub const FALSE_LIGHT_RGB: [u8; 3] = [20, 200, 240]; // cyan: lit where truth is dark
+
+/// An RGBA8 heat map: the lit image in dim grey, pixels wrong by more than 0.5 in full
+/// magenta (false shadow) or cyan (false light), smaller errors as proportionally faint tints.
+pub fn heat_map(image_rgba: &[u8], vis: &[f32], reference: &[f32], masks: &[Vec<bool>], lights: usize) -> Vec<u8> {
+    let n = image_rgba.len() / 4;
+    let mut out = Vec::with_capacity(n * 4);
+    for i in 0..n {
+        let px = &image_rgba[4 * i..4 * i + 4];
+        let grey = (0.3 * px[0] as f32 + 0.59 * px[1] as f32 + 0.11 * px[2] as f32) * 0.45;
+        let mut rgb = [grey; 3];
+        // The worst light at this pixel decides the colour.
+        let mut worst = 0.0f32;
+        for l in 0..lights {
+            if !masks[l][i] {
+                continue;
+            }
+            let (v, r) = (vis[i * lights + l], reference[i * lights + l]);
+            if r.is_nan() {
+                continue;
+            }
+            let d = v - r;
+            if d.abs() > worst.abs() {
+                worst = d;
+            }
+        }
+        if worst.abs() > 0.02 {
+            let c = if worst < 0.0 { FALSE_SHADOW_RGB } else { FALSE_LIGHT_RGB };
+            let a = if worst.abs() > WRONG_THRESHOLD { 1.0 } else { 0.25 + worst.abs() };
+            for k in 0..3 {
+                rgb[k] = rgb[k] * (1.0 - a) + c[k] as f32 * a;
+            }
+        }
+        out.extend([rgb[0] as u8, rgb[1] as u8, rgb[2] as u8, 255]);
+    }
+    out
+}
+
+/// Mean FLIP error between two sRGB RGBA8 images (reference first).
+pub fn flip_mean(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u32) -> f64 {
+    let rgb = |img: &[u8]| -> Vec<u8> { img.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
+    let r = nv_flip::FlipImageRgb8::with_data(width, height, &rgb(reference_rgba));
+    let t = nv_flip::FlipImageRgb8::with_data(width, height, &rgb(test_rgba));
+    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    nv_flip::FlipPool::from_image(&err).mean() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_split_into_false_shadow_and_false_light() {
+        // 5 scored pixels (one masked out): exact, dark-wrong, light-wrong, penumbra, penumbra.
+        let vis = [1.0, 0.0, 1.0, 0.5, 0.0, 0.0];
+        let rf = [1.0, 1.0, 0.0, 0.25, 0.75, 1.0];
+        let mask = [true, true, true, true, true, false];
+        let s = score(&vis, &rf, &mask, 1, 0);
+        assert_eq!(s.pixels, 5);
+        assert!((s.false_shadow_pct - 40.0).abs() < 1e-9); // pixels 1 and 4 (0 vs 0.75)
+        assert!((s.false_light_pct - 20.0).abs() < 1e-9);
+        assert!((s.wrong_pct - (s.false_shadow_pct + s.false_light_pct)).abs() < 1e-12);
+        assert!((s.mae - (0.0 + 1.0 + 1.0 + 0.25 + 0.75) / 5.0).abs() < 1e-6);
+        assert_eq!(s.penumbra_pixels, 2);
+        assert!((s.penumbra_mae.expect("penumbra") - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn identical_images_have_zero_flip_and_different_ones_do_not() {
+        let a: Vec<u8> = (0..64 * 64).flat_map(|i| [(i % 251) as u8, 100, 50, 255]).collect();
+        assert_eq!(flip_mean(&a, &a, 64, 64), 0.0);
+        let mut b = a.clone();
+        for p in b.chunks_exact_mut(4).take(2048) {
+            p[0] = 0;
+            p[1] = 0;
+        }
+        assert!(flip_mean(&a, &b, 64, 64) > 0.05);
+    }
+}
