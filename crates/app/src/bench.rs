@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use penumbra_reference::{Quantity, Tracer, trace_frame};
+use penumbra_reference::{Quantity, Surfaces, Tracer, trace_frame};
 use penumbra_render::techniques::REGISTRY;
 use penumbra_render::{Gpu, Params, Renderer, SceneGpu};
 use penumbra_scene::Scene;
@@ -37,10 +37,20 @@ pub struct BenchRow {
 
 /// Renders the scene's G-buffer once, then times hard and area tracing over it (best of
 /// `repeats`).
-pub fn bench_scene(gpu: &Gpu, scene: &Scene, width: u32, height: u32, samples: u32, repeats: u32) -> Result<BenchRow> {
+pub fn bench_scene(
+    gpu: &Gpu,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    samples: u32,
+    repeats: u32,
+) -> Result<BenchRow> {
     let renderer = Renderer::new(gpu);
     let sg = SceneGpu::new(gpu, scene);
-    let none = REGISTRY.iter().find(|t| t.name == "none").expect("none is registered");
+    let none = REGISTRY
+        .iter()
+        .find(|t| t.name == "none")
+        .expect("none is registered");
     let mut t = (none.create)(gpu, &renderer.layouts, &Params::default())?;
     let frame = renderer.render(gpu, &sg, t.as_mut(), width, height)?;
     let tris = scene.triangles_ws();
@@ -51,7 +61,12 @@ pub fn bench_scene(gpu: &Gpu, scene: &Scene, width: u32, height: u32, samples: u
         let mut best = 0.0f64;
         for _ in 0..repeats.max(1) {
             let s = Instant::now();
-            let (_, rays) = trace_frame(&tracer, &scene.lights, width as usize, &frame.position, &frame.normal, q, 1, &|| {});
+            let surfaces = Surfaces {
+                width: width as usize,
+                positions: &frame.position,
+                normals: &frame.normal,
+            };
+            let (_, rays) = trace_frame(&tracer, &scene.lights, surfaces, q, 1, &|| {});
             best = best.max(rays as f64 / s.elapsed().as_secs_f64() * 1e-6);
         }
         best

@@ -8,14 +8,14 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use penumbra_metrics::score::{VisibilityScore, facing_mask, flip_mean, heat_map, score};
 use penumbra_metrics::{write_atomic, write_npy_f32, write_png_rgba8};
-use penumbra_reference::{Quantity, Tracer, trace_frame};
+use penumbra_reference::{Quantity, Surfaces, Tracer, trace_frame};
 use penumbra_render::techniques::given::GivenVisibility;
 use penumbra_render::{FrameOutput, Gpu, Params, Renderer, SceneGpu, ShadowKind, TechniqueInfo};
 use penumbra_scene::Scene;
 use serde_json::{Value, json};
 
 /// Seed of the reference's sample patterns (fixed: the same command gives the same numbers).
-pub const SEED: u64 = 0x5EED_0F_5A_D0;
+pub const SEED: u64 = 0x5EED_5EED_0F5A_D0D0;
 
 pub struct CompareOptions<'a> {
     pub techniques: Vec<&'static TechniqueInfo>,
@@ -63,15 +63,25 @@ pub fn split_sets(techniques: &[&'static TechniqueInfo], sets: &[String]) -> Res
         let Some(key) = key_of(s) else {
             bail!("--set {s}: expected key=value");
         };
-        if !techniques.iter().any(|t| t.params.iter().any(|p| p.name == key)) {
-            let mut valid: Vec<&str> = techniques.iter().flat_map(|t| t.params.iter().map(|p| p.name)).collect();
+        if !techniques
+            .iter()
+            .any(|t| t.params.iter().any(|p| p.name == key))
+        {
+            let mut valid: Vec<&str> = techniques
+                .iter()
+                .flat_map(|t| t.params.iter().map(|p| p.name))
+                .collect();
             valid.sort();
             valid.dedup();
             let names: Vec<&str> = techniques.iter().map(|t| t.name).collect();
             bail!(
                 "--set {s}: technique {} has no parameter \"{key}\"; valid: {}",
                 names.join(", "),
-                if valid.is_empty() { "(none)".to_string() } else { valid.join(", ") }
+                if valid.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    valid.join(", ")
+                }
             );
         }
     }
@@ -140,18 +150,23 @@ pub fn compare(gpu: &Gpu, scene: &Scene, opts: &CompareOptions) -> Result<Compar
     let tracer = Tracer::new(&scene.triangles_ws());
     let pb = bar(2 * h as u64, "tracing reference");
     let tick = || pb.inc(1);
-    let (reference_hard, rays_h) =
-        trace_frame(&tracer, &scene.lights, w as usize, &base.0, &base.1, Quantity::Hard, SEED, &tick);
-    let (reference_area, rays_a) = trace_frame(
+    let surfaces = Surfaces {
+        width: w as usize,
+        positions: &base.0,
+        normals: &base.1,
+    };
+    let (reference_hard, rays_h) = trace_frame(
         &tracer,
         &scene.lights,
-        w as usize,
-        &base.0,
-        &base.1,
-        Quantity::Area { samples: opts.samples },
+        surfaces,
+        Quantity::Hard,
         SEED,
         &tick,
     );
+    let area = Quantity::Area {
+        samples: opts.samples,
+    };
+    let (reference_area, rays_a) = trace_frame(&tracer, &scene.lights, surfaces, area, SEED, &tick);
     pb.finish_and_clear();
     let reference_ms = start.elapsed().as_secs_f64() * 1e3;
     if opts.verbose {
@@ -172,10 +187,15 @@ pub fn compare(gpu: &Gpu, scene: &Scene, opts: &CompareOptions) -> Result<Compar
     let image_hard = relight(&reference_hard)?;
     let image_area = relight(&reference_area)?;
 
-    let masks: Vec<Vec<bool>> = scene.lights.iter().map(|l| facing_mask(&base.0, &base.1, l)).collect();
+    let masks: Vec<Vec<bool>> = scene
+        .lights
+        .iter()
+        .map(|l| facing_mask(&base.0, &base.1, l))
+        .collect();
     let lights = scene.lights.len();
     let mut runs = Vec::new();
-    for ((info, params), (frame, wall_ms, gpu_ms)) in opts.techniques.iter().zip(params).zip(frames) {
+    for ((info, params), (frame, wall_ms, gpu_ms)) in opts.techniques.iter().zip(params).zip(frames)
+    {
         let (reference, ref_image) = match info.kind {
             ShadowKind::Hard => (&reference_hard, &image_hard),
             ShadowKind::Soft => (&reference_area, &image_area),
@@ -275,16 +295,26 @@ impl Comparison {
     /// Writes every technique's image, heat map and dump into `dir/<technique>/`, and the
     /// references beside them.
     pub fn write_dir(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create directory", dir.display()))?;
         let (w, h) = (self.width, self.height);
         let shape = [h as u64, w as u64, self.scene.lights.len() as u64];
-        write_npy_f32(&dir.join("reference_hard.npy"), &shape, &self.reference_hard)?;
-        write_npy_f32(&dir.join("reference_area.npy"), &shape, &self.reference_area)?;
+        write_npy_f32(
+            &dir.join("reference_hard.npy"),
+            &shape,
+            &self.reference_hard,
+        )?;
+        write_npy_f32(
+            &dir.join("reference_area.npy"),
+            &shape,
+            &self.reference_area,
+        )?;
         write_png_rgba8(&dir.join("reference_hard.png"), w, h, &self.image_hard)?;
         write_png_rgba8(&dir.join("reference_area.png"), w, h, &self.image_area)?;
         for r in &self.runs {
             let sub = dir.join(r.info.name);
-            std::fs::create_dir_all(&sub).with_context(|| format!("{}: cannot create directory", sub.display()))?;
+            std::fs::create_dir_all(&sub)
+                .with_context(|| format!("{}: cannot create directory", sub.display()))?;
             write_dump(&sub, &r.frame)?;
             write_png_rgba8(&sub.join("heatmap.png"), w, h, &r.heat_map)?;
         }
@@ -294,13 +324,23 @@ impl Comparison {
 
 /// The four dump files of a frame: position, normal, visibility (NPY) and image.png.
 pub fn write_dump(dir: &Path, frame: &FrameOutput) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create directory", dir.display()))?;
     let (h, w, l) = (frame.height as u64, frame.width as u64, frame.lights as u64);
     let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
-    write_npy_f32(&dir.join("position.npy"), &[h, w, 3], &flat(&frame.position))?;
+    write_npy_f32(
+        &dir.join("position.npy"),
+        &[h, w, 3],
+        &flat(&frame.position),
+    )?;
     write_npy_f32(&dir.join("normal.npy"), &[h, w, 3], &flat(&frame.normal))?;
     write_npy_f32(&dir.join("visibility.npy"), &[h, w, l], &frame.visibility)?;
-    write_png_rgba8(&dir.join("image.png"), frame.width, frame.height, &frame.color)
+    write_png_rgba8(
+        &dir.join("image.png"),
+        frame.width,
+        frame.height,
+        &frame.color,
+    )
 }
 
 pub fn write_json(path: &Path, v: &Value) -> Result<()> {

@@ -171,13 +171,14 @@ fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => compare_cmd(&args, cli.verbose),
         Command::Report(args) => report_cmd(&args, cli.verbose),
         Command::Bench {
-            what: BenchWhat::Reference {
-                scene,
-                width,
-                height,
-                samples,
-                json,
-            },
+            what:
+                BenchWhat::Reference {
+                    scene,
+                    width,
+                    height,
+                    samples,
+                    json,
+                },
         } => bench_cmd(&scene, width, height, samples, json.as_deref(), cli.verbose),
     }
 }
@@ -392,9 +393,17 @@ fn print_summary(c: &compare::Comparison) {
 fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
     check_size("width", a.width)?;
     check_size("height", a.height)?;
-    let specs = if a.scene.is_empty() { vec!["default".to_string()] } else { a.scene.clone() };
-    let scenes: Vec<Scene> = specs.iter().map(|s| load_scene_verbose(s, verbose)).collect::<Result<_>>()?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create directory", a.out.display()))?;
+    let specs = if a.scene.is_empty() {
+        vec!["default".to_string()]
+    } else {
+        a.scene.clone()
+    };
+    let scenes: Vec<Scene> = specs
+        .iter()
+        .map(|s| load_scene_verbose(s, verbose))
+        .collect::<Result<_>>()?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("{}: cannot create directory", a.out.display()))?;
     let gpu = open_gpu(verbose)?;
     let mut done = Vec::new();
     let mut all_json = Vec::new();
@@ -413,7 +422,10 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
             },
         )?;
         let mut dir = report::scene_dir(&scene.name);
-        while done.iter().any(|(d, _): &(String, compare::Comparison)| *d == dir) {
+        while done
+            .iter()
+            .any(|(d, _): &(String, compare::Comparison)| *d == dir)
+        {
             dir.push('_');
         }
         c.write_dir(&a.out.join(&dir))?;
@@ -423,13 +435,23 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
         print_summary(&c);
         done.push((dir, c));
     }
-    compare::write_json(&a.out.join("results.json"), &serde_json::Value::Array(all_json))?;
+    compare::write_json(
+        &a.out.join("results.json"),
+        &serde_json::Value::Array(all_json),
+    )?;
     report::write_index(&a.out, &done)?;
     eprintln!("wrote {}", a.out.join("index.html").display());
     Ok(())
 }
 
-fn bench_cmd(scenes: &[String], width: u32, height: u32, samples: u32, json: Option<&Path>, verbose: bool) -> Result<()> {
+fn bench_cmd(
+    scenes: &[String],
+    width: u32,
+    height: u32,
+    samples: u32,
+    json: Option<&Path>,
+    verbose: bool,
+) -> Result<()> {
     check_size("width", width)?;
     check_size("height", height)?;
     let mut specs: Vec<String> = scenes.to_vec();
@@ -437,7 +459,9 @@ fn bench_cmd(scenes: &[String], width: u32, height: u32, samples: u32, json: Opt
         specs.push("default".into());
         match bench::bunny_scene_path() {
             Some(p) => specs.push(p.display().to_string()),
-            None => eprintln!("bench: skipping the bunny (examples/bunny.toml or ../shared/models/stanford-bunny.obj not found)"),
+            None => eprintln!(
+                "bench: skipping the bunny (examples/bunny.toml or ../shared/models/stanford-bunny.obj not found)"
+            ),
         }
     }
     if let Some(j) = json {

@@ -24,7 +24,13 @@ fn num(x: f64, digits: usize) -> String {
 pub fn scene_dir(name: &str) -> String {
     let s: String = name
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     if s.is_empty() { "scene".into() } else { s }
 }
@@ -67,7 +73,7 @@ document.querySelectorAll('table.sortable').forEach(function (table) {
 
 /// Mean absolute visibility error against wall time, one dot per technique and light.
 fn scatter_svg(c: &Comparison) -> String {
-    let (w, h, pad) = (520.0, 300.0, 50.0);
+    let (w, h, pad) = (540.0, 300.0, 60.0);
     let pts: Vec<(String, f64, f64)> = c
         .runs
         .iter()
@@ -91,7 +97,10 @@ fn scatter_svg(c: &Comparison) -> String {
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-size="11">"#
     );
-    let _ = write!(s, r##"<rect x="0" y="0" width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##);
+    let _ = write!(
+        s,
+        r##"<rect x="0" y="0" width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##
+    );
     let _ = write!(
         s,
         r##"<line x1="{pad}" y1="{y0}" x2="{x1}" y2="{y0}" stroke="#333"/><line x1="{pad}" y1="{pad}" x2="{pad}" y2="{y0}" stroke="#333"/>"##,
@@ -185,7 +194,11 @@ fn scene_section(c: &Comparison, dir: &str, html: &mut String) {
                 "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{l}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
                 esc(r.info.name),
                 r.info.kind.name(),
-                if r.info.kind == penumbra_render::ShadowKind::Hard { "hard" } else { "area" },
+                if r.info.kind == penumbra_render::ShadowKind::Hard {
+                    "hard"
+                } else {
+                    "area"
+                },
                 num(s.wrong_pct, 2),
                 num(s.false_shadow_pct, 2),
                 num(s.false_light_pct, 2),
@@ -208,7 +221,11 @@ fn scene_section(c: &Comparison, dir: &str, html: &mut String) {
             k = r.info.kind.name(),
             desc = esc(r.info.description),
             d = esc(dir),
-            rk = if r.info.kind == penumbra_render::ShadowKind::Hard { "hard" } else { "area" },
+            rk = if r.info.kind == penumbra_render::ShadowKind::Hard {
+                "hard"
+            } else {
+                "area"
+            },
             p = esc(&params.join(" ")),
         );
         for (l, s) in r.scores.iter().enumerate() {
@@ -261,7 +278,7 @@ pub fn write_index(out: &Path, comparisons: &[(String, Comparison)]) -> Result<(
     for (dir, c) in comparisons {
         scene_section(c, dir, &mut html);
     }
-    let _ = write!(html, "<script>{SORT_JS}</script></body></html>\n");
+    let _ = writeln!(html, "<script>{SORT_JS}</script></body></html>");
     penumbra_metrics::write_atomic(&out.join("index.html"), |w| {
         use std::io::Write;
         w.write_all(html.as_bytes())?;

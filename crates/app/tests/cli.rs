@@ -156,6 +156,29 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["100000", "max_texture_dimension_2d"],
     );
     fails(&d, &["--set", "map_size=100000"], &["map_size", "16384"]);
+
+    // compare shares the loaders and parameter checks, and checks its own options.
+    let compare = |args: &[&str], needles: &[&str]| {
+        let mut full = vec![
+            "compare", "--json", "r.json", "--width", "64", "--height", "36",
+        ];
+        full.extend_from_slice(args);
+        let r = penumbra(&d, &full);
+        assert_ne!(r.code, 0, "{args:?}");
+        assert_eq!(r.stderr_lines.len(), 1, "{args:?}: {:?}", r.stderr_lines);
+        for n in needles {
+            assert!(
+                r.stderr_lines[0].contains(n),
+                "{:?} should mention {n}",
+                r.stderr_lines[0]
+            );
+        }
+        assert!(!d.join("r.json").exists());
+    };
+    compare(&["--technique", "nope"], &["nope", "shadow-map"]);
+    compare(&["--set", "radius=3"], &["radius", "bias, map_size"]);
+    compare(&["--samples", "0"], &["--samples 0"]);
+    compare(&["--scene", "missing-mesh.toml"], &["nothere.obj"]);
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -37,7 +37,13 @@ pub fn facing_mask(positions: &[[f32; 3]], normals: &[[f32; 3]], light: &Light) 
 }
 
 /// Scores light `l` of `lights` (pixel-major arrays with `lights` values per pixel).
-pub fn score(vis: &[f32], reference: &[f32], mask: &[bool], lights: usize, l: usize) -> VisibilityScore {
+pub fn score(
+    vis: &[f32],
+    reference: &[f32],
+    mask: &[bool],
+    lights: usize,
+    l: usize,
+) -> VisibilityScore {
     let mut s = VisibilityScore::default();
     let (mut abs_sum, mut pen_sum) = (0.0f64, 0.0f64);
     let (mut false_shadow, mut false_light) = (0usize, 0usize);
@@ -81,7 +87,13 @@ pub const FALSE_LIGHT_RGB: [u8; 3] = [20, 200, 240]; // cyan: lit where truth is
 
 /// An RGBA8 heat map: the lit image in dim grey, pixels wrong by more than 0.5 in full
 /// magenta (false shadow) or cyan (false light), smaller errors as proportionally faint tints.
-pub fn heat_map(image_rgba: &[u8], vis: &[f32], reference: &[f32], masks: &[Vec<bool>], lights: usize) -> Vec<u8> {
+pub fn heat_map(
+    image_rgba: &[u8],
+    vis: &[f32],
+    reference: &[f32],
+    masks: &[Vec<bool>],
+    lights: usize,
+) -> Vec<u8> {
     let n = image_rgba.len() / 4;
     let mut out = Vec::with_capacity(n * 4);
     for i in 0..n {
@@ -104,8 +116,16 @@ pub fn heat_map(image_rgba: &[u8], vis: &[f32], reference: &[f32], masks: &[Vec<
             }
         }
         if worst.abs() > 0.02 {
-            let c = if worst < 0.0 { FALSE_SHADOW_RGB } else { FALSE_LIGHT_RGB };
-            let a = if worst.abs() > WRONG_THRESHOLD { 1.0 } else { 0.25 + worst.abs() };
+            let c = if worst < 0.0 {
+                FALSE_SHADOW_RGB
+            } else {
+                FALSE_LIGHT_RGB
+            };
+            let a = if worst.abs() > WRONG_THRESHOLD {
+                1.0
+            } else {
+                0.25 + worst.abs()
+            };
             for k in 0..3 {
                 rgb[k] = rgb[k] * (1.0 - a) + c[k] as f32 * a;
             }
@@ -117,7 +137,11 @@ pub fn heat_map(image_rgba: &[u8], vis: &[f32], reference: &[f32], masks: &[Vec<
 
 /// Mean FLIP error between two sRGB RGBA8 images (reference first).
 pub fn flip_mean(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u32) -> f64 {
-    let rgb = |img: &[u8]| -> Vec<u8> { img.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
+    let rgb = |img: &[u8]| -> Vec<u8> {
+        img.chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect()
+    };
     let r = nv_flip::FlipImageRgb8::with_data(width, height, &rgb(reference_rgba));
     let t = nv_flip::FlipImageRgb8::with_data(width, height, &rgb(test_rgba));
     let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
@@ -146,7 +170,9 @@ mod tests {
 
     #[test]
     fn identical_images_have_zero_flip_and_different_ones_do_not() {
-        let a: Vec<u8> = (0..64 * 64).flat_map(|i| [(i % 251) as u8, 100, 50, 255]).collect();
+        let a: Vec<u8> = (0..64 * 64)
+            .flat_map(|i| [(i % 251) as u8, 100, 50, 255])
+            .collect();
         assert_eq!(flip_mean(&a, &a, 64, 64), 0.0);
         let mut b = a.clone();
         for p in b.chunks_exact_mut(4).take(2048) {

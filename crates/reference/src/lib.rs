@@ -46,7 +46,11 @@ pub struct Tracer {
 impl Tracer {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
         let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let diag = if bounds.is_empty() { 1.0 } else { bounds.extent().length().max(1e-6) };
+        let diag = if bounds.is_empty() {
+            1.0
+        } else {
+            bounds.extent().length().max(1e-6)
+        };
         let tris: Vec<Triangle> = triangles_ws
             .iter()
             .map(|t| Triangle {
@@ -82,7 +86,8 @@ impl Tracer {
     /// Bytes held by the BVH and its triangles.
     pub fn memory_bytes(&self) -> usize {
         let nodes = self.bvh.as_ref().map_or(0, |b| {
-            b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>() + b.primitive_indices.len() * 4
+            b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                + b.primitive_indices.len() * 4
         });
         nodes + self.tris.len() * size_of::<RtTriangle>()
     }
@@ -121,7 +126,11 @@ impl Tracer {
                 (d / len, len)
             }
         };
-        if self.occluded(o, dir, tmax) { 0.0 } else { 1.0 }
+        if self.occluded(o, dir, tmax) {
+            0.0
+        } else {
+            1.0
+        }
     }
 
     /// The fraction of the emitter, by solid angle, that `p` sees, from `samples` stratified
@@ -140,7 +149,11 @@ impl Tracer {
                 if light.radius <= 0.0 || dist <= light.radius {
                     return self.hard_visibility(light, p, n);
                 }
-                (d / dist, light.radius / dist, Some((light.position_ws, light.radius)))
+                (
+                    d / dist,
+                    light.radius / dist,
+                    Some((light.position_ws, light.radius)),
+                )
             }
         };
         if sin_max <= 0.0 || samples <= 1 {
@@ -156,7 +169,8 @@ impl Tracer {
             let cos_t = 1.0 - u * (1.0 - cos_max);
             let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
             let phi = std::f32::consts::TAU * v;
-            let dir = (t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t).normalize();
+            let dir =
+                (t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t).normalize();
             let tmax = match sphere {
                 Some((c, r)) => ray_sphere_near(o, dir, c, r).unwrap_or_else(|| (c - o).dot(dir)),
                 None => self.far,
@@ -170,7 +184,14 @@ impl Tracer {
 
     /// Obscurance W(p) = (1/π) ∫ ρ(d(p, ω)) cos θ dω over the hemisphere around `n`, estimated
     /// with `samples` cosine-weighted stratified rays (so W is the mean of ρ over them).
-    pub fn ambient_occlusion(&self, p: Vec3, n: Vec3, falloff: Falloff, samples: u32, seed: u64) -> f32 {
+    pub fn ambient_occlusion(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        falloff: Falloff,
+        samples: u32,
+        seed: u64,
+    ) -> f32 {
         let o = self.origin(p, n);
         let (t, b) = n.any_orthonormal_pair();
         let mut rng = Rng::new(seed);
@@ -193,11 +214,20 @@ impl Tracer {
 /// The obscurance falloff ρ(L): 0 at L = 0, rising to 1 at `l_max`, 1 beyond it and for no hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Falloff {
-    Step { l_max: f32 },
-    Linear { l_max: f32 },
-    Sqrt { l_max: f32 },
+    Step {
+        l_max: f32,
+    },
+    Linear {
+        l_max: f32,
+    },
+    Sqrt {
+        l_max: f32,
+    },
     /// 1 − e^(−τ L), cut to 1 at `l_max`.
-    Exp { l_max: f32, tau: f32 },
+    Exp {
+        l_max: f32,
+        tau: f32,
+    },
 }
 
 impl Falloff {
@@ -242,7 +272,10 @@ fn stratified(i: u32, n: u32, rng: &mut Rng) -> (f32, f32) {
     let k = (n as f32).sqrt().round() as u32;
     if k * k == n {
         let (a, b) = (i % k, i / k);
-        ((a as f32 + rng.next_f32()) / k as f32, (b as f32 + rng.next_f32()) / k as f32)
+        (
+            (a as f32 + rng.next_f32()) / k as f32,
+            (b as f32 + rng.next_f32()) / k as f32,
+        )
     } else {
         ((i as f32 + rng.next_f32()) / n as f32, rng.next_f32())
     }
@@ -259,7 +292,9 @@ impl Rng {
     }
     pub fn next_u32(&mut self) -> u32 {
         let old = self.0;
-        self.0 = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        self.0 = old
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
         let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xorshifted.rotate_right(rot)
@@ -284,19 +319,31 @@ pub enum Quantity {
     Area { samples: u32 },
 }
 
+/// The rasteriser's surface points of a frame: one position and normal per pixel (NaN where
+/// no surface), rows of `width` pixels.
+#[derive(Clone, Copy)]
+pub struct Surfaces<'a> {
+    pub width: usize,
+    pub positions: &'a [[f32; 3]],
+    pub normals: &'a [[f32; 3]],
+}
+
 /// Per-pixel reference visibility for a frame: `lights` values per pixel (pixel-major), NaN
 /// where there is no surface. Rows are traced in parallel; `progress` is called once per row
 /// finished (from several threads). Returns the values and the number of rays traced.
 pub fn trace_frame(
     tracer: &Tracer,
     lights: &[Light],
-    width: usize,
-    positions: &[[f32; 3]],
-    normals: &[[f32; 3]],
+    surfaces: Surfaces,
     quantity: Quantity,
     seed: u64,
     progress: &(dyn Fn() + Sync),
 ) -> (Vec<f32>, u64) {
+    let Surfaces {
+        width,
+        positions,
+        normals,
+    } = surfaces;
     let l = lights.len();
     let mut out = vec![f32::NAN; positions.len() * l];
     if l == 0 || width == 0 {
@@ -320,7 +367,11 @@ pub fn trace_frame(
                             tracer.hard_visibility(light, p, n)
                         }
                         Quantity::Area { samples } => {
-                            rays += if has_extent(light) && samples > 1 { samples as u64 } else { 1 };
+                            rays += if has_extent(light) && samples > 1 {
+                                samples as u64
+                            } else {
+                                1
+                            };
                             tracer.area_visibility(light, p, n, samples, pixel_seed(seed, i, li))
                         }
                     };
@@ -388,9 +439,18 @@ mod tests {
     #[test]
     fn bvh_agrees_with_brute_force_on_random_rays() {
         let scene = [
-            (Mesh::sphere(0.7, 24, 12), glam::Mat4::from_translation(Vec3::new(0.3, 1.0, 0.0))),
-            (Mesh::torus(0.8, 0.2, 24, 12), glam::Mat4::from_translation(Vec3::new(-0.5, 0.4, 0.5))),
-            (Mesh::cuboid(Vec3::splat(0.6), 1), glam::Mat4::from_translation(Vec3::new(0.8, 0.3, -0.8))),
+            (
+                Mesh::sphere(0.7, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(0.3, 1.0, 0.0)),
+            ),
+            (
+                Mesh::torus(0.8, 0.2, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(-0.5, 0.4, 0.5)),
+            ),
+            (
+                Mesh::cuboid(Vec3::splat(0.6), 1),
+                glam::Mat4::from_translation(Vec3::new(0.8, 0.3, -0.8)),
+            ),
             (Mesh::plane(6.0, 6.0, 1), glam::Mat4::IDENTITY),
         ];
         let tris = tris_of(&scene);
@@ -410,17 +470,26 @@ mod tests {
             assert_eq!(a, b, "ray {o} -> {target}");
             hits += a as u32;
         }
-        assert!(hits > 400 && hits < 3600, "a mix of hits and misses: {hits}");
+        assert!(
+            hits > 400 && hits < 3600,
+            "a mix of hits and misses: {hits}"
+        );
     }
 
     #[test]
     fn ao_of_a_point_on_an_open_plane_is_one() {
-        let tracer = Tracer::new(&tris_of(&[(Mesh::plane(4.0, 4.0, 1), glam::Mat4::IDENTITY)]));
+        let tracer = Tracer::new(&tris_of(&[(
+            Mesh::plane(4.0, 4.0, 1),
+            glam::Mat4::IDENTITY,
+        )]));
         for f in [
             Falloff::Step { l_max: 1.0 },
             Falloff::Linear { l_max: 1.0 },
             Falloff::Sqrt { l_max: 10.0 },
-            Falloff::Exp { l_max: 2.0, tau: 1.0 },
+            Falloff::Exp {
+                l_max: 2.0,
+                tau: 1.0,
+            },
         ] {
             let w = tracer.ambient_occlusion(Vec3::new(0.3, 0.0, -0.2), Vec3::Y, f, 256, 1);
             assert_eq!(w, 1.0, "{f:?}");
@@ -428,9 +497,18 @@ mod tests {
         // A point on the floor of a box-shaped pit is not: walls within l_max occlude.
         let pit = tris_of(&[
             (Mesh::plane(4.0, 4.0, 1), glam::Mat4::IDENTITY),
-            (Mesh::cuboid(Vec3::new(0.1, 2.0, 4.0), 1), glam::Mat4::from_translation(Vec3::new(0.3, 1.0, 0.0))),
+            (
+                Mesh::cuboid(Vec3::new(0.1, 2.0, 4.0), 1),
+                glam::Mat4::from_translation(Vec3::new(0.3, 1.0, 0.0)),
+            ),
         ]);
-        let w = Tracer::new(&pit).ambient_occlusion(Vec3::ZERO, Vec3::Y, Falloff::Step { l_max: 5.0 }, 256, 1);
+        let w = Tracer::new(&pit).ambient_occlusion(
+            Vec3::ZERO,
+            Vec3::Y,
+            Falloff::Step { l_max: 5.0 },
+            256,
+            1,
+        );
         assert!(w < 0.9, "{w}");
     }
 
@@ -449,10 +527,16 @@ mod tests {
         let r_umbra = ground((ro - rl) / d);
         let r_pen = ground((rl + ro) / d);
         let hard_edge = ground(ro / d);
-        assert!(r_umbra < hard_edge && hard_edge < r_pen, "{r_umbra} {hard_edge} {r_pen}");
+        assert!(
+            r_umbra < hard_edge && hard_edge < r_pen,
+            "{r_umbra} {hard_edge} {r_pen}"
+        );
 
         let tracer = Tracer::new(&tris_of(&[
-            (Mesh::sphere(ro, 128, 64), glam::Mat4::from_translation(Vec3::new(0.0, ho, 0.0))),
+            (
+                Mesh::sphere(ro, 128, 64),
+                glam::Mat4::from_translation(Vec3::new(0.0, ho, 0.0)),
+            ),
             (Mesh::plane(20.0, 20.0, 1), glam::Mat4::IDENTITY),
         ]));
         let light = point_light(Vec3::new(0.0, hl, 0.0), rl);
@@ -466,17 +550,29 @@ mod tests {
             assert_eq!(vis(r), 1.0, "lit at r = {r} (penumbra radius {r_pen})");
         }
         let mid = vis(0.5 * (r_umbra + r_pen));
-        assert!(mid > 0.2 && mid < 0.8, "half-way across the penumbra: {mid}");
+        assert!(
+            mid > 0.2 && mid < 0.8,
+            "half-way across the penumbra: {mid}"
+        );
         // Monotone across the penumbra (within the estimator's noise of a few samples).
         let mut last = 0.0;
         for k in 0..=10 {
             let v = vis(r_umbra + (r_pen - r_umbra) * k as f32 / 10.0);
-            assert!(v >= last - 0.02, "not monotone at step {k}: {v} after {last}");
+            assert!(
+                v >= last - 0.02,
+                "not monotone at step {k}: {v} after {last}"
+            );
             last = v;
         }
         // The hard reference sees only the centre: lit exactly outside the point-light shadow.
-        assert_eq!(tracer.hard_visibility(&light, Vec3::new(hard_edge - 0.02, 0.0, 0.0), Vec3::Y), 0.0);
-        assert_eq!(tracer.hard_visibility(&light, Vec3::new(hard_edge + 0.02, 0.0, 0.0), Vec3::Y), 1.0);
+        assert_eq!(
+            tracer.hard_visibility(&light, Vec3::new(hard_edge - 0.02, 0.0, 0.0), Vec3::Y),
+            0.0
+        );
+        assert_eq!(
+            tracer.hard_visibility(&light, Vec3::new(hard_edge + 0.02, 0.0, 0.0), Vec3::Y),
+            1.0
+        );
     }
 
     /// A sun of angular radius θ behind the straight edge of a large plane: the visible part of
@@ -511,15 +607,19 @@ mod tests {
             let expect = ((-x).acos() + x * (1.0 - x * x).sqrt()) / std::f32::consts::PI;
             // 4096 stratified samples: the segment's boundary crosses ~64 strata, each off
             // by at most one sample: error < 64/4096 ≈ 0.016.
-            assert!((v - expect).abs() < 0.02, "x = {x}: traced {v}, closed form {expect}");
+            assert!(
+                (v - expect).abs() < 0.02,
+                "x = {x}: traced {v}, closed form {expect}"
+            );
         }
     }
 
     #[test]
     fn the_same_seed_gives_the_same_numbers() {
-        let tracer = Tracer::new(&tris_of(&[
-            (Mesh::sphere(0.5, 32, 16), glam::Mat4::from_translation(Vec3::new(0.0, 1.0, 0.0))),
-        ]));
+        let tracer = Tracer::new(&tris_of(&[(
+            Mesh::sphere(0.5, 32, 16),
+            glam::Mat4::from_translation(Vec3::new(0.0, 1.0, 0.0)),
+        )]));
         let l = point_light(Vec3::new(0.0, 3.0, 0.0), 0.4);
         let a = tracer.area_visibility(&l, Vec3::new(0.3, 0.0, 0.0), Vec3::Y, 64, 5);
         let b = tracer.area_visibility(&l, Vec3::new(0.3, 0.0, 0.0), Vec3::Y, 64, 5);

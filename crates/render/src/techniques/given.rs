@@ -53,14 +53,23 @@ impl Technique for GivenVisibility {
                 .flat_map(|i| {
                     let v = self.visibility[i * lights + l];
                     let v = if v.is_nan() { 1.0 } else { v };
-                    [half::f16::from_f32(v), half::f16::ZERO, half::f16::ZERO, half::f16::ONE]
+                    [
+                        half::f16::from_f32(v),
+                        half::f16::ZERO,
+                        half::f16::ZERO,
+                        half::f16::ONE,
+                    ]
                 })
                 .collect();
             ctx.gpu.queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture: &tex,
                     mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y: 0, z: l as u32 },
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: l as u32,
+                    },
                     aspect: wgpu::TextureAspect::All,
                 },
                 bytemuck::cast_slice(&texels),

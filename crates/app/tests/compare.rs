@@ -1,0 +1,288 @@
+//! End-to-end tests of `penumbra compare` and `penumbra report` on the default scene.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use glam::Vec3;
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("penumbra-cmp-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("tmp dir");
+    d
+}
+
+fn run(dir: &Path, args: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("json file")).expect("valid json")
+}
+
+fn result<'a>(j: &'a serde_json::Value, technique: &str) -> &'a serde_json::Value {
+    j["results"]
+        .as_array()
+        .expect("results")
+        .iter()
+        .find(|r| r["technique"] == technique)
+        .unwrap_or_else(|| panic!("no result for {technique}"))
+}
+
+/// The acceptance run: 640×360, every technique, a 2048² map.
+#[test]
+fn compare_all_scores_none_and_shadow_map_as_documented() {
+    let d = tmpdir("all");
+    run(
+        &d,
+        &[
+            "compare",
+            "--scene",
+            "default",
+            "--technique",
+            "all",
+            "--json",
+            "r.json",
+            "--out-dir",
+            "out",
+        ],
+    );
+    let j = json(&d.join("r.json"));
+    for key in ["scene", "width", "height", "backend", "adapter", "results"] {
+        assert!(!j[key].is_null(), "top-level field {key}");
+    }
+    assert_eq!(j["width"], 640);
+    for r in j["results"].as_array().expect("results") {
+        for key in [
+            "technique",
+            "params",
+            "light",
+            "reference",
+            "wrong_pct",
+            "false_shadow_pct",
+            "false_light_pct",
+            "mae",
+            "penumbra_mae",
+            "flip_mean",
+            "wall_ms",
+            "gpu_ms",
+        ] {
+            assert!(r.get(key).is_some(), "result field {key} in {r}");
+        }
+        let (w, s, l) = (
+            r["wrong_pct"].as_f64(),
+            r["false_shadow_pct"].as_f64(),
+            r["false_light_pct"].as_f64(),
+        );
+        assert!(
+            (w.expect("w") - s.expect("s") - l.expect("l")).abs() < 1e-9,
+            "wrong = false shadow + false light"
+        );
+    }
+    let none = result(&j, "none");
+    let sm = result(&j, "shadow-map");
+    assert_eq!(sm["reference"], "hard");
+    assert_eq!(sm["params"]["map_size"], 2048);
+    // `none` misses every cast shadow the light faces: in the default scene a few percent of
+    // the lit-facing pixels, all of them false light.
+    let none_fl = none["false_light_pct"].as_f64().expect("number");
+    assert!(none_fl > 3.0 && none["false_shadow_pct"] == 0.0, "{none}");
+    // The shadow map with its default bias gets all but a sliver right (the acceptance bound).
+    let sm_wrong = sm["wrong_pct"].as_f64().expect("number");
+    assert!(sm_wrong < 3.0, "shadow-map wrong_pct {sm_wrong}");
+    assert!(sm_wrong < none_fl / 3.0);
+    for f in [
+        "reference_hard.npy",
+        "reference_area.npy",
+        "reference_hard.png",
+        "reference_area.png",
+        "shadow-map/image.png",
+        "shadow-map/heatmap.png",
+        "shadow-map/position.npy",
+        "shadow-map/normal.npy",
+        "shadow-map/visibility.npy",
+        "none/heatmap.png",
+    ] {
+        assert!(d.join("out").join(f).exists(), "{f}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn zero_bias_shows_acne_as_false_shadow() {
+    let d = tmpdir("acne");
+    let args = |bias: &str, out: &str| -> Vec<String> {
+        [
+            "compare",
+            "--technique",
+            "shadow-map",
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--samples",
+            "4",
+            "--json",
+            out,
+            "--set",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([format!("bias={bias}")])
+        .collect()
+    };
+    let a: Vec<String> = args("0.05", "a.json");
+    let b: Vec<String> = args("0", "b.json");
+    run(&d, &a.iter().map(String::as_str).collect::<Vec<_>>());
+    run(&d, &b.iter().map(String::as_str).collect::<Vec<_>>());
+    let fs = |f: &str| {
+        result(&json(&d.join(f)), "shadow-map")["false_shadow_pct"]
+            .as_f64()
+            .expect("number")
+    };
+    let (good, acne) = (fs("a.json"), fs("b.json"));
+    // Self-shadowing everywhere the equal test flips: an order of magnitude, not a few pixels.
+    assert!(
+        acne > 5.0 * good && acne > 10.0,
+        "bias 0: {acne} % vs default: {good} %"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Möller–Trumbore over every triangle of the scene: an independent ray cast.
+fn brute_occluded(tris: &[[Vec3; 3]], o: Vec3, d: Vec3, tmax: f32) -> bool {
+    tris.iter().any(|[a, b, c]| {
+        let (e1, e2) = (*b - *a, *c - *a);
+        let pv = d.cross(e2);
+        let det = e1.dot(pv);
+        if det.abs() < 1e-12 {
+            return false;
+        }
+        let inv = 1.0 / det;
+        let tv = o - *a;
+        let u = tv.dot(pv) * inv;
+        let qv = tv.cross(e1);
+        let v = d.dot(qv) * inv;
+        let t = e2.dot(qv) * inv;
+        u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tmax
+    })
+}
+
+#[test]
+fn reference_hard_agrees_with_a_brute_force_ray_cast() {
+    let d = tmpdir("brute");
+    run(
+        &d,
+        &[
+            "compare",
+            "--technique",
+            "none",
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--samples",
+            "4",
+            "--json",
+            "r.json",
+            "--out-dir",
+            "out",
+        ],
+    );
+    let (shape, hard) =
+        penumbra_metrics::read_npy_f32(&d.join("out/reference_hard.npy")).expect("npy");
+    assert_eq!(shape, vec![180, 320, 1]);
+    let (_, pos) = penumbra_metrics::read_npy_f32(&d.join("out/none/position.npy")).expect("npy");
+    let (_, nrm) = penumbra_metrics::read_npy_f32(&d.join("out/none/normal.npy")).expect("npy");
+    let scene = penumbra_scene::load_scene("default").expect("scene");
+    let tris = scene.triangles_ws();
+    let light = &scene.lights[0];
+    // Same ray offset as the reference documents: 1e-4 of the scene's diagonal.
+    let eps = scene.bounds_ws().extent().length() * 1e-4;
+    let mut rng = 12345u64;
+    let (mut checked, mut shadowed, mut disagree) = (0, 0, 0);
+    while checked < 400 {
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let i = (rng >> 33) as usize % hard.len();
+        if hard[i].is_nan() {
+            continue;
+        }
+        let p = Vec3::from_slice(&pos[3 * i..3 * i + 3]);
+        let n = Vec3::from_slice(&nrm[3 * i..3 * i + 3]);
+        let o = p + n * eps;
+        let to = light.position_ws - o;
+        let blocked = brute_occluded(&tris, o, to.normalize(), to.length());
+        checked += 1;
+        shadowed += blocked as u32;
+        if blocked != (hard[i] == 0.0) {
+            disagree += 1;
+        }
+    }
+    assert!(
+        shadowed > 10,
+        "the sample includes shadowed pixels: {shadowed}"
+    );
+    // Two independent intersection routines may split a ray that grazes a shared edge
+    // exactly; 400 random pixels should not contain one.
+    assert_eq!(disagree, 0, "{disagree} of {checked} pixels disagree");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn report_writes_an_offline_page_with_all_its_images() {
+    let d = tmpdir("report");
+    run(
+        &d,
+        &[
+            "report",
+            "--out",
+            "rep",
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--samples",
+            "4",
+        ],
+    );
+    let html = std::fs::read_to_string(d.join("rep/index.html")).expect("index.html");
+    assert!(
+        !html.contains("src=\"http") && !html.contains("href=\"http"),
+        "no network links"
+    );
+    let mut images = 0;
+    for part in html.split("src=\"").skip(1) {
+        let src = &part[..part.find('"').expect("closing quote")];
+        assert!(d.join("rep").join(src).exists(), "missing image {src}");
+        images += 1;
+    }
+    // Two references plus image and heat map for each of the techniques.
+    let techniques = penumbra_render_names();
+    assert_eq!(images, 2 + 2 * techniques, "{images} images");
+    assert!(html.contains("<svg") && html.contains("sortable"));
+    let all = json(&d.join("rep/results.json"));
+    assert_eq!(all.as_array().map(|a| a.len()), Some(1));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+fn penumbra_render_names() -> usize {
+    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
+        .arg("list")
+        .output()
+        .expect("list");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter(|l| !l.starts_with(' '))
+        .count()
+}
