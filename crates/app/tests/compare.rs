@@ -158,25 +158,6 @@ fn zero_bias_shows_acne_as_false_shadow() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// Möller–Trumbore over every triangle of the scene: an independent ray cast.
-fn brute_occluded(tris: &[[Vec3; 3]], o: Vec3, d: Vec3, tmax: f32) -> bool {
-    tris.iter().any(|[a, b, c]| {
-        let (e1, e2) = (*b - *a, *c - *a);
-        let pv = d.cross(e2);
-        let det = e1.dot(pv);
-        if det.abs() < 1e-12 {
-            return false;
-        }
-        let inv = 1.0 / det;
-        let tv = o - *a;
-        let u = tv.dot(pv) * inv;
-        let qv = tv.cross(e1);
-        let v = d.dot(qv) * inv;
-        let t = e2.dot(qv) * inv;
-        u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tmax
-    })
-}
-
 #[test]
 fn reference_hard_agrees_with_a_brute_force_ray_cast() {
     let d = tmpdir("brute");
@@ -222,7 +203,9 @@ fn reference_hard_agrees_with_a_brute_force_ray_cast() {
         let n = Vec3::from_slice(&nrm[3 * i..3 * i + 3]);
         let o = p + n * eps;
         let to = light.position_ws - o;
-        let blocked = brute_occluded(&tris, o, to.normalize(), to.length());
+        // An independent ray cast: every triangle tested, no BVH.
+        let blocked =
+            penumbra_reference::brute_force_occluded(&tris, o, to.normalize(), to.length());
         checked += 1;
         shadowed += blocked as u32;
         if blocked != (hard[i] == 0.0) {

@@ -384,6 +384,26 @@ pub fn trace_frame(
     (out, rays)
 }
 
+/// Möller–Trumbore against every triangle, no acceleration structure: the test oracle the
+/// BVH's answers are checked against (slow: O(triangles) per ray).
+pub fn brute_force_occluded(tris: &[[Vec3; 3]], o: Vec3, d: Vec3, tmax: f32) -> bool {
+    tris.iter().any(|[a, b, c]| {
+        let (e1, e2) = (*b - *a, *c - *a);
+        let pv = d.cross(e2);
+        let det = e1.dot(pv);
+        if det.abs() < 1e-12 {
+            return false;
+        }
+        let inv = 1.0 / det;
+        let tv = o - *a;
+        let u = tv.dot(pv) * inv;
+        let qv = tv.cross(e1);
+        let v = d.dot(qv) * inv;
+        let t = e2.dot(qv) * inv;
+        u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tmax
+    })
+}
+
 pub fn has_extent(light: &Light) -> bool {
     match light.kind {
         LightKind::Directional => light.angular_radius_deg > 0.0,
@@ -417,25 +437,6 @@ mod tests {
         }
     }
 
-    /// Möller–Trumbore against every triangle: the brute-force answer the BVH must match.
-    fn brute_occluded(tris: &[[Vec3; 3]], o: Vec3, d: Vec3, tmax: f32) -> bool {
-        tris.iter().any(|[a, b, c]| {
-            let (e1, e2) = (*b - *a, *c - *a);
-            let pv = d.cross(e2);
-            let det = e1.dot(pv);
-            if det.abs() < 1e-12 {
-                return false;
-            }
-            let inv = 1.0 / det;
-            let tv = o - *a;
-            let u = tv.dot(pv) * inv;
-            let qv = tv.cross(e1);
-            let v = d.dot(qv) * inv;
-            let t = e2.dot(qv) * inv;
-            u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tmax
-        })
-    }
-
     #[test]
     fn bvh_agrees_with_brute_force_on_random_rays() {
         let scene = [
@@ -464,7 +465,7 @@ mod tests {
             let d = (target - o).normalize();
             let tmax = o.distance(target);
             let a = tracer.occluded(o, d, tmax);
-            let b = brute_occluded(&tris, o, d, tmax);
+            let b = brute_force_occluded(&tris, o, d, tmax);
             // Rays that graze an edge within float noise may legitimately differ; none here
             // should, as the endpoints are random: demand exact agreement.
             assert_eq!(a, b, "ray {o} -> {target}");

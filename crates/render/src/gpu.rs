@@ -150,6 +150,26 @@ impl Gpu {
             })
     }
 
+    /// Maps a `MAP_READ` buffer (after the work writing it was submitted), copies it out and
+    /// unmaps it again.
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, RenderError> {
+        let slice = buffer.slice(..);
+        let (tx, rx) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|_| RenderError::Gpu("read-back callback never ran".into()))?
+            .map_err(|e| RenderError::Gpu(format!("read-back failed: {e}")))?;
+        let out = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Gpu(format!("read-back mapping failed: {e}")))?
+            .to_vec();
+        buffer.unmap();
+        Ok(out)
+    }
+
     /// Blocks until all submitted work is done.
     pub fn wait(&self) -> Result<(), RenderError> {
         self.device
@@ -228,27 +248,13 @@ impl Readback {
     /// Maps the buffer (after the copy was submitted) and returns tightly packed rows,
     /// row 0 at the top of the image.
     pub fn finish(self, gpu: &Gpu) -> Result<Vec<u8>, RenderError> {
-        let slice = self.buffer.slice(..);
-        let (tx, rx) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.wait()?;
-        rx.recv()
-            .map_err(|_| RenderError::Gpu("read-back callback never ran".into()))?
-            .map_err(|e| RenderError::Gpu(format!("read-back failed: {e}")))?;
+        let data = gpu.read_buffer(&self.buffer)?;
         let row = (self.width * self.bytes_per_pixel) as usize;
         let mut out = Vec::with_capacity(row * self.height as usize);
-        {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| RenderError::Gpu(format!("read-back mapping failed: {e}")))?;
-            for y in 0..self.height as usize {
-                let start = y * self.padded_row as usize;
-                out.extend_from_slice(&data[start..start + row]);
-            }
+        for y in 0..self.height as usize {
+            let start = y * self.padded_row as usize;
+            out.extend_from_slice(&data[start..start + row]);
         }
-        self.buffer.unmap();
         Ok(out)
     }
 }

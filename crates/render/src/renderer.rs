@@ -88,23 +88,8 @@ impl GpuTimer {
         enc.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
     }
     fn read_ms(self, gpu: &Gpu) -> Result<f64, RenderError> {
-        let slice = self.read.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.wait()?;
-        rx.recv()
-            .map_err(|_| RenderError::Gpu("timestamp read-back never ran".into()))?
-            .map_err(|e| RenderError::Gpu(format!("timestamp read-back failed: {e}")))?;
-        let t: [u64; 2] = {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| RenderError::Gpu(format!("timestamp mapping failed: {e}")))?;
-            let v: &[u64] = bytemuck::cast_slice(&data);
-            [v[0], v[1]]
-        };
-        self.read.unmap();
+        let bytes = gpu.read_buffer(&self.read)?;
+        let t: &[u64] = bytemuck::cast_slice(&bytes);
         Ok(t[1].saturating_sub(t[0]) as f64 * self.period_ns as f64 * 1e-6)
     }
 }
