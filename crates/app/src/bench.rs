@@ -51,7 +51,7 @@ pub fn bench_scene(
         .iter()
         .find(|t| t.name == "none")
         .expect("none is registered");
-    let mut t = (none.create)(gpu, &renderer.layouts, &Params::default())?;
+    let mut t = none.build(gpu, &renderer.layouts, &Params::default())?;
     let frame = renderer.render(gpu, &sg, t.as_mut(), width, height)?;
     let tris = scene.triangles_ws();
     let start = Instant::now();

@@ -123,7 +123,7 @@ pub fn compare(gpu: &Gpu, scene: &Scene, opts: &CompareOptions) -> Result<Compar
     let mut frames = Vec::new();
     for (info, p) in opts.techniques.iter().zip(&params) {
         pb.set_message(format!("rendering {}", info.name));
-        let mut t = (info.create)(gpu, &renderer.layouts, p)?;
+        let mut t = info.build(gpu, &renderer.layouts, p)?;
         let mut frame = renderer.render(gpu, &scene_gpu, t.as_mut(), w, h)?; // warm-up
         let (mut wall, mut gpu_ms) = (f64::INFINITY, None::<f64>);
         for _ in 0..2 {

@@ -277,7 +277,7 @@ fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
     gpu.check_texture_size("--width/--height", a.width, a.height)?;
     let renderer = Renderer::new(&gpu);
     let scene_gpu = SceneGpu::new(&gpu, &scene);
-    let mut technique = (info.create)(&gpu, &renderer.layouts, &params)?;
+    let mut technique = info.build(&gpu, &renderer.layouts, &params)?;
     let frame = renderer.render(&gpu, &scene_gpu, technique.as_mut(), a.width, a.height)?;
     if verbose {
         eprintln!("frame: {:.1} ms wall", frame.wall_ms);

@@ -146,7 +146,11 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["--technique", "raytrace-magic"],
         &["raytrace-magic", "none, shadow-map"],
     );
-    fails(&d, &["--set", "bais=0.1"], &["bais", "map_size, bias"]);
+    fails(
+        &d,
+        &["--set", "bais=0.1"],
+        &["bais", "map_size, bias, slope_bias"],
+    );
     fails(&d, &["--set", "bias=nan"], &["bias", "finite"]);
     fails(&d, &["--width", "0"], &["--width", "at least 1"]);
     fails(&d, &["--height", "0"], &["--height", "at least 1"]);
@@ -176,7 +180,10 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         assert!(!d.join("r.json").exists());
     };
     compare(&["--technique", "nope"], &["nope", "shadow-map"]);
-    compare(&["--set", "radius=3"], &["radius", "bias, map_size"]);
+    compare(
+        &["--set", "frobnicate=3"],
+        &["frobnicate", "bias, blocker_samples"],
+    );
     compare(&["--samples", "0"], &["--samples 0"]);
     compare(&["--scene", "missing-mesh.toml"], &["nothere.obj"]);
     std::fs::remove_dir_all(&d).ok();

@@ -120,30 +120,28 @@ fn compare_all_scores_none_and_shadow_map_as_documented() {
 #[test]
 fn zero_bias_shows_acne_as_false_shadow() {
     let d = tmpdir("acne");
-    let args = |bias: &str, out: &str| -> Vec<String> {
-        [
-            "compare",
-            "--technique",
-            "shadow-map",
-            "--width",
-            "320",
-            "--height",
-            "180",
-            "--samples",
-            "4",
-            "--json",
-            out,
-            "--set",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .chain([format!("bias={bias}")])
-        .collect()
-    };
-    let a: Vec<String> = args("0.05", "a.json");
-    let b: Vec<String> = args("0", "b.json");
-    run(&d, &a.iter().map(String::as_str).collect::<Vec<_>>());
-    run(&d, &b.iter().map(String::as_str).collect::<Vec<_>>());
+    let base = [
+        "compare",
+        "--technique",
+        "shadow-map",
+        "--width",
+        "320",
+        "--height",
+        "180",
+        "--samples",
+        "4",
+    ];
+    run(&d, &[&base[..], &["--json", "a.json"]].concat());
+    // Every cure zeroed: constant bias, slope-scaled bias, normal offset.
+    let zero = [
+        "--set",
+        "bias=0",
+        "--set",
+        "slope_bias=0",
+        "--set",
+        "normal_offset=0",
+    ];
+    run(&d, &[&base[..], &zero, &["--json", "b.json"]].concat());
     let fs = |f: &str| {
         result(&json(&d.join(f)), "shadow-map")["false_shadow_pct"]
             .as_f64()
@@ -153,7 +151,7 @@ fn zero_bias_shows_acne_as_false_shadow() {
     // Self-shadowing everywhere the equal test flips: an order of magnitude, not a few pixels.
     assert!(
         acne > 5.0 * good && acne > 10.0,
-        "bias 0: {acne} % vs default: {good} %"
+        "no bias: {acne} % vs defaults: {good} %"
     );
     std::fs::remove_dir_all(&d).ok();
 }

@@ -23,6 +23,9 @@ pub struct Gpu {
     pub depth_stencil_format: wgpu::TextureFormat,
     /// Timestamp queries are available (inside and between passes).
     pub timestamps: bool,
+    /// The first GPU validation error since the last [`Gpu::check`] (wgpu reports them
+    /// asynchronously; by default it would panic).
+    errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 /// Help printed when no adapter could be found.
@@ -96,6 +99,20 @@ impl Gpu {
             trace: wgpu::Trace::Off,
         }))
         .map_err(|e| RenderError::Gpu(format!("cannot open device on {}: {e}", info.name)))?;
+        let errors = std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
+        let sink = errors.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut slot) = sink.lock()
+                && slot.is_none()
+            {
+                *slot = Some(
+                    e.to_string()
+                        .split_whitespace()
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                );
+            }
+        }));
         let depth_stencil_format =
             if required_features.contains(wgpu::Features::DEPTH32FLOAT_STENCIL8) {
                 wgpu::TextureFormat::Depth32FloatStencil8
@@ -118,6 +135,7 @@ impl Gpu {
             device,
             queue,
             depth_stencil_format,
+            errors,
         })
     }
 
@@ -170,12 +188,26 @@ impl Gpu {
         Ok(out)
     }
 
+    /// Fails with the first GPU error reported since the last check (a shader the driver
+    /// refused, a limit exceeded), naming the adapter.
+    pub fn check(&self, what: &str) -> Result<(), RenderError> {
+        let taken = self.errors.lock().ok().and_then(|mut e| e.take());
+        match taken {
+            Some(e) => Err(RenderError::Gpu(format!(
+                "{what} on {} ({}): {e}",
+                self.summary.name, self.summary.backend
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// Blocks until all submitted work is done.
     pub fn wait(&self) -> Result<(), RenderError> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| RenderError::Gpu(format!("device poll failed: {e}")))
+            .map_err(|e| RenderError::Gpu(format!("device poll failed: {e}")))?;
+        self.check("GPU work")
     }
 }
 

@@ -467,6 +467,7 @@ impl Renderer {
             visibility_texture: &visibility,
         };
         technique.prepare(&ctx)?;
+        gpu.check("preparing the technique")?;
         // GPU time of the technique's own passes, from timestamps around them.
         let timer = gpu.timestamps.then(|| GpuTimer::new(gpu));
         if let Some(t) = &timer {
@@ -513,6 +514,7 @@ impl Renderer {
         let rb_vis: Vec<Readback> = (0..lights as u32)
             .map(|l| Readback::record(gpu, &mut enc, &visibility, l))
             .collect();
+        gpu.check("recording the frame")?;
         gpu.queue.submit([enc.finish()]);
 
         let color_px = rb_color.finish(gpu)?;

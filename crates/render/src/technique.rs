@@ -42,6 +42,21 @@ pub struct TechniqueInfo {
     pub shaders: fn() -> Vec<(&'static str, String)>,
 }
 
+impl TechniqueInfo {
+    /// Creates the technique; GPU errors (a shader the driver refused) become an error that
+    /// names the technique.
+    pub fn build(
+        &self,
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        params: &Params,
+    ) -> Result<Box<dyn Technique>, RenderError> {
+        let t = (self.create)(gpu, layouts, params)?;
+        gpu.check(&format!("creating technique {}", self.name))?;
+        Ok(t)
+    }
+}
+
 pub fn find_technique(name: &str) -> Result<&'static TechniqueInfo, RenderError> {
     crate::REGISTRY
         .iter()

@@ -45,7 +45,9 @@ fn render(scene: &penumbra_scene::Scene, technique: &str, sets: &[&str]) -> Fram
     let params = Params::from_sets(info.name, info.params, &sets).expect("params");
     let renderer = Renderer::new(&gpu);
     let sg = SceneGpu::new(&gpu, scene);
-    let mut t = (info.create)(&gpu, &renderer.layouts, &params).expect("create");
+    let mut t = info
+        .build(&gpu, &renderer.layouts, &params)
+        .expect("create");
     renderer
         .render(&gpu, &sg, t.as_mut(), 256, 256)
         .expect("render")

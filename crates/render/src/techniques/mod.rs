@@ -1,14 +1,17 @@
 //! The registry: one module per technique, one entry each here.
 
 pub mod given;
+pub mod map_family;
 pub mod none;
+pub mod pcf;
+pub mod pcss;
 pub mod shadow_map;
 
 use crate::technique::TechniqueInfo;
 
-pub static REGISTRY: &[TechniqueInfo] = &[none::INFO, shadow_map::INFO];
+pub static REGISTRY: &[TechniqueInfo] = &[none::INFO, shadow_map::INFO, pcf::INFO, pcss::INFO];
 
 /// Structs the techniques share with their WGSL, for the layout test.
 pub fn shared_structs() -> Vec<(&'static str, usize)> {
-    vec![("ShadowLight", size_of::<shadow_map::ShadowLightGpu>())]
+    vec![("ShadowLight", size_of::<map_family::ShadowLightGpu>())]
 }

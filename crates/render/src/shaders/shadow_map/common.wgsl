@@ -1,0 +1,181 @@
+// Shared by the shadow-map family (shadow-map, pcf, pcss): which texel of which map a surface
+// point reads, and the biases that keep it from shadowing itself.
+
+struct ShadowLight {
+    view_proj: mat4x4<f32>,
+    // x: 1 for a perspective light frustum, 0 for orthographic; y: near; z: far;
+    // w: constant bias, world units along the light's view axis
+    params: vec4<f32>,
+    // x: map size in texels; y: slope bias (texels × tan θ); z: normal offset (texels);
+    // w: world size of one texel at unit distance (perspective) or anywhere (orthographic)
+    texel: vec4<f32>,
+    // technique-specific: pcf (samples, radius in texels, pattern, -),
+    // pcss (blocker samples, filter samples, light radius or tan of angular radius, max texels)
+    kernel: vec4<f32>,
+    // xyz: light position (w = 1) or the direction it travels (w = 0)
+    light_ws: vec4<f32>,
+};
+
+// Group 2: the light (depth pass and visibility pass). Group 3: its map (visibility pass only:
+// the depth pass writes it).
+@group(2) @binding(0) var<uniform> shadow_light: ShadowLight;
+@group(3) @binding(0) var shadow_map: texture_depth_2d;
+// Nearest-texel comparisons; bilinear (the hardware 2×2 filter) for pcf's `hardware` pattern.
+@group(3) @binding(1) var shadow_cmp: sampler_comparison;
+
+// Depth pass: only the light's clip position.
+@vertex
+fn vs_depth(v: SceneVertex) -> @builtin(position) vec4<f32> {
+    return shadow_light.view_proj * vec4<f32>(v.position_ws, 1.0);
+}
+
+fn is_perspective() -> bool {
+    return shadow_light.params.x > 0.5;
+}
+
+// World size of one map texel at view depth d.
+fn texel_world(d: f32) -> f32 {
+    return select(shadow_light.texel.w, shadow_light.texel.w * d, is_perspective());
+}
+
+// The depth a point at view depth `d` stores: glam's perspective_rh with depth in [0, 1] gives
+// ndc_z = f (d - n) / (d (f - n)); orthographic gives (d - n) / (f - n).
+fn depth_of(d: f32) -> f32 {
+    let n = shadow_light.params.y;
+    let f = shadow_light.params.z;
+    if is_perspective() {
+        let dd = max(d, n);
+        return f * (dd - n) / (dd * (f - n));
+    }
+    return (d - n) / (f - n);
+}
+
+// The inverse: view depth of a stored depth value.
+fn linear_depth(z: f32) -> f32 {
+    let n = shadow_light.params.y;
+    let f = shadow_light.params.z;
+    if is_perspective() {
+        return f * n / (f - z * (f - n));
+    }
+    return n + z * (f - n);
+}
+
+fn to_light(p_ws: vec3<f32>) -> vec3<f32> {
+    if shadow_light.light_ws.w > 0.5 {
+        return normalize(shadow_light.light_ws.xyz - p_ws);
+    }
+    return -shadow_light.light_ws.xyz;
+}
+
+struct Lookup {
+    // false: outside the light's frustum (nothing there casts: lit)
+    inside: bool,
+    uv: vec2<f32>,
+    // view depth of the (offset) point along the light's axis
+    d: f32,
+    // tan of the angle between the normal and the light, clamped
+    tan_theta: f32,
+    // world size of a texel at d
+    texel_ws: f32,
+};
+
+// Where a surface point reads the map: moved along its normal by `normal_offset` texels
+// (scaled by sin θ, so surfaces facing the light move least: Holbein's normal offset),
+// then projected into the light.
+fn shadow_lookup(s: Surface) -> Lookup {
+    var out: Lookup;
+    let l = to_light(s.position_ws);
+    let cos_t = clamp(dot(s.normal_ws, l), 0.0, 1.0);
+    let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
+    out.tan_theta = min(sin_t / max(cos_t, 1e-3), 10.0);
+    let p0_cs = shadow_light.view_proj * vec4<f32>(s.position_ws, 1.0);
+    let d0 = select(1.0, p0_cs.w, is_perspective());
+    let offset = s.normal_ws * (shadow_light.texel.z * texel_world(max(d0, 1e-6)) * sin_t);
+    let p_cs = shadow_light.view_proj * vec4<f32>(s.position_ws + offset, 1.0);
+    if p_cs.w <= 0.0 {
+        out.inside = false;
+        return out;
+    }
+    let ndc = p_cs.xyz / p_cs.w;
+    out.inside = all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
+    out.uv = ndc.xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5); // clip y up, texture v down
+    let n = shadow_light.params.y;
+    let f = shadow_light.params.z;
+    out.d = select(n + ndc.z * (f - n), p_cs.w, is_perspective());
+    out.texel_ws = texel_world(out.d);
+    return out;
+}
+
+// The biased reference depth for a tap `offset_texels` away from the lookup: constant bias,
+// slope-scaled bias, and the receiver plane's own rise across the tap (tan θ × distance).
+// The receiver-plane term is capped at tan θ = RECEIVER_PLANE_MAX_TAN: on curved receivers
+// and at grazing angles a wide kernel would otherwise bias whole penumbrae into light.
+const RECEIVER_PLANE_MAX_TAN: f32 = 1.0;
+
+fn reference_depth(lk: Lookup, offset_texels: f32) -> f32 {
+    let bias = shadow_light.params.w
+        + shadow_light.texel.y * lk.texel_ws * lk.tan_theta
+        + offset_texels * lk.texel_ws * min(lk.tan_theta, RECEIVER_PLANE_MAX_TAN);
+    return depth_of(lk.d - bias);
+}
+
+// One comparison, nearest texel: 1 lit, 0 shadowed.
+fn compare_tap(uv: vec2<f32>, ref_depth: f32) -> f32 {
+    return textureSampleCompareLevel(shadow_map, shadow_cmp, uv, ref_depth);
+}
+
+// Interleaved gradient noise (Jimenez 2014): a per-pixel rotation for sample patterns.
+fn interleaved_gradient_noise(pixel: vec2<f32>) -> f32 {
+    return fract(52.9829189 * fract(dot(pixel, vec2<f32>(0.06711056, 0.00583715))));
+}
+
+// 32 points of a Poisson disk in the unit disk (minimum distance ~0.27).
+const POISSON: array<vec2<f32>, 32> = array<vec2<f32>, 32>(
+    vec2<f32>(-0.975402, -0.0711386), vec2<f32>(-0.920347, -0.41142),
+    vec2<f32>(-0.883908, 0.217872), vec2<f32>(-0.884518, 0.568041),
+    vec2<f32>(-0.811945, 0.90521), vec2<f32>(-0.792474, -0.779962),
+    vec2<f32>(-0.614856, 0.386578), vec2<f32>(-0.580859, -0.208777),
+    vec2<f32>(-0.53795, 0.716666), vec2<f32>(-0.515427, 0.0899991),
+    vec2<f32>(-0.454634, -0.707938), vec2<f32>(-0.420942, 0.991272),
+    vec2<f32>(-0.261147, 0.588488), vec2<f32>(-0.211219, 0.114841),
+    vec2<f32>(-0.146336, -0.259194), vec2<f32>(-0.139439, -0.888668),
+    vec2<f32>(0.0116886, 0.326395), vec2<f32>(0.0380566, 0.625477),
+    vec2<f32>(0.0625935, -0.50853), vec2<f32>(0.125584, 0.0469069),
+    vec2<f32>(0.169469, -0.997253), vec2<f32>(0.320597, 0.291055),
+    vec2<f32>(0.359172, -0.633717), vec2<f32>(0.435713, -0.250832),
+    vec2<f32>(0.507797, -0.916562), vec2<f32>(0.545763, 0.730216),
+    vec2<f32>(0.56859, 0.11655), vec2<f32>(0.743156, -0.505173),
+    vec2<f32>(0.736442, -0.189734), vec2<f32>(0.843562, 0.357036),
+    vec2<f32>(0.865413, 0.763726), vec2<f32>(0.872005, -0.927)
+);
+
+fn rotate(v: vec2<f32>, angle: f32) -> vec2<f32> {
+    let c = cos(angle);
+    let s = sin(angle);
+    return vec2<f32>(c * v.x - s * v.y, s * v.x + c * v.y);
+}
+
+// Tap i of n from the Poisson disk, rotated by `angle`. The table is sorted by x, so fewer
+// than 32 taps take evenly spaced entries (covering the whole disc, not its left half); more
+// than 32 reuse the disc at a second rotation.
+fn poisson_tap(i: u32, n: u32, angle: f32) -> vec2<f32> {
+    if n <= 32u {
+        return rotate(POISSON[(i * 32u) / max(n, 1u)], angle);
+    }
+    return rotate(POISSON[i % 32u], angle + f32(i / 32u) * 1.9);
+}
+
+// The visibility pass of every technique in the family: background and points outside the
+// light's frustum are lit; the technique's `filter_visibility` decides the rest.
+@fragment
+fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let s = load_surface(vec2<i32>(frag.xy));
+    if !s.valid {
+        return vec4<f32>(1.0);
+    }
+    let lk = shadow_lookup(s);
+    if !lk.inside {
+        return vec4<f32>(1.0);
+    }
+    return vec4<f32>(filter_visibility(lk, frag.xy), 0.0, 0.0, 1.0);
+}

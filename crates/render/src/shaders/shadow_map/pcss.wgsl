@@ -1,0 +1,74 @@
+// Percentage-closer soft shadows (Fernando 2005): (1) blocker search, the mean depth of the
+// map texels nearer than the receiver within the region the light's disc can see through;
+// (2) penumbra width from the light's size by similar triangles; (3) PCF with that width.
+// filter.x: blocker taps; filter.y: PCF taps; filter.z: light radius (world units) for a
+// perspective map, tan of the angular radius for a directional one; filter.w: the largest
+// kernel radius in texels (the search window caps the widest penumbra).
+
+// The blocker search needs the map's depths themselves. GL cannot `textureLoad` a depth
+// texture, so the depth pass also writes each texel's depth, as f32 bits, into an R32Uint
+// target: exact, and renderable on both backends.
+@group(3) @binding(2) var shadow_depth_bits: texture_2d<u32>;
+
+@fragment
+fn fs_depth_bits(@builtin(position) p: vec4<f32>) -> @location(0) u32 {
+    return bitcast<u32>(p.z);
+}
+
+// Lateral world distance, on the receiver at depth d, that a blocker at depth db shifts
+// across the light's extent: R (d - db) / db for a sphere of radius R (similar triangles),
+// (d - db) tan α for a sun of angular radius α.
+fn penumbra_world(d: f32, db: f32) -> f32 {
+    if is_perspective() {
+        return shadow_light.kernel.z * (d - db) / max(db, 1e-4);
+    }
+    return shadow_light.kernel.z * (d - db);
+}
+
+fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
+    let texel_uv = 1.0 / shadow_light.texel.x;
+    let max_texels = shadow_light.kernel.w;
+    let angle = 6.2831853 * interleaved_gradient_noise(pixel);
+    // (1) Search the region through which the receiver sees the light: for a perspective map
+    // a blocker at depth db covers R (d - db) / (d db) in map units; the nearest possible
+    // blocker (the near plane) bounds it.
+    let n = shadow_light.params.y;
+    var search = penumbra_world(lk.d, n) / lk.texel_ws;
+    if is_perspective() {
+        search = shadow_light.kernel.z * (lk.d - n) / (n * lk.texel_ws);
+    }
+    search = clamp(search, 1.0, max_texels);
+    let blocker_taps = u32(shadow_light.kernel.x);
+    var sum = 0.0;
+    var count = 0.0;
+    let dims = vec2<f32>(textureDimensions(shadow_depth_bits));
+    // Tap 0 is the lookup itself: a blocker thinner than the tap spacing (the thin pole)
+    // is still found where it matters most.
+    for (var i = 0u; i <= blocker_taps; i++) {
+        var o = vec2<f32>(0.0);
+        if i > 0u {
+            o = poisson_tap(i - 1u, blocker_taps, angle) * search;
+        }
+        let uv = lk.uv + o * texel_uv;
+        let texel = vec2<i32>(clamp(uv * dims, vec2<f32>(0.0), dims - 1.0));
+        let z = bitcast<f32>(textureLoad(shadow_depth_bits, texel, 0).r);
+        if z < reference_depth(lk, length(o)) {
+            sum += linear_depth(z);
+            count += 1.0;
+        }
+    }
+    if count == 0.0 {
+        return 1.0; // no blocker: fully lit
+    }
+    let db = sum / count;
+    // (2) Penumbra half-width on the receiver, in texels at its depth.
+    let radius = clamp(penumbra_world(lk.d, db) / lk.texel_ws, 0.5, max_texels);
+    // (3) PCF over that radius.
+    let taps = u32(shadow_light.kernel.y);
+    var lit = 0.0;
+    for (var i = 0u; i < taps; i++) {
+        let o = poisson_tap(i, taps, -angle) * radius;
+        lit += compare_tap(lk.uv + o * texel_uv, reference_depth(lk, length(o)));
+    }
+    return lit / f32(max(taps, 1u));
+}

@@ -1,0 +1,480 @@
+//! What `shadow-map`, `pcf` and `pcss` share (TECHNIQUES.md §2, §5): one square depth map per
+//! light through a frustum fitted to the scene (`light_space`), the depth pass with its cull
+//! mode and rasteriser slope bias, and a full-screen visibility pass per light whose filter is
+//! the technique's own WGSL (`filter_visibility` in `shaders/shadow_map/<name>.wgsl`).
+//!
+//! Biases, all of them zeroable to show their artifact on purpose:
+//! * `bias`: constant, world units along the light's view axis (the comparison depth is moved
+//!   that far towards the light, through the same projection as the map);
+//! * `slope_bias`: texels × tan θ (θ between normal and light), in the shader;
+//! * `raster_slope_bias`: the depth pass's own slope-scaled depth bias (pipeline state, units
+//!   of the rasteriser's maximum depth slope);
+//! * `normal_offset`: the lookup moves this many texels along the surface normal, × sin θ.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec4};
+use penumbra_scene::{Light, LightKind};
+use wgpu::util::DeviceExt;
+
+use crate::RenderError;
+use crate::gpu::Gpu;
+use crate::light_space::{LightFrustum, fit_light_frustum};
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::renderer::texture_entry;
+use crate::scene_gpu::VERTEX_LAYOUT;
+use crate::technique::{FrameContext, FrameLayouts, Technique, VISIBILITY_FORMAT};
+
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The parameters every member of the family has.
+pub const COMMON_PARAMS: [ParamSpec; 6] = [
+    ParamSpec {
+        name: "map_size",
+        kind: ParamKind::Int {
+            min: 16,
+            max: 16384,
+        },
+        default: "2048",
+        help: "shadow map width and height in texels",
+    },
+    ParamSpec {
+        name: "bias",
+        kind: ParamKind::Float {
+            min: 0.0,
+            max: 100.0,
+        },
+        default: "0.02",
+        help: "constant depth bias, world units along the light's view axis (0 shows acne; large values peter-panning)",
+    },
+    ParamSpec {
+        name: "slope_bias",
+        kind: ParamKind::Float {
+            min: 0.0,
+            max: 100.0,
+        },
+        default: "1",
+        help: "slope-scaled bias in the shader: texels x tan(angle between normal and light)",
+    },
+    ParamSpec {
+        name: "raster_slope_bias",
+        kind: ParamKind::Float {
+            min: 0.0,
+            max: 100.0,
+        },
+        default: "0",
+        help: "slope-scaled depth bias of the depth pass (pipeline depth-bias state)",
+    },
+    ParamSpec {
+        name: "normal_offset",
+        kind: ParamKind::Float {
+            min: 0.0,
+            max: 100.0,
+        },
+        default: "0.5",
+        help: "move the lookup this many texels along the surface normal (x sin of the angle to the light)",
+    },
+    ParamSpec {
+        name: "cull",
+        kind: ParamKind::Choice(&["none", "back", "front"]),
+        default: "none",
+        help: "faces culled in the depth pass; front stores back faces (fails on single-sided geometry: an open plane, the bunny's holes)",
+    },
+];
+
+/// Matches `ShadowLight` in `shaders/shadow_map/common.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct ShadowLightGpu {
+    pub view_proj: Mat4,
+    pub params: Vec4,
+    pub texel: Vec4,
+    pub kernel: Vec4,
+    pub light_ws: Vec4,
+}
+
+/// The module of a family member: the shared parts, then its own filter.
+pub fn source(own: &str) -> String {
+    crate::shaders::fullscreen(&crate::shaders::compose(&[
+        include_str!("../shaders/shadow_map/common.wgsl"),
+        own,
+    ]))
+}
+
+/// World size of one texel at unit distance (perspective) or anywhere (orthographic).
+pub fn texel_world_unit(f: &LightFrustum, map_size: u32) -> f32 {
+    // proj.x_axis.x is 1 / tan(half fov) for a perspective frustum (so 2 / it is the map's
+    // width at unit distance) and 2 / width for an orthographic one: 2 / it is the width.
+    2.0 / f.proj.x_axis.x / map_size as f32
+}
+
+struct LightMap {
+    light_bg: wgpu::BindGroup,
+    map_view: wgpu::TextureView,
+    /// The map's depths as f32 bits (R32Uint), for techniques that read depths themselves.
+    bits_view: Option<wgpu::TextureView>,
+    map_bg: wgpu::BindGroup,
+}
+
+/// Format of the depth-bits copy (see `shaders/shadow_map/pcss.wgsl`).
+pub const DEPTH_BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// How a family member samples its map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapAccess {
+    /// Nearest-texel comparisons only.
+    Compare,
+    /// Bilinear comparisons (the hardware 2×2 PCF).
+    CompareBilinear,
+    /// Comparisons plus the depths themselves (the depth pass also writes R32Uint bits).
+    CompareAndDepths,
+}
+
+/// Per-technique filter settings for the `filter` slot of `ShadowLight`.
+pub type FilterFn = fn(&Params, &Light) -> Vec4;
+
+pub struct MapTechnique {
+    params: Params,
+    filter: FilterFn,
+    light_layout: wgpu::BindGroupLayout,
+    map_layout: wgpu::BindGroupLayout,
+    depth_pipeline: wgpu::RenderPipeline,
+    vis_pipeline: wgpu::RenderPipeline,
+    /// One comparison sampler per map (GL cannot pair one texture with two samplers):
+    /// nearest, or bilinear for the hardware 2×2 filter.
+    cmp: wgpu::Sampler,
+    access: MapAccess,
+    maps: Vec<LightMap>,
+}
+
+impl MapTechnique {
+    pub fn create(
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        params: &Params,
+        module_src: &str,
+        filter: FilterFn,
+        access: MapAccess,
+    ) -> Result<Box<dyn Technique>, RenderError> {
+        let map_size = params.int("map_size");
+        gpu.check_texture_size("map_size", map_size, map_size)?;
+        let device = &gpu.device;
+        let light_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow light"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let cmp_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+            count: None,
+        };
+        let d2 = wgpu::TextureViewDimension::D2;
+        let mut entries = vec![
+            texture_entry(0, wgpu::TextureSampleType::Depth, d2),
+            cmp_entry(1),
+        ];
+        if access == MapAccess::CompareAndDepths {
+            entries.push(texture_entry(2, wgpu::TextureSampleType::Uint, d2));
+        }
+        let map_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow map"),
+            entries: &entries,
+        });
+        let module = gpu.shader("shadow map family", module_src);
+        let depth_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow depth"),
+            bind_group_layouts: &[None, None, Some(&light_layout)],
+            immediate_size: 0,
+        });
+        let cull_mode = match params.choice("cull") {
+            "back" => Some(wgpu::Face::Back),
+            "front" => Some(wgpu::Face::Front),
+            _ => None,
+        };
+        let depth_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow depth"),
+            layout: Some(&depth_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_depth"),
+                compilation_options: Default::default(),
+                buffers: &[Some(VERTEX_LAYOUT)],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: wgpu::DepthBiasState {
+                    constant: 0,
+                    slope_scale: params.float("raster_slope_bias"),
+                    clamp: 0.0,
+                },
+            }),
+            multisample: Default::default(),
+            fragment: (access == MapAccess::CompareAndDepths).then(|| wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_depth_bits"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: DEPTH_BITS_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let vis_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow visibility"),
+            bind_group_layouts: &[
+                None,
+                Some(&layouts.gbuffer),
+                Some(&light_layout),
+                Some(&map_layout),
+            ],
+            immediate_size: 0,
+        });
+        let vis_pipeline = fullscreen_pipeline(gpu, &module, "fs_visibility", &vis_layout);
+        let mode = if access == MapAccess::CompareBilinear {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
+        let cmp = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow comparison"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            mag_filter: mode,
+            min_filter: mode,
+            ..Default::default()
+        });
+        Ok(Box::new(MapTechnique {
+            params: params.clone(),
+            filter,
+            light_layout,
+            map_layout,
+            depth_pipeline,
+            vis_pipeline,
+            cmp,
+            access,
+            maps: Vec::new(),
+        }))
+    }
+}
+
+/// A full-screen pipeline writing one visibility layer.
+pub fn fullscreen_pipeline(
+    gpu: &Gpu,
+    module: &wgpu::ShaderModule,
+    fs: &str,
+    layout: &wgpu::PipelineLayout,
+) -> wgpu::RenderPipeline {
+    gpu.device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(fs),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("vs_fullscreen"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: VISIBILITY_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+}
+
+impl Technique for MapTechnique {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let device = &ctx.gpu.device;
+        let p = &self.params;
+        let map_size = p.int("map_size");
+        self.maps.clear();
+        for light in &ctx.scene.scene.lights {
+            let f = fit_light_frustum(light, &ctx.scene.bounds_ws);
+            let u = ShadowLightGpu {
+                view_proj: f.view_proj(),
+                params: Vec4::new(
+                    if f.perspective { 1.0 } else { 0.0 },
+                    f.near,
+                    f.far,
+                    p.float("bias"),
+                ),
+                texel: Vec4::new(
+                    map_size as f32,
+                    p.float("slope_bias"),
+                    p.float("normal_offset"),
+                    texel_world_unit(&f, map_size),
+                ),
+                kernel: (self.filter)(p, light),
+                light_ws: match light.kind {
+                    LightKind::Directional => light.direction_ws.extend(0.0),
+                    _ => light.position_ws.extend(1.0),
+                },
+            };
+            let ubo = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("shadow light"),
+                contents: bytemuck::bytes_of(&u),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let light_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("shadow light"),
+                layout: &self.light_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ubo.as_entire_binding(),
+                }],
+            });
+            let map_desc = wgpu::TextureDescriptor {
+                label: Some("shadow map"),
+                size: wgpu::Extent3d {
+                    width: map_size,
+                    height: map_size,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            };
+            let map = device.create_texture(&map_desc);
+            let map_view = map.create_view(&Default::default());
+            let bits_view = (self.access == MapAccess::CompareAndDepths).then(|| {
+                device
+                    .create_texture(&wgpu::TextureDescriptor {
+                        label: Some("shadow map depth bits"),
+                        format: DEPTH_BITS_FORMAT,
+                        ..map_desc
+                    })
+                    .create_view(&Default::default())
+            });
+            let mut entries = vec![
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&map_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.cmp),
+                },
+            ];
+            if let Some(v) = &bits_view {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(v),
+                });
+            }
+            let map_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("shadow map"),
+                layout: &self.map_layout,
+                entries: &entries,
+            });
+            self.maps.push(LightMap {
+                light_bg,
+                map_view,
+                bits_view,
+                map_bg,
+            });
+        }
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        for (i, m) in self.maps.iter().enumerate() {
+            {
+                // Far depth, as f32 bits, where nothing was drawn.
+                let far_bits = wgpu::Color {
+                    r: 1.0f32.to_bits() as f64,
+                    g: 0.0,
+                    b: 0.0,
+                    a: 0.0,
+                };
+                let bits = m
+                    .bits_view
+                    .as_ref()
+                    .map(|v| wgpu::RenderPassColorAttachment {
+                        view: v,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(far_bits),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    });
+                let colour: &[Option<wgpu::RenderPassColorAttachment>] = if bits.is_some() {
+                    std::slice::from_ref(&bits)
+                } else {
+                    &[]
+                };
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("shadow depth"),
+                    color_attachments: colour,
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &m.map_view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.depth_pipeline);
+                pass.set_bind_group(2, &m.light_bg, &[]);
+                ctx.scene.draw(&mut pass);
+            }
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow visibility"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &ctx.visibility_layers[i],
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.vis_pipeline);
+            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(2, &m.light_bg, &[]);
+            pass.set_bind_group(3, &m.map_bg, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! `pcss`: percentage-closer soft shadows (Fernando 2005; TECHNIQUES.md §5): a blocker search
+//! over the part of the map through which the receiver sees the light, the penumbra width from
+//! the light's size by similar triangles, then PCF with that width: shadows harden where objects
+//! touch the ground. Models umbra, inner and outer penumbra, from one averaged blocker depth
+//! (wrong where blockers at different depths overlap); the search window (`max_radius`) caps
+//! the widest penumbra. Uses the light's `radius` (point, spot) or `angular_radius_deg` (sun).
+
+use glam::Vec4;
+use penumbra_scene::LightKind;
+
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, source};
+use crate::RenderError;
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::technique::{FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+
+pub const PARAMS: &[ParamSpec] = &[
+    COMMON_PARAMS[0],
+    COMMON_PARAMS[1],
+    COMMON_PARAMS[2],
+    COMMON_PARAMS[3],
+    COMMON_PARAMS[4],
+    COMMON_PARAMS[5],
+    ParamSpec {
+        name: "blocker_samples",
+        kind: ParamKind::Int { min: 1, max: 64 },
+        default: "16",
+        help: "taps of the blocker search",
+    },
+    ParamSpec {
+        name: "samples",
+        kind: ParamKind::Int { min: 1, max: 64 },
+        default: "16",
+        help: "PCF taps of the filtering step",
+    },
+    ParamSpec {
+        name: "max_radius",
+        kind: ParamKind::Float {
+            min: 1.0,
+            max: 256.0,
+        },
+        default: "48",
+        help: "largest search and filter radius, texels",
+    },
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "pcss",
+    description: "percentage-closer soft shadows: blocker search, penumbra width by similar triangles, PCF (soft, contact hardening)",
+    kind: ShadowKind::Soft,
+    params: PARAMS,
+    create,
+    shaders,
+};
+
+const OWN: &str = include_str!("../shaders/shadow_map/pcss.wgsl");
+
+fn shaders() -> Vec<(&'static str, String)> {
+    vec![("pcss", source(OWN))]
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    MapTechnique::create(
+        gpu,
+        layouts,
+        params,
+        &source(OWN),
+        |p, light| {
+            let size = match light.kind {
+                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
+                _ => light.radius,
+            };
+            Vec4::new(
+                p.int("blocker_samples") as f32,
+                p.int("samples") as f32,
+                size,
+                p.float("max_radius"),
+            )
+        },
+        MapAccess::CompareAndDepths,
+    )
+}
