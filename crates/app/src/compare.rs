@@ -109,103 +109,174 @@ fn bar(len: u64, msg: &str) -> ProgressBar {
     pb
 }
 
-pub fn compare(gpu: &Gpu, scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
-    if opts.samples == 0 {
-        bail!("--samples 0: need at least 1 sample per light");
-    }
-    let params = split_sets(&opts.techniques, opts.sets)?;
-    gpu.check_texture_size("--width/--height", opts.width, opts.height)?;
-    let renderer = Renderer::new(gpu);
-    let scene_gpu = SceneGpu::new(gpu, scene);
-    let (w, h) = (opts.width, opts.height);
+/// Everything every technique is scored against, prepared once per scene and view: the
+/// renderer, the G-buffer's surface points, both references, their lit images and the masks of
+/// pixels that face each light.
+pub struct Session<'g> {
+    pub gpu: &'g Gpu,
+    pub renderer: Renderer,
+    pub scene_gpu: SceneGpu,
+    pub scene: Scene,
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub epsilon: f32,
+    pub reference_hard: Vec<f32>,
+    pub reference_area: Vec<f32>,
+    pub image_hard: Vec<u8>,
+    pub image_area: Vec<u8>,
+    pub masks: Vec<Vec<bool>>,
+    pub reference_ms: f64,
+    pub rays: u64,
+}
 
-    let pb = bar(opts.techniques.len() as u64, "rendering techniques");
-    let mut frames = Vec::new();
-    for (info, p) in opts.techniques.iter().zip(&params) {
-        pb.set_message(format!("rendering {}", info.name));
-        let mut t = info.build(gpu, &renderer.layouts, p)?;
-        let mut frame = renderer.render(gpu, &scene_gpu, t.as_mut(), w, h)?; // warm-up
-        let (mut wall, mut gpu_ms) = (f64::INFINITY, None::<f64>);
+impl<'g> Session<'g> {
+    pub fn new(
+        gpu: &'g Gpu,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        samples: u32,
+        verbose: bool,
+    ) -> Result<Session<'g>> {
+        if samples == 0 {
+            bail!("--samples 0: need at least 1 sample per light");
+        }
+        gpu.check_texture_size("--width/--height", width, height)?;
+        let renderer = Renderer::new(gpu);
+        gpu.check("creating the renderer")?;
+        let scene_gpu = SceneGpu::new(gpu, scene);
+        // The G-buffer is the same for every technique (same pre-pass): take it from a plain
+        // frame and trace the references from exactly those points.
+        let mut given = GivenVisibility::new(Vec::new());
+        let lights = scene.lights.len();
+        given.visibility = vec![1.0; (width * height) as usize * lights];
+        let base = renderer.render(gpu, &scene_gpu, &mut given, width, height)?;
+
+        let start = Instant::now();
+        let tracer = Tracer::new(&scene.triangles_ws());
+        let pb = bar(2 * height as u64, "tracing reference");
+        let tick = || pb.inc(1);
+        let surfaces = Surfaces {
+            width: width as usize,
+            positions: &base.position,
+            normals: &base.normal,
+        };
+        let (reference_hard, rays_h) = trace_frame(
+            &tracer,
+            &scene.lights,
+            surfaces,
+            Quantity::Hard,
+            SEED,
+            &tick,
+        );
+        let area = Quantity::Area { samples };
+        let (reference_area, rays_a) =
+            trace_frame(&tracer, &scene.lights, surfaces, area, SEED, &tick);
+        pb.finish_and_clear();
+        let reference_ms = start.elapsed().as_secs_f64() * 1e3;
+        let rays = rays_h + rays_a;
+        if verbose {
+            eprintln!(
+                "reference: {} triangles, {:.1} Mrays in {:.0} ms ({:.1} Mrays/s), epsilon {:.2e}",
+                scene.triangle_count(),
+                rays as f64 * 1e-6,
+                reference_ms,
+                rays as f64 / reference_ms * 1e-3,
+                tracer.epsilon
+            );
+        }
+        let relight = |vis: &[f32]| -> Result<Vec<u8>> {
+            let mut given = GivenVisibility::new(vis.to_vec());
+            Ok(renderer
+                .render(gpu, &scene_gpu, &mut given, width, height)?
+                .color)
+        };
+        let image_hard = relight(&reference_hard)?;
+        let image_area = relight(&reference_area)?;
+        let masks = scene
+            .lights
+            .iter()
+            .map(|l| facing_mask(&base.position, &base.normal, l))
+            .collect();
+        Ok(Session {
+            gpu,
+            renderer,
+            scene_gpu,
+            scene: scene.clone(),
+            width,
+            height,
+            samples,
+            epsilon: tracer.epsilon,
+            reference_hard,
+            reference_area,
+            image_hard,
+            image_area,
+            masks,
+            reference_ms,
+            rays,
+        })
+    }
+
+    /// The reference a technique is scored against, and its lit image.
+    pub fn reference_for(&self, kind: ShadowKind) -> (&[f32], &[u8]) {
+        match kind {
+            ShadowKind::Hard => (&self.reference_hard, &self.image_hard),
+            ShadowKind::Soft => (&self.reference_area, &self.image_area),
+        }
+    }
+
+    /// One frame of a technique, untimed.
+    pub fn frame(&self, info: &TechniqueInfo, params: &Params) -> Result<FrameOutput> {
+        let mut t = info.build(self.gpu, &self.renderer.layouts, params)?;
+        Ok(self.renderer.render(
+            self.gpu,
+            &self.scene_gpu,
+            t.as_mut(),
+            self.width,
+            self.height,
+        )?)
+    }
+
+    /// Per-light scores of a frame against the technique's reference.
+    pub fn scores(&self, kind: ShadowKind, frame: &FrameOutput) -> Vec<VisibilityScore> {
+        let (reference, _) = self.reference_for(kind);
+        let lights = self.scene.lights.len();
+        (0..lights)
+            .map(|l| score(&frame.visibility, reference, &self.masks[l], lights, l))
+            .collect()
+    }
+
+    /// A technique's full run: a warm-up frame (pipelines compile), two timed frames (best
+    /// kept), scores, FLIP and the heat map.
+    pub fn run(&self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
+        let (gpu, w, h) = (self.gpu, self.width, self.height);
+        let mut t = info.build(gpu, &self.renderer.layouts, &params)?;
+        let mut frame = self
+            .renderer
+            .render(gpu, &self.scene_gpu, t.as_mut(), w, h)?;
+        let (mut wall_ms, mut gpu_ms) = (f64::INFINITY, None::<f64>);
         for _ in 0..2 {
-            frame = renderer.render(gpu, &scene_gpu, t.as_mut(), w, h)?;
-            wall = wall.min(frame.wall_ms);
+            frame = self
+                .renderer
+                .render(gpu, &self.scene_gpu, t.as_mut(), w, h)?;
+            wall_ms = wall_ms.min(frame.wall_ms);
             gpu_ms = match (gpu_ms, frame.gpu_ms) {
                 (Some(a), Some(b)) => Some(a.min(b)),
-                (None, b) => b,
-                (a, None) => a,
+                (a, b) => a.or(b),
             };
         }
-        frames.push((frame, wall, gpu_ms));
-        pb.inc(1);
-    }
-    pb.finish_and_clear();
-
-    // The G-buffer is the same for every technique: trace the reference once, from the first
-    // frame's positions and normals (or a plain frame when no technique was given).
-    let base = match frames.first() {
-        Some((f, _, _)) => (f.position.clone(), f.normal.clone()),
-        None => bail!("no technique to compare"),
-    };
-    let start = Instant::now();
-    let tracer = Tracer::new(&scene.triangles_ws());
-    let pb = bar(2 * h as u64, "tracing reference");
-    let tick = || pb.inc(1);
-    let surfaces = Surfaces {
-        width: w as usize,
-        positions: &base.0,
-        normals: &base.1,
-    };
-    let (reference_hard, rays_h) = trace_frame(
-        &tracer,
-        &scene.lights,
-        surfaces,
-        Quantity::Hard,
-        SEED,
-        &tick,
-    );
-    let area = Quantity::Area {
-        samples: opts.samples,
-    };
-    let (reference_area, rays_a) = trace_frame(&tracer, &scene.lights, surfaces, area, SEED, &tick);
-    pb.finish_and_clear();
-    let reference_ms = start.elapsed().as_secs_f64() * 1e3;
-    if opts.verbose {
-        eprintln!(
-            "reference: {} triangles, {:.1} Mrays in {:.0} ms ({:.1} Mrays/s), epsilon {:.2e}",
-            scene.triangle_count(),
-            (rays_h + rays_a) as f64 * 1e-6,
-            reference_ms,
-            (rays_h + rays_a) as f64 / reference_ms * 1e-3,
-            tracer.epsilon
-        );
-    }
-
-    let relight = |vis: &[f32]| -> Result<Vec<u8>> {
-        let mut given = GivenVisibility::new(vis.to_vec());
-        Ok(renderer.render(gpu, &scene_gpu, &mut given, w, h)?.color)
-    };
-    let image_hard = relight(&reference_hard)?;
-    let image_area = relight(&reference_area)?;
-
-    let masks: Vec<Vec<bool>> = scene
-        .lights
-        .iter()
-        .map(|l| facing_mask(&base.0, &base.1, l))
-        .collect();
-    let lights = scene.lights.len();
-    let mut runs = Vec::new();
-    for ((info, params), (frame, wall_ms, gpu_ms)) in opts.techniques.iter().zip(params).zip(frames)
-    {
-        let (reference, ref_image) = match info.kind {
-            ShadowKind::Hard => (&reference_hard, &image_hard),
-            ShadowKind::Soft => (&reference_area, &image_area),
-        };
-        let scores = (0..lights)
-            .map(|l| score(&frame.visibility, reference, &masks[l], lights, l))
-            .collect();
+        let scores = self.scores(info.kind, &frame);
+        let (reference, ref_image) = self.reference_for(info.kind);
         let flip = flip_mean(ref_image, &frame.color, w, h);
-        let heat = heat_map(&frame.color, &frame.visibility, reference, &masks, lights);
-        runs.push(TechniqueRun {
+        let heat = heat_map(
+            &frame.color,
+            &frame.visibility,
+            reference,
+            &self.masks,
+            self.scene.lights.len(),
+        );
+        Ok(TechniqueRun {
             info,
             params,
             frame,
@@ -214,24 +285,48 @@ pub fn compare(gpu: &Gpu, scene: &Scene, opts: &CompareOptions) -> Result<Compar
             scores,
             flip_mean: flip,
             heat_map: heat,
-        });
+        })
     }
-    Ok(Comparison {
-        scene: scene.clone(),
-        width: w,
-        height: h,
-        samples: opts.samples,
-        backend: gpu.summary.backend.clone(),
-        adapter: gpu.summary.name.clone(),
-        epsilon: tracer.epsilon,
-        reference_hard,
-        reference_area,
-        image_hard,
-        image_area,
-        reference_ms,
-        rays: rays_h + rays_a,
-        runs,
-    })
+
+    pub fn into_comparison(self, runs: Vec<TechniqueRun>) -> Comparison {
+        Comparison {
+            backend: self.gpu.summary.backend.clone(),
+            adapter: self.gpu.summary.name.clone(),
+            scene: self.scene,
+            width: self.width,
+            height: self.height,
+            samples: self.samples,
+            epsilon: self.epsilon,
+            reference_hard: self.reference_hard,
+            reference_area: self.reference_area,
+            image_hard: self.image_hard,
+            image_area: self.image_area,
+            reference_ms: self.reference_ms,
+            rays: self.rays,
+            runs,
+        }
+    }
+}
+
+pub fn compare(gpu: &Gpu, scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
+    let params = split_sets(&opts.techniques, opts.sets)?;
+    let session = Session::new(
+        gpu,
+        scene,
+        opts.width,
+        opts.height,
+        opts.samples,
+        opts.verbose,
+    )?;
+    let pb = bar(opts.techniques.len() as u64, "rendering techniques");
+    let mut runs = Vec::new();
+    for (info, p) in opts.techniques.iter().zip(params) {
+        pb.set_message(format!("rendering {}", info.name));
+        runs.push(session.run(info, p)?);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    Ok(session.into_comparison(runs))
 }
 
 pub fn params_json(p: &Params) -> Value {

@@ -3,6 +3,7 @@
 mod bench;
 mod compare;
 mod report;
+mod tune;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -48,6 +49,9 @@ enum Command {
     Compare(CompareArgs),
     /// Run `compare` for every technique on each scene and write an offline HTML report.
     Report(ReportArgs),
+    /// Search a shadow-map technique's bias, slope_bias and normal_offset for the lowest
+    /// wrong_pct against the hard reference; print the best values and the error curves.
+    Tune(TuneArgs),
     /// Benchmarks (`penumbra bench reference`).
     Bench {
         #[command(subcommand)]
@@ -103,6 +107,26 @@ struct CompareArgs {
     /// reference_hard/area .npy and .png.
     #[arg(long, value_name = "DIR")]
     out_dir: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct TuneArgs {
+    /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
+    #[arg(long, default_value = "default")]
+    scene: String,
+    /// A technique with bias, slope_bias and normal_offset (shadow-map, pcf, pcss).
+    #[arg(long, default_value = "shadow-map")]
+    technique: String,
+    /// Fix other parameters (repeatable), e.g. --set map_size=1024.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    #[arg(long, default_value_t = 360)]
+    height: u32,
+    /// Also write the grid, the best values and the curves as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -170,6 +194,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Render(args) => render(&args, cli.verbose),
         Command::Compare(args) => compare_cmd(&args, cli.verbose),
         Command::Report(args) => report_cmd(&args, cli.verbose),
+        Command::Tune(args) => tune_cmd(&args, cli.verbose),
         Command::Bench {
             what:
                 BenchWhat::Reference {
@@ -390,6 +415,8 @@ fn print_summary(c: &compare::Comparison) {
     }
 }
 
+type Done = (String, compare::Comparison, Option<tune::TuneResult>);
+
 fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
     check_size("width", a.width)?;
     check_size("height", a.height)?;
@@ -405,7 +432,7 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create directory", a.out.display()))?;
     let gpu = open_gpu(verbose)?;
-    let mut done = Vec::new();
+    let mut done: Vec<Done> = Vec::new();
     let mut all_json = Vec::new();
     for scene in &scenes {
         eprintln!("report: scene {}", scene.name);
@@ -421,19 +448,27 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
                 verbose,
             },
         )?;
+        // Bias tuning of the plain shadow map, for the report's curves.
+        let tuned = match find_technique("shadow-map") {
+            Ok(sm) => {
+                let session = compare::Session::new(&gpu, scene, a.width, a.height, 1, verbose)?;
+                Some(tune::tune(&session, sm, &[])?)
+            }
+            Err(_) => None,
+        };
         let mut dir = report::scene_dir(&scene.name);
-        while done
-            .iter()
-            .any(|(d, _): &(String, compare::Comparison)| *d == dir)
-        {
+        while done.iter().any(|(d, _, _): &Done| *d == dir) {
             dir.push('_');
         }
         c.write_dir(&a.out.join(&dir))?;
-        let j = c.to_json();
+        let mut j = c.to_json();
+        if let Some(t) = &tuned {
+            j["tune"] = t.to_json();
+        }
         compare::write_json(&a.out.join(&dir).join("results.json"), &j)?;
         all_json.push(j);
         print_summary(&c);
-        done.push((dir, c));
+        done.push((dir, c, tuned));
     }
     compare::write_json(
         &a.out.join("results.json"),
@@ -491,6 +526,41 @@ fn bench_cmd(
             j,
             &json!({ "threads": rayon::current_num_threads(), "width": width, "height": height, "samples": samples, "rows": rows }),
         )?;
+    }
+    Ok(())
+}
+
+fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
+    check_size("width", a.width)?;
+    check_size("height", a.height)?;
+    let info = find_technique(&a.technique)?;
+    Params::from_sets(info.name, info.params, &a.sets)?; // bad keys fail before any work
+    let scene = load_scene_verbose(&a.scene, verbose)?;
+    if let Some(j) = &a.json {
+        check_output_file(j, "json")?;
+    }
+    let gpu = open_gpu(verbose)?;
+    // Only the hard reference matters here: one sample per light.
+    let session = compare::Session::new(&gpu, &scene, a.width, a.height, 1, verbose)?;
+    let t = tune::tune(&session, info, &a.sets)?;
+    println!(
+        "{} on {}: best bias={} slope_bias={} normal_offset={} -> wrong_pct {:.3} %",
+        info.name, scene.name, t.best[0], t.best[1], t.best[2], t.best_wrong_pct
+    );
+    for (axis, name) in tune::TUNED.iter().enumerate() {
+        let curve: Vec<String> = t
+            .curve(axis)
+            .iter()
+            .map(|(v, w)| format!("{v}: {w:.2}%"))
+            .collect();
+        println!("  {name:<14} {}", curve.join("  "));
+    }
+    if let Some(j) = &a.json {
+        let mut v = t.to_json();
+        v["scene"] = json!(scene.name);
+        v["backend"] = json!(gpu.summary.backend);
+        v["adapter"] = json!(gpu.summary.name);
+        compare::write_json(j, &v)?;
     }
     Ok(())
 }

@@ -8,6 +8,57 @@ use anyhow::Result;
 use penumbra_metrics::score::{FALSE_LIGHT_RGB, FALSE_SHADOW_RGB};
 
 use crate::compare::Comparison;
+use crate::tune::{TUNED, TuneResult};
+
+/// One line chart per tuned parameter: wrong_pct along it, the other two at their best.
+fn tune_svg(t: &TuneResult) -> String {
+    let (w, h, pad) = (260.0, 180.0, 40.0);
+    let mut s = String::new();
+    for (axis, name) in TUNED.iter().enumerate() {
+        let curve = t.curve(axis);
+        let n = curve.len().max(2) as f64;
+        let ymax = curve.iter().map(|c| c.1).fold(0.0f64, f64::max).max(0.1) * 1.1;
+        // Evenly spaced categories: the grids are roughly geometric.
+        let sx = |i: usize| pad + i as f64 / (n - 1.0) * (w - 1.5 * pad);
+        let sy = |y: f64| h - pad - y / ymax * (h - 1.6 * pad);
+        let _ = write!(
+            s,
+            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-size="10"><rect width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##
+        );
+        let pts: Vec<String> = curve
+            .iter()
+            .enumerate()
+            .map(|(i, c)| format!("{},{}", sx(i), sy(c.1)))
+            .collect();
+        let _ = write!(
+            s,
+            r##"<polyline fill="none" stroke="#c33" stroke-width="2" points="{}"/>"##,
+            pts.join(" ")
+        );
+        for (i, (v, wr)) in curve.iter().enumerate() {
+            let best = *v == t.best[axis];
+            let _ = write!(
+                s,
+                r##"<circle cx="{}" cy="{}" r="{}" fill="{}"><title>{name}={v}: {} %</title></circle><text x="{}" y="{}" text-anchor="middle">{v}</text>"##,
+                sx(i),
+                sy(*wr),
+                if best { 5 } else { 3 },
+                if best { "#1a7" } else { "#c33" },
+                num(*wr, 2),
+                sx(i),
+                h - pad + 14.0
+            );
+        }
+        let _ = write!(
+            s,
+            r##"<text x="{}" y="{}" text-anchor="middle">{name}</text><text x="4" y="14">wrong % (max {})</text></svg>"##,
+            w / 2.0,
+            h - 8.0,
+            num(ymax / 1.1, 2)
+        );
+    }
+    s
+}
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -158,7 +209,7 @@ fn opt(x: Option<f64>, d: usize) -> (String, String) {
     }
 }
 
-fn scene_section(c: &Comparison, dir: &str, html: &mut String) {
+fn scene_section(c: &Comparison, tuned: Option<&TuneResult>, dir: &str, html: &mut String) {
     let _ = write!(
         html,
         "<h2 id=\"{d}\">Scene <code>{n}</code></h2><p class=\"meta\">{w}×{h}, {l} light(s), {t} triangles; reference: {s} samples per light, {r:.1} Mrays in {ms:.0} ms</p>",
@@ -209,6 +260,20 @@ fn scene_section(c: &Comparison, dir: &str, html: &mut String) {
         }
     }
     html.push_str("</tbody></table>");
+    if let Some(t) = tuned {
+        let _ = write!(
+            html,
+            "<h3>Bias tuning: <code>{}</code></h3><p class=\"meta\">`penumbra tune` searched {} combinations of bias × slope_bias × normal_offset for the lowest wrong % against the hard reference: \
+             best <code>bias={} slope_bias={} normal_offset={}</code> at {} %. Each curve varies one parameter with the other two at their best (green).</p><div class=\"row\">{}</div>",
+            esc(t.technique),
+            t.grid.len(),
+            t.best[0],
+            t.best[1],
+            t.best[2],
+            num(t.best_wrong_pct, 3),
+            tune_svg(t)
+        );
+    }
     for r in &c.runs {
         let params: Vec<String> = r.params.0.iter().map(|(k, v)| format!("{k}={v}")).collect();
         let _ = write!(
@@ -250,7 +315,10 @@ fn scene_section(c: &Comparison, dir: &str, html: &mut String) {
 }
 
 /// Writes `out/index.html` for comparisons whose files are in `out/<scene_dir>/`.
-pub fn write_index(out: &Path, comparisons: &[(String, Comparison)]) -> Result<()> {
+pub fn write_index(
+    out: &Path,
+    comparisons: &[(String, Comparison, Option<TuneResult>)],
+) -> Result<()> {
     let mut html = String::new();
     let _ = write!(
         html,
@@ -267,7 +335,7 @@ pub fn write_index(out: &Path, comparisons: &[(String, Comparison)]) -> Result<(
         FALSE_LIGHT_RGB[1],
         FALSE_LIGHT_RGB[2]
     );
-    if let Some((_, c)) = comparisons.first() {
+    if let Some((_, c, _)) = comparisons.first() {
         let _ = write!(
             html,
             "<p class=\"meta\">Rendered on {} ({}). Click a column heading to sort.</p>",
@@ -275,8 +343,8 @@ pub fn write_index(out: &Path, comparisons: &[(String, Comparison)]) -> Result<(
             esc(&c.backend)
         );
     }
-    for (dir, c) in comparisons {
-        scene_section(c, dir, &mut html);
+    for (dir, c, t) in comparisons {
+        scene_section(c, t.as_ref(), dir, &mut html);
     }
     let _ = writeln!(html, "<script>{SORT_JS}</script></body></html>");
     penumbra_metrics::write_atomic(&out.join("index.html"), |w| {

@@ -267,3 +267,109 @@ fn penumbra_render_names() -> usize {
         .filter(|l| !l.starts_with(' '))
         .count()
 }
+
+/// The acceptance of the shadow-map family's biases, at 640×360 with a 2048² map: the tuned
+/// biases get ≤ 1.5 % wrong; zeroing every cure multiplies false shadow (acne) at least 5×;
+/// ten times the tuned bias multiplies false light (peter-panning) at least 3×.
+#[test]
+fn tune_finds_biases_and_their_artifacts_show_when_pushed() {
+    let d = tmpdir("tune");
+    run(
+        &d,
+        &[
+            "tune",
+            "--scene",
+            "default",
+            "--technique",
+            "shadow-map",
+            "--set",
+            "map_size=2048",
+            "--json",
+            "t.json",
+        ],
+    );
+    let t = json(&d.join("t.json"));
+    let best = &t["best"];
+    let (b, s, n) = (
+        best["bias"].as_f64().expect("bias"),
+        best["slope_bias"].as_f64().expect("slope_bias"),
+        best["normal_offset"].as_f64().expect("normal_offset"),
+    );
+    assert!(t["best_wrong_pct"].as_f64().expect("wrong") <= 1.5, "{t}");
+    assert_eq!(t["grid"].as_array().map(|g| g.len()), Some(175));
+    let score = |bias: f64, slope: f64, offset: f64, out: &str| {
+        let sets = [
+            format!("bias={bias}"),
+            format!("slope_bias={slope}"),
+            format!("normal_offset={offset}"),
+        ];
+        let mut args = vec![
+            "compare",
+            "--technique",
+            "shadow-map",
+            "--samples",
+            "1",
+            "--json",
+            out,
+        ];
+        for s in &sets {
+            args.extend(["--set", s.as_str()]);
+        }
+        run(&d, &args);
+        result(&json(&d.join(out)), "shadow-map").clone()
+    };
+    let tuned = score(b, s, n, "tuned.json");
+    assert!(tuned["wrong_pct"].as_f64().expect("w") <= 1.5, "{tuned}");
+    let zero = score(0.0, 0.0, 0.0, "zero.json");
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64().expect("number");
+    assert!(
+        f(&zero, "false_shadow_pct") >= 5.0 * f(&tuned, "false_shadow_pct"),
+        "acne: {zero} vs {tuned}"
+    );
+    let pushed = score(10.0 * b, s, n, "pushed.json");
+    assert!(
+        f(&pushed, "false_light_pct") >= 3.0 * f(&tuned, "false_light_pct"),
+        "peter-panning: {pushed} vs {tuned}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Light is additive: a point light and a sun give one result each per technique, each scored
+/// on its own visibility, and the lit image matches the image lit by the reference.
+#[test]
+fn two_lights_give_two_results_and_a_correct_image() {
+    let d = tmpdir("two");
+    let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/two-lights.toml");
+    let scene = scene.to_str().expect("utf8 path");
+    run(
+        &d,
+        &[
+            "compare",
+            "--scene",
+            scene,
+            "--technique",
+            "all",
+            "--samples",
+            "16",
+            "--json",
+            "r.json",
+        ],
+    );
+    let j = json(&d.join("r.json"));
+    let results = j["results"].as_array().expect("results");
+    let techniques = penumbra_render_names();
+    assert_eq!(results.len(), 2 * techniques);
+    for r in results.iter().filter(|r| r["technique"] == "shadow-map") {
+        // Each light's own shadows are right...
+        assert!(r["wrong_pct"].as_f64().expect("w") < 1.5, "{r}");
+        // ...and so is their sum: FLIP against the image lit with the reference visibility.
+        assert!(r["flip_mean"].as_f64().expect("flip") < 0.02, "{r}");
+    }
+    let kinds: Vec<&str> = results
+        .iter()
+        .filter(|r| r["technique"] == "none")
+        .map(|r| r["light_kind"].as_str().expect("kind"))
+        .collect();
+    assert_eq!(kinds, ["point", "directional"]);
+    std::fs::remove_dir_all(&d).ok();
+}
