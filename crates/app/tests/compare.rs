@@ -359,7 +359,10 @@ fn two_lights_give_two_results_and_a_correct_image() {
     let results = j["results"].as_array().expect("results");
     let techniques = penumbra_render_names();
     assert_eq!(results.len(), 2 * techniques);
-    for r in results.iter().filter(|r| r["technique"] == "shadow-map") {
+    for r in results
+        .iter()
+        .filter(|r| r["technique"] == "shadow-map" || r["technique"] == "cube-shadow-map")
+    {
         // Each light's own shadows are right...
         assert!(r["wrong_pct"].as_f64().expect("w") < 1.5, "{r}");
         // ...and so is their sum: FLIP against the image lit with the reference visibility.
@@ -371,5 +374,81 @@ fn two_lights_give_two_results_and_a_correct_image() {
         .map(|r| r["light_kind"].as_str().expect("kind"))
         .collect();
     assert_eq!(kinds, ["point", "directional"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The room's point light through six cube faces (1024² each): ≤ 2 % wrong, and not one wrong
+/// pixel in the directions where two faces meet (where the cube's edges project).
+#[test]
+fn cube_shadow_map_is_right_in_the_room_and_has_no_seams() {
+    let d = tmpdir("cube");
+    run(
+        &d,
+        &[
+            "compare",
+            "--scene",
+            "room",
+            "--technique",
+            "cube-shadow-map",
+            "--set",
+            "map_size=1024",
+            "--samples",
+            "1",
+            "--json",
+            "r.json",
+            "--out-dir",
+            "out",
+        ],
+    );
+    let r = result(&json(&d.join("r.json")), "cube-shadow-map").clone();
+    assert!(r["wrong_pct"].as_f64().expect("w") <= 2.0, "{r}");
+    let (_, hard) = penumbra_metrics::read_npy_f32(&d.join("out/reference_hard.npy")).expect("npy");
+    let (_, vis) =
+        penumbra_metrics::read_npy_f32(&d.join("out/cube-shadow-map/visibility.npy")).expect("npy");
+    let (_, pos) =
+        penumbra_metrics::read_npy_f32(&d.join("out/cube-shadow-map/position.npy")).expect("npy");
+    let (_, nrm) =
+        penumbra_metrics::read_npy_f32(&d.join("out/cube-shadow-map/normal.npy")).expect("npy");
+    let scene = penumbra_scene::load_scene("room").expect("room");
+    let light = scene.lights[0].position_ws;
+    let (mut seam_pixels, mut seam_wrong) = (0, 0);
+    for i in 0..hard.len() {
+        if hard[i].is_nan() {
+            continue;
+        }
+        let p = Vec3::from_slice(&pos[3 * i..3 * i + 3]);
+        if Vec3::from_slice(&nrm[3 * i..3 * i + 3]).dot(light - p) <= 0.0 {
+            continue; // attached shadow: not scored
+        }
+        let a = (p - light).abs();
+        let mut s = [a.x, a.y, a.z];
+        s.sort_by(|x, y| y.total_cmp(x));
+        // Within about 1° of a face boundary: the two largest components nearly equal.
+        if (s[0] - s[1]) < 0.02 * s[0] {
+            seam_pixels += 1;
+            // A wrong pixel on a reference shadow edge is aliasing, not a seam: count only
+            // those whose 3×3 neighbourhood in the reference is all lit or all shadowed.
+            let (x, y) = ((i % 640) as i64, (i / 640) as i64);
+            let on_edge = (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    (0..640).contains(&nx)
+                        && (0..360).contains(&ny)
+                        && (hard[(ny * 640 + nx) as usize] - hard[i]).abs() > 0.5
+                })
+            });
+            if (vis[i] - hard[i]).abs() > 0.5 && !on_edge {
+                seam_wrong += 1;
+            }
+        }
+    }
+    assert!(
+        seam_pixels > 500,
+        "the view crosses the cube's edges: {seam_pixels}"
+    );
+    assert_eq!(
+        seam_wrong, 0,
+        "{seam_wrong} wrong pixels of {seam_pixels} along the seams"
+    );
     std::fs::remove_dir_all(&d).ok();
 }

@@ -31,14 +31,18 @@ pub struct SceneGpu {
     pub indices: wgpu::Buffer,
     pub index_count: u32,
     pub lights: wgpu::Buffer,
+    /// Per object: its index range and world bounds, for culled draws.
+    pub objects: Vec<(std::ops::Range<u32>, Aabb)>,
 }
 
 impl SceneGpu {
     pub fn new(gpu: &Gpu, scene: &Scene) -> SceneGpu {
         let mut verts = Vec::new();
         let mut idx: Vec<u32> = Vec::new();
+        let mut objects = Vec::new();
         for (id, o) in scene.objects.iter().enumerate() {
             let base = verts.len() as u32;
+            let first = idx.len() as u32;
             let nm = o.transform.inverse().transpose();
             for (p, n) in o.mesh.positions.iter().zip(&o.mesh.normals) {
                 verts.push(Vertex {
@@ -49,6 +53,7 @@ impl SceneGpu {
                 });
             }
             idx.extend(o.mesh.indices.iter().map(|i| i + base));
+            objects.push((first..idx.len() as u32, o.bounds_ws()));
         }
         let mut lights: Vec<LightGpu> = scene.lights.iter().map(LightGpu::new).collect();
         if lights.is_empty() {
@@ -69,6 +74,7 @@ impl SceneGpu {
                 usage: wgpu::BufferUsages::INDEX,
             }),
             index_count: idx.len() as u32,
+            objects,
             lights: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("lights"),
                 contents: bytemuck::cast_slice(&lights),
@@ -79,6 +85,34 @@ impl SceneGpu {
 
     pub fn light_count(&self) -> usize {
         self.scene.lights.len()
+    }
+
+    /// Draws only the objects whose bounds can touch the clip volume of `view_proj`
+    /// (conservative: an object is skipped only when all its box corners lie outside one clip
+    /// plane). Returns how many objects were drawn.
+    pub fn draw_visible<'a>(
+        &'a self,
+        pass: &mut wgpu::RenderPass<'a>,
+        view_proj: &glam::Mat4,
+    ) -> usize {
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        let mut drawn = 0;
+        for (range, bounds) in &self.objects {
+            let c = bounds.corners().map(|p| *view_proj * p.extend(1.0));
+            let outside = |f: &dyn Fn(&glam::Vec4) -> bool| c.iter().all(f);
+            let culled = outside(&|v| v.x < -v.w)
+                || outside(&|v| v.x > v.w)
+                || outside(&|v| v.y < -v.w)
+                || outside(&|v| v.y > v.w)
+                || outside(&|v| v.z < 0.0)
+                || outside(&|v| v.z > v.w);
+            if !culled {
+                pass.draw_indexed(range.clone(), 0, 0..1);
+                drawn += 1;
+            }
+        }
+        drawn
     }
 
     /// Binds the scene's buffers and draws every triangle once.

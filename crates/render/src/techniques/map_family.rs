@@ -85,11 +85,12 @@ pub const COMMON_PARAMS: [ParamSpec; 6] = [
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ShadowLightGpu {
-    pub view_proj: Mat4,
+    pub view_proj: [Mat4; 6],
     pub params: Vec4,
     pub texel: Vec4,
     pub kernel: Vec4,
     pub light_ws: Vec4,
+    pub faces: Vec4,
 }
 
 /// The module of a family member: the shared parts, then its own filter.
@@ -108,10 +109,13 @@ pub fn texel_world_unit(f: &LightFrustum, map_size: u32) -> f32 {
 }
 
 struct LightMap {
-    light_bg: wgpu::BindGroup,
-    map_view: wgpu::TextureView,
+    /// Group 2 per face: the light's uniform and the face index (the depth pass's).
+    face_bgs: Vec<wgpu::BindGroup>,
+    face_view_proj: Vec<Mat4>,
+    /// One render view per face (a layer of the map array).
+    depth_views: Vec<wgpu::TextureView>,
     /// The map's depths as f32 bits (R32Uint), for techniques that read depths themselves.
-    bits_view: Option<wgpu::TextureView>,
+    bits_views: Option<Vec<wgpu::TextureView>>,
     map_bg: wgpu::BindGroup,
 }
 
@@ -143,6 +147,7 @@ pub struct MapTechnique {
     /// nearest, or bilinear for the hardware 2×2 filter.
     cmp: wgpu::Sampler,
     access: MapAccess,
+    projection: Projection,
     maps: Vec<LightMap>,
 }
 
@@ -154,22 +159,24 @@ impl MapTechnique {
         module_src: &str,
         filter: FilterFn,
         access: MapAccess,
+        projection: Projection,
     ) -> Result<Box<dyn Technique>, RenderError> {
         let map_size = params.int("map_size");
         gpu.check_texture_size("map_size", map_size, map_size)?;
         let device = &gpu.device;
+        let uniform = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
         let light_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow light"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
+            entries: &[uniform(0), uniform(1)],
         });
         let cmp_entry = |binding| wgpu::BindGroupLayoutEntry {
             binding,
@@ -177,13 +184,13 @@ impl MapTechnique {
             ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
             count: None,
         };
-        let d2 = wgpu::TextureViewDimension::D2;
+        let d2a = wgpu::TextureViewDimension::D2Array;
         let mut entries = vec![
-            texture_entry(0, wgpu::TextureSampleType::Depth, d2),
+            texture_entry(0, wgpu::TextureSampleType::Depth, d2a),
             cmp_entry(1),
         ];
         if access == MapAccess::CompareAndDepths {
-            entries.push(texture_entry(2, wgpu::TextureSampleType::Uint, d2));
+            entries.push(texture_entry(2, wgpu::TextureSampleType::Uint, d2a));
         }
         let map_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow map"),
@@ -270,6 +277,7 @@ impl MapTechnique {
             vis_pipeline,
             cmp,
             access,
+            projection,
             maps: Vec::new(),
         }))
     }
@@ -310,6 +318,75 @@ pub fn fullscreen_pipeline(
         })
 }
 
+/// The faces of one light: view-projections, and what the shader needs to invert them.
+pub struct LightFaces {
+    pub view_proj: Vec<Mat4>,
+    pub perspective: bool,
+    pub near: f32,
+    pub far: f32,
+    /// World size of a texel at unit distance (perspective) or anywhere (orthographic).
+    pub texel_unit: f32,
+}
+
+/// The six 90° faces around `p`, in the order +x, -x, +y, -y, +z, -z (the order of
+/// `cube_face` in `common.wgsl`). Any up vectors do: lookups use these same matrices.
+pub fn cube_faces(p: glam::Vec3, bounds: &penumbra_scene::Aabb, map_size: u32) -> LightFaces {
+    use glam::Vec3;
+    let far = bounds
+        .corners()
+        .iter()
+        .map(|c| c.distance(p))
+        .fold(0.0f32, f32::max)
+        * 1.01
+        + 1e-3;
+    let near = (far * 1e-3).max(1e-4);
+    let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, near, far);
+    let dirs = [
+        (Vec3::X, Vec3::Y),
+        (Vec3::NEG_X, Vec3::Y),
+        (Vec3::Y, Vec3::Z),
+        (Vec3::NEG_Y, Vec3::Z),
+        (Vec3::Z, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::Y),
+    ];
+    LightFaces {
+        view_proj: dirs
+            .iter()
+            .map(|(d, up)| proj * Mat4::look_at_rh(p, p + *d, *up))
+            .collect(),
+        perspective: true,
+        near,
+        far,
+        // 90°: the face spans 2 units at unit distance
+        texel_unit: 2.0 / map_size as f32,
+    }
+}
+
+/// How a family member places its maps around a light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Projection {
+    /// One frustum fitted to the scene (`light_space::fit_light_frustum`).
+    Fitted,
+    /// Six cube faces for point and spot lights; the fitted orthographic map for a sun.
+    Cube,
+}
+
+impl Projection {
+    pub fn faces(self, light: &Light, bounds: &penumbra_scene::Aabb, map_size: u32) -> LightFaces {
+        if self == Projection::Cube && light.kind != LightKind::Directional {
+            return cube_faces(light.position_ws, bounds, map_size);
+        }
+        let f = fit_light_frustum(light, bounds);
+        LightFaces {
+            view_proj: vec![f.view_proj()],
+            perspective: f.perspective,
+            near: f.near,
+            far: f.far,
+            texel_unit: texel_world_unit(&f, map_size),
+        }
+    }
+}
+
 impl Technique for MapTechnique {
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         let device = &ctx.gpu.device;
@@ -317,46 +394,68 @@ impl Technique for MapTechnique {
         let map_size = p.int("map_size");
         self.maps.clear();
         for light in &ctx.scene.scene.lights {
-            let f = fit_light_frustum(light, &ctx.scene.bounds_ws);
+            let faces = self.projection.faces(light, &ctx.scene.bounds_ws, map_size);
+            let n_faces = faces.view_proj.len() as u32;
+            let mut view_proj = [Mat4::IDENTITY; 6];
+            view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
             let u = ShadowLightGpu {
-                view_proj: f.view_proj(),
+                view_proj,
                 params: Vec4::new(
-                    if f.perspective { 1.0 } else { 0.0 },
-                    f.near,
-                    f.far,
+                    if faces.perspective { 1.0 } else { 0.0 },
+                    faces.near,
+                    faces.far,
                     p.float("bias"),
                 ),
                 texel: Vec4::new(
                     map_size as f32,
                     p.float("slope_bias"),
                     p.float("normal_offset"),
-                    texel_world_unit(&f, map_size),
+                    faces.texel_unit,
                 ),
                 kernel: (self.filter)(p, light),
                 light_ws: match light.kind {
                     LightKind::Directional => light.direction_ws.extend(0.0),
                     _ => light.position_ws.extend(1.0),
                 },
+                faces: Vec4::new(n_faces as f32, 0.0, 0.0, 0.0),
             };
             let ubo = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("shadow light"),
                 contents: bytemuck::bytes_of(&u),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
-            let light_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("shadow light"),
-                layout: &self.light_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: ubo.as_entire_binding(),
-                }],
-            });
+            let face_bgs: Vec<wgpu::BindGroup> = (0..n_faces)
+                .map(|f| {
+                    let face = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("depth face"),
+                        contents: bytemuck::bytes_of(&[f, 0u32, 0, 0]),
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    });
+                    device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("shadow light face"),
+                        layout: &self.light_layout,
+                        entries: &[
+                            wgpu::BindGroupEntry {
+                                binding: 0,
+                                resource: ubo.as_entire_binding(),
+                            },
+                            wgpu::BindGroupEntry {
+                                binding: 1,
+                                resource: face.as_entire_binding(),
+                            },
+                        ],
+                    })
+                })
+                .collect();
+            // One spare layer: wgpu's GL backend takes a 1-layer array texture for a plain 2-D
+            // texture and a 6-layer one for a cube map, and neither binds as a 2-D array.
+            let layers = n_faces + 1;
             let map_desc = wgpu::TextureDescriptor {
                 label: Some("shadow map"),
                 size: wgpu::Extent3d {
                     width: map_size,
                     height: map_size,
-                    depth_or_array_layers: 1,
+                    depth_or_array_layers: layers,
                 },
                 mip_level_count: 1,
                 sample_count: 1,
@@ -366,28 +465,45 @@ impl Technique for MapTechnique {
                     | wgpu::TextureUsages::TEXTURE_BINDING,
                 view_formats: &[],
             };
-            let map = device.create_texture(&map_desc);
-            let map_view = map.create_view(&Default::default());
-            let bits_view = (self.access == MapAccess::CompareAndDepths).then(|| {
-                device
-                    .create_texture(&wgpu::TextureDescriptor {
-                        label: Some("shadow map depth bits"),
-                        format: DEPTH_BITS_FORMAT,
-                        ..map_desc
+            let layer_views = |t: &wgpu::Texture| -> Vec<wgpu::TextureView> {
+                (0..n_faces)
+                    .map(|l| {
+                        t.create_view(&wgpu::TextureViewDescriptor {
+                            dimension: Some(wgpu::TextureViewDimension::D2),
+                            base_array_layer: l,
+                            array_layer_count: Some(1),
+                            ..Default::default()
+                        })
                     })
-                    .create_view(&Default::default())
+                    .collect()
+            };
+            let array_view = |t: &wgpu::Texture| {
+                t.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2Array),
+                    ..Default::default()
+                })
+            };
+            let map = device.create_texture(&map_desc);
+            let bits = (self.access == MapAccess::CompareAndDepths).then(|| {
+                device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("shadow map depth bits"),
+                    format: DEPTH_BITS_FORMAT,
+                    ..map_desc
+                })
             });
+            let map_array = array_view(&map);
+            let bits_array = bits.as_ref().map(array_view);
             let mut entries = vec![
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&map_view),
+                    resource: wgpu::BindingResource::TextureView(&map_array),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: wgpu::BindingResource::Sampler(&self.cmp),
                 },
             ];
-            if let Some(v) = &bits_view {
+            if let Some(v) = &bits_array {
                 entries.push(wgpu::BindGroupEntry {
                     binding: 2,
                     resource: wgpu::BindingResource::TextureView(v),
@@ -399,9 +515,10 @@ impl Technique for MapTechnique {
                 entries: &entries,
             });
             self.maps.push(LightMap {
-                light_bg,
-                map_view,
-                bits_view,
+                face_bgs,
+                face_view_proj: faces.view_proj,
+                depth_views: layer_views(&map),
+                bits_views: bits.as_ref().map(layer_views),
                 map_bg,
             });
         }
@@ -410,7 +527,7 @@ impl Technique for MapTechnique {
 
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         for (i, m) in self.maps.iter().enumerate() {
-            {
+            for (f, depth_view) in m.depth_views.iter().enumerate() {
                 // Far depth, as f32 bits, where nothing was drawn.
                 let far_bits = wgpu::Color {
                     r: 1.0f32.to_bits() as f64,
@@ -419,10 +536,10 @@ impl Technique for MapTechnique {
                     a: 0.0,
                 };
                 let bits = m
-                    .bits_view
+                    .bits_views
                     .as_ref()
                     .map(|v| wgpu::RenderPassColorAttachment {
-                        view: v,
+                        view: &v[f],
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
@@ -439,7 +556,7 @@ impl Technique for MapTechnique {
                     label: Some("shadow depth"),
                     color_attachments: colour,
                     depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &m.map_view,
+                        view: depth_view,
                         depth_ops: Some(wgpu::Operations {
                             load: wgpu::LoadOp::Clear(1.0),
                             store: wgpu::StoreOp::Store,
@@ -451,8 +568,9 @@ impl Technique for MapTechnique {
                     multiview_mask: None,
                 });
                 pass.set_pipeline(&self.depth_pipeline);
-                pass.set_bind_group(2, &m.light_bg, &[]);
-                ctx.scene.draw(&mut pass);
+                pass.set_bind_group(2, &m.face_bgs[f], &[]);
+                // Per-face culling: a cube face draws only the objects in its frustum.
+                ctx.scene.draw_visible(&mut pass, &m.face_view_proj[f]);
             }
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow visibility"),
@@ -472,7 +590,7 @@ impl Technique for MapTechnique {
             });
             pass.set_pipeline(&self.vis_pipeline);
             pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-            pass.set_bind_group(2, &m.light_bg, &[]);
+            pass.set_bind_group(2, &m.face_bgs[0], &[]);
             pass.set_bind_group(3, &m.map_bg, &[]);
             pass.draw(0..3, 0..1);
         }

@@ -1,5 +1,6 @@
 //! The registry: one module per technique, one entry each here.
 
+pub mod cube_shadow_map;
 pub mod given;
 pub mod map_family;
 pub mod none;
@@ -9,7 +10,13 @@ pub mod shadow_map;
 
 use crate::technique::TechniqueInfo;
 
-pub static REGISTRY: &[TechniqueInfo] = &[none::INFO, shadow_map::INFO, pcf::INFO, pcss::INFO];
+pub static REGISTRY: &[TechniqueInfo] = &[
+    none::INFO,
+    shadow_map::INFO,
+    pcf::INFO,
+    pcss::INFO,
+    cube_shadow_map::INFO,
+];
 
 /// Structs the techniques share with their WGSL, for the layout test.
 pub fn shared_structs() -> Vec<(&'static str, usize)> {

@@ -8,7 +8,7 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
@@ -83,5 +83,6 @@ fn create(
             Vec4::new(p.int("samples") as f32, p.float("radius"), pattern, 0.0)
         },
         access,
+        Projection::Fitted,
     )
 }

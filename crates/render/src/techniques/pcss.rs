@@ -8,7 +8,7 @@
 use glam::Vec4;
 use penumbra_scene::LightKind;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
@@ -82,5 +82,6 @@ fn create(
             )
         },
         MapAccess::CompareAndDepths,
+        Projection::Fitted,
     )
 }

@@ -5,7 +5,7 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};
@@ -40,5 +40,6 @@ fn create(
         &source(OWN),
         |_, _| Vec4::ZERO,
         MapAccess::Compare,
+        Projection::Fitted,
     )
 }

@@ -1,8 +1,14 @@
-// Shared by the shadow-map family (shadow-map, pcf, pcss): which texel of which map a surface
-// point reads, and the biases that keep it from shadowing itself.
+// Shared by the shadow-map family (shadow-map, pcf, pcss, cube-shadow-map): which texel of which
+// map a surface point reads, and the biases that keep it from shadowing itself.
+//
+// A light has 1 map (a frustum fitted to the scene) or 6 (a cube of 90° faces around a point
+// light, in the order +x, -x, +y, -y, +z, -z). Either way they are layers of one depth array,
+// and the lookup picks the face itself with the same matrices the depth pass drew with: no
+// cube-map face conventions, and no seams where faces meet.
 
 struct ShadowLight {
-    view_proj: mat4x4<f32>,
+    // one view-projection per face (only [0] without a cube)
+    view_proj: array<mat4x4<f32>, 6>,
     // x: 1 for a perspective light frustum, 0 for orthographic; y: near; z: far;
     // w: constant bias, world units along the light's view axis
     params: vec4<f32>,
@@ -14,19 +20,46 @@ struct ShadowLight {
     kernel: vec4<f32>,
     // xyz: light position (w = 1) or the direction it travels (w = 0)
     light_ws: vec4<f32>,
+    // x: faces (1 or 6)
+    faces: vec4<f32>,
+};
+
+// The face the depth pass is drawing (x).
+struct DepthFace {
+    index: vec4<u32>,
 };
 
 // Group 2: the light (depth pass and visibility pass). Group 3: its map (visibility pass only:
 // the depth pass writes it).
 @group(2) @binding(0) var<uniform> shadow_light: ShadowLight;
-@group(3) @binding(0) var shadow_map: texture_depth_2d;
+@group(2) @binding(1) var<uniform> depth_face: DepthFace;
+@group(3) @binding(0) var shadow_map: texture_depth_2d_array;
 // Nearest-texel comparisons; bilinear (the hardware 2×2 filter) for pcf's `hardware` pattern.
 @group(3) @binding(1) var shadow_cmp: sampler_comparison;
 
 // Depth pass: only the light's clip position.
 @vertex
 fn vs_depth(v: SceneVertex) -> @builtin(position) vec4<f32> {
-    return shadow_light.view_proj * vec4<f32>(v.position_ws, 1.0);
+    return shadow_light.view_proj[depth_face.index.x] * vec4<f32>(v.position_ws, 1.0);
+}
+
+// The cube face whose frustum contains direction d from the light: its major axis.
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if a.x >= a.y && a.x >= a.z {
+        return select(1u, 0u, d.x >= 0.0);
+    }
+    if a.y >= a.z {
+        return select(3u, 2u, d.y >= 0.0);
+    }
+    return select(5u, 4u, d.z >= 0.0);
+}
+
+fn face_of(p_ws: vec3<f32>) -> u32 {
+    if shadow_light.faces.x > 1.5 {
+        return cube_face(p_ws - shadow_light.light_ws.xyz);
+    }
+    return 0u;
 }
 
 fn is_perspective() -> bool {
@@ -71,6 +104,8 @@ struct Lookup {
     // false: outside the light's frustum (nothing there casts: lit)
     inside: bool,
     uv: vec2<f32>,
+    // the map layer (cube face) to read
+    layer: u32,
     // view depth of the (offset) point along the light's axis
     d: f32,
     // tan of the angle between the normal and the light, clamped
@@ -88,17 +123,23 @@ fn shadow_lookup(s: Surface) -> Lookup {
     let cos_t = clamp(dot(s.normal_ws, l), 0.0, 1.0);
     let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
     out.tan_theta = min(sin_t / max(cos_t, 1e-3), 10.0);
-    let p0_cs = shadow_light.view_proj * vec4<f32>(s.position_ws, 1.0);
+    let p0_cs = shadow_light.view_proj[face_of(s.position_ws)] * vec4<f32>(s.position_ws, 1.0);
     let d0 = select(1.0, p0_cs.w, is_perspective());
     let offset = s.normal_ws * (shadow_light.texel.z * texel_world(max(d0, 1e-6)) * sin_t);
-    let p_cs = shadow_light.view_proj * vec4<f32>(s.position_ws + offset, 1.0);
+    let p = s.position_ws + offset;
+    out.layer = face_of(p);
+    let p_cs = shadow_light.view_proj[out.layer] * vec4<f32>(p, 1.0);
     if p_cs.w <= 0.0 {
         out.inside = false;
         return out;
     }
     let ndc = p_cs.xyz / p_cs.w;
-    out.inside = all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
-    out.uv = ndc.xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5); // clip y up, texture v down
+    // A cube's faces cover every direction: the major-axis face always contains the point (up
+    // to rounding, hence the clamp; a strict test would crack along the cube's edges).
+    let cube = shadow_light.faces.x > 1.5;
+    out.inside = (cube || all(abs(ndc.xy) <= vec2<f32>(1.0))) && ndc.z >= 0.0 && ndc.z <= 1.0;
+    let xy = select(ndc.xy, clamp(ndc.xy, vec2<f32>(-1.0), vec2<f32>(1.0)), cube);
+    out.uv = xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5); // clip y up, texture v down
     let n = shadow_light.params.y;
     let f = shadow_light.params.z;
     out.d = select(n + ndc.z * (f - n), p_cs.w, is_perspective());
@@ -120,8 +161,8 @@ fn reference_depth(lk: Lookup, offset_texels: f32) -> f32 {
 }
 
 // One comparison, nearest texel: 1 lit, 0 shadowed.
-fn compare_tap(uv: vec2<f32>, ref_depth: f32) -> f32 {
-    return textureSampleCompareLevel(shadow_map, shadow_cmp, uv, ref_depth);
+fn compare_tap(uv: vec2<f32>, layer: u32, ref_depth: f32) -> f32 {
+    return textureSampleCompareLevel(shadow_map, shadow_cmp, uv, layer, ref_depth);
 }
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation for sample patterns.

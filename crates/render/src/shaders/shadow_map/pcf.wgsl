@@ -9,7 +9,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     let texel_uv = 1.0 / shadow_light.texel.x;
     if pattern == 2u {
         // The sampler (bilinear in this mode) does its own 2×2 comparison filter.
-        return compare_tap(lk.uv, reference_depth(lk, 1.0));
+        return compare_tap(lk.uv, lk.layer, reference_depth(lk, 1.0));
     }
     var lit = 0.0;
     if pattern == 0u {
@@ -19,7 +19,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
             for (var i = 0u; i < k; i++) {
                 let g = (vec2<f32>(f32(i), f32(j)) + 0.5) / f32(k) * 2.0 - 1.0;
                 let o = g * radius;
-                lit += compare_tap(lk.uv + o * texel_uv, reference_depth(lk, length(o)));
+                lit += compare_tap(lk.uv + o * texel_uv, lk.layer, reference_depth(lk, length(o)));
             }
         }
         return lit / f32(k * k);
@@ -29,7 +29,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     let angle = 6.2831853 * interleaved_gradient_noise(pixel);
     for (var i = 0u; i < n; i++) {
         let o = poisson_tap(i, n, angle) * radius;
-        lit += compare_tap(lk.uv + o * texel_uv, reference_depth(lk, length(o)));
+        lit += compare_tap(lk.uv + o * texel_uv, lk.layer, reference_depth(lk, length(o)));
     }
     return lit / f32(max(n, 1u));
 }

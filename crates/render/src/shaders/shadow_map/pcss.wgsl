@@ -8,7 +8,7 @@
 // The blocker search needs the map's depths themselves. GL cannot `textureLoad` a depth
 // texture, so the depth pass also writes each texel's depth, as f32 bits, into an R32Uint
 // target: exact, and renderable on both backends.
-@group(3) @binding(2) var shadow_depth_bits: texture_2d<u32>;
+@group(3) @binding(2) var shadow_depth_bits: texture_2d_array<u32>;
 
 @fragment
 fn fs_depth_bits(@builtin(position) p: vec4<f32>) -> @location(0) u32 {
@@ -41,7 +41,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     let blocker_taps = u32(shadow_light.kernel.x);
     var sum = 0.0;
     var count = 0.0;
-    let dims = vec2<f32>(textureDimensions(shadow_depth_bits));
+    let dims = vec2<f32>(textureDimensions(shadow_depth_bits).xy);
     // Tap 0 is the lookup itself: a blocker thinner than the tap spacing (the thin pole)
     // is still found where it matters most.
     for (var i = 0u; i <= blocker_taps; i++) {
@@ -51,7 +51,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
         }
         let uv = lk.uv + o * texel_uv;
         let texel = vec2<i32>(clamp(uv * dims, vec2<f32>(0.0), dims - 1.0));
-        let z = bitcast<f32>(textureLoad(shadow_depth_bits, texel, 0).r);
+        let z = bitcast<f32>(textureLoad(shadow_depth_bits, texel, lk.layer, 0).r);
         if z < reference_depth(lk, length(o)) {
             sum += linear_depth(z);
             count += 1.0;
@@ -68,7 +68,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     var lit = 0.0;
     for (var i = 0u; i < taps; i++) {
         let o = poisson_tap(i, taps, -angle) * radius;
-        lit += compare_tap(lk.uv + o * texel_uv, reference_depth(lk, length(o)));
+        lit += compare_tap(lk.uv + o * texel_uv, lk.layer, reference_depth(lk, length(o)));
     }
     return lit / f32(max(taps, 1u));
 }
