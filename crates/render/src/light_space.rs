@@ -107,6 +107,122 @@ pub fn fit_light_frustum(light: &Light, bounds: &Aabb) -> LightFrustum {
     }
 }
 
+/// The far view depth of each of `count` cascades over [near, far]: the practical split
+/// scheme (Zhang et al. 2006), λ between uniform (0) and logarithmic (1).
+pub fn cascade_splits(near: f32, far: f32, count: u32, lambda: f32) -> Vec<f32> {
+    (1..=count)
+        .map(|i| {
+            let t = i as f32 / count as f32;
+            let log = near * (far / near).powf(t);
+            let uni = near + (far - near) * t;
+            lambda * log + (1.0 - lambda) * uni
+        })
+        .collect()
+}
+
+/// One cascade's orthographic map.
+#[derive(Clone, Copy, Debug)]
+pub struct Cascade {
+    pub view_proj: Mat4,
+    /// Depth range along the light (world units; `orthographic_rh` near and far).
+    pub near: f32,
+    pub far: f32,
+    /// World size of one texel.
+    pub texel: f32,
+    /// Light-space x/y extent: (min x, max x, min y, max y).
+    pub extent: [f32; 4],
+}
+
+/// The light's fixed orientation for cascades: a rotation looking along `dir` (no camera
+/// dependence, so that snapping to its texel grid is meaningful).
+pub fn light_rotation(dir: Vec3) -> Mat4 {
+    Mat4::look_at_rh(Vec3::ZERO, dir, up_for(dir))
+}
+
+/// Fits a cascade covering the camera's view depths [z0, z1] for a directional light going
+/// along `dir`, with depth covering all of `bounds` (casters outside the slice still cast).
+/// `stabilize`: a bounding sphere of the slice (its size does not change as the camera turns)
+/// and a centre snapped to whole texels (the grid does not move as the camera moves): no
+/// shimmering. Otherwise the tightest light-space box around the slice.
+#[allow(clippy::too_many_arguments)]
+pub fn fit_cascade(
+    dir: Vec3,
+    camera: &penumbra_scene::Camera,
+    aspect: f32,
+    z0: f32,
+    z1: f32,
+    bounds: &Aabb,
+    map_size: u32,
+    stabilize: bool,
+) -> Cascade {
+    let rot = light_rotation(dir);
+    let fwd = (camera.target_ws - camera.position_ws).normalize_or(Vec3::NEG_Z);
+    let view = camera.view();
+    let inv = view.inverse();
+    let right = inv.x_axis.truncate().normalize_or(Vec3::X);
+    let up = inv.y_axis.truncate().normalize_or(Vec3::Y);
+    let tan_y = (camera.fov_y_deg.to_radians() * 0.5).tan();
+    let corners: Vec<Vec3> = [z0, z1]
+        .iter()
+        .flat_map(|&z| {
+            let (hh, hw) = (z * tan_y, z * tan_y * aspect);
+            [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)]
+                .map(|(sx, sy)| camera.position_ws + fwd * z + right * (sx * hw) + up * (sy * hh))
+        })
+        .collect();
+    // The scene in light space: a cascade need not reach beyond it.
+    let scene_ls = Aabb::from_points(bounds.corners().map(|p| rot.transform_point3(p)));
+    let extent = if stabilize {
+        // The slice's bounding sphere, centre on the view axis: equal distance to the near
+        // and far corner rings (radii r0, r1 about the axis), clamped into the slice.
+        let r0 = z0 * tan_y * (1.0 + aspect * aspect).sqrt();
+        let r1 = z1 * tan_y * (1.0 + aspect * aspect).sqrt();
+        let c = ((z1 * z1 + r1 * r1 - z0 * z0 - r0 * r0) / (2.0 * (z1 - z0))).clamp(z0, z1);
+        let radius = ((c - z0).powi(2) + r0 * r0)
+            .sqrt()
+            .max(((z1 - c).powi(2) + r1 * r1).sqrt());
+        // No larger than the scene: a far cascade's sphere can be many times the scene's size.
+        let scene_half = 0.5 * scene_ls.extent().x.max(scene_ls.extent().y);
+        let radius = radius.min(scene_half * 1.01);
+        // Round the radius up to 1/64 of itself in steps: float noise must not change it.
+        let step = 2f32.powi(radius.log2().floor() as i32 - 6);
+        let radius = (radius / step).ceil() * step;
+        let texel = 2.0 * radius / map_size as f32;
+        // Keep the square inside the scene where it can be (the part of the slice inside the
+        // scene stays covered), then snap its centre to whole texels of the fixed rotation.
+        let centre = rot.transform_point3(camera.position_ws + fwd * c);
+        let keep_in = |v: f32, lo: f32, hi: f32| {
+            if lo + radius <= hi - radius {
+                v.clamp(lo + radius, hi - radius)
+            } else {
+                0.5 * (lo + hi)
+            }
+        };
+        let cx = (keep_in(centre.x, scene_ls.min.x, scene_ls.max.x) / texel).floor() * texel;
+        let cy = (keep_in(centre.y, scene_ls.min.y, scene_ls.max.y) / texel).floor() * texel;
+        [cx - radius, cx + radius, cy - radius, cy + radius]
+    } else {
+        // The tightest box around the slice, cut to the scene.
+        let ls = Aabb::from_points(corners.iter().map(|p| rot.transform_point3(*p)));
+        [
+            ls.min.x.max(scene_ls.min.x),
+            ls.max.x.min(scene_ls.max.x),
+            ls.min.y.max(scene_ls.min.y),
+            ls.max.y.min(scene_ls.max.y),
+        ]
+    };
+    let m = (bounds.extent().length() * 0.01).max(1e-3);
+    let (near, far) = (-scene_ls.max.z - m, -scene_ls.min.z + m);
+    let proj = Mat4::orthographic_rh(extent[0], extent[1], extent[2], extent[3], near, far);
+    Cascade {
+        view_proj: proj * rot,
+        near,
+        far,
+        texel: ((extent[1] - extent[0]).max(extent[3] - extent[2]) / map_size as f32).max(1e-9),
+        extent,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -156,6 +272,62 @@ mod tests {
             }
             assert!(inside(&f, b.center()));
         }
+    }
+
+    #[test]
+    fn cascade_splits_go_from_uniform_to_logarithmic() {
+        let u = cascade_splits(1.0, 100.0, 4, 0.0);
+        assert_eq!(u, vec![25.75, 50.5, 75.25, 100.0]);
+        let l = cascade_splits(1.0, 100.0, 4, 1.0);
+        for (a, b) in l.iter().zip([3.1622777, 10.0, 31.622776, 100.0]) {
+            assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+        }
+        let p = cascade_splits(1.0, 100.0, 4, 0.5);
+        assert!(p.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn stable_cascades_keep_their_size_and_snap_to_whole_texels() {
+        let b = Aabb {
+            min: Vec3::new(-10.0, 0.0, -50.0),
+            max: Vec3::new(10.0, 5.0, 10.0),
+        };
+        let dir = Vec3::new(-0.5, -0.6, -0.4).normalize();
+        let mut sizes = Vec::new();
+        for k in 0..5 {
+            // the camera moves and turns a little each step
+            let cam = penumbra_scene::Camera {
+                position_ws: Vec3::new(0.013 * k as f32, 1.2, 8.0 - 0.021 * k as f32),
+                target_ws: Vec3::new(0.5 + 0.05 * k as f32, 1.4, -20.0),
+                up_ws: Vec3::Y,
+                fov_y_deg: 50.0,
+                near: None,
+                far: None,
+            };
+            let c = fit_cascade(dir, &cam, 16.0 / 9.0, 5.0, 15.0, &b, 1024, true);
+            // The extent's corners sit on the texel grid of the fixed light rotation.
+            for e in c.extent {
+                let f = (e / c.texel).round() - e / c.texel;
+                assert!(f.abs() < 1e-2, "not on the grid: {e} / {}", c.texel);
+            }
+            sizes.push(c.extent[1] - c.extent[0]);
+        }
+        assert!(
+            sizes.iter().all(|s| (s - sizes[0]).abs() < 1e-4),
+            "{sizes:?}"
+        );
+        // Unstabilised, the box follows the camera's turn: its size changes.
+        let cam = |t: f32| penumbra_scene::Camera {
+            position_ws: Vec3::new(0.0, 1.2, 8.0),
+            target_ws: Vec3::new(t, 1.4, -20.0),
+            up_ws: Vec3::Y,
+            fov_y_deg: 50.0,
+            near: None,
+            far: None,
+        };
+        let a = fit_cascade(dir, &cam(0.0), 16.0 / 9.0, 5.0, 15.0, &b, 1024, false);
+        let c = fit_cascade(dir, &cam(3.0), 16.0 / 9.0, 5.0, 15.0, &b, 1024, false);
+        assert!(((a.extent[1] - a.extent[0]) - (c.extent[1] - c.extent[0])).abs() > 1e-3);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 // Forward lighting: Lambert + Blinn-Phong per light, times the light's visibility from the
 // active technique, plus an unshadowed ambient term. Light is additive.
 
-// One layer per light, visibility in the red channel (cleared to 1 = lit).
+// One layer per light, visibility in the red channel (cleared to 1 = lit); green, blue and
+// alpha multiply the pixel's colour (1 = none): techniques' debug views tint through them.
 @group(1) @binding(0) var visibility: texture_2d_array<f32>;
 
 const SPECULAR: f32 = 0.25;
@@ -21,18 +22,21 @@ fn fs_lighting(in: SceneVarying, @builtin(front_facing) front: bool) -> @locatio
     let v = normalize(view.camera_ws.xyz - in.position_ws);
     let pixel = vec2<i32>(in.clip.xy);
     var color = in.color * view.ambient;
+    var tint = vec3<f32>(1.0);
     for (var i = 0u; i < view.light_count; i++) {
         let l = lights[i];
+        let layer = textureLoad(visibility, pixel, i32(i), 0);
+        tint *= layer.gba;
         let to_light = dir_to_light(l, in.position_ws);
         let n_dot_l = dot(n, to_light);
         if n_dot_l <= 0.0 {
             continue; // attached shadow
         }
-        let vis = textureLoad(visibility, pixel, i32(i), 0).r;
+        let vis = layer.r;
         let h = normalize(to_light + v);
         let spec = SPECULAR * pow(max(dot(n, h), 0.0), SHININESS);
         let radiance = l.radiance.rgb * spot_factor(l, to_light) * vis;
         color += radiance * (in.color * n_dot_l + vec3<f32>(spec));
     }
-    return vec4<f32>(color, 1.0);
+    return vec4<f32>(color * tint, 1.0);
 }

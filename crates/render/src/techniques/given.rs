@@ -54,9 +54,10 @@ impl Technique for GivenVisibility {
                     let v = self.visibility[i * lights + l];
                     let v = if v.is_nan() { 1.0 } else { v };
                     [
+                        // green, blue, alpha: no tint (see lighting.wgsl)
                         half::f16::from_f32(v),
-                        half::f16::ZERO,
-                        half::f16::ZERO,
+                        half::f16::ONE,
+                        half::f16::ONE,
                         half::f16::ONE,
                     ]
                 })

@@ -85,12 +85,27 @@ pub const COMMON_PARAMS: [ParamSpec; 6] = [
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ShadowLightGpu {
-    pub view_proj: [Mat4; 6],
+    pub view_proj: [Mat4; MAX_FACES],
     pub params: Vec4,
     pub texel: Vec4,
     pub kernel: Vec4,
     pub light_ws: Vec4,
     pub faces: Vec4,
+    pub splits: [Vec4; 2],
+    pub cascade_texel: [Vec4; 2],
+    pub camera_ws: Vec4,
+    pub camera_fwd: Vec4,
+}
+
+/// Layers a light's map may have (`MAX_FACES` in `common.wgsl`): 6 cube faces or 8 cascades.
+pub const MAX_FACES: usize = 8;
+
+/// How the shader picks a layer (`MODE_*` in `common.wgsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaceMode {
+    Single = 0,
+    Cube = 1,
+    Cascades = 2,
 }
 
 /// The module of a family member: the shared parts, then its own filter.
@@ -321,11 +336,15 @@ pub fn fullscreen_pipeline(
 /// The faces of one light: view-projections, and what the shader needs to invert them.
 pub struct LightFaces {
     pub view_proj: Vec<Mat4>,
+    pub mode: FaceMode,
     pub perspective: bool,
     pub near: f32,
     pub far: f32,
     /// World size of a texel at unit distance (perspective) or anywhere (orthographic).
     pub texel_unit: f32,
+    /// Cascades: far view depth and texel size of each.
+    pub splits: Vec<f32>,
+    pub cascade_texel: Vec<f32>,
 }
 
 /// The six 90° faces around `p`, in the order +x, -x, +y, -y, +z, -z (the order of
@@ -354,37 +373,108 @@ pub fn cube_faces(p: glam::Vec3, bounds: &penumbra_scene::Aabb, map_size: u32) -
             .iter()
             .map(|(d, up)| proj * Mat4::look_at_rh(p, p + *d, *up))
             .collect(),
+        mode: FaceMode::Cube,
         perspective: true,
         near,
         far,
         // 90°: the face spans 2 units at unit distance
         texel_unit: 2.0 / map_size as f32,
+        splits: Vec::new(),
+        cascade_texel: Vec::new(),
     }
 }
 
 /// How a family member places its maps around a light.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
     /// One frustum fitted to the scene (`light_space::fit_light_frustum`).
     Fitted,
     /// Six cube faces for point and spot lights; the fitted orthographic map for a sun.
     Cube,
+    /// Cascades over the camera's view depth for a sun (`light_space::fit_cascade`); the
+    /// fitted frustum for point and spot lights.
+    Cascaded {
+        count: u32,
+        lambda: f32,
+        stabilize: bool,
+        blend: f32,
+    },
 }
 
 impl Projection {
-    pub fn faces(self, light: &Light, bounds: &penumbra_scene::Aabb, map_size: u32) -> LightFaces {
-        if self == Projection::Cube && light.kind != LightKind::Directional {
-            return cube_faces(light.position_ws, bounds, map_size);
+    pub fn faces(self, light: &Light, ctx: &FrameContext, map_size: u32) -> LightFaces {
+        let bounds = &ctx.scene.bounds_ws;
+        match self {
+            Projection::Cube if light.kind != LightKind::Directional => {
+                return cube_faces(light.position_ws, bounds, map_size);
+            }
+            Projection::Cascaded {
+                count,
+                lambda,
+                stabilize,
+                ..
+            } if light.kind == LightKind::Directional => {
+                let cam = &ctx.scene.scene.camera;
+                let (near, far) = cam.clip_planes(bounds);
+                let aspect = ctx.view.width as f32 / ctx.view.height as f32;
+                let splits = crate::light_space::cascade_splits(near, far, count, lambda);
+                let cascades: Vec<_> = splits
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &z1)| {
+                        let z0 = if i == 0 { near } else { splits[i - 1] };
+                        crate::light_space::fit_cascade(
+                            light.direction_ws,
+                            cam,
+                            aspect,
+                            z0,
+                            z1,
+                            bounds,
+                            map_size,
+                            stabilize,
+                        )
+                    })
+                    .collect();
+                return LightFaces {
+                    view_proj: cascades.iter().map(|c| c.view_proj).collect(),
+                    mode: FaceMode::Cascades,
+                    perspective: false,
+                    near: cascades[0].near,
+                    far: cascades[0].far,
+                    texel_unit: cascades[0].texel,
+                    cascade_texel: cascades.iter().map(|c| c.texel).collect(),
+                    splits,
+                };
+            }
+            _ => {}
         }
         let f = fit_light_frustum(light, bounds);
         LightFaces {
             view_proj: vec![f.view_proj()],
+            mode: FaceMode::Single,
             perspective: f.perspective,
             near: f.near,
             far: f.far,
             texel_unit: texel_world_unit(&f, map_size),
+            splits: Vec::new(),
+            cascade_texel: Vec::new(),
         }
     }
+
+    fn blend(self) -> f32 {
+        match self {
+            Projection::Cascaded { blend, .. } => blend,
+            _ => 0.0,
+        }
+    }
+}
+
+fn pack8(v: &[f32]) -> [Vec4; 2] {
+    let mut a = [0.0f32; 8];
+    for (d, s) in a.iter_mut().zip(v) {
+        *d = *s;
+    }
+    [Vec4::from_slice(&a[..4]), Vec4::from_slice(&a[4..])]
 }
 
 impl Technique for MapTechnique {
@@ -394,9 +484,10 @@ impl Technique for MapTechnique {
         let map_size = p.int("map_size");
         self.maps.clear();
         for light in &ctx.scene.scene.lights {
-            let faces = self.projection.faces(light, &ctx.scene.bounds_ws, map_size);
+            let faces = self.projection.faces(light, ctx, map_size);
             let n_faces = faces.view_proj.len() as u32;
-            let mut view_proj = [Mat4::IDENTITY; 6];
+            let cam = &ctx.scene.scene.camera;
+            let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
             view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
             let u = ShadowLightGpu {
                 view_proj,
@@ -417,7 +508,26 @@ impl Technique for MapTechnique {
                     LightKind::Directional => light.direction_ws.extend(0.0),
                     _ => light.position_ws.extend(1.0),
                 },
-                faces: Vec4::new(n_faces as f32, 0.0, 0.0, 0.0),
+                faces: Vec4::new(
+                    n_faces as f32,
+                    faces.mode as u32 as f32,
+                    self.projection.blend(),
+                    // The debug tint of the layers (cascaded's debug=cascades).
+                    if p.0
+                        .get("debug")
+                        .is_some_and(|v| v.to_string() == "cascades")
+                    {
+                        1.0
+                    } else {
+                        0.0
+                    },
+                ),
+                splits: pack8(&faces.splits),
+                cascade_texel: pack8(&faces.cascade_texel),
+                camera_ws: cam.position_ws.extend(1.0),
+                camera_fwd: (cam.target_ws - cam.position_ws)
+                    .normalize_or(glam::Vec3::NEG_Z)
+                    .extend(0.0),
             };
             let ubo = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("shadow light"),

@@ -1,5 +1,6 @@
 //! The registry: one module per technique, one entry each here.
 
+pub mod cascaded;
 pub mod cube_shadow_map;
 pub mod given;
 pub mod map_family;
@@ -16,6 +17,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     pcf::INFO,
     pcss::INFO,
     cube_shadow_map::INFO,
+    cascaded::INFO,
 ];
 
 /// Structs the techniques share with their WGSL, for the layout test.

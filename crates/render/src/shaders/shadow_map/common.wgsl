@@ -1,14 +1,20 @@
 // Shared by the shadow-map family (shadow-map, pcf, pcss, cube-shadow-map): which texel of which
 // map a surface point reads, and the biases that keep it from shadowing itself.
 //
-// A light has 1 map (a frustum fitted to the scene) or 6 (a cube of 90° faces around a point
-// light, in the order +x, -x, +y, -y, +z, -z). Either way they are layers of one depth array,
-// and the lookup picks the face itself with the same matrices the depth pass drew with: no
-// cube-map face conventions, and no seams where faces meet.
+// A light has 1 map (a frustum fitted to the scene), 6 (a cube of 90° faces around a point
+// light, in the order +x, -x, +y, -y, +z, -z) or up to 8 cascades (orthographic maps over
+// slices of the camera's view depth). Either way they are layers of one depth array, and the
+// lookup picks the layer itself with the same matrices the depth pass drew with: no cube-map
+// face conventions, and no seams where faces meet.
+
+const MAX_FACES: u32 = 8u;
+const MODE_SINGLE: u32 = 0u;
+const MODE_CUBE: u32 = 1u;
+const MODE_CASCADES: u32 = 2u;
 
 struct ShadowLight {
-    // one view-projection per face (only [0] without a cube)
-    view_proj: array<mat4x4<f32>, 6>,
+    // one view-projection per layer (face or cascade)
+    view_proj: array<mat4x4<f32>, 8>,
     // x: 1 for a perspective light frustum, 0 for orthographic; y: near; z: far;
     // w: constant bias, world units along the light's view axis
     params: vec4<f32>,
@@ -20,9 +26,41 @@ struct ShadowLight {
     kernel: vec4<f32>,
     // xyz: light position (w = 1) or the direction it travels (w = 0)
     light_ws: vec4<f32>,
-    // x: faces (1 or 6)
+    // x: layers; y: mode (MODE_*); z: cascade blend width (fraction of a cascade's depth
+    // range); w: 1 to tint each layer (debug view)
     faces: vec4<f32>,
+    // cascades: the far view depth of each cascade (8 values)
+    splits: array<vec4<f32>, 2>,
+    // cascades: world size of a texel in each cascade
+    cascade_texel: array<vec4<f32>, 2>,
+    // cascades: the camera's position (xyz) and forward direction (xyz of camera_fwd)
+    camera_ws: vec4<f32>,
+    camera_fwd: vec4<f32>,
 };
+
+fn mode() -> u32 {
+    return u32(shadow_light.faces.y + 0.5);
+}
+
+fn split(i: u32) -> f32 {
+    return shadow_light.splits[i / 4u][i % 4u];
+}
+
+// The camera's view depth of a point (distance along its forward axis).
+fn view_depth(p_ws: vec3<f32>) -> f32 {
+    return dot(p_ws - shadow_light.camera_ws.xyz, shadow_light.camera_fwd.xyz);
+}
+
+fn cascade_of(p_ws: vec3<f32>) -> u32 {
+    let z = view_depth(p_ws);
+    let n = u32(shadow_light.faces.x);
+    for (var i = 0u; i < n; i++) {
+        if z <= split(i) {
+            return i;
+        }
+    }
+    return n - 1u;
+}
 
 // The face the depth pass is drawing (x).
 struct DepthFace {
@@ -56,10 +94,17 @@ fn cube_face(d: vec3<f32>) -> u32 {
 }
 
 fn face_of(p_ws: vec3<f32>) -> u32 {
-    if shadow_light.faces.x > 1.5 {
-        return cube_face(p_ws - shadow_light.light_ws.xyz);
+    switch mode() {
+        case MODE_CUBE: {
+            return cube_face(p_ws - shadow_light.light_ws.xyz);
+        }
+        case MODE_CASCADES: {
+            return cascade_of(p_ws);
+        }
+        default: {
+            return 0u;
+        }
     }
-    return 0u;
 }
 
 fn is_perspective() -> bool {
@@ -67,7 +112,10 @@ fn is_perspective() -> bool {
 }
 
 // World size of one map texel at view depth d.
-fn texel_world(d: f32) -> f32 {
+fn texel_world(d: f32, layer: u32) -> f32 {
+    if mode() == MODE_CASCADES {
+        return shadow_light.cascade_texel[layer / 4u][layer % 4u];
+    }
     return select(shadow_light.texel.w, shadow_light.texel.w * d, is_perspective());
 }
 
@@ -118,16 +166,23 @@ struct Lookup {
 // (scaled by sin θ, so surfaces facing the light move least: Holbein's normal offset),
 // then projected into the light.
 fn shadow_lookup(s: Surface) -> Lookup {
+    return shadow_lookup_layer(s, face_of(s.position_ws));
+}
+
+// The lookup in a given layer (cascade blending reads two; a cube face may move to its
+// neighbour when the normal offset crosses the edge).
+fn shadow_lookup_layer(s: Surface, layer0: u32) -> Lookup {
     var out: Lookup;
     let l = to_light(s.position_ws);
     let cos_t = clamp(dot(s.normal_ws, l), 0.0, 1.0);
     let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
     out.tan_theta = min(sin_t / max(cos_t, 1e-3), 10.0);
-    let p0_cs = shadow_light.view_proj[face_of(s.position_ws)] * vec4<f32>(s.position_ws, 1.0);
+    let p0_cs = shadow_light.view_proj[layer0] * vec4<f32>(s.position_ws, 1.0);
     let d0 = select(1.0, p0_cs.w, is_perspective());
-    let offset = s.normal_ws * (shadow_light.texel.z * texel_world(max(d0, 1e-6)) * sin_t);
+    let offset = s.normal_ws * (shadow_light.texel.z * texel_world(max(d0, 1e-6), layer0) * sin_t);
     let p = s.position_ws + offset;
-    out.layer = face_of(p);
+    // A cube face is chosen by direction: the offset point may cross into the next face.
+    out.layer = select(layer0, face_of(p), mode() == MODE_CUBE);
     let p_cs = shadow_light.view_proj[out.layer] * vec4<f32>(p, 1.0);
     if p_cs.w <= 0.0 {
         out.inside = false;
@@ -136,14 +191,14 @@ fn shadow_lookup(s: Surface) -> Lookup {
     let ndc = p_cs.xyz / p_cs.w;
     // A cube's faces cover every direction: the major-axis face always contains the point (up
     // to rounding, hence the clamp; a strict test would crack along the cube's edges).
-    let cube = shadow_light.faces.x > 1.5;
+    let cube = mode() == MODE_CUBE;
     out.inside = (cube || all(abs(ndc.xy) <= vec2<f32>(1.0))) && ndc.z >= 0.0 && ndc.z <= 1.0;
     let xy = select(ndc.xy, clamp(ndc.xy, vec2<f32>(-1.0), vec2<f32>(1.0)), cube);
     out.uv = xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5); // clip y up, texture v down
     let n = shadow_light.params.y;
     let f = shadow_light.params.z;
     out.d = select(n + ndc.z * (f - n), p_cs.w, is_perspective());
-    out.texel_ws = texel_world(out.d);
+    out.texel_ws = texel_world(out.d, out.layer);
     return out;
 }
 
@@ -218,5 +273,30 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     if !lk.inside {
         return vec4<f32>(1.0);
     }
-    return vec4<f32>(filter_visibility(lk, frag.xy), 0.0, 0.0, 1.0);
+    var v = filter_visibility(lk, frag.xy);
+    // Cascades: cross-fade into the next cascade over the last `blend` of this one's range.
+    if mode() == MODE_CASCADES && lk.layer + 1u < u32(shadow_light.faces.x) {
+        let far = split(lk.layer);
+        let near = select(0.0, split(lk.layer - 1u), lk.layer > 0u);
+        let width = shadow_light.faces.z * (far - near);
+        let t = (view_depth(s.position_ws) - (far - width)) / max(width, 1e-6);
+        if t > 0.0 {
+            let lk2 = shadow_lookup_layer(s, lk.layer + 1u);
+            if lk2.inside {
+                v = mix(v, filter_visibility(lk2, frag.xy), clamp(t, 0.0, 1.0));
+            }
+        }
+    }
+    // Green, blue and alpha tint the lit image (1 = no tint): the debug view of the layers.
+    var tint = vec3<f32>(1.0);
+    if shadow_light.faces.w > 0.5 {
+        tint = LAYER_TINTS[lk.layer % 8u];
+    }
+    return vec4<f32>(v, tint);
 }
+
+const LAYER_TINTS: array<vec3<f32>, 8> = array<vec3<f32>, 8>(
+    vec3<f32>(1.0, 0.55, 0.55), vec3<f32>(0.55, 1.0, 0.55), vec3<f32>(0.55, 0.65, 1.0),
+    vec3<f32>(1.0, 1.0, 0.5), vec3<f32>(1.0, 0.55, 1.0), vec3<f32>(0.5, 1.0, 1.0),
+    vec3<f32>(1.0, 0.8, 0.5), vec3<f32>(0.75, 0.75, 0.75)
+);

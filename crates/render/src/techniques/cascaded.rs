@@ -1,0 +1,100 @@
+//! `cascaded`: cascaded shadow maps for directional lights (TECHNIQUES.md §2b): the camera's
+//! view depth split into `cascades` slices by the practical scheme (`lambda` between uniform
+//! and logarithmic), one orthographic map of `map_size`² per slice, so shadow texels stay about
+//! the same size on screen from a metre away to the horizon. `stabilize` fits each cascade to
+//! its slice's bounding sphere and snaps it to whole texels: the shadow does not shimmer when
+//! the camera moves or turns. `blend` cross-fades into the next cascade over that fraction of
+//! a cascade's depth range. `debug=cascades` tints each cascade. Point and spot lights get the
+//! single fitted frustum. Hard.
+
+use glam::Vec4;
+
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
+use crate::RenderError;
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::technique::{FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "map_size",
+        kind: ParamKind::Int {
+            min: 16,
+            max: 16384,
+        },
+        default: "1024",
+        help: "width and height of each cascade's map in texels",
+    },
+    COMMON_PARAMS[1],
+    COMMON_PARAMS[2],
+    COMMON_PARAMS[3],
+    COMMON_PARAMS[4],
+    COMMON_PARAMS[5],
+    ParamSpec {
+        name: "cascades",
+        kind: ParamKind::Int { min: 1, max: 8 },
+        default: "4",
+        help: "number of cascades",
+    },
+    ParamSpec {
+        name: "lambda",
+        kind: ParamKind::Float { min: 0.0, max: 1.0 },
+        default: "0.75",
+        help: "split scheme: 0 uniform, 1 logarithmic",
+    },
+    ParamSpec {
+        name: "stabilize",
+        kind: ParamKind::Choice(&["true", "false"]),
+        default: "true",
+        help: "bounding-sphere cascades snapped to whole texels (no shimmering)",
+    },
+    ParamSpec {
+        name: "blend",
+        kind: ParamKind::Float { min: 0.0, max: 0.5 },
+        default: "0.1",
+        help: "cross-fade width into the next cascade, as a fraction of a cascade's depth range",
+    },
+    ParamSpec {
+        name: "debug",
+        kind: ParamKind::Choice(&["none", "cascades"]),
+        default: "none",
+        help: "cascades: tint each cascade in the image",
+    },
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "cascaded",
+    description: "cascaded shadow maps: view-depth slices with their own maps, stabilised (hard, directional lights)",
+    kind: ShadowKind::Hard,
+    params: PARAMS,
+    create,
+    shaders,
+};
+
+const OWN: &str = include_str!("../shaders/shadow_map/shadow_map.wgsl");
+
+fn shaders() -> Vec<(&'static str, String)> {
+    vec![("cascaded", source(OWN))]
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    let projection = Projection::Cascaded {
+        count: params.int("cascades"),
+        lambda: params.float("lambda"),
+        stabilize: params.choice("stabilize") == "true",
+        blend: params.float("blend"),
+    };
+    MapTechnique::create(
+        gpu,
+        layouts,
+        params,
+        &source(OWN),
+        |_, _| Vec4::ZERO,
+        MapAccess::Compare,
+        projection,
+    )
+}
