@@ -182,7 +182,7 @@ fn bad_input_gives_one_clear_line_and_no_output() {
     compare(&["--technique", "nope"], &["nope", "shadow-map"]);
     compare(
         &["--set", "frobnicate=3"],
-        &["frobnicate", "bias, blocker_samples"],
+        &["frobnicate", "bias, blend, blocker_samples"],
     );
     compare(&["--samples", "0"], &["--samples 0"]);
     compare(&["--scene", "missing-mesh.toml"], &["nothere.obj"]);
