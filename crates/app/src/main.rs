@@ -3,6 +3,7 @@
 mod bench;
 mod compare;
 mod report;
+mod shimmer;
 mod tune;
 
 use std::path::{Path, PathBuf};
@@ -52,6 +53,9 @@ enum Command {
     /// Search a shadow-map technique's bias, slope_bias and normal_offset for the lowest
     /// wrong_pct against the hard reference; print the best values and the error curves.
     Tune(TuneArgs),
+    /// Move and turn the camera in small steps and measure flicker_pct: surface pixels whose
+    /// hard visibility flips between consecutive frames where the reference's does not.
+    Shimmer(ShimmerArgs),
     /// Benchmarks (`penumbra bench reference`).
     Bench {
         #[command(subcommand)]
@@ -130,6 +134,29 @@ struct TuneArgs {
 }
 
 #[derive(clap::Args)]
+struct ShimmerArgs {
+    /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
+    #[arg(long, default_value = "pillars")]
+    scene: String,
+    /// Technique name (see `penumbra list`).
+    #[arg(long, default_value = "cascaded")]
+    technique: String,
+    /// Set a technique parameter (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Frames along the camera path.
+    #[arg(long, default_value_t = 60)]
+    frames: u32,
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    #[arg(long, default_value_t = 360)]
+    height: u32,
+    /// Also write the result as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
 struct ReportArgs {
     /// Scenes to report on (repeatable; built-in names or files). Default: default.
     #[arg(long)]
@@ -195,6 +222,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => compare_cmd(&args, cli.verbose),
         Command::Report(args) => report_cmd(&args, cli.verbose),
         Command::Tune(args) => tune_cmd(&args, cli.verbose),
+        Command::Shimmer(args) => shimmer_cmd(&args, cli.verbose),
         Command::Bench {
             what:
                 BenchWhat::Reference {
@@ -557,6 +585,31 @@ fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
     }
     if let Some(j) = &a.json {
         let mut v = t.to_json();
+        v["scene"] = json!(scene.name);
+        v["backend"] = json!(gpu.summary.backend);
+        v["adapter"] = json!(gpu.summary.name);
+        compare::write_json(j, &v)?;
+    }
+    Ok(())
+}
+
+fn shimmer_cmd(a: &ShimmerArgs, verbose: bool) -> Result<()> {
+    check_size("width", a.width)?;
+    check_size("height", a.height)?;
+    let info = find_technique(&a.technique)?;
+    let params = Params::from_sets(info.name, info.params, &a.sets)?;
+    let scene = load_scene_verbose(&a.scene, verbose)?;
+    if let Some(j) = &a.json {
+        check_output_file(j, "json")?;
+    }
+    let gpu = open_gpu(verbose)?;
+    let r = shimmer::shimmer(&gpu, &scene, info, &params, a.frames, a.width, a.height)?;
+    println!(
+        "{} on {}, {} frames: flicker_pct {:.4} % (surface points held still), screen_flicker_pct {:.4} % (image moving too)",
+        info.name, scene.name, r.frames, r.flicker_pct, r.screen_flicker_pct
+    );
+    if let Some(j) = &a.json {
+        let mut v = r.to_json();
         v["scene"] = json!(scene.name);
         v["backend"] = json!(gpu.summary.backend);
         v["adapter"] = json!(gpu.summary.name);

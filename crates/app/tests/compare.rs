@@ -452,3 +452,85 @@ fn cube_shadow_map_is_right_in_the_room_and_has_no_seams() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Stable cascades do not crawl over the world as the camera moves and turns: over 60 frames
+/// at 640×360 their flicker (surface points held still, maps following the camera) is at most a
+/// fifth of unstabilised cascades', and a shadow map fixed to the scene does not flicker at all.
+#[test]
+fn stabilised_cascades_do_not_shimmer() {
+    let d = tmpdir("shimmer");
+    let flicker = |sets: &[&str], out: &str| {
+        let mut args = vec![
+            "shimmer", "--scene", "pillars", "--frames", "60", "--json", out,
+        ];
+        args.extend_from_slice(sets);
+        run(&d, &args);
+        json(&d.join(out))["flicker_pct"]
+            .as_f64()
+            .expect("flicker_pct")
+    };
+    let stable = flicker(
+        &["--technique", "cascaded", "--set", "stabilize=true"],
+        "s.json",
+    );
+    let unstable = flicker(
+        &["--technique", "cascaded", "--set", "stabilize=false"],
+        "u.json",
+    );
+    assert!(unstable > 0.01, "unstabilised cascades crawl: {unstable} %");
+    assert!(
+        stable <= unstable / 5.0,
+        "stabilised {stable} % vs {unstable} %"
+    );
+    let fixed = flicker(&["--technique", "shadow-map"], "f.json");
+    assert_eq!(fixed, 0.0, "a map fitted to the scene alone never moves");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `debug=cascades` tints the image by cascade: the nearest ground (bottom row) and the far
+/// ground (near the horizon) get different tints, and without it nothing is tinted.
+#[test]
+fn cascade_debug_view_tints_each_cascade() {
+    let d = tmpdir("cascdebug");
+    for (name, sets) in [
+        ("plain.png", vec![]),
+        ("debug.png", vec!["--set", "debug=cascades"]),
+    ] {
+        let mut args = vec![
+            "render",
+            "--scene",
+            "pillars",
+            "--technique",
+            "cascaded",
+            "--out",
+            name,
+        ];
+        args.extend_from_slice(&sets);
+        run(&d, &args);
+    }
+    let img = |name: &str| image_rgb(&d.join(name));
+    let (plain, debug) = (img("plain.png"), img("debug.png"));
+    let px = |im: &Vec<[u8; 3]>, x: usize, y: usize| im[y * 640 + x];
+    // The lit ground near the camera: bottom centre; far: just below the horizon.
+    let (near_p, near_d) = (px(&plain, 320, 350), px(&debug, 320, 350));
+    let (far_p, far_d) = (px(&plain, 320, 190), px(&debug, 320, 190));
+    let ratio = |d: [u8; 3], p: [u8; 3]| [0, 1, 2].map(|k| d[k] as f32 / p[k].max(1) as f32);
+    let (rn, rf) = (ratio(near_d, near_p), ratio(far_d, far_p));
+    assert!(
+        (0..3).any(|k| (rn[k] - rf[k]).abs() > 0.15),
+        "near {rn:?} far {rf:?}"
+    );
+    assert!(
+        rn.iter().chain(&rf).any(|r| *r < 0.9),
+        "some channel is tinted: {rn:?} {rf:?}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+fn image_rgb(path: &Path) -> Vec<[u8; 3]> {
+    let bytes = std::fs::read(path).expect("png");
+    let img = image::load_from_memory(&bytes)
+        .expect("decode png")
+        .to_rgb8();
+    img.pixels().map(|p| p.0).collect()
+}

@@ -120,6 +120,16 @@ pub fn cascade_splits(near: f32, far: f32, count: u32, lambda: f32) -> Vec<f32> 
         .collect()
 }
 
+/// `x` rounded up to a multiple of 1/16 of its power of two: a value that stays put under
+/// small changes of `x` (float noise, a camera step).
+pub fn quantize_up(x: f32) -> f32 {
+    if x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let step = 2f32.powi(x.log2().floor() as i32 - 4);
+    (x / step).ceil() * step
+}
+
 /// One cascade's orthographic map.
 #[derive(Clone, Copy, Debug)]
 pub struct Cascade {
@@ -184,9 +194,8 @@ pub fn fit_cascade(
         // No larger than the scene: a far cascade's sphere can be many times the scene's size.
         let scene_half = 0.5 * scene_ls.extent().x.max(scene_ls.extent().y);
         let radius = radius.min(scene_half * 1.01);
-        // Round the radius up to 1/64 of itself in steps: float noise must not change it.
-        let step = 2f32.powi(radius.log2().floor() as i32 - 6);
-        let radius = (radius / step).ceil() * step;
+        // Rounded up: float noise must not change it.
+        let radius = quantize_up(radius);
         let texel = 2.0 * radius / map_size as f32;
         // Keep the square inside the scene where it can be (the part of the slice inside the
         // scene stays covered), then snap its centre to whole texels of the fixed rotation.

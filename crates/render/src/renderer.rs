@@ -265,6 +265,21 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<FrameOutput, RenderError> {
+        self.render_fitting(gpu, scene, technique, width, height, &scene.scene.camera)
+    }
+
+    /// As [`Renderer::render`], but the technique fits its camera-dependent maps (cascades) to
+    /// `shadow_camera` instead of the camera the image is seen from (`shimmer` holds the
+    /// surface points still while the shadows follow a moving camera).
+    pub fn render_fitting(
+        &self,
+        gpu: &Gpu,
+        scene: &SceneGpu,
+        technique: &mut dyn Technique,
+        width: u32,
+        height: u32,
+        shadow_camera: &penumbra_scene::Camera,
+    ) -> Result<FrameOutput, RenderError> {
         gpu.check_texture_size("image", width, height)?;
         let start = Instant::now();
         let device = &gpu.device;
@@ -465,6 +480,7 @@ impl Renderer {
             depth_stencil: &depth_view,
             visibility_layers: &vis_layer_views[..lights],
             visibility_texture: &visibility,
+            shadow_camera,
         };
         technique.prepare(&ctx)?;
         gpu.check("preparing the technique")?;

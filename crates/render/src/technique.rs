@@ -101,6 +101,8 @@ pub struct FrameContext<'a> {
     pub visibility_layers: &'a [wgpu::TextureView],
     /// The texture behind `visibility_layers` (layer i = light i), for copies.
     pub visibility_texture: &'a wgpu::Texture,
+    /// The camera camera-dependent maps (cascades) are fitted to: normally the view's own.
+    pub shadow_camera: &'a penumbra_scene::Camera,
 }
 
 pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;

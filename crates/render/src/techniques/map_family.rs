@@ -414,8 +414,19 @@ impl Projection {
                 stabilize,
                 ..
             } if light.kind == LightKind::Directional => {
-                let cam = &ctx.scene.scene.camera;
+                let cam = ctx.shadow_camera;
                 let (near, far) = cam.clip_planes(bounds);
+                // The clip planes are fitted to the scene from where the camera stands: they
+                // move with it. Stable cascades need stable splits: round them up to 1/16 of
+                // their power of two.
+                let (near, far) = if stabilize {
+                    (
+                        crate::light_space::quantize_up(near),
+                        crate::light_space::quantize_up(far),
+                    )
+                } else {
+                    (near, far)
+                };
                 let aspect = ctx.view.width as f32 / ctx.view.height as f32;
                 let splits = crate::light_space::cascade_splits(near, far, count, lambda);
                 let cascades: Vec<_> = splits
@@ -486,7 +497,7 @@ impl Technique for MapTechnique {
         for light in &ctx.scene.scene.lights {
             let faces = self.projection.faces(light, ctx, map_size);
             let n_faces = faces.view_proj.len() as u32;
-            let cam = &ctx.scene.scene.camera;
+            let cam = ctx.shadow_camera;
             let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
             view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
             let u = ShadowLightGpu {
