@@ -534,3 +534,47 @@ fn image_rgb(path: &Path) -> Vec<[u8; 3]> {
         .to_rgb8();
     img.pixels().map(|p| p.0).collect()
 }
+
+/// `debug=shadow-map` draws the light's maps in the bottom-left corner (six tiles for a cube)
+/// and leaves the rest of the image as it was.
+#[test]
+fn shadow_map_debug_view_draws_in_the_corner_only() {
+    let d = tmpdir("smdebug");
+    for (name, t, sets) in [
+        ("plain.png", "cube-shadow-map", vec![]),
+        (
+            "debug.png",
+            "cube-shadow-map",
+            vec!["--set", "debug=shadow-map"],
+        ),
+    ] {
+        let mut args = vec!["render", "--scene", "room", "--technique", t, "--out", name];
+        args.extend_from_slice(&sets);
+        run(&d, &args);
+    }
+    let (plain, debug) = (
+        image_rgb(&d.join("plain.png")),
+        image_rgb(&d.join("debug.png")),
+    );
+    // Six faces of 120 px (a third of 360) in 3 columns and 2 rows, 8 px from the corner.
+    let inside =
+        |x: usize, y: usize| (8..8 + 360).contains(&x) && (360 - 8 - 240..360 - 8).contains(&y);
+    let (mut changed_in, mut changed_out, mut n_in) = (0, 0, 0);
+    for y in 0..360 {
+        for x in 0..640 {
+            let differs = plain[y * 640 + x] != debug[y * 640 + x];
+            if inside(x, y) {
+                n_in += 1;
+                changed_in += differs as usize;
+            } else {
+                changed_out += differs as usize;
+            }
+        }
+    }
+    assert_eq!(changed_out, 0, "the debug view stays in its corner");
+    assert!(
+        changed_in > n_in / 2,
+        "{changed_in} of {n_in} corner pixels show the maps"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

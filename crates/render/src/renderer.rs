@@ -524,6 +524,7 @@ impl Renderer {
             pass.set_bind_group(1, &vis_bg, &[]);
             scene.draw(&mut pass);
         }
+        technique.overlay(&ctx, &mut enc, &color_view);
         let rb_color = Readback::record(gpu, &mut enc, &color, 0);
         let rb_pos = Readback::record(gpu, &mut enc, &position, 0);
         let rb_nrm = Readback::record(gpu, &mut enc, &normal, 0);

@@ -40,6 +40,9 @@ pub fn all() -> Vec<(String, String)> {
         ("gbuffer".to_string(), gbuffer()),
         ("lighting".to_string(), lighting()),
     ];
+    for (name, src) in crate::techniques::extra_shaders() {
+        v.push((name.to_string(), src));
+    }
     for t in crate::REGISTRY {
         for (name, src) in (t.shaders)() {
             v.push((format!("{}/{name}", t.name), src));

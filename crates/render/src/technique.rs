@@ -112,4 +112,12 @@ pub trait Technique {
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError>;
     /// Records the GPU passes that write the visibility layers.
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
+    /// Debug views drawn over the lit image (`color`, after lighting). None by default.
+    fn overlay(
+        &self,
+        _ctx: &FrameContext,
+        _enc: &mut wgpu::CommandEncoder,
+        _color: &wgpu::TextureView,
+    ) {
+    }
 }

@@ -56,9 +56,9 @@ pub const PARAMS: &[ParamSpec] = &[
     },
     ParamSpec {
         name: "debug",
-        kind: ParamKind::Choice(&["none", "cascades"]),
+        kind: ParamKind::Choice(&["none", "cascades", "shadow-map"]),
         default: "none",
-        help: "cascades: tint each cascade in the image",
+        help: "cascades: tint each cascade in the image; shadow-map: show the cascades' depth maps in a corner",
     },
 ];
 

@@ -32,6 +32,7 @@ pub const PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[3],
     COMMON_PARAMS[4],
     COMMON_PARAMS[5],
+    COMMON_PARAMS[6],
     ParamSpec {
         name: "filter",
         kind: ParamKind::Choice(&["none", "pcf"]),

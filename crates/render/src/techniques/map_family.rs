@@ -27,7 +27,7 @@ use crate::technique::{FrameContext, FrameLayouts, Technique, VISIBILITY_FORMAT}
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// The parameters every member of the family has.
-pub const COMMON_PARAMS: [ParamSpec; 6] = [
+pub const COMMON_PARAMS: [ParamSpec; 7] = [
     ParamSpec {
         name: "map_size",
         kind: ParamKind::Int {
@@ -78,6 +78,12 @@ pub const COMMON_PARAMS: [ParamSpec; 6] = [
         kind: ParamKind::Choice(&["none", "back", "front"]),
         default: "none",
         help: "faces culled in the depth pass; front stores back faces (fails on single-sided geometry: an open plane, the bunny's holes)",
+    },
+    ParamSpec {
+        name: "debug",
+        kind: ParamKind::Choice(&["none", "shadow-map"]),
+        default: "none",
+        help: "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image",
     },
 ];
 
@@ -131,7 +137,11 @@ struct LightMap {
     depth_views: Vec<wgpu::TextureView>,
     /// The map's depths as f32 bits (R32Uint), for techniques that read depths themselves.
     bits_views: Option<Vec<wgpu::TextureView>>,
+    /// All layers of the depth bits, for the debug view.
+    bits_array: Option<wgpu::TextureView>,
     map_bg: wgpu::BindGroup,
+    /// (layers, perspective, near, far), for the debug view.
+    info: (u32, bool, f32, f32),
 }
 
 /// Format of the depth-bits copy (see `shaders/shadow_map/pcss.wgsl`).
@@ -163,6 +173,8 @@ pub struct MapTechnique {
     cmp: wgpu::Sampler,
     access: MapAccess,
     projection: Projection,
+    /// `debug=shadow-map`: the overlay pipeline and its layout.
+    debug_view: Option<(wgpu::RenderPipeline, wgpu::BindGroupLayout)>,
     maps: Vec<LightMap>,
 }
 
@@ -178,6 +190,15 @@ impl MapTechnique {
     ) -> Result<Box<dyn Technique>, RenderError> {
         let map_size = params.int("map_size");
         gpu.check_texture_size("map_size", map_size, map_size)?;
+        let debug_view = (params.0.get("debug").map(|v| v.to_string()).as_deref()
+            == Some("shadow-map"))
+        .then(|| debug_pipeline(gpu));
+        // The debug view reads depths too.
+        let access = if debug_view.is_some() && access == MapAccess::Compare {
+            MapAccess::CompareAndDepths
+        } else {
+            access
+        };
         let device = &gpu.device;
         let uniform = |binding| wgpu::BindGroupLayoutEntry {
             binding,
@@ -212,6 +233,7 @@ impl MapTechnique {
             entries: &entries,
         });
         let module = gpu.shader("shadow map family", module_src);
+
         let depth_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shadow depth"),
             bind_group_layouts: &[None, None, Some(&light_layout)],
@@ -293,6 +315,7 @@ impl MapTechnique {
             cmp,
             access,
             projection,
+            debug_view,
             maps: Vec::new(),
         }))
     }
@@ -614,6 +637,7 @@ impl Technique for MapTechnique {
             });
             let map_array = array_view(&map);
             let bits_array = bits.as_ref().map(array_view);
+            let bits_binding = bits.as_ref().map(array_view);
             let mut entries = vec![
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -624,7 +648,7 @@ impl Technique for MapTechnique {
                     resource: wgpu::BindingResource::Sampler(&self.cmp),
                 },
             ];
-            if let Some(v) = &bits_array {
+            if let Some(v) = &bits_binding {
                 entries.push(wgpu::BindGroupEntry {
                     binding: 2,
                     resource: wgpu::BindingResource::TextureView(v),
@@ -637,10 +661,12 @@ impl Technique for MapTechnique {
             });
             self.maps.push(LightMap {
                 face_bgs,
-                face_view_proj: faces.view_proj,
                 depth_views: layer_views(&map),
                 bits_views: bits.as_ref().map(layer_views),
+                bits_array,
                 map_bg,
+                info: (n_faces, faces.perspective, faces.near, faces.far),
+                face_view_proj: faces.view_proj,
             });
         }
         Ok(())
@@ -716,4 +742,152 @@ impl Technique for MapTechnique {
             pass.draw(0..3, 0..1);
         }
     }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        let (Some((pipeline, layout)), Some(m)) = (&self.debug_view, self.maps.first()) else {
+            return;
+        };
+        let Some(bits) = &m.bits_array else { return };
+        let (layers, perspective, near, far) = m.info;
+        let cols = match layers {
+            1 => 1,
+            2..=6 => 3,
+            _ => 4,
+        };
+        let rows = layers.div_ceil(cols);
+        let (w, h) = (ctx.view.width as f32, ctx.view.height as f32);
+        let tile = (h / 3.0).min((w - 16.0) / cols as f32).max(1.0).floor();
+        let rect = [
+            8.0,
+            (h - 8.0 - rows as f32 * tile).max(0.0),
+            cols as f32 * tile,
+            rows as f32 * tile,
+        ];
+        let u: [f32; 12] = [
+            rect[0],
+            rect[1],
+            rect[2],
+            rect[3],
+            cols as f32,
+            layers as f32,
+            if perspective { 1.0 } else { 0.0 },
+            0.0,
+            near,
+            far,
+            0.0,
+            0.0,
+        ];
+        let device = &ctx.gpu.device;
+        let ubo = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("debug view"),
+            contents: bytemuck::cast_slice(&u),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("debug view"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ubo.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(bits),
+                },
+            ],
+        });
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("debug view"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_viewport(
+            rect[0],
+            rect[1],
+            rect[2].min(w - rect[0]),
+            rect[3].min(h - rect[1]),
+            0.0,
+            1.0,
+        );
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &bg, &[]);
+        pass.draw(0..3, 0..1);
+    }
 }
+
+/// The overlay of `debug=shadow-map` (`shaders/shadow_map/debug.wgsl`).
+fn debug_pipeline(gpu: &Gpu) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
+    let device = &gpu.device;
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("debug view"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            texture_entry(
+                1,
+                wgpu::TextureSampleType::Uint,
+                wgpu::TextureViewDimension::D2Array,
+            ),
+        ],
+    });
+    let module = gpu.shader("shadow map debug view", DEBUG_WGSL);
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("debug view"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("debug view"),
+        layout: Some(&pl),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_debug"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_debug"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: crate::renderer::COLOR_FORMAT,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    (pipeline, layout)
+}
+
+/// The debug view's own module (it shares nothing with the family's).
+pub const DEBUG_WGSL: &str = include_str!("../shaders/shadow_map/debug.wgsl");

@@ -20,6 +20,11 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     cascaded::INFO,
 ];
 
+/// Modules outside the registry's `shaders` lists (validated by the naga test too).
+pub fn extra_shaders() -> Vec<(&'static str, String)> {
+    vec![("shadow_map/debug", map_family::DEBUG_WGSL.to_string())]
+}
+
 /// Structs the techniques share with their WGSL, for the layout test.
 pub fn shared_structs() -> Vec<(&'static str, usize)> {
     vec![("ShadowLight", size_of::<map_family::ShadowLightGpu>())]

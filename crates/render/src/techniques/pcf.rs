@@ -21,6 +21,7 @@ pub const PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[3],
     COMMON_PARAMS[4],
     COMMON_PARAMS[5],
+    COMMON_PARAMS[6],
     ParamSpec {
         name: "samples",
         kind: ParamKind::Int { min: 1, max: 64 },

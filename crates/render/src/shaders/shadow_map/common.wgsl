@@ -75,6 +75,16 @@ struct DepthFace {
 // Nearest-texel comparisons; bilinear (the hardware 2×2 filter) for pcf's `hardware` pattern.
 @group(3) @binding(1) var shadow_cmp: sampler_comparison;
 
+// Techniques that read the map's depths themselves (pcss's blocker search, the debug view)
+// cannot `textureLoad` a depth texture on GL: their depth pass also writes each texel's
+// depth, as f32 bits, into an R32Uint target (exact, and renderable on both backends).
+@group(3) @binding(2) var shadow_depth_bits: texture_2d_array<u32>;
+
+@fragment
+fn fs_depth_bits(@builtin(position) p: vec4<f32>) -> @location(0) u32 {
+    return bitcast<u32>(p.z);
+}
+
 // Depth pass: only the light's clip position.
 @vertex
 fn vs_depth(v: SceneVertex) -> @builtin(position) vec4<f32> {

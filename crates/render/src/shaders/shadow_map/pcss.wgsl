@@ -5,16 +5,6 @@
 // perspective map, tan of the angular radius for a directional one; filter.w: the largest
 // kernel radius in texels (the search window caps the widest penumbra).
 
-// The blocker search needs the map's depths themselves. GL cannot `textureLoad` a depth
-// texture, so the depth pass also writes each texel's depth, as f32 bits, into an R32Uint
-// target: exact, and renderable on both backends.
-@group(3) @binding(2) var shadow_depth_bits: texture_2d_array<u32>;
-
-@fragment
-fn fs_depth_bits(@builtin(position) p: vec4<f32>) -> @location(0) u32 {
-    return bitcast<u32>(p.z);
-}
-
 // Lateral world distance, on the receiver at depth d, that a blocker at depth db shifts
 // across the light's extent: R (d - db) / db for a sphere of radius R (similar triangles),
 // (d - db) tan α for a sun of angular radius α.
