@@ -443,8 +443,6 @@ fn print_summary(c: &compare::Comparison) {
     }
 }
 
-type Done = (String, compare::Comparison, Option<tune::TuneResult>);
-
 fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
     check_size("width", a.width)?;
     check_size("height", a.height)?;
@@ -460,7 +458,7 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create directory", a.out.display()))?;
     let gpu = open_gpu(verbose)?;
-    let mut done: Vec<Done> = Vec::new();
+    let mut done: Vec<report::SceneReport> = Vec::new();
     let mut all_json = Vec::new();
     for scene in &scenes {
         eprintln!("report: scene {}", scene.name);
@@ -476,27 +474,95 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
                 verbose,
             },
         )?;
-        // Bias tuning of the plain shadow map, for the report's curves.
-        let tuned = match find_technique("shadow-map") {
-            Ok(sm) => {
-                let session = compare::Session::new(&gpu, scene, a.width, a.height, 1, verbose)?;
-                Some(tune::tune(&session, sm, &[])?)
-            }
-            Err(_) => None,
-        };
         let mut dir = report::scene_dir(&scene.name);
-        while done.iter().any(|(d, _, _): &Done| *d == dir) {
+        while done.iter().any(|r| r.dir == dir) {
             dir.push('_');
         }
         c.write_dir(&a.out.join(&dir))?;
         let mut j = c.to_json();
-        if let Some(t) = &tuned {
+        // Bias tuning of the plain shadow map, and its artifacts provoked on purpose.
+        let (mut tuned, mut artifacts) = (None, Vec::new());
+        if let Ok(sm) = find_technique("shadow-map") {
+            let session = compare::Session::new(&gpu, scene, a.width, a.height, 1, verbose)?;
+            let t = tune::tune(&session, sm, &[])?;
             j["tune"] = t.to_json();
+            let [b, sl, no] = t.best;
+            let variants = [
+                (
+                    "acne",
+                    "every cure zeroed: bias=0 slope_bias=0 normal_offset=0".to_string(),
+                    vec![0.0, 0.0, 0.0],
+                    "none",
+                ),
+                (
+                    "peter-panning",
+                    format!("ten times the tuned bias: bias={}", 10.0 * b),
+                    vec![10.0 * b, sl, no],
+                    "none",
+                ),
+                (
+                    "front-faces",
+                    "cull=front: the depth pass stores back faces".to_string(),
+                    vec![b, sl, no],
+                    "front",
+                ),
+            ];
+            let mut arts = Vec::new();
+            for (slug, label, v, cull) in variants {
+                let sets = [
+                    format!("bias={}", v[0]),
+                    format!("slope_bias={}", v[1]),
+                    format!("normal_offset={}", v[2]),
+                    format!("cull={cull}"),
+                ];
+                let params = Params::from_sets(sm.name, sm.params, &sets)?;
+                let run = session.run(sm, params)?;
+                let sub = a.out.join(&dir).join("artifacts").join(slug);
+                compare::write_dump(&sub, &run.frame)?;
+                penumbra_metrics::write_png_rgba8(
+                    &sub.join("heatmap.png"),
+                    a.width,
+                    a.height,
+                    &run.heat_map,
+                )?;
+                arts.push(json!({
+                    "artifact": slug,
+                    "params": compare::params_json(&run.params),
+                    "wrong_pct": run.scores.iter().map(|s| s.wrong_pct).sum::<f64>() / run.scores.len().max(1) as f64,
+                    "false_shadow_pct": run.scores.iter().map(|s| s.false_shadow_pct).sum::<f64>() / run.scores.len().max(1) as f64,
+                    "false_light_pct": run.scores.iter().map(|s| s.false_light_pct).sum::<f64>() / run.scores.len().max(1) as f64,
+                }));
+                artifacts.push((slug.to_string(), label, run));
+            }
+            j["artifacts"] = serde_json::Value::Array(arts);
+            tuned = Some(t);
+        }
+        // Shimmer of cascades with and without stabilisation, where there is a sun.
+        let mut shimmers = Vec::new();
+        let sun = scene
+            .lights
+            .iter()
+            .any(|l| l.kind == penumbra_scene::LightKind::Directional);
+        if let (true, Ok(casc)) = (sun, find_technique("cascaded")) {
+            for st in ["true", "false"] {
+                let params =
+                    Params::from_sets(casc.name, casc.params, &[format!("stabilize={st}")])?;
+                shimmers.push(shimmer::shimmer(
+                    &gpu, scene, casc, &params, 60, a.width, a.height,
+                )?);
+            }
+            j["shimmer"] = serde_json::Value::Array(shimmers.iter().map(|r| r.to_json()).collect());
         }
         compare::write_json(&a.out.join(&dir).join("results.json"), &j)?;
         all_json.push(j);
         print_summary(&c);
-        done.push((dir, c, tuned));
+        done.push(report::SceneReport {
+            dir,
+            comparison: c,
+            tune: tuned,
+            artifacts,
+            shimmer: shimmers,
+        });
     }
     compare::write_json(
         &a.out.join("results.json"),

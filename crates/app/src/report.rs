@@ -7,8 +7,20 @@ use std::path::Path;
 use anyhow::Result;
 use penumbra_metrics::score::{FALSE_LIGHT_RGB, FALSE_SHADOW_RGB};
 
-use crate::compare::Comparison;
+use crate::compare::{Comparison, TechniqueRun};
+use crate::shimmer::ShimmerResult;
 use crate::tune::{TUNED, TuneResult};
+
+/// Everything the report shows for one scene; its files are in `out/<dir>/`.
+pub struct SceneReport {
+    pub dir: String,
+    pub comparison: Comparison,
+    pub tune: Option<TuneResult>,
+    /// (folder under artifacts/, caption, the run) for shadow-map with a cure removed.
+    pub artifacts: Vec<(String, String, TechniqueRun)>,
+    /// cascaded with stabilize=true, then false.
+    pub shimmer: Vec<ShimmerResult>,
+}
 
 /// One line chart per tuned parameter: wrong_pct along it, the other two at their best.
 fn tune_svg(t: &TuneResult) -> String {
@@ -209,7 +221,8 @@ fn opt(x: Option<f64>, d: usize) -> (String, String) {
     }
 }
 
-fn scene_section(c: &Comparison, tuned: Option<&TuneResult>, dir: &str, html: &mut String) {
+fn scene_section(r: &SceneReport, html: &mut String) {
+    let (c, tuned, dir) = (&r.comparison, r.tune.as_ref(), r.dir.as_str());
     let _ = write!(
         html,
         "<h2 id=\"{d}\">Scene <code>{n}</code></h2><p class=\"meta\">{w}×{h}, {l} light(s), {t} triangles; reference: {s} samples per light, {r:.1} Mrays in {ms:.0} ms</p>",
@@ -274,6 +287,54 @@ fn scene_section(c: &Comparison, tuned: Option<&TuneResult>, dir: &str, html: &m
             tune_svg(t)
         );
     }
+    if !r.artifacts.is_empty() {
+        let _ = write!(
+            html,
+            "<h3>Artifacts on purpose: <code>shadow-map</code> with a cure removed</h3><div class=\"row\">"
+        );
+        for (slug, caption, run) in &r.artifacts {
+            let n = run.scores.len().max(1) as f64;
+            let avg = |f: &dyn Fn(&penumbra_metrics::score::VisibilityScore) -> f64| {
+                run.scores.iter().map(f).sum::<f64>() / n
+            };
+            let _ = write!(
+                html,
+                "<figure><img src=\"{d}/artifacts/{s}/heatmap.png\" alt=\"{s}\"><figcaption><b>{s}</b>: {cap}<br>wrong {} % (false shadow {} %, false light {} %)</figcaption></figure>",
+                num(avg(&|s| s.wrong_pct), 2),
+                num(avg(&|s| s.false_shadow_pct), 2),
+                num(avg(&|s| s.false_light_pct), 2),
+                d = esc(dir),
+                s = esc(slug),
+                cap = esc(caption),
+            );
+        }
+        html.push_str("</div>");
+    }
+    if !r.shimmer.is_empty() {
+        let _ = write!(
+            html,
+            "<h3>Shimmer: <code>cascaded</code></h3><p class=\"meta\">The camera moves and turns in small steps over {} frames. \
+             flicker: surface pixels whose hard visibility flips between frames where the reference's does not, with the surface points held still \
+             (only the cascades follow the camera); screen flicker: the image moving too (adds pixels sliding over slightly misplaced edges).</p>\
+             <table><thead><tr><th class=\"name\">stabilize</th><th>flicker %</th><th>screen flicker %</th></tr></thead><tbody>",
+            r.shimmer[0].frames
+        );
+        for s in &r.shimmer {
+            let _ = write!(
+                html,
+                "<tr><td class=\"name\">{}</td><td>{}</td><td>{}</td></tr>",
+                esc(&s
+                    .params
+                    .0
+                    .get("stabilize")
+                    .map(|v| v.to_string())
+                    .unwrap_or_default()),
+                num(s.flicker_pct, 4),
+                num(s.screen_flicker_pct, 4)
+            );
+        }
+        html.push_str("</tbody></table>");
+    }
     for r in &c.runs {
         let params: Vec<String> = r.params.0.iter().map(|(k, v)| format!("{k}={v}")).collect();
         let _ = write!(
@@ -315,10 +376,7 @@ fn scene_section(c: &Comparison, tuned: Option<&TuneResult>, dir: &str, html: &m
 }
 
 /// Writes `out/index.html` for comparisons whose files are in `out/<scene_dir>/`.
-pub fn write_index(
-    out: &Path,
-    comparisons: &[(String, Comparison, Option<TuneResult>)],
-) -> Result<()> {
+pub fn write_index(out: &Path, reports: &[SceneReport]) -> Result<()> {
     let mut html = String::new();
     let _ = write!(
         html,
@@ -335,7 +393,7 @@ pub fn write_index(
         FALSE_LIGHT_RGB[1],
         FALSE_LIGHT_RGB[2]
     );
-    if let Some((_, c, _)) = comparisons.first() {
+    if let Some(c) = reports.first().map(|r| &r.comparison) {
         let _ = write!(
             html,
             "<p class=\"meta\">Rendered on {} ({}). Click a column heading to sort.</p>",
@@ -343,8 +401,8 @@ pub fn write_index(
             esc(&c.backend)
         );
     }
-    for (dir, c, t) in comparisons {
-        scene_section(c, t.as_ref(), dir, &mut html);
+    for r in reports {
+        scene_section(r, &mut html);
     }
     let _ = writeln!(html, "<script>{SORT_JS}</script></body></html>");
     penumbra_metrics::write_atomic(&out.join("index.html"), |w| {
