@@ -580,3 +580,48 @@ fn shadow_map_debug_view_draws_in_the_corner_only() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Contact hardening pays: on the default scene, PCSS's penumbra error is lower than PCF's at
+/// the same number of taps (16), and its mean error over all lit-facing pixels stays ≤ 0.05.
+#[test]
+fn pcss_beats_pcf_in_the_penumbra() {
+    let d = tmpdir("pcss");
+    run(
+        &d,
+        &[
+            "compare",
+            "--scene",
+            "default",
+            "--technique",
+            "pcf",
+            "--set",
+            "samples=16",
+            "--json",
+            "pcf.json",
+        ],
+    );
+    run(
+        &d,
+        &[
+            "compare",
+            "--scene",
+            "default",
+            "--technique",
+            "pcss",
+            "--set",
+            "samples=16",
+            "--json",
+            "pcss.json",
+        ],
+    );
+    let pcf = result(&json(&d.join("pcf.json")), "pcf").clone();
+    let pcss = result(&json(&d.join("pcss.json")), "pcss").clone();
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64().expect(k);
+    assert_eq!(pcss["reference"], "area");
+    assert!(
+        f(&pcss, "penumbra_mae") < f(&pcf, "penumbra_mae"),
+        "pcss {pcss} vs pcf {pcf}"
+    );
+    assert!(f(&pcss, "mae") <= 0.05, "{pcss}");
+    std::fs::remove_dir_all(&d).ok();
+}

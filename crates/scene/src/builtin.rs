@@ -15,7 +15,7 @@ pub struct BuiltinScene {
 pub const BUILTIN_SCENES: &[BuiltinScene] = &[
     BuiltinScene {
         name: "default",
-        description: "ground, sphere, box, floating ring, thin low pole, grazing panel; a point light of radius 0.15",
+        description: "ground, sphere, box, floating ring, thin low pole, grazing panel; a point light of radius 0.3",
         toml: include_str!("../scenes/default.toml"),
     },
     BuiltinScene {
