@@ -53,6 +53,31 @@ impl FrameOutput {
     }
 }
 
+/// A render pass over one colour target without depth: cleared to `clear`, or loaded as it is.
+pub fn colour_pass<'e>(
+    enc: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    view: &wgpu::TextureView,
+    clear: Option<wgpu::Color>,
+) -> wgpu::RenderPass<'e> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
 /// Two timestamps around a stretch of GPU work.
 struct GpuTimer {
     set: wgpu::QuerySet,
@@ -448,22 +473,7 @@ impl Renderer {
         }
         // 2. Visibility: clear every layer to 1 (lit), then let the technique write.
         for v in &vis_layer_views {
-            enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("clear visibility"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: v,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));
         }
         let ctx = FrameContext {
             gpu,

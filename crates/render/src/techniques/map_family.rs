@@ -20,7 +20,7 @@ use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::light_space::{LightFrustum, fit_light_frustum};
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::renderer::texture_entry;
+use crate::renderer::{colour_pass, texture_entry};
 use crate::scene_gpu::VERTEX_LAYOUT;
 use crate::technique::{FrameContext, FrameLayouts, Technique, VISIBILITY_FORMAT};
 
@@ -719,22 +719,7 @@ impl Technique for MapTechnique {
                 // Per-face culling: a cube face draws only the objects in its frustum.
                 ctx.scene.draw_visible(&mut pass, &m.face_view_proj[f]);
             }
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shadow visibility"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &ctx.visibility_layers[i],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = colour_pass(enc, "shadow visibility", &ctx.visibility_layers[i], None);
             pass.set_pipeline(&self.vis_pipeline);
             pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
             pass.set_bind_group(2, &m.face_bgs[0], &[]);
@@ -802,22 +787,7 @@ impl Technique for MapTechnique {
                 },
             ],
         });
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("debug view"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: color,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = colour_pass(enc, "debug view", color, None);
         pass.set_viewport(
             rect[0],
             rect[1],
