@@ -271,9 +271,34 @@ fn scenes(export: Option<&str>) -> Result<()> {
     Ok(())
 }
 
-fn check_size(name: &str, v: u32) -> Result<()> {
-    if v == 0 {
-        bail!("--{name} 0: must be at least 1 pixel");
+/// The most pixels one frame may have: each pixel holds ~60 bytes of targets and read-backs
+/// per light, so 8192 × 8192 is already gigabytes.
+const MAX_PIXELS: u64 = 8192 * 8192;
+
+/// Image size checks before any work: not zero, not absurd (the device limit per dimension is
+/// checked once the GPU is open).
+fn check_dims(width: u32, height: u32) -> Result<()> {
+    for (name, v) in [("width", width), ("height", height)] {
+        if v == 0 {
+            bail!("--{name} 0: must be at least 1 pixel");
+        }
+    }
+    if width as u64 * height as u64 > MAX_PIXELS {
+        bail!(
+            "--width {width} --height {height}: {} pixels is more than the {MAX_PIXELS} a frame may have",
+            width as u64 * height as u64
+        );
+    }
+    Ok(())
+}
+
+/// The most samples per light the area reference takes (64 is the default; 1024 is the
+/// literature's ground truth).
+const MAX_SAMPLES: u32 = 16384;
+
+fn check_samples(samples: u32) -> Result<()> {
+    if samples == 0 || samples > MAX_SAMPLES {
+        bail!("--samples {samples}: must be in 1..={MAX_SAMPLES}");
     }
     Ok(())
 }
@@ -319,8 +344,7 @@ fn open_gpu(verbose: bool) -> Result<Gpu> {
 }
 
 fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
-    check_size("width", a.width)?;
-    check_size("height", a.height)?;
+    check_dims(a.width, a.height)?;
     let info = find_technique(&a.technique)?;
     let params = Params::from_sets(info.name, info.params, &a.sets)?;
     let scene = load_scene_verbose(&a.scene, verbose)?;
@@ -393,8 +417,8 @@ fn techniques_for(name: &str) -> Result<Vec<&'static penumbra_render::TechniqueI
 }
 
 fn compare_cmd(a: &CompareArgs, verbose: bool) -> Result<()> {
-    check_size("width", a.width)?;
-    check_size("height", a.height)?;
+    check_dims(a.width, a.height)?;
+    check_samples(a.samples)?;
     let techniques = techniques_for(&a.technique)?;
     compare::split_sets(&techniques, &a.sets)?; // fail on bad --set before any work
     let scene = load_scene_verbose(&a.scene, verbose)?;
@@ -444,8 +468,8 @@ fn print_summary(c: &compare::Comparison) {
 }
 
 fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
-    check_size("width", a.width)?;
-    check_size("height", a.height)?;
+    check_dims(a.width, a.height)?;
+    check_samples(a.samples)?;
     let specs = if a.scene.is_empty() {
         vec!["default".to_string()]
     } else {
@@ -581,8 +605,8 @@ fn bench_cmd(
     json: Option<&Path>,
     verbose: bool,
 ) -> Result<()> {
-    check_size("width", width)?;
-    check_size("height", height)?;
+    check_dims(width, height)?;
+    check_samples(samples)?;
     let mut specs: Vec<String> = scenes.to_vec();
     if specs.is_empty() {
         specs.push("default".into());
@@ -625,8 +649,7 @@ fn bench_cmd(
 }
 
 fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
-    check_size("width", a.width)?;
-    check_size("height", a.height)?;
+    check_dims(a.width, a.height)?;
     let info = find_technique(&a.technique)?;
     Params::from_sets(info.name, info.params, &a.sets)?; // bad keys fail before any work
     let scene = load_scene_verbose(&a.scene, verbose)?;
@@ -660,8 +683,10 @@ fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
 }
 
 fn shimmer_cmd(a: &ShimmerArgs, verbose: bool) -> Result<()> {
-    check_size("width", a.width)?;
-    check_size("height", a.height)?;
+    check_dims(a.width, a.height)?;
+    if !(2..=10_000).contains(&a.frames) {
+        bail!("--frames {}: must be in 2..=10000", a.frames);
+    }
     let info = find_technique(&a.technique)?;
     let params = Params::from_sets(info.name, info.params, &a.sets)?;
     let scene = load_scene_verbose(&a.scene, verbose)?;

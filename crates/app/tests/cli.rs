@@ -163,9 +163,10 @@ fn bad_input_gives_one_clear_line_and_no_output() {
 
     // compare shares the loaders and parameter checks, and checks its own options.
     let compare = |args: &[&str], needles: &[&str]| {
-        let mut full = vec![
-            "compare", "--json", "r.json", "--width", "64", "--height", "36",
-        ];
+        let mut full = vec!["compare", "--json", "r.json"];
+        if !args.contains(&"--width") {
+            full.extend_from_slice(&["--width", "64", "--height", "36"]);
+        }
         full.extend_from_slice(args);
         let r = penumbra(&d, &full);
         assert_ne!(r.code, 0, "{args:?}");
@@ -185,6 +186,14 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["frobnicate", "bias, blend, blocker_samples"],
     );
     compare(&["--samples", "0"], &["--samples 0"]);
+    compare(
+        &["--samples", "100000000"],
+        &["--samples 100000000", "16384"],
+    );
+    compare(
+        &["--width", "16000", "--height", "16000"],
+        &["16000", "pixels"],
+    );
     compare(&["--scene", "missing-mesh.toml"], &["nothere.obj"]);
     std::fs::remove_dir_all(&d).ok();
 }
