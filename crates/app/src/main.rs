@@ -506,7 +506,7 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
         let mut j = c.to_json();
         // Bias tuning of the plain shadow map, and its artifacts provoked on purpose.
         let (mut tuned, mut artifacts) = (None, Vec::new());
-        if let Ok(sm) = find_technique("shadow-map") {
+        if let (Ok(sm), false) = (find_technique("shadow-map"), scene.lights.is_empty()) {
             let session = compare::Session::new(&gpu, scene, a.width, a.height, 1, verbose)?;
             let t = tune::tune(&session, sm, &[])?;
             j["tune"] = t.to_json();

@@ -108,11 +108,16 @@ pub fn shimmer(
     if frames < 2 {
         bail!("--frames {frames}: need at least 2 frames to see flicker");
     }
+    if scene.lights.is_empty() {
+        bail!(
+            "scene {} has no lights: there is no shadow to flicker",
+            scene.name
+        );
+    }
     gpu.check_texture_size("--width/--height", width, height)?;
     let renderer = Renderer::new(gpu);
     let tracer = Tracer::new(&scene.triangles_ws());
     let mut technique = info.build(gpu, &renderer.layouts, params)?;
-    let lights = scene.lights.len();
     let fixed_scene = SceneGpu::new(gpu, scene);
     let pb = indicatif::ProgressBar::new(frames as u64);
     pb.set_message(format!("shimmer {}", info.name));
@@ -142,7 +147,6 @@ pub fn shimmer(
         pb.inc(1);
     }
     pb.finish_and_clear();
-    let _ = lights;
     Ok(ShimmerResult {
         technique: info.name,
         params: params.clone(),

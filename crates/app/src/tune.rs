@@ -61,6 +61,12 @@ pub fn tune(
     info: &'static TechniqueInfo,
     sets: &[String],
 ) -> Result<TuneResult> {
+    if session.scene.lights.is_empty() {
+        bail!(
+            "scene {} has no lights: there is no shadow to tune",
+            session.scene.name
+        );
+    }
     for k in TUNED {
         if !info.params.iter().any(|p| p.name == k) {
             bail!(
