@@ -11,6 +11,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
+use penumbra_metrics::score::mean_over_lights;
 use penumbra_render::{Gpu, Params, Renderer, SceneGpu, find_technique};
 use penumbra_scene::{BUILTIN_SCENES, HalfEdgeMesh, Scene, load_scene};
 use serde_json::json;
@@ -552,9 +553,9 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
                 arts.push(json!({
                     "artifact": slug,
                     "params": compare::params_json(&run.params),
-                    "wrong_pct": run.scores.iter().map(|s| s.wrong_pct).sum::<f64>() / run.scores.len().max(1) as f64,
-                    "false_shadow_pct": run.scores.iter().map(|s| s.false_shadow_pct).sum::<f64>() / run.scores.len().max(1) as f64,
-                    "false_light_pct": run.scores.iter().map(|s| s.false_light_pct).sum::<f64>() / run.scores.len().max(1) as f64,
+                    "wrong_pct": mean_over_lights(&run.scores, |s| s.wrong_pct),
+                    "false_shadow_pct": mean_over_lights(&run.scores, |s| s.false_shadow_pct),
+                    "false_light_pct": mean_over_lights(&run.scores, |s| s.false_light_pct),
                 }));
                 artifacts.push((slug.to_string(), label, run));
             }

@@ -293,16 +293,15 @@ fn scene_section(r: &SceneReport, html: &mut String) {
             "<h3>Artifacts on purpose: <code>shadow-map</code> with a cure removed</h3><div class=\"row\">"
         );
         for (slug, caption, run) in &r.artifacts {
-            let n = run.scores.len().max(1) as f64;
-            let avg = |f: &dyn Fn(&penumbra_metrics::score::VisibilityScore) -> f64| {
-                run.scores.iter().map(f).sum::<f64>() / n
+            let avg = |f: fn(&penumbra_metrics::score::VisibilityScore) -> f64| {
+                penumbra_metrics::score::mean_over_lights(&run.scores, f)
             };
             let _ = write!(
                 html,
                 "<figure><img src=\"{d}/artifacts/{s}/heatmap.png\" alt=\"{s}\"><figcaption><b>{s}</b>: {cap}<br>wrong {} % (false shadow {} %, false light {} %)</figcaption></figure>",
-                num(avg(&|s| s.wrong_pct), 2),
-                num(avg(&|s| s.false_shadow_pct), 2),
-                num(avg(&|s| s.false_light_pct), 2),
+                num(avg(|s| s.wrong_pct), 2),
+                num(avg(|s| s.false_shadow_pct), 2),
+                num(avg(|s| s.false_light_pct), 2),
                 d = esc(dir),
                 s = esc(slug),
                 cap = esc(caption),

@@ -9,6 +9,8 @@ use anyhow::{Result, bail};
 use penumbra_render::{Params, TechniqueInfo};
 use serde_json::{Value, json};
 
+use penumbra_metrics::score::mean_over_lights;
+
 use crate::compare::{Session, params_json};
 
 pub const BIAS: &[f32] = &[0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
@@ -99,8 +101,7 @@ pub fn tune(
                 let params = Params::from_sets(info.name, info.params, &all)?;
                 let frame = session.frame(info, &params)?;
                 let scores = session.scores(info.kind, &frame);
-                let wrong =
-                    scores.iter().map(|s| s.wrong_pct).sum::<f64>() / scores.len().max(1) as f64;
+                let wrong = mean_over_lights(&scores, |s| s.wrong_pct);
                 grid.push(([b, s, n], wrong));
                 // Ties go to the smaller biases (earlier in the grid): less peter-panning.
                 if best.as_ref().is_none_or(|(_, w, _)| wrong < *w) {

@@ -24,6 +24,14 @@ pub struct VisibilityScore {
     pub penumbra_pixels: usize,
 }
 
+/// The mean of one score over a technique's lights (0 for a scene without lights).
+pub fn mean_over_lights(scores: &[VisibilityScore], f: impl Fn(&VisibilityScore) -> f64) -> f64 {
+    if scores.is_empty() {
+        return 0.0;
+    }
+    scores.iter().map(f).sum::<f64>() / scores.len() as f64
+}
+
 /// Which pixels face `light`: N·L > 0 at a surface point.
 pub fn facing_mask(positions: &[[f32; 3]], normals: &[[f32; 3]], light: &Light) -> Vec<bool> {
     positions
@@ -166,6 +174,20 @@ mod tests {
         assert!((s.mae - (0.0 + 1.0 + 1.0 + 0.25 + 0.75) / 5.0).abs() < 1e-6);
         assert_eq!(s.penumbra_pixels, 2);
         assert!((s.penumbra_mae.expect("penumbra") - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn means_over_lights() {
+        let a = VisibilityScore {
+            wrong_pct: 1.0,
+            ..Default::default()
+        };
+        let b = VisibilityScore {
+            wrong_pct: 3.0,
+            ..Default::default()
+        };
+        assert_eq!(mean_over_lights(&[a, b], |s| s.wrong_pct), 2.0);
+        assert_eq!(mean_over_lights(&[], |s| s.wrong_pct), 0.0);
     }
 
     #[test]
