@@ -387,21 +387,8 @@ pub fn trace_frame(
 /// Möller–Trumbore against every triangle, no acceleration structure: the test oracle the
 /// BVH's answers are checked against (slow: O(triangles) per ray).
 pub fn brute_force_occluded(tris: &[[Vec3; 3]], o: Vec3, d: Vec3, tmax: f32) -> bool {
-    tris.iter().any(|[a, b, c]| {
-        let (e1, e2) = (*b - *a, *c - *a);
-        let pv = d.cross(e2);
-        let det = e1.dot(pv);
-        if det.abs() < 1e-12 {
-            return false;
-        }
-        let inv = 1.0 / det;
-        let tv = o - *a;
-        let u = tv.dot(pv) * inv;
-        let qv = tv.cross(e1);
-        let v = d.dot(qv) * inv;
-        let t = e2.dot(qv) * inv;
-        u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < tmax
-    })
+    tris.iter()
+        .any(|t| penumbra_scene::mesh::ray_triangle(o, d, *t).is_some_and(|t| t < tmax))
 }
 
 pub fn has_extent(light: &Light) -> bool {

@@ -23,6 +23,9 @@ pub struct Gpu {
     pub depth_stencil_format: wgpu::TextureFormat,
     /// Timestamp queries are available (inside and between passes).
     pub timestamps: bool,
+    /// `DEPTH_CLIP_CONTROL`: primitives can skip depth clipping (depth clamp), which shadow
+    /// volumes need for vertices at infinity.
+    pub unclipped_depth: bool,
     /// The first GPU validation error since the last [`Gpu::check`] (wgpu reports them
     /// asynchronously; by default it would panic).
     errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
@@ -87,7 +90,8 @@ impl Gpu {
         let want = wgpu::Features::DEPTH32FLOAT_STENCIL8
             | wgpu::Features::TIMESTAMP_QUERY
             | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
-            | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
+            | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
+            | wgpu::Features::DEPTH_CLIP_CONTROL;
         let required_features = features & want;
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -128,6 +132,7 @@ impl Gpu {
                     .to_string(),
                 device_type: format!("{:?}", info.device_type),
             },
+            unclipped_depth: required_features.contains(wgpu::Features::DEPTH_CLIP_CONTROL),
             timestamps: required_features.contains(
                 wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS,
             ),

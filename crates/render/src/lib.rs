@@ -10,6 +10,7 @@ pub mod shaders;
 pub mod technique;
 pub mod techniques;
 pub mod uniforms;
+pub mod volumes;
 
 pub use gpu::{AdapterSummary, Gpu};
 pub use params::{ParamSpec, ParamValue, Params};

@@ -45,7 +45,13 @@ pub struct FrameOutput {
     pub wall_ms: f64,
     /// GPU time of the technique's passes alone (timestamp queries), where the adapter has them.
     pub gpu_ms: Option<f64>,
+    /// Per pixel, the index of the scene object seen there, or [`NO_OBJECT`].
+    pub object_id: Vec<u32>,
+    /// The technique's own stages (per light), where it times them.
+    pub stages: Vec<crate::technique::StageTime>,
 }
+
+pub const NO_OBJECT: u32 = u32::MAX;
 
 impl FrameOutput {
     pub fn is_surface(&self, i: usize) -> bool {
@@ -78,44 +84,58 @@ pub fn colour_pass<'e>(
     })
 }
 
-/// Two timestamps around a stretch of GPU work.
-struct GpuTimer {
+/// A row of GPU timestamps written between passes (needs `TIMESTAMP_QUERY_INSIDE_ENCODERS`,
+/// which [`Gpu::timestamps`] says the device has); read back once the frame is done.
+pub struct Timestamps {
     set: wgpu::QuerySet,
     resolve: wgpu::Buffer,
     read: wgpu::Buffer,
+    count: u32,
     period_ns: f32,
 }
 
-impl GpuTimer {
-    fn new(gpu: &Gpu) -> GpuTimer {
+impl Timestamps {
+    pub fn new(gpu: &Gpu, count: u32) -> Timestamps {
+        let count = count.max(2);
         let set = gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
-            label: Some("technique timer"),
+            label: Some("timestamps"),
             ty: wgpu::QueryType::Timestamp,
-            count: 2,
+            count,
         });
         let buf = |usage| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("timestamps"),
-                size: 16,
+                size: 8 * count as u64,
                 usage,
                 mapped_at_creation: false,
             })
         };
-        GpuTimer {
+        Timestamps {
             set,
             resolve: buf(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
             read: buf(wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
+            count,
             period_ns: gpu.queue.get_timestamp_period(),
         }
     }
-    fn resolve(&self, enc: &mut wgpu::CommandEncoder) {
-        enc.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
-        enc.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
+    pub fn write(&self, enc: &mut wgpu::CommandEncoder, i: u32) {
+        enc.write_timestamp(&self.set, i);
     }
-    fn read_ms(self, gpu: &Gpu) -> Result<f64, RenderError> {
+    /// Copies the first `n` timestamps to the read-back buffer (after the last `write`).
+    pub fn resolve(&self, enc: &mut wgpu::CommandEncoder, n: u32) {
+        let n = n.clamp(1, self.count);
+        enc.resolve_query_set(&self.set, 0..n, &self.resolve, 0);
+        enc.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 8 * n as u64);
+    }
+    /// Milliseconds between timestamp `i` and `i + 1`, for every `i`.
+    pub fn read_ms(&self, gpu: &Gpu, n: u32) -> Result<Vec<f64>, RenderError> {
         let bytes = gpu.read_buffer(&self.read)?;
         let t: &[u64] = bytemuck::cast_slice(&bytes);
-        Ok(t[1].saturating_sub(t[0]) as f64 * self.period_ns as f64 * 1e-6)
+        let n = (n as usize).clamp(1, t.len());
+        Ok(t[..n]
+            .windows(2)
+            .map(|w| w[1].saturating_sub(w[0]) as f64 * self.period_ns as f64 * 1e-6)
+            .collect())
     }
 }
 
@@ -495,14 +515,14 @@ impl Renderer {
         technique.prepare(&ctx)?;
         gpu.check("preparing the technique")?;
         // GPU time of the technique's own passes, from timestamps around them.
-        let timer = gpu.timestamps.then(|| GpuTimer::new(gpu));
+        let timer = gpu.timestamps.then(|| Timestamps::new(gpu, 2));
         if let Some(t) = &timer {
-            enc.write_timestamp(&t.set, 0);
+            t.write(&mut enc, 0);
         }
         technique.record(&ctx, &mut enc);
         if let Some(t) = &timer {
-            enc.write_timestamp(&t.set, 1);
-            t.resolve(&mut enc);
+            t.write(&mut enc, 1);
+            t.resolve(&mut enc, 2);
         }
         // 3. Lighting.
         {
@@ -547,10 +567,11 @@ impl Renderer {
         let color_px = rb_color.finish(gpu)?;
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         let gpu_ms = match timer {
-            Some(t) => Some(t.read_ms(gpu)?),
+            Some(t) => t.read_ms(gpu, 2)?.first().copied(),
             None => None,
         };
-        let decode = |bytes: Vec<u8>| -> Vec<([f32; 3], bool)> {
+        // The position's fourth word is the object's index + 1 (0: no surface).
+        let decode = |bytes: Vec<u8>| -> Vec<([f32; 3], u32)> {
             bytemuck::cast_slice::<u8, [u32; 4]>(&bytes)
                 .iter()
                 .map(|p| {
@@ -560,7 +581,7 @@ impl Renderer {
                             f32::from_bits(p[1]),
                             f32::from_bits(p[2]),
                         ],
-                        p[3] != 0,
+                        p[3],
                     )
                 })
                 .collect()
@@ -570,18 +591,22 @@ impl Renderer {
         let nan = [f32::NAN; 3];
         let position: Vec<[f32; 3]> = pos
             .iter()
-            .map(|(p, ok)| if *ok { *p } else { nan })
+            .map(|(p, id)| if *id != 0 { *p } else { nan })
             .collect();
         let normal: Vec<[f32; 3]> = pos
             .iter()
             .zip(&nrm)
-            .map(|((_, ok), (n, _))| {
-                if *ok {
+            .map(|((_, id), (n, _))| {
+                if *id != 0 {
                     Vec3::from_array(*n).normalize_or_zero().to_array()
                 } else {
                     nan
                 }
             })
+            .collect();
+        let object_id: Vec<u32> = pos
+            .iter()
+            .map(|(_, id)| id.checked_sub(1).unwrap_or(NO_OBJECT))
             .collect();
         let n_px = (width * height) as usize;
         let mut visibility_out = vec![0f32; n_px * lights];
@@ -602,6 +627,8 @@ impl Renderer {
             visibility: visibility_out,
             wall_ms,
             gpu_ms,
+            object_id,
+            stages: technique.stages(gpu)?,
         })
     }
 }

@@ -107,6 +107,16 @@ pub struct FrameContext<'a> {
 
 pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
+/// The time one stage of a technique took (one light's extrusion, its stencil pass...).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageTime {
+    pub name: String,
+    /// GPU time from timestamps around the stage.
+    pub gpu_ms: Option<f64>,
+    /// CPU wall time, for stages that run on the CPU.
+    pub cpu_ms: Option<f64>,
+}
+
 pub trait Technique {
     /// CPU work for this frame (light frusta, uploads); valid until the next call.
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError>;
@@ -119,5 +129,9 @@ pub trait Technique {
         _enc: &mut wgpu::CommandEncoder,
         _color: &wgpu::TextureView,
     ) {
+    }
+    /// The stages of the last frame and their times, read once the frame has finished.
+    fn stages(&self, _gpu: &Gpu) -> Result<Vec<StageTime>, RenderError> {
+        Ok(Vec::new())
     }
 }

@@ -193,6 +193,20 @@ impl HalfEdgeMesh {
         }
     }
 
+    /// Per triangle, the neighbouring triangle across each of its edges (edge `k` runs from
+    /// its vertex `k` to `k + 1`), or [`NONE`] at a boundary or non-manifold edge: the
+    /// "triangles with adjacency" a geometry shader would be fed, as face indices.
+    pub fn triangle_adjacency(&self) -> Vec<[u32; 3]> {
+        (0..self.triangles.len())
+            .map(|f| {
+                [0, 1, 2].map(|k| match self.half_edges[3 * f + k].twin {
+                    NONE => NONE,
+                    t => self.half_edges[t as usize].face,
+                })
+            })
+            .collect()
+    }
+
     pub fn dest(&self, h: u32) -> u32 {
         self.half_edges[self.half_edges[h as usize].next as usize].origin
     }
@@ -313,6 +327,31 @@ mod tests {
             assert_eq!(t.origin, he.dest(i as u32));
         }
         he
+    }
+
+    #[test]
+    fn adjacency_is_symmetric_and_shares_an_edge() {
+        let he = closed(&Mesh::sphere(1.0, 12, 6));
+        let adj = he.triangle_adjacency();
+        for (f, n) in adj.iter().enumerate() {
+            for (k, &g) in n.iter().enumerate() {
+                assert_ne!(g, NONE, "closed mesh: face {f} edge {k}");
+                let g = g as usize;
+                // The neighbour lists f back, across the same two vertices (reversed).
+                let kb = adj[g]
+                    .iter()
+                    .position(|&x| x as usize == f)
+                    .expect("symmetric");
+                let t = he.triangles[f];
+                let u = he.triangles[g];
+                assert_eq!((t[k], t[(k + 1) % 3]), (u[(kb + 1) % 3], u[kb]));
+            }
+        }
+        // An open single quad: each triangle has one neighbour and two boundary edges.
+        let plane = HalfEdgeMesh::from_mesh(&Mesh::plane(1.0, 1.0, 1));
+        for n in plane.triangle_adjacency() {
+            assert_eq!(n.iter().filter(|&&g| g == NONE).count(), 2);
+        }
     }
 
     #[test]

@@ -5,6 +5,24 @@
 
 use glam::{Mat4, Vec3};
 
+/// Möller–Trumbore: the distance `t > 0` along `d` (not necessarily unit) at which the ray
+/// `o + t d` crosses triangle `[a, b, c]` (either side), or None.
+pub fn ray_triangle(o: Vec3, d: Vec3, [a, b, c]: [Vec3; 3]) -> Option<f32> {
+    let (e1, e2) = (b - a, c - a);
+    let pv = d.cross(e2);
+    let det = e1.dot(pv);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let tv = o - a;
+    let u = tv.dot(pv) * inv;
+    let qv = tv.cross(e1);
+    let v = d.dot(qv) * inv;
+    let t = e2.dot(qv) * inv;
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0).then_some(t)
+}
+
 /// An indexed triangle mesh with one normal per vertex.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {

@@ -17,6 +17,40 @@ pub struct Object {
 }
 
 impl Object {
+    /// The world-space plane `(n, d)` with `n·x + d = 0` (n unit) that holds every vertex of
+    /// this object, when it is flat (a `plane` mesh, or any mesh lying in one plane to within
+    /// 1e-5 of its size): a receiver for planar projected shadows. None otherwise.
+    pub fn flat_plane(&self) -> Option<glam::Vec4> {
+        let pts: Vec<Vec3> = self
+            .mesh
+            .positions
+            .iter()
+            .map(|p| self.transform.transform_point3(*p))
+            .collect();
+        let size = Aabb::from_points(pts.iter().copied()).extent().length();
+        if !(size > 0.0) {
+            return None;
+        }
+        // The normal of the largest triangle is the most precise.
+        let mut best = (0.0f32, Vec3::ZERO, Vec3::ZERO);
+        for t in self.mesh.indices.chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| pts[t[k] as usize]);
+            let n = (b - a).cross(c - a);
+            if n.length() > best.0 {
+                best = (n.length(), n / n.length(), a);
+            }
+        }
+        let (area2, n, a) = best;
+        if area2 <= 0.0 {
+            return None;
+        }
+        let d = -n.dot(a);
+        let tol = 1e-5 * size;
+        pts.iter()
+            .all(|p| (n.dot(*p) + d).abs() <= tol)
+            .then(|| n.extend(d))
+    }
+
     pub fn bounds_ws(&self) -> Aabb {
         Aabb::from_points(
             self.mesh

@@ -8,6 +8,7 @@ pub mod none;
 pub mod pcf;
 pub mod pcss;
 pub mod shadow_map;
+pub mod shadow_volumes;
 
 use crate::technique::TechniqueInfo;
 
@@ -18,6 +19,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     pcss::INFO,
     cube_shadow_map::INFO,
     cascaded::INFO,
+    shadow_volumes::INFO,
 ];
 
 /// Modules outside the registry's `shaders` lists (validated by the naga test too).
@@ -27,5 +29,11 @@ pub fn extra_shaders() -> Vec<(&'static str, String)> {
 
 /// Structs the techniques share with their WGSL, for the layout test.
 pub fn shared_structs() -> Vec<(&'static str, usize)> {
-    vec![("ShadowLight", size_of::<map_family::ShadowLightGpu>())]
+    vec![
+        ("ShadowLight", size_of::<map_family::ShadowLightGpu>()),
+        (
+            "ExtrudeParams",
+            size_of::<shadow_volumes::ExtrudeParamsGpu>(),
+        ),
+    ]
 }

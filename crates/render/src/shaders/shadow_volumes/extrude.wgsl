@@ -1,0 +1,150 @@
+// Shadow-volume extrusion in a compute shader: the work the lecture gives to a geometry shader
+// fed "triangles with adjacency". One invocation per triangle; the rules are those of
+// `crate::volumes::extrude_cpu` (the CPU reference), line for line.
+
+struct ExtrudeParams {
+    // xyz: light position (w = 1) or direction of travel (w = 0)
+    light: vec4<f32>,
+    // the near vertices move this far away from the light (keeps the near cap off the surface)
+    nudge: f32,
+    triangle_count: u32,
+    // invocations per row of the dispatch grid (x groups × 64)
+    row_threads: u32,
+    _pad: u32,
+};
+
+// Two `draw_indirect` argument blocks, filled by appending.
+struct DrawCounts {
+    side_vertices: atomic<u32>,
+    side_instances: u32,
+    side_first_vertex: u32,
+    side_first_instance: u32,
+    cap_vertices: atomic<u32>,
+    cap_instances: u32,
+    cap_first_vertex: u32,
+    cap_first_instance: u32,
+};
+
+const NONE: u32 = 0xffffffffu;
+const TWO_SIDED: u32 = 1u;
+
+@group(0) @binding(0) var<uniform> params: ExtrudeParams;
+@group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
+@group(0) @binding(3) var<storage, read> adjacency: array<vec4<u32>>;
+@group(0) @binding(4) var<storage, read_write> sides: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> caps: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> counts: DrawCounts;
+
+fn is_directional() -> bool {
+    return params.light.w < 0.5;
+}
+
+fn faces_light(t: u32) -> bool {
+    let v = triangles[t];
+    let a = positions[v.x].xyz;
+    let b = positions[v.y].xyz;
+    let c = positions[v.z].xyz;
+    let n = cross(b - a, c - a);
+    var to_light = -params.light.xyz;
+    if !is_directional() {
+        to_light = params.light.xyz - a;
+    }
+    return dot(n, to_light) > 0.0;
+}
+
+fn away(p: vec3<f32>) -> vec3<f32> {
+    if is_directional() {
+        return params.light.xyz;
+    }
+    return p - params.light.xyz;
+}
+
+fn near_vertex(p: vec3<f32>) -> vec4<f32> {
+    let d = away(p);
+    var u = vec3<f32>(0.0);
+    if dot(d, d) > 0.0 {
+        u = normalize(d);
+    }
+    return vec4<f32>(p + u * params.nudge, 1.0);
+}
+
+fn far_vertex(p: vec3<f32>) -> vec4<f32> {
+    return vec4<f32>(away(p), 0.0);
+}
+
+@compute @workgroup_size(1)
+fn reset() {
+    atomicStore(&counts.side_vertices, 0u);
+    counts.side_instances = 1u;
+    counts.side_first_vertex = 0u;
+    counts.side_first_instance = 0u;
+    atomicStore(&counts.cap_vertices, 0u);
+    counts.cap_instances = 1u;
+    counts.cap_first_vertex = 0u;
+    counts.cap_first_instance = 0u;
+}
+
+@compute @workgroup_size(64)
+fn extrude(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let t = gid.x + gid.y * params.row_threads;
+    if t >= params.triangle_count {
+        return;
+    }
+    let tri = triangles[t];
+    let lit = faces_light(t);
+    if lit && (tri.w & TWO_SIDED) == 0u {
+        return;
+    }
+    let adj = adjacency[t];
+    // Oriented to face the light (a back-facing triangle of a two-sided object is flipped).
+    var v = array<u32, 3>(tri.x, tri.y, tri.z);
+    var nb = array<u32, 3>(adj.x, adj.y, adj.z);
+    if !lit {
+        v = array<u32, 3>(tri.x, tri.z, tri.y);
+        nb = array<u32, 3>(adj.z, adj.y, adj.x);
+    }
+    var p = array<vec3<f32>, 3>(positions[v[0]].xyz, positions[v[1]].xyz, positions[v[2]].xyz);
+
+    // Silhouette edges: no neighbour, or a neighbour facing the other way.
+    var emit = array<bool, 3>(false, false, false);
+    var n_edges = 0u;
+    for (var k = 0u; k < 3u; k++) {
+        let m = nb[k];
+        if m == NONE || faces_light(m) != lit {
+            emit[k] = true;
+            n_edges += 1u;
+        }
+    }
+    let per_side = select(6u, 3u, is_directional());
+    var s = atomicAdd(&counts.side_vertices, n_edges * per_side);
+    for (var k = 0u; k < 3u; k++) {
+        if !emit[k] {
+            continue;
+        }
+        let a = p[k];
+        let b = p[(k + 1u) % 3u];
+        let an = near_vertex(a);
+        let bn = near_vertex(b);
+        sides[s] = bn;
+        sides[s + 1u] = an;
+        sides[s + 2u] = far_vertex(a);
+        if !is_directional() {
+            sides[s + 3u] = bn;
+            sides[s + 4u] = far_vertex(a);
+            sides[s + 5u] = far_vertex(b);
+        }
+        s += per_side;
+    }
+
+    let per_cap = select(6u, 3u, is_directional());
+    let c = atomicAdd(&counts.cap_vertices, per_cap);
+    caps[c] = near_vertex(p[0]);
+    caps[c + 1u] = near_vertex(p[1]);
+    caps[c + 2u] = near_vertex(p[2]);
+    if !is_directional() {
+        caps[c + 3u] = far_vertex(p[0]);
+        caps[c + 4u] = far_vertex(p[2]);
+        caps[c + 5u] = far_vertex(p[1]);
+    }
+}

@@ -1,0 +1,452 @@
+//! Shadow-volume geometry (TECHNIQUES.md §3), shared by the CPU reference path and the GPU
+//! compute path of `shadow-volumes`, which follow the same rules line for line:
+//!
+//! - Every object is welded and given half-edge adjacency ([`HalfEdgeMesh`]). A **closed**
+//!   object (every edge has exactly two faces that agree on orientation) casts from its
+//!   triangles that face *away* from the light (the "dark cap" choice): a ray from a lit
+//!   point that enters a solid enters through such a face, so their volumes are the object's
+//!   shadow, and a faceted curved surface does not shadow its own terminator band (where the
+//!   smooth shading normal still faces the light but the facet does not; casting from the
+//!   lit faces puts that band in shadow, and the ray tracer, which leaves along the shading
+//!   normal, calls it lit). An **open** object
+//!   (boundary or non-manifold edges: the ground plane, the bunny's holes, the teapot's seams)
+//!   is *two-sided*: every triangle casts, the back-facing ones turned to face the light, so
+//!   light entering through a hole is still stopped by the far wall, as the ray tracer's
+//!   two-sided triangles stop it.
+//! - A casting triangle emits the side quad of an edge when that edge is a **silhouette**:
+//!   its neighbour faces the other way, or it has no neighbour (a boundary edge). On a
+//!   two-sided object a silhouette between a lit and an unlit triangle is emitted by both (the
+//!   two quads coincide and count twice, which is exactly the two triangles' volumes).
+//! - Caps: the casting triangle itself (near cap) and its image at infinity (far cap). Both
+//!   z-pass and z-fail draw them: the near caps lie on the dark sides of the occluders, which
+//!   the camera sees. Vertices at infinity are homogeneous, `w = 0`; the camera draws volumes with
+//!   depth clamping so that nothing is clipped at the far plane.
+//! - The near vertices are moved `nudge` away from the light, along the light's ray: that
+//!   changes nothing seen from the light (the shadow's outline) but keeps the near cap off the
+//!   lit surface it would otherwise z-fight with.
+//!
+//! With every volume oriented outwards, the stencil count of a point is the number of casting
+//! triangles between it and the light: never negative, so the non-zero rule is exact.
+
+use glam::{Mat4, Vec3, Vec4};
+use penumbra_scene::halfedge::NONE;
+use penumbra_scene::mesh::ray_triangle;
+use penumbra_scene::{Aabb, HalfEdgeMesh, Light, LightKind, Scene};
+
+/// Flag in a triangle's fourth word: the object is open, every triangle casts.
+pub const TWO_SIDED: u32 = 1;
+
+/// One object of a [`VolumeMesh`].
+#[derive(Clone, Debug)]
+pub struct VolumeObject {
+    pub name: String,
+    /// Closed 2-manifold: casts from its light-facing triangles only.
+    pub closed: bool,
+    pub triangles: std::ops::Range<u32>,
+    pub bounds_ws: Aabb,
+}
+
+/// The whole scene as the extrusion reads it: welded world-space vertices, triangles over
+/// them (`[a, b, c, flags]`) and, per triangle, the triangle across each edge (`[n0, n1, n2,
+/// 0]`, [`NONE`] where there is none). Laid out as the compute shader's storage buffers.
+#[derive(Clone, Debug, Default)]
+pub struct VolumeMesh {
+    pub positions: Vec<[f32; 4]>,
+    pub triangles: Vec<[u32; 4]>,
+    pub adjacency: Vec<[u32; 4]>,
+    pub objects: Vec<VolumeObject>,
+}
+
+impl VolumeMesh {
+    pub fn build(scene: &Scene) -> VolumeMesh {
+        let mut m = VolumeMesh::default();
+        for o in &scene.objects {
+            let he = HalfEdgeMesh::from_mesh(&o.mesh);
+            let closed = he.report.is_closed_manifold();
+            let vbase = m.positions.len() as u32;
+            let tbase = m.triangles.len() as u32;
+            m.positions.extend(
+                he.positions
+                    .iter()
+                    .map(|p| o.transform.transform_point3(*p).extend(1.0).to_array()),
+            );
+            let flags = if closed { 0 } else { TWO_SIDED };
+            m.triangles.extend(
+                he.triangles
+                    .iter()
+                    .map(|t| [t[0] + vbase, t[1] + vbase, t[2] + vbase, flags]),
+            );
+            m.adjacency.extend(he.triangle_adjacency().iter().map(|n| {
+                let g = |x: u32| if x == NONE { NONE } else { x + tbase };
+                [g(n[0]), g(n[1]), g(n[2]), 0]
+            }));
+            m.objects.push(VolumeObject {
+                name: o.name.clone(),
+                closed,
+                triangles: tbase..m.triangles.len() as u32,
+                bounds_ws: o.bounds_ws(),
+            });
+        }
+        m
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    fn corners(&self, t: usize) -> [Vec3; 3] {
+        let v = self.triangles[t];
+        [0, 1, 2].map(|k| Vec4::from_array(self.positions[v[k] as usize]).truncate())
+    }
+}
+
+/// The light as the extrusion sees it: a position (point and spot lights: a spot's cone
+/// bounds its light, not its shadows) or a direction of travel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightSource {
+    Point(Vec3),
+    Directional(Vec3),
+}
+
+impl LightSource {
+    pub fn of(light: &Light) -> LightSource {
+        match light.kind {
+            LightKind::Directional => LightSource::Directional(light.direction_ws.normalize()),
+            LightKind::Point | LightKind::Spot => LightSource::Point(light.position_ws),
+        }
+    }
+    /// `xyz`: position or direction; `w`: 1 for a point, 0 for a direction (the GPU's form).
+    pub fn to_vec4(self) -> Vec4 {
+        match self {
+            LightSource::Point(p) => p.extend(1.0),
+            LightSource::Directional(d) => d.extend(0.0),
+        }
+    }
+    /// Does triangle `[a, b, c]` (counter-clockwise from its front) face the light?
+    pub fn faces(self, [a, b, c]: [Vec3; 3]) -> bool {
+        let n = (b - a).cross(c - a);
+        let to_light = match self {
+            LightSource::Point(l) => l - a,
+            LightSource::Directional(d) => -d,
+        };
+        n.dot(to_light) > 0.0
+    }
+    fn away(self, p: Vec3) -> Vec3 {
+        match self {
+            LightSource::Point(l) => p - l,
+            LightSource::Directional(d) => d,
+        }
+    }
+    /// The near vertex: `p` moved `nudge` away from the light along its ray.
+    fn near(self, p: Vec3, nudge: f32) -> [f32; 4] {
+        (p + self.away(p).normalize_or_zero() * nudge)
+            .extend(1.0)
+            .to_array()
+    }
+    /// `p` projected to infinity away from the light (homogeneous, w = 0).
+    fn far(self, p: Vec3) -> [f32; 4] {
+        self.away(p).extend(0.0).to_array()
+    }
+}
+
+/// A light's volumes, as vertex lists of triangles (homogeneous world positions).
+#[derive(Clone, Debug, Default)]
+pub struct Extrusion {
+    /// Side quads (two triangles each; one triangle for a directional light).
+    pub sides: Vec<[f32; 4]>,
+    /// Near and far caps (the far cap is a point for a directional light, so it is left out).
+    pub caps: Vec<[f32; 4]>,
+    /// Silhouette edges emitted (a two-sided object's lit/unlit edges count twice).
+    pub silhouette_edges: usize,
+}
+
+/// Vertices a side quad takes: 6 (two triangles), or 3 when the far edge is one point.
+pub fn side_vertices(light: LightSource) -> usize {
+    match light {
+        LightSource::Point(_) => 6,
+        LightSource::Directional(_) => 3,
+    }
+}
+
+/// Vertices the caps of one triangle take.
+pub fn cap_vertices(light: LightSource) -> usize {
+    match light {
+        LightSource::Point(_) => 6,
+        LightSource::Directional(_) => 3,
+    }
+}
+
+/// The CPU reference extrusion. `shaders/shadow_volumes/extrude.wgsl` does the same per
+/// triangle on the GPU.
+pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: f32) -> Extrusion {
+    let lit: Vec<bool> = (0..mesh.triangle_count())
+        .map(|t| light.faces(mesh.corners(t)))
+        .collect();
+    let mut out = Extrusion::default();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let two_sided = tri[3] & TWO_SIDED != 0;
+        if lit[t] && !two_sided {
+            continue;
+        }
+        let adj = mesh.adjacency[t];
+        // Oriented to face the light: a back-facing triangle of a two-sided object is flipped,
+        // and its edges (and their neighbours) run the other way.
+        let (v, nb) = if lit[t] {
+            ([tri[0], tri[1], tri[2]], [adj[0], adj[1], adj[2]])
+        } else {
+            ([tri[0], tri[2], tri[1]], [adj[2], adj[1], adj[0]])
+        };
+        let p = v.map(|i| Vec4::from_array(mesh.positions[i as usize]).truncate());
+        for k in 0..3 {
+            let m = nb[k];
+            if m != NONE && lit[m as usize] == lit[t] {
+                continue;
+            }
+            out.silhouette_edges += 1;
+            let (a, b) = (p[k], p[(k + 1) % 3]);
+            let (an, bn) = (light.near(a, nudge), light.near(b, nudge));
+            match light {
+                LightSource::Point(_) => {
+                    let (af, bf) = (light.far(a), light.far(b));
+                    out.sides.extend([bn, an, af, bn, af, bf]);
+                }
+                LightSource::Directional(_) => out.sides.extend([bn, an, light.far(a)]),
+            }
+        }
+        let n = p.map(|x| light.near(x, nudge));
+        out.caps.extend(n);
+        if let LightSource::Point(_) = light {
+            let f = p.map(|x| light.far(x));
+            out.caps.extend([f[0], f[2], f[1]]);
+        }
+    }
+    out
+}
+
+/// How many volumes contain `eye`: the casting triangles (see the module notes) crossed on the
+/// way from the eye to the light (z-pass starts its stencil there).
+pub fn camera_count(mesh: &VolumeMesh, light: LightSource, eye: Vec3) -> u32 {
+    let (dir, tmax) = match light {
+        LightSource::Point(l) => (l - eye, 1.0),
+        LightSource::Directional(d) => (-d, f32::INFINITY),
+    };
+    let mut count = 0;
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let c = mesh.corners(t);
+        if tri[3] & TWO_SIDED == 0 && light.faces(c) {
+            continue;
+        }
+        if ray_triangle(eye, dir, c).is_some_and(|s| s < tmax) {
+            count += 1;
+        }
+    }
+    count
+}
+
+/// The near-plane rectangle of a camera, from its inverse view-projection (world corners).
+pub fn near_rectangle(inv_view_proj: Mat4) -> [Vec3; 4] {
+    [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .map(|(x, y)| inv_view_proj.project_point3(Vec3::new(x, y, 0.0)))
+}
+
+/// Can some volume reach the camera's near clip volume (the eye and the near rectangle)?
+/// A point there is in shadow only if an occluder lies between it and the light, so it is
+/// enough to test each object's bounds against the convex hull of the near clip volume and
+/// the light. Conservative (separating axes: the box's, and the hull's face planes taken
+/// from every triple of its points): `true` may be a false alarm, `false` never is.
+pub fn near_clip_may_be_shadowed(
+    mesh: &VolumeMesh,
+    light: LightSource,
+    eye: Vec3,
+    near: [Vec3; 4],
+) -> bool {
+    let mut pts = vec![eye];
+    pts.extend(near);
+    // For a directional light the hull runs to infinity towards the light.
+    let (extra, toward) = match light {
+        LightSource::Point(l) => (Some(l), None),
+        LightSource::Directional(d) => (None, Some(-d)),
+    };
+    pts.extend(extra);
+    let mut axes: Vec<Vec3> = vec![Vec3::X, Vec3::Y, Vec3::Z];
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            if let Some(u) = toward {
+                axes.push((pts[j] - pts[i]).cross(u));
+            }
+            for k in j + 1..pts.len() {
+                axes.push((pts[j] - pts[i]).cross(pts[k] - pts[i]));
+            }
+        }
+    }
+    axes.retain(|a| a.length_squared() > 1e-12);
+    let hull_interval = |a: Vec3| {
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for p in &pts {
+            lo = lo.min(a.dot(*p));
+            hi = hi.max(a.dot(*p));
+        }
+        if let Some(u) = toward {
+            let s = a.dot(u);
+            if s > 1e-9 {
+                hi = f32::INFINITY;
+            } else if s < -1e-9 {
+                lo = f32::NEG_INFINITY;
+            }
+        }
+        (lo, hi)
+    };
+    mesh.objects.iter().any(|o| {
+        let c = o.bounds_ws.corners();
+        axes.iter().all(|&a| {
+            let (hlo, hhi) = hull_interval(a);
+            let blo = c.iter().map(|p| a.dot(*p)).fold(f32::INFINITY, f32::min);
+            let bhi = c
+                .iter()
+                .map(|p| a.dot(*p))
+                .fold(f32::NEG_INFINITY, f32::max);
+            // Overlap on every axis tested: cannot rule the object out.
+            blo <= hhi && bhi >= hlo
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use penumbra_scene::{Mesh, Object};
+    use std::sync::Arc;
+
+    fn object(name: &str, mesh: Mesh, at: Vec3) -> Object {
+        Object {
+            name: name.into(),
+            mesh: Arc::new(mesh),
+            transform: Mat4::from_translation(at),
+            color: Vec3::ONE,
+        }
+    }
+
+    fn scene(objects: Vec<Object>) -> Scene {
+        let mut s = penumbra_scene::load_scene("default").expect("default");
+        s.objects = objects;
+        s
+    }
+
+    /// Signed volume of a closed triangle list (divergence theorem), finite points only.
+    fn signed_volume(v: &[[f32; 4]]) -> f32 {
+        v.chunks_exact(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| Vec4::from_array(t[k]).truncate());
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn a_cube_under_a_point_light_has_a_closed_outward_volume() {
+        // A unit cube with the light straight above: the top face lit, the other five cast;
+        // 4 silhouette edges.
+        let s = scene(vec![object(
+            "box",
+            Mesh::cuboid(Vec3::ONE, 1),
+            Vec3::new(0.0, 0.5, 0.0),
+        )]);
+        let m = VolumeMesh::build(&s);
+        assert!(m.objects[0].closed);
+        let light = LightSource::Point(Vec3::new(0.0, 5.0, 0.0));
+        let e = extrude_cpu(&m, light, 0.0);
+        assert_eq!(e.silhouette_edges, 4);
+        assert_eq!(e.sides.len(), 4 * 6);
+        assert_eq!(e.caps.len(), 10 * 2 * 3); // five faces' triangles, near and far
+        // Truncate the infinite volume at a finite distance: replacing w = 0 points by the
+        // point 10 units out gives a closed frustum whose volume is positive (outward
+        // orientation) and matches the closed form.
+        let l = Vec3::new(0.0, 5.0, 0.0);
+        let finite: Vec<[f32; 4]> = e
+            .sides
+            .iter()
+            .chain(&e.caps)
+            .map(|p| {
+                let v = Vec4::from_array(*p);
+                if v.w == 0.0 {
+                    // far point along the ray from the light, at height y = -5 (10 below it)
+                    let d = v.truncate();
+                    (l + d * (10.0 / -d.y)).extend(1.0).to_array()
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        // Frustum from the top face's outline (y = 1, side 1, 4 below the light) to y = -5
+        // (10 below): side 2.5; V = h/3 (A1 + A2 + sqrt(A1 A2)) with h = 6, less the cube
+        // itself (the volume starts at its dark faces).
+        let expect = 6.0 / 3.0 * (1.0 + 6.25 + 2.5) - 1.0;
+        let got = signed_volume(&finite);
+        assert!(
+            (got - expect).abs() < 1e-3,
+            "volume {got}, expected {expect}"
+        );
+    }
+
+    #[test]
+    fn an_open_plane_is_two_sided_and_counts_once_from_either_side() {
+        // A single quad with the light below it: it still casts (two-sided), upwards.
+        let s = scene(vec![object("plane", Mesh::plane(2.0, 2.0, 2), Vec3::ZERO)]);
+        let m = VolumeMesh::build(&s);
+        assert!(!m.objects[0].closed);
+        for ly in [3.0, -3.0] {
+            let light = LightSource::Point(Vec3::new(0.1, ly, 0.2));
+            let e = extrude_cpu(&m, light, 0.0);
+            // The 8 boundary edges of the 2x2 tiled quad are the silhouette.
+            assert_eq!(e.silhouette_edges, 8, "light at y = {ly}");
+            let behind = Vec3::new(0.0, -ly.signum() * 1.0, 0.0);
+            let in_front = Vec3::new(0.0, ly.signum() * 1.0, 0.0);
+            assert_eq!(camera_count(&m, light, behind), 1);
+            assert_eq!(camera_count(&m, light, in_front), 0);
+        }
+    }
+
+    #[test]
+    fn camera_count_of_nested_occluders_under_a_sun() {
+        // Two closed boxes stacked under a sun from +y: a point under both is in 2 volumes
+        // (off the faces' diagonals, where a ray would meet both triangles of a face).
+        let s = scene(vec![
+            object("a", Mesh::cuboid(Vec3::ONE, 1), Vec3::new(0.0, 2.0, 0.0)),
+            object("b", Mesh::cuboid(Vec3::ONE, 1), Vec3::new(0.0, 4.0, 0.0)),
+        ]);
+        let m = VolumeMesh::build(&s);
+        let sun = LightSource::Directional(Vec3::new(0.0, -1.0, 0.0));
+        assert_eq!(camera_count(&m, sun, Vec3::new(0.1, 0.0, 0.3)), 2);
+        assert_eq!(camera_count(&m, sun, Vec3::new(0.1, 3.0, 0.3)), 1);
+        assert_eq!(camera_count(&m, sun, Vec3::new(2.0, 0.0, 0.0)), 0);
+        // Directional sides are triangles to one point at infinity.
+        let e = extrude_cpu(&m, sun, 0.0);
+        assert_eq!(e.sides.len(), 2 * 4 * 3);
+        // The sides are edge-on to the sun (not facing it): bottom and sides cast, near caps only.
+        assert_eq!(e.caps.len(), 2 * 10 * 3);
+    }
+
+    #[test]
+    fn the_near_clip_test_sees_occluders_between_camera_and_light_only() {
+        let s = scene(vec![object(
+            "box",
+            Mesh::cuboid(Vec3::ONE, 1),
+            Vec3::new(0.0, 2.0, 0.0),
+        )]);
+        let m = VolumeMesh::build(&s);
+        let light = LightSource::Point(Vec3::new(0.0, 5.0, 0.0));
+        let rect = |c: Vec3| {
+            [(-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)]
+                .map(|(x, y)| c + Vec3::new(x, y, -0.1))
+        };
+        // Camera under the box: its near plane may be shadowed.
+        let under = Vec3::new(0.0, 0.5, 0.0);
+        assert!(near_clip_may_be_shadowed(&m, light, under, rect(under)));
+        // Camera off to the side, at the light's height: nothing in between.
+        let side = Vec3::new(6.0, 5.0, 0.0);
+        assert!(!near_clip_may_be_shadowed(&m, light, side, rect(side)));
+        let sun = LightSource::Directional(Vec3::new(0.0, -1.0, 0.0));
+        assert!(near_clip_may_be_shadowed(&m, sun, under, rect(under)));
+        assert!(!near_clip_may_be_shadowed(&m, sun, side, rect(side)));
+    }
+}
