@@ -21,9 +21,13 @@
 //!   z-pass and z-fail draw them: the near caps lie on the dark sides of the occluders, which
 //!   the camera sees. Vertices at infinity are homogeneous, `w = 0`; the camera draws volumes with
 //!   depth clamping so that nothing is clipped at the far plane.
-//! - The near vertices are moved `nudge` away from the light, along the light's ray: that
-//!   changes nothing seen from the light (the shadow's outline) but keeps the near cap off the
-//!   lit surface it would otherwise z-fight with.
+//! - The near vertices are moved a little away from the light, along the light's ray
+//!   ([`Nudge`]): that changes nothing seen from the light (the shadow's outline) but keeps
+//!   the near cap off the surface it would otherwise z-fight with. The distance is the ray
+//!   tracer's own offset (1e-4 of the scene's diagonal), or 16 steps of the depth buffer's
+//!   resolution at the vertex where that is more. The price: where an occluder's dark face
+//!   touches a receiver (a pillar under its architrave) the receiver gets light in a sliver
+//!   that thin along the light's rays, which the reference cannot resolve either.
 //!
 //! With every volume oriented outwards, the stencil count of a point is the number of casting
 //! triangles between it and the light: never negative, so the non-zero rule is exact.
@@ -137,15 +141,43 @@ impl LightSource {
             LightSource::Directional(d) => d,
         }
     }
-    /// The near vertex: `p` moved `nudge` away from the light along its ray.
-    fn near(self, p: Vec3, nudge: f32) -> [f32; 4] {
-        (p + self.away(p).normalize_or_zero() * nudge)
+    /// The near vertex: `p` moved away from the light along its ray.
+    fn near(self, p: Vec3, nudge: &Nudge) -> [f32; 4] {
+        (p + self.away(p).normalize_or_zero() * nudge.at(p))
             .extend(1.0)
             .to_array()
     }
     /// `p` projected to infinity away from the light (homogeneous, w = 0).
     fn far(self, p: Vec3) -> [f32; 4] {
         self.away(p).extend(0.0).to_array()
+    }
+}
+
+/// How far a near vertex moves away from the light: `max(min, per_dist2 · |p − eye|²)`.
+/// Depth resolution of a perspective depth buffer at distance z is about
+/// `2⁻²⁴ z² / near`; [`Nudge::for_camera`] takes 16 of those steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nudge {
+    pub eye: Vec3,
+    pub min: f32,
+    pub per_dist2: f32,
+}
+
+impl Nudge {
+    pub const NONE: Nudge = Nudge {
+        eye: Vec3::ZERO,
+        min: 0.0,
+        per_dist2: 0.0,
+    };
+    pub fn for_camera(eye: Vec3, near: f32, scene_diagonal: f32) -> Nudge {
+        Nudge {
+            eye,
+            min: 1e-4 * scene_diagonal,
+            per_dist2: 16.0 * 2f32.powi(-24) / near.max(1e-6),
+        }
+    }
+    pub fn at(&self, p: Vec3) -> f32 {
+        self.min.max(self.per_dist2 * p.distance_squared(self.eye))
     }
 }
 
@@ -178,7 +210,7 @@ pub fn cap_vertices(light: LightSource) -> usize {
 
 /// The CPU reference extrusion. `shaders/shadow_volumes/extrude.wgsl` does the same per
 /// triangle on the GPU.
-pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: f32) -> Extrusion {
+pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: &Nudge) -> Extrusion {
     let lit: Vec<bool> = (0..mesh.triangle_count())
         .map(|t| light.faces(mesh.corners(t)))
         .collect();
@@ -354,7 +386,7 @@ mod tests {
         let m = VolumeMesh::build(&s);
         assert!(m.objects[0].closed);
         let light = LightSource::Point(Vec3::new(0.0, 5.0, 0.0));
-        let e = extrude_cpu(&m, light, 0.0);
+        let e = extrude_cpu(&m, light, &Nudge::NONE);
         assert_eq!(e.silhouette_edges, 4);
         assert_eq!(e.sides.len(), 4 * 6);
         assert_eq!(e.caps.len(), 10 * 2 * 3); // five faces' triangles, near and far
@@ -396,7 +428,7 @@ mod tests {
         assert!(!m.objects[0].closed);
         for ly in [3.0, -3.0] {
             let light = LightSource::Point(Vec3::new(0.1, ly, 0.2));
-            let e = extrude_cpu(&m, light, 0.0);
+            let e = extrude_cpu(&m, light, &Nudge::NONE);
             // The 8 boundary edges of the 2x2 tiled quad are the silhouette.
             assert_eq!(e.silhouette_edges, 8, "light at y = {ly}");
             let behind = Vec3::new(0.0, -ly.signum() * 1.0, 0.0);
@@ -420,7 +452,7 @@ mod tests {
         assert_eq!(camera_count(&m, sun, Vec3::new(0.1, 3.0, 0.3)), 1);
         assert_eq!(camera_count(&m, sun, Vec3::new(2.0, 0.0, 0.0)), 0);
         // Directional sides are triangles to one point at infinity.
-        let e = extrude_cpu(&m, sun, 0.0);
+        let e = extrude_cpu(&m, sun, &Nudge::NONE);
         assert_eq!(e.sides.len(), 2 * 4 * 3);
         // The sides are edge-on to the sun (not facing it): bottom and sides cast, near caps only.
         assert_eq!(e.caps.len(), 2 * 10 * 3);

@@ -32,8 +32,8 @@ use crate::technique::{
     FrameContext, FrameLayouts, ShadowKind, StageTime, Technique, TechniqueInfo, VISIBILITY_FORMAT,
 };
 use crate::volumes::{
-    LightSource, VolumeMesh, camera_count, cap_vertices, extrude_cpu, near_clip_may_be_shadowed,
-    near_rectangle, side_vertices,
+    LightSource, Nudge, VolumeMesh, camera_count, cap_vertices, extrude_cpu,
+    near_clip_may_be_shadowed, near_rectangle, side_vertices,
 };
 
 pub const PARAMS: &[ParamSpec] = &[
@@ -91,7 +91,8 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ExtrudeParamsGpu {
     pub light: [f32; 4],
-    pub nudge: f32,
+    pub eye: [f32; 4],
+    pub nudge_per_dist2: f32,
     pub triangle_count: u32,
     pub row_threads: u32,
     pub _pad: u32,
@@ -116,7 +117,6 @@ enum Method {
 struct GpuScene {
     scene_key: usize,
     mesh: VolumeMesh,
-    nudge: f32,
     sides: wgpu::Buffer,
     caps: wgpu::Buffer,
     counts: wgpu::Buffer,
@@ -437,12 +437,6 @@ fn create(
 
 const OVERDRAW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
-/// The near vertices move this far from the light: 1e-4 of the scene's diagonal, the ray
-/// tracer's own offset (far above depth-buffer noise, far below any feature).
-fn nudge_for(ctx: &FrameContext) -> f32 {
-    ctx.scene.bounds_ws.extent().length().max(1e-6) * 1e-4
-}
-
 impl ShadowVolumes {
     fn build_scene(&self, ctx: &FrameContext) -> Result<GpuScene, RenderError> {
         let gpu = ctx.gpu;
@@ -577,7 +571,6 @@ impl ShadowVolumes {
         Ok(GpuScene {
             scene_key: ctx.scene as *const _ as usize,
             mesh,
-            nudge: nudge_for(ctx),
             sides,
             caps,
             counts,
@@ -624,6 +617,12 @@ impl Technique for ShadowVolumes {
         let inv_vp = (ctx.view.proj * ctx.view.view).inverse();
         let near = near_rectangle(inv_vp);
         let tris = sc.mesh.triangle_count() as u32;
+        let camera = &ctx.scene.scene.camera;
+        let nudge = Nudge::for_camera(
+            eye,
+            camera.clip_planes(&ctx.scene.bounds_ws).0,
+            ctx.scene.bounds_ws.extent().length(),
+        );
         let mut plans = Vec::new();
         for (l, light) in ctx.scene.scene.lights.iter().enumerate() {
             let src = LightSource::of(light);
@@ -641,7 +640,8 @@ impl Technique for ShadowVolumes {
             };
             let p = ExtrudeParamsGpu {
                 light: src.to_vec4().to_array(),
-                nudge: sc.nudge,
+                eye: nudge.eye.extend(nudge.min).to_array(),
+                nudge_per_dist2: nudge.per_dist2,
                 triangle_count: tris,
                 row_threads: sc.groups.0 * WORKGROUP,
                 _pad: 0,
@@ -655,7 +655,7 @@ impl Technique for ShadowVolumes {
                 (None, None)
             } else {
                 let start = Instant::now();
-                let e = extrude_cpu(&sc.mesh, src, sc.nudge);
+                let e = extrude_cpu(&sc.mesh, src, &nudge);
                 let ms = start.elapsed().as_secs_f64() * 1e3;
                 let upload = |label: &str, v: &[[f32; 4]]| {
                     let data: Vec<[f32; 4]> = if v.is_empty() {

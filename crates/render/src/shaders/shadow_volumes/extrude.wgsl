@@ -5,8 +5,10 @@
 struct ExtrudeParams {
     // xyz: light position (w = 1) or direction of travel (w = 0)
     light: vec4<f32>,
-    // the near vertices move this far away from the light (keeps the near cap off the surface)
-    nudge: f32,
+    // xyz: the camera; w: the least distance a near vertex moves away from the light
+    eye: vec4<f32>,
+    // ... and otherwise this times its squared distance to the camera (depth resolution)
+    nudge_per_dist2: f32,
     triangle_count: u32,
     // invocations per row of the dispatch grid (x groups × 64)
     row_threads: u32,
@@ -66,7 +68,9 @@ fn near_vertex(p: vec3<f32>) -> vec4<f32> {
     if dot(d, d) > 0.0 {
         u = normalize(d);
     }
-    return vec4<f32>(p + u * params.nudge, 1.0);
+    let e = p - params.eye.xyz;
+    let nudge = max(params.eye.w, params.nudge_per_dist2 * dot(e, e));
+    return vec4<f32>(p + u * nudge, 1.0);
 }
 
 fn far_vertex(p: vec3<f32>) -> vec4<f32> {

@@ -1,0 +1,359 @@
+//! End-to-end tests of the stencil techniques (`shadow-volumes`, `planar`) against the
+//! ray-traced reference, through the command line, at the acceptance size (640×360).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use glam::Vec3;
+use penumbra_metrics::read_npy_f32;
+
+const W: usize = 640;
+const H: usize = 360;
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("penumbra-vol-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("tmp dir");
+    d
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run(dir: &Path, args: &[&str]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("json file")).expect("valid json")
+}
+
+fn npy(path: &Path) -> Vec<f32> {
+    read_npy_f32(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .1
+}
+
+/// Runs `compare` for one technique with `sets` and returns its JSON results (one per light).
+fn compare(dir: &Path, scene: &str, technique: &str, sets: &[&str]) -> Vec<serde_json::Value> {
+    let mut args = vec![
+        "compare",
+        "--scene",
+        scene,
+        "--technique",
+        technique,
+        "--samples",
+        "1",
+        "--json",
+        "r.json",
+        "--out-dir",
+        "out",
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    run(dir, &args);
+    json(&dir.join("r.json"))["results"]
+        .as_array()
+        .expect("results")
+        .clone()
+}
+
+fn wrong_pct(r: &serde_json::Value) -> f64 {
+    r["wrong_pct"].as_f64().expect("wrong_pct")
+}
+
+/// Wrong pixels (scored: surface, facing light `l`) that are *not* on a shadow boundary.
+/// A pixel is on one when, within 2 pixels, a neighbour's reference visibility differs by
+/// more than a half, or a neighbour is not scored (background, or facing away from the light:
+/// silhouettes, terminators and contact edges, where one surface meets another); or when its
+/// pixel's footprint holds a boundary in space: the exact ray along the light (no offset
+/// along the normal) from its point, or from a point halfway to a neighbour's, disagrees with
+/// the reference (sub-pixel shadows of thin parts, creases of real meshes, boundaries within
+/// the reference's ray offset). Returns (wrong, off boundaries).
+fn wrong_off_boundaries(
+    out: &Path,
+    technique: &str,
+    scene: &penumbra_scene::Scene,
+) -> (usize, usize) {
+    let lights = scene.lights.len();
+    let hard = npy(&out.join("reference_hard.npy"));
+    let vis = npy(&out.join(technique).join("visibility.npy"));
+    let pos = npy(&out.join(technique).join("position.npy"));
+    let nrm = npy(&out.join(technique).join("normal.npy"));
+    let tracer = penumbra_reference::Tracer::new(&scene.triangles_ws());
+    let step = scene.bounds_ws().extent().length() * 1e-6;
+    let exact = |light: &penumbra_scene::Light, p: Vec3| -> f32 {
+        let (dir, tmax) = match light.kind {
+            penumbra_scene::LightKind::Directional => (-light.direction_ws.normalize(), 1e30),
+            _ => (
+                (light.position_ws - p).normalize(),
+                light.position_ws.distance(p),
+            ),
+        };
+        if tracer.occluded(p + dir * step, dir, tmax - step) {
+            0.0
+        } else {
+            1.0
+        }
+    };
+    let (mut wrong, mut off) = (0, 0);
+    for (l, light) in scene.lights.iter().enumerate() {
+        let scored = |i: usize| {
+            let p = Vec3::from_slice(&pos[3 * i..3 * i + 3]);
+            !hard[i * lights + l].is_nan()
+                && p.is_finite()
+                && Vec3::from_slice(&nrm[3 * i..3 * i + 3]).dot(light.dir_to_light(p)) > 0.0
+        };
+        for i in 0..W * H {
+            if !scored(i) {
+                continue;
+            }
+            let r = hard[i * lights + l];
+            if (vis[i * lights + l] - r).abs() <= 0.5 {
+                continue;
+            }
+            wrong += 1;
+            let (x, y) = ((i % W) as i64, (i / W) as i64);
+            let near_edge = (-2..=2).any(|dy: i64| {
+                (-2..=2).any(|dx: i64| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    let j = ny as usize * W + nx as usize;
+                    (0..W as i64).contains(&nx)
+                        && (0..H as i64).contains(&ny)
+                        && (!scored(j) || (hard[j * lights + l] - r).abs() > 0.5)
+                })
+            });
+            let p = Vec3::from_slice(&pos[3 * i..3 * i + 3]);
+            let footprint_splits = || {
+                exact(light, p) != r
+                    || (-1..=1).any(|dy: i64| {
+                        (-1..=1).any(|dx: i64| {
+                            let (nx, ny) = (x + dx, y + dy);
+                            if !(0..W as i64).contains(&nx) || !(0..H as i64).contains(&ny) {
+                                return false;
+                            }
+                            let j = ny as usize * W + nx as usize;
+                            let q = Vec3::from_slice(&pos[3 * j..3 * j + 3]);
+                            q.is_finite() && exact(light, (p + q) * 0.5) != r
+                        })
+                    })
+            };
+            if !near_edge && !footprint_splits() {
+                off += 1;
+            }
+        }
+    }
+    (wrong, off)
+}
+
+/// `shadow-volumes` is exact up to the pixels a shadow boundary passes through: ≤ 0.3 % wrong
+/// (the acceptance bound) and none of them farther than 2 pixels from a reference boundary.
+fn assert_exact(scene_spec: &str, tag: &str, sets: &[&str]) {
+    let d = tmpdir(tag);
+    let spec = if scene_spec.contains('/') {
+        repo().join(scene_spec).to_string_lossy().into_owned()
+    } else {
+        scene_spec.to_string()
+    };
+    let scene = penumbra_scene::load_scene(&spec).expect("scene");
+    let results = compare(&d, &spec, "shadow-volumes", sets);
+    assert_eq!(results.len(), scene.lights.len());
+    for r in &results {
+        assert!(wrong_pct(r) <= 0.3, "{scene_spec} {sets:?}: {r}");
+    }
+    let (wrong, off) = wrong_off_boundaries(&d.join("out"), "shadow-volumes", &scene);
+    eprintln!("{scene_spec} {sets:?}: {wrong} wrong pixels, {off} off shadow boundaries");
+    assert_eq!(
+        off, 0,
+        "{scene_spec}: {off} of {wrong} wrong pixels lie inside shadows or lit areas"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn shadow_volumes_are_exact_on_default() {
+    assert_exact("default", "default", &[]);
+}
+
+#[test]
+fn shadow_volumes_are_exact_on_pillars() {
+    assert_exact("pillars", "pillars", &[]);
+}
+
+#[test]
+fn shadow_volumes_are_exact_on_room() {
+    assert_exact("room", "room", &[]);
+}
+
+#[test]
+fn shadow_volumes_are_exact_with_two_lights() {
+    assert_exact("examples/two-lights.toml", "two-lights", &["method=zpass"]);
+}
+
+fn models_present() -> bool {
+    let ok = repo().join("../shared/models/stanford-bunny.obj").exists();
+    if !ok {
+        eprintln!("skipped: ../shared/models/ is not beside the repository");
+    }
+    ok
+}
+
+/// Real meshes: holes (bunny), seams (spot), disconnected open parts (suzanne), non-manifold
+/// self-intersecting parts (teapot), all fitted over one ground plane.
+#[test]
+fn shadow_volumes_are_exact_on_the_shared_models() {
+    if models_present() {
+        assert_exact("examples/models.toml", "models", &[]);
+    }
+}
+
+/// The camera stands inside the canopy's shadow: z-pass without the camera's count inverts the
+/// shadows (most scored pixels wrong); z-fail, auto and z-pass with the count are exact.
+#[test]
+fn camera_inside_a_shadow_needs_the_count_or_z_fail() {
+    let scene = repo().join("examples/camera-in-shadow.toml");
+    let scene = scene.to_str().expect("path");
+    let d = tmpdir("cis-off");
+    let r = compare(
+        &d,
+        scene,
+        "shadow-volumes",
+        &["method=zpass", "camera_count=off"],
+    );
+    assert!(
+        wrong_pct(&r[0]) > 50.0,
+        "z-pass without the count: {}",
+        r[0]
+    );
+    for (tag, sets) in [
+        ("cis-zfail", &["method=zfail"][..]),
+        ("cis-auto", &["method=auto"][..]),
+        ("cis-zpass", &["method=zpass", "camera_count=on"][..]),
+    ] {
+        let d = tmpdir(tag);
+        let r = compare(&d, scene, "shadow-volumes", sets);
+        assert!(wrong_pct(&r[0]) <= 0.3, "{sets:?}: {}", r[0]);
+        std::fs::remove_dir_all(&d).ok();
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Renders with `--dump` and returns the visibility.
+fn render_visibility(dir: &Path, scene: &str, technique: &str, sets: &[&str]) -> Vec<f32> {
+    let mut args = vec![
+        "render",
+        "--scene",
+        scene,
+        "--technique",
+        technique,
+        "--out",
+        "a.png",
+        "--dump",
+        "dump",
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    run(dir, &args);
+    npy(&dir.join("dump/visibility.npy"))
+}
+
+/// The compute-shader extrusion and the CPU reference give the same pixels (acceptance: at
+/// most 0.01 % differ), for point and directional lights, open and closed meshes.
+#[test]
+fn gpu_and_cpu_extrusion_give_the_same_pixels() {
+    let mut scenes = vec![
+        "default".to_string(),
+        "pillars".to_string(),
+        repo()
+            .join("examples/two-lights.toml")
+            .to_string_lossy()
+            .into_owned(),
+    ];
+    if models_present() {
+        scenes.push(
+            repo()
+                .join("examples/models.toml")
+                .to_string_lossy()
+                .into_owned(),
+        );
+    }
+    let d = tmpdir("gpu-cpu");
+    for s in &scenes {
+        for m in ["method=zpass", "method=zfail"] {
+            let g = render_visibility(&d, s, "shadow-volumes", &["extrusion=gpu", m]);
+            let c = render_visibility(&d, s, "shadow-volumes", &["extrusion=cpu", m]);
+            assert_eq!(g.len(), c.len());
+            let differ = g
+                .iter()
+                .zip(&c)
+                .filter(|(a, b)| (*a - *b).abs() > 0.5)
+                .count();
+            let shadowed = c.iter().filter(|v| **v < 0.5).count();
+            assert!(shadowed > 1000, "{s}: the view has shadows ({shadowed})");
+            assert!(
+                differ as f64 <= 1e-4 * g.len() as f64,
+                "{s} {m}: {differ} of {} values differ",
+                g.len()
+            );
+        }
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+fn image_rgb(path: &Path) -> Vec<[u8; 3]> {
+    let img = image::open(path).expect("png").to_rgb8();
+    img.pixels().map(|p| p.0).collect()
+}
+
+/// `debug=volumes` tints where volumes are drawn and nowhere else: the sky at the top of the
+/// default view (the volumes all go down from the light) is untouched, much of the rest is.
+#[test]
+fn volume_debug_view_shows_overdraw_where_volumes_are() {
+    let d = tmpdir("debug");
+    run(
+        &d,
+        &[
+            "render",
+            "--technique",
+            "shadow-volumes",
+            "--out",
+            "plain.png",
+        ],
+    );
+    run(
+        &d,
+        &[
+            "render",
+            "--technique",
+            "shadow-volumes",
+            "--set",
+            "debug=volumes",
+            "--out",
+            "heat.png",
+        ],
+    );
+    let (a, b) = (
+        image_rgb(&d.join("plain.png")),
+        image_rgb(&d.join("heat.png")),
+    );
+    let top_changed = (0..W * 40).filter(|&i| a[i] != b[i]).count();
+    assert_eq!(top_changed, 0, "the sky has no volumes");
+    let changed = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert!(
+        changed > W * H / 5,
+        "overdraw drawn over the volumes: {changed}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
