@@ -28,7 +28,7 @@ impl Object {
             .map(|p| self.transform.transform_point3(*p))
             .collect();
         let size = Aabb::from_points(pts.iter().copied()).extent().length();
-        if !(size > 0.0) {
+        if size.is_nan() || size <= 0.0 {
             return None;
         }
         // The normal of the largest triangle is the most precise.

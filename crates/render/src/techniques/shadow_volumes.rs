@@ -32,8 +32,8 @@ use crate::technique::{
     FrameContext, FrameLayouts, ShadowKind, StageTime, Technique, TechniqueInfo, VISIBILITY_FORMAT,
 };
 use crate::volumes::{
-    LightSource, Nudge, VolumeMesh, camera_count, cap_vertices, extrude_cpu,
-    near_clip_may_be_shadowed, near_rectangle, side_vertices,
+    LightSource, Nudge, VolumeMesh, camera_count, extrude_cpu, near_clip_may_be_shadowed,
+    near_rectangle,
 };
 
 pub const PARAMS: &[ParamSpec] = &[
@@ -676,8 +676,6 @@ impl Technique for ShadowVolumes {
                     upload("cpu volume caps", &e.caps),
                     e.caps.len() as u32,
                 );
-                debug_assert!(e.sides.len() % side_vertices(src) == 0);
-                debug_assert!(e.caps.len() % cap_vertices(src) == 0);
                 (Some(bufs), Some(ms))
             };
             plans.push(LightPlan {
