@@ -10,7 +10,9 @@ use penumbra_metrics::score::{VisibilityScore, facing_mask, flip_mean, heat_map,
 use penumbra_metrics::{write_atomic, write_npy_f32, write_png_rgba8};
 use penumbra_reference::{Quantity, Surfaces, Tracer, trace_frame};
 use penumbra_render::techniques::given::GivenVisibility;
-use penumbra_render::{FrameOutput, Gpu, Params, Renderer, SceneGpu, ShadowKind, TechniqueInfo};
+use penumbra_render::{
+    FrameOutput, Gpu, Params, Renderer, SceneGpu, Scored, ShadowKind, TechniqueInfo,
+};
 use penumbra_scene::Scene;
 use serde_json::{Value, json};
 
@@ -238,12 +240,38 @@ impl<'g> Session<'g> {
         )?)
     }
 
-    /// Per-light scores of a frame against the technique's reference.
-    pub fn scores(&self, kind: ShadowKind, frame: &FrameOutput) -> Vec<VisibilityScore> {
-        let (reference, _) = self.reference_for(kind);
+    /// The pixels a technique is scored on, per light: those facing the light, and for a
+    /// technique defined on plane receivers only (`planar`), those of the scene's flat objects.
+    pub fn masks_for(&self, info: &TechniqueInfo, frame: &FrameOutput) -> Vec<Vec<bool>> {
+        match info.scored {
+            Scored::Surfaces => self.masks.clone(),
+            Scored::PlaneReceivers => {
+                let flat: Vec<bool> = self
+                    .scene
+                    .objects
+                    .iter()
+                    .map(|o| o.flat_plane().is_some())
+                    .collect();
+                self.masks
+                    .iter()
+                    .map(|m| {
+                        m.iter()
+                            .zip(&frame.object_id)
+                            .map(|(&m, &id)| m && flat.get(id as usize).copied().unwrap_or(false))
+                            .collect()
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// Per-light scores of a frame against the technique's reference, on its scored pixels.
+    pub fn scores(&self, info: &TechniqueInfo, frame: &FrameOutput) -> Vec<VisibilityScore> {
+        let (reference, _) = self.reference_for(info.kind);
         let lights = self.scene.lights.len();
+        let masks = self.masks_for(info, frame);
         (0..lights)
-            .map(|l| score(&frame.visibility, reference, &self.masks[l], lights, l))
+            .map(|l| score(&frame.visibility, reference, &masks[l], lights, l))
             .collect()
     }
 
@@ -266,14 +294,14 @@ impl<'g> Session<'g> {
                 (a, b) => a.or(b),
             };
         }
-        let scores = self.scores(info.kind, &frame);
+        let scores = self.scores(info, &frame);
         let (reference, ref_image) = self.reference_for(info.kind);
         let flip = flip_mean(ref_image, &frame.color, w, h);
         let heat = heat_map(
             &frame.color,
             &frame.visibility,
             reference,
-            &self.masks,
+            &self.masks_for(info, &frame),
             self.scene.lights.len(),
         );
         Ok(TechniqueRun {
@@ -355,6 +383,7 @@ impl Comparison {
                     "technique": r.info.name,
                     "kind": r.info.kind.name(),
                     "reference": match r.info.kind { ShadowKind::Hard => "hard", ShadowKind::Soft => "area" },
+                    "scored_pixels": r.info.scored.describe(),
                     "params": params_json(&r.params),
                     "light": l,
                     "light_kind": self.scene.lights[l].kind.name(),

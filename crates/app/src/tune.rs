@@ -100,7 +100,7 @@ pub fn tune(
                 ]);
                 let params = Params::from_sets(info.name, info.params, &all)?;
                 let frame = session.frame(info, &params)?;
-                let scores = session.scores(info.kind, &frame);
+                let scores = session.scores(info, &frame);
                 let wrong = mean_over_lights(&scores, |s| s.wrong_pct);
                 grid.push(([b, s, n], wrong));
                 // Ties go to the smaller biases (earlier in the grid): less peter-panning.

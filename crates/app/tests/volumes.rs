@@ -357,3 +357,108 @@ fn volume_debug_view_shows_overdraw_where_volumes_are() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `planar` on the default scene: at most 1 % of the ground's pixels wrong against the hard
+/// reference (the acceptance bound), scored on plane-receiver pixels only, as the JSON says.
+#[test]
+fn planar_is_right_on_the_ground_and_scored_there_only() {
+    let d = tmpdir("planar");
+    let r = compare(&d, "default", "planar", &[]);
+    assert!(wrong_pct(&r[0]) <= 1.0, "{}", r[0]);
+    assert_eq!(
+        r[0]["scored_pixels"],
+        "plane-receiver pixels facing the light"
+    );
+    let all = compare(&d, "default", "none", &[]);
+    let (plane_px, all_px) = (
+        r[0]["pixels"].as_u64().expect("pixels"),
+        all[0]["pixels"].as_u64().expect("pixels"),
+    );
+    assert!(
+        plane_px > 1000 && plane_px < all_px,
+        "{plane_px} of {all_px}"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// No double blending: at half opacity, a ground pixel shadowed by two occluders at once (the
+/// ring's shadow over the box's) has exactly the visibility of one shadowed by a single
+/// occluder, 0.5; without the stencil (`stencil=off`) the overlaps come out darker.
+#[test]
+fn planar_overlapping_shadows_darken_once() {
+    let scene = penumbra_scene::load_scene("default").expect("default");
+    let d = tmpdir("planar-overlap");
+    let once = render_visibility(&d, "default", "planar", &["opacity=0.5"]);
+    let pos = npy(&d.join("dump/position.npy"));
+    let twice = render_visibility(&d, "default", "planar", &["opacity=0.5", "stencil=off"]);
+    // Which occluders block each ground pixel's ray to the light (one tracer per object).
+    let light = scene.lights[0].position_ws;
+    let ground = scene
+        .objects
+        .iter()
+        .position(|o| o.name == "ground")
+        .expect("ground");
+    let tracers: Vec<penumbra_reference::Tracer> = scene
+        .objects
+        .iter()
+        .map(|o| {
+            let tris: Vec<[Vec3; 3]> = o
+                .mesh
+                .triangles()
+                .map(|t| t.map(|p| o.transform.transform_point3(p)))
+                .collect();
+            penumbra_reference::Tracer::new(&tris)
+        })
+        .collect();
+    let (mut single, mut overlap, mut twice_darker) = (0, 0, 0);
+    for i in 0..W * H {
+        let p = Vec3::from_slice(&pos[3 * i..3 * i + 3]);
+        if !p.is_finite() || p.y.abs() > 1e-4 {
+            continue; // not the ground
+        }
+        let to = light - p;
+        let o = p + Vec3::Y * 1e-3;
+        let blockers = tracers
+            .iter()
+            .enumerate()
+            .filter(|(k, t)| *k != ground && t.occluded(o, to.normalize(), to.length()))
+            .count();
+        // Well inside (3 px) a shadow: the rasterised outline may differ by a pixel.
+        let inside = |v: &[f32]| {
+            (-3..=3).all(|dy: i64| {
+                (-3..=3).all(|dx: i64| {
+                    let (x, y) = ((i % W) as i64 + dx, (i / W) as i64 + dy);
+                    (0..W as i64).contains(&x)
+                        && (0..H as i64).contains(&y)
+                        && v[y as usize * W + x as usize] < 0.99
+                })
+            })
+        };
+        match blockers {
+            0 => continue,
+            1 if inside(&once) => {
+                single += 1;
+                assert_eq!(once[i], 0.5, "single occluder at pixel {i}");
+            }
+            n if n >= 2 && inside(&once) => {
+                overlap += 1;
+                assert_eq!(once[i], 0.5, "{n} occluders at pixel {i}: darkened once");
+                if twice[i] < 0.5 - 1e-3 {
+                    twice_darker += 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    assert!(
+        single > 1000 && overlap > 100,
+        "single {single}, overlap {overlap}"
+    );
+    // Without the stencil even one closed occluder's front and back faces overlap: nearly
+    // every overlap pixel is darker than 0.5.
+    assert!(
+        twice_darker * 10 > overlap * 9,
+        "{twice_darker} of {overlap} darker without stencil"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -28,6 +28,24 @@ impl ShadowKind {
     }
 }
 
+/// Which pixels a technique's visibility is defined on, and so scored on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scored {
+    /// Every surface pixel facing the light.
+    Surfaces,
+    /// Only pixels of the scene's flat receivers (`planar`: 1 elsewhere by definition).
+    PlaneReceivers,
+}
+
+impl Scored {
+    pub fn describe(self) -> &'static str {
+        match self {
+            Scored::Surfaces => "surface pixels facing the light",
+            Scored::PlaneReceivers => "plane-receiver pixels facing the light",
+        }
+    }
+}
+
 /// Builds a technique from its parameters, against the renderer's frame layouts.
 pub type CreateFn = fn(&Gpu, &FrameLayouts, &Params) -> Result<Box<dyn Technique>, RenderError>;
 
@@ -36,6 +54,7 @@ pub struct TechniqueInfo {
     pub name: &'static str,
     pub description: &'static str,
     pub kind: ShadowKind,
+    pub scored: Scored,
     pub params: &'static [ParamSpec],
     pub create: CreateFn,
     /// Every WGSL module the technique compiles (validated by a unit test).

@@ -13,7 +13,7 @@ use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, sour
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec {
@@ -66,6 +66,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cascaded",
     description: "cascaded shadow maps: view-depth slices with their own maps, stabilised (hard, directional lights)",
     kind: ShadowKind::Hard,
+    scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,

@@ -15,7 +15,7 @@ use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, sour
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec {
@@ -60,6 +60,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cube-shadow-map",
     description: "cube shadow map: six 90-degree faces around each point light, seam-free lookup (hard)",
     kind: ShadowKind::Hard,
+    scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,

@@ -7,6 +7,7 @@ pub mod map_family;
 pub mod none;
 pub mod pcf;
 pub mod pcss;
+pub mod planar;
 pub mod shadow_map;
 pub mod shadow_volumes;
 
@@ -20,6 +21,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     cube_shadow_map::INFO,
     cascaded::INFO,
     shadow_volumes::INFO,
+    planar::INFO,
 ];
 
 /// Modules outside the registry's `shaders` lists (validated by the naga test too).
@@ -31,6 +33,7 @@ pub fn extra_shaders() -> Vec<(&'static str, String)> {
 pub fn shared_structs() -> Vec<(&'static str, usize)> {
     vec![
         ("ShadowLight", size_of::<map_family::ShadowLightGpu>()),
+        ("Planar", size_of::<planar::PlanarGpu>()),
         (
             "ExtrudeParams",
             size_of::<shadow_volumes::ExtrudeParamsGpu>(),

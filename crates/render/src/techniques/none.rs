@@ -3,12 +3,13 @@
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::Params;
-use crate::technique::{FrameContext, FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+use crate::technique::{FrameContext, FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "none",
     description: "no shadows: every light fully visible everywhere (the baseline)",
     kind: ShadowKind::Hard,
+    scored: Scored::Surfaces,
     params: &[],
     create,
     shaders: Vec::new,

@@ -12,7 +12,7 @@ use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, sour
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[0],
@@ -49,6 +49,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcss",
     description: "percentage-closer soft shadows: blocker search, penumbra width by similar triangles, PCF (soft, contact hardening)",
     kind: ShadowKind::Soft,
+    scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,

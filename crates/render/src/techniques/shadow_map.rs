@@ -9,7 +9,7 @@ use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, sour
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};
-use crate::technique::{FrameLayouts, ShadowKind, Technique, TechniqueInfo};
+use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &COMMON_PARAMS;
 
@@ -17,6 +17,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "shadow-map",
     description: "shadow map: depth from the light, one depth comparison per pixel (hard shadows)",
     kind: ShadowKind::Hard,
+    scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,

@@ -29,7 +29,8 @@ use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::renderer::{COLOR_FORMAT, Timestamps, texture_entry};
 use crate::technique::{
-    FrameContext, FrameLayouts, ShadowKind, StageTime, Technique, TechniqueInfo, VISIBILITY_FORMAT,
+    FrameContext, FrameLayouts, Scored, ShadowKind, StageTime, Technique, TechniqueInfo,
+    VISIBILITY_FORMAT,
 };
 use crate::volumes::{
     LightSource, Nudge, VolumeMesh, camera_count, extrude_cpu, near_clip_may_be_shadowed,
@@ -67,6 +68,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "shadow-volumes",
     description: "exact hard shadows by stencil counting: silhouettes from half-edge adjacency extruded to infinity on the GPU (compute) or CPU; z-pass, z-fail, auto",
     kind: ShadowKind::Hard,
+    scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,

@@ -1,0 +1,473 @@
+//! `planar`: planar projected shadows (TECHNIQUES.md §1; Blinn 1988, "Me and my (fake)
+//! shadow"). Every occluder is flattened onto a receiver plane by one matrix and drawn there:
+//!
+//! - the matrix is `T(l_p) · Rᵀ · P(f) · R · T(−l_p)`: move the light's foot `l_p` on the plane
+//!   to the origin, rotate the plane's normal onto +Z, project along Z from the light at height
+//!   `f` onto Z = 0, and undo both; a directional light projects along its direction instead
+//!   (the limit f → ∞, oblique when the sun is not overhead);
+//! - per receiver, the receiver is drawn first with depth test `Equal` against the scene,
+//!   writing stencil 1 where it is what the camera sees; the flattened occluders are then drawn
+//!   with stencil test `equal 1` and op `increment`, so the first fragment on a pixel darkens it
+//!   and every later one (overlapping triangles, overlapping occluders) fails: no double
+//!   blending (`stencil=off` shows what happens without);
+//! - occluder parts below the plane or beyond the light are discarded (their height above the
+//!   plane is interpolated over the original triangle);
+//! - receivers are the scene's flat objects (a `plane` mesh, or any mesh in one plane), one
+//!   stencil pass each; lights are additive (one visibility layer each).
+//!
+//! The shadow darkens the receiver's visibility to `1 − opacity`. Hard, and defined on the
+//! receivers only: elsewhere visibility is 1, so `compare` scores this technique on plane-
+//! receiver pixels alone (the JSON says so).
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Quat, Vec3, Vec4};
+use wgpu::util::DeviceExt;
+
+use crate::RenderError;
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::scene_gpu::VERTEX_LAYOUT;
+use crate::technique::{
+    FrameContext, FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo, VISIBILITY_FORMAT,
+};
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "opacity",
+        kind: ParamKind::Float { min: 0.0, max: 1.0 },
+        default: "1",
+        help: "how much of the light the shadow takes away (1: none left, the hard-shadow answer)",
+    },
+    ParamSpec {
+        name: "stencil",
+        kind: ParamKind::Choice(&["once", "off"]),
+        default: "once",
+        help: "once: stencil equal-then-increment darkens each pixel once; off: overlaps darken again (double blending)",
+    },
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "planar",
+    description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (visibility defined on planes only)",
+    kind: ShadowKind::Hard,
+    scored: Scored::PlaneReceivers,
+    params: PARAMS,
+    create,
+    shaders,
+};
+
+const OWN: &str = include_str!("../shaders/planar.wgsl");
+
+fn source() -> String {
+    use crate::shaders::*;
+    compose(&[VIEW, VERTEX_FORMAT, SCENE_VERTEX, OWN])
+}
+
+fn shaders() -> Vec<(&'static str, String)> {
+    vec![("planar", source())]
+}
+
+/// Matches `Planar` in `shaders/planar.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct PlanarGpu {
+    pub projection: [[f32; 4]; 4],
+    pub plane: [f32; 4],
+    pub params: [f32; 4],
+}
+
+const UNIFORM_STRIDE: u64 = 256;
+
+/// The plane `(n, d)` turned so that the light is on its positive side, and the light's height
+/// above it (`f32::INFINITY` for a directional light); None when the light lies in the plane or
+/// shines along it.
+pub fn orient_to_light(plane: Vec4, light: Vec4) -> Option<(Vec4, f32)> {
+    let n = plane.truncate();
+    if light.w != 0.0 {
+        let f = n.dot(light.truncate()) + plane.w;
+        if f.abs() < 1e-6 {
+            return None;
+        }
+        Some((plane * f.signum(), f.abs()))
+    } else {
+        let c = n.dot(-light.truncate());
+        if c.abs() < 1e-6 {
+            return None;
+        }
+        Some((plane * c.signum(), f32::INFINITY))
+    }
+}
+
+/// The projection onto `plane` (n unit, light on its positive side: see [`orient_to_light`])
+/// from `light` (`xyz`, `w = 1`: a point; `w = 0`: the direction light travels).
+/// `T(l_p) · Rᵀ · P · R · T(−l_p)`.
+pub fn planar_projection(plane: Vec4, light: Vec4) -> Mat4 {
+    let n = plane.truncate();
+    let r = Mat4::from_quat(Quat::from_rotation_arc(n, Vec3::Z));
+    if light.w != 0.0 {
+        let l = light.truncate();
+        let f = n.dot(l) + plane.w;
+        let lp = l - n * f;
+        // P(f): (x, y, z) -> (x, y, 0) / (1 - z / f), the light at (0, 0, f).
+        let p = Mat4::from_cols(
+            Vec4::X,
+            Vec4::Y,
+            Vec4::new(0.0, 0.0, 0.0, -1.0 / f),
+            Vec4::W,
+        );
+        Mat4::from_translation(lp) * r.transpose() * p * r * Mat4::from_translation(-lp)
+    } else {
+        // Parallel projection along the light's direction d (in the rotated frame, d.z < 0):
+        // (x, y, z) -> (x - d.x z / d.z, y - d.y z / d.z, 0).
+        let d = r.transform_vector3(light.truncate());
+        let o = -n * plane.w;
+        let p = Mat4::from_cols(
+            Vec4::X,
+            Vec4::Y,
+            Vec4::new(-d.x / d.z, -d.y / d.z, 0.0, 0.0),
+            Vec4::W,
+        );
+        Mat4::from_translation(o) * r.transpose() * p * r * Mat4::from_translation(-o)
+    }
+}
+
+struct Pass {
+    light: usize,
+    receiver: usize,
+    bind_group: wgpu::BindGroup,
+}
+
+pub struct Planar {
+    opacity: f32,
+    layout: wgpu::BindGroupLayout,
+    receiver: wgpu::RenderPipeline,
+    shadow: wgpu::RenderPipeline,
+    passes: Vec<Pass>,
+    /// Keeps the uniforms the bind groups point into alive.
+    _uniforms: Option<wgpu::Buffer>,
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    let device = &gpu.device;
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("planar"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let module = gpu.shader("planar", &source());
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("planar"),
+        bind_group_layouts: &[Some(&layouts.frame), Some(&layout)],
+        immediate_size: 0,
+    });
+    let keep = wgpu::StencilOperation::Keep;
+    let face = |compare, pass_op| wgpu::StencilFaceState {
+        compare,
+        fail_op: keep,
+        depth_fail_op: keep,
+        pass_op,
+    };
+    let pipeline = |label: &str,
+                    vs: &str,
+                    fs: &str,
+                    depth: wgpu::CompareFunction,
+                    stencil: wgpu::StencilFaceState,
+                    blend: Option<wgpu::BlendState>,
+                    write: wgpu::ColorWrites| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some(vs),
+                compilation_options: Default::default(),
+                buffers: &[Some(VERTEX_LAYOUT)],
+            },
+            primitive: Default::default(), // both faces: the shadow's winding may flip
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: gpu.depth_stencil_format,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(depth),
+                stencil: wgpu::StencilState {
+                    front: stencil,
+                    back: stencil,
+                    read_mask: 0xff,
+                    write_mask: 0xff,
+                },
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: VISIBILITY_FORMAT,
+                    blend,
+                    write_mask: write,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let receiver = pipeline(
+        "planar receiver",
+        "vs_scene",
+        "fs_receiver",
+        wgpu::CompareFunction::Equal,
+        face(
+            wgpu::CompareFunction::Always,
+            wgpu::StencilOperation::Replace,
+        ),
+        None,
+        wgpu::ColorWrites::empty(),
+    );
+    // Multiply: visibility *= (1 - opacity).
+    let multiply = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::Zero,
+        dst_factor: wgpu::BlendFactor::Src,
+        operation: wgpu::BlendOperation::Add,
+    };
+    let once = params.choice("stencil") == "once";
+    let shadow = pipeline(
+        "planar shadow",
+        "vs_shadow",
+        "fs_shadow",
+        wgpu::CompareFunction::Always,
+        face(
+            wgpu::CompareFunction::Equal,
+            if once {
+                wgpu::StencilOperation::IncrementClamp
+            } else {
+                keep
+            },
+        ),
+        Some(wgpu::BlendState {
+            color: multiply,
+            alpha: multiply,
+        }),
+        wgpu::ColorWrites::RED,
+    );
+    Ok(Box::new(Planar {
+        opacity: params.float("opacity"),
+        layout,
+        receiver,
+        shadow,
+        passes: Vec::new(),
+        _uniforms: None,
+    }))
+}
+
+impl Technique for Planar {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let scene = &ctx.scene.scene;
+        let receivers: Vec<(usize, Vec4)> = scene
+            .objects
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| o.flat_plane().map(|p| (i, p)))
+            .collect();
+        let mut entries = Vec::new();
+        for (l, light) in scene.lights.iter().enumerate() {
+            let lv = crate::volumes::LightSource::of(light).to_vec4();
+            for &(r, plane) in &receivers {
+                let Some((plane, height)) = orient_to_light(plane, lv) else {
+                    continue;
+                };
+                entries.push((
+                    l,
+                    r,
+                    PlanarGpu {
+                        projection: planar_projection(plane, lv).to_cols_array_2d(),
+                        plane: plane.to_array(),
+                        params: [1.0 - self.opacity, height.min(f32::MAX), 0.0, 0.0],
+                    },
+                ));
+            }
+        }
+        self.passes.clear();
+        self._uniforms = None;
+        if entries.is_empty() {
+            return Ok(());
+        }
+        let mut bytes = vec![0u8; entries.len() * UNIFORM_STRIDE as usize];
+        for (k, (_, _, u)) in entries.iter().enumerate() {
+            let at = k * UNIFORM_STRIDE as usize;
+            bytes[at..at + size_of::<PlanarGpu>()].copy_from_slice(bytemuck::bytes_of(u));
+        }
+        let device = &ctx.gpu.device;
+        let buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("planar uniforms"),
+            contents: &bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        for (k, (l, r, _)) in entries.into_iter().enumerate() {
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("planar"),
+                layout: &self.layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &buf,
+                        offset: k as u64 * UNIFORM_STRIDE,
+                        size: wgpu::BufferSize::new(size_of::<PlanarGpu>() as u64),
+                    }),
+                }],
+            });
+            self.passes.push(Pass {
+                light: l,
+                receiver: r,
+                bind_group,
+            });
+        }
+        self._uniforms = Some(buf);
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        let scene = ctx.scene;
+        for p in &self.passes {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("planar shadow"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &ctx.visibility_layers[p.light],
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: ctx.depth_stencil,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+            pass.set_bind_group(1, &p.bind_group, &[]);
+            pass.set_vertex_buffer(0, scene.vertices.slice(..));
+            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.set_stencil_reference(1);
+            pass.set_pipeline(&self.receiver);
+            pass.draw_indexed(scene.objects[p.receiver].0.clone(), 0, 0..1);
+            pass.set_pipeline(&self.shadow);
+            for (i, (range, _)) in scene.objects.iter().enumerate() {
+                if i != p.receiver {
+                    pass.draw_indexed(range.clone(), 0, 0..1);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic points in a box (a small LCG; no time seeds).
+    fn points(n: usize, lo: Vec3, hi: Vec3) -> Vec<Vec3> {
+        let mut s = 0x2545_f491u32;
+        let mut next = || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1u32 << 24) as f32
+        };
+        (0..n)
+            .map(|_| lo + (hi - lo) * Vec3::new(next(), next(), next()))
+            .collect()
+    }
+
+    fn tilted_plane() -> Vec4 {
+        // A plane through (0.3, -0.2, 0.1) with a tilted normal.
+        let n = Vec3::new(0.2, 1.0, -0.3).normalize();
+        n.extend(-n.dot(Vec3::new(0.3, -0.2, 0.1)))
+    }
+
+    #[test]
+    fn a_point_light_projects_onto_the_plane_along_its_ray() {
+        let light = Vec4::new(1.0, 5.0, 2.0, 1.0);
+        let (plane, f) = orient_to_light(tilted_plane(), light).expect("light off the plane");
+        let n = plane.truncate();
+        assert!(f > 0.0 && (n.dot(light.truncate()) + plane.w - f).abs() < 1e-4);
+        let m = planar_projection(plane, light);
+        let l = light.truncate();
+        for p in points(200, Vec3::new(-3.0, 0.5, -3.0), Vec3::new(3.0, 3.5, 3.0)) {
+            let h = n.dot(p) + plane.w;
+            if h <= 0.0 || h >= f {
+                continue;
+            }
+            let q = m.project_point3(p);
+            // On the plane...
+            assert!(
+                (n.dot(q) + plane.w).abs() < 1e-4,
+                "{p} -> {q}: off the plane"
+            );
+            // ...on the line from the light through p, beyond p.
+            let (a, b) = (p - l, q - l);
+            assert!(
+                a.cross(b).length() < 1e-3 * a.length() * b.length(),
+                "{p} -> {q}"
+            );
+            assert!(a.dot(b) > 0.0 && b.length() >= a.length() - 1e-4);
+        }
+    }
+
+    #[test]
+    fn a_directional_light_projects_along_its_direction() {
+        let d = Vec3::new(0.4, -1.0, 0.25).normalize();
+        let light = d.extend(0.0);
+        let (plane, f) = orient_to_light(tilted_plane(), light).expect("not parallel");
+        assert!(f.is_infinite());
+        let m = planar_projection(plane, light);
+        let n = plane.truncate();
+        for p in points(200, Vec3::new(-3.0, 0.5, -3.0), Vec3::new(3.0, 3.5, 3.0)) {
+            let q = m.project_point3(p);
+            assert!(
+                (n.dot(q) + plane.w).abs() < 1e-4,
+                "{p} -> {q}: off the plane"
+            );
+            if n.dot(p) + plane.w <= 0.0 {
+                continue; // below the plane: casts nothing (the shader discards it)
+            }
+            let t = q - p;
+            assert!(
+                t.cross(d).length() < 1e-4 * (1.0 + t.length()),
+                "{p} -> {q}"
+            );
+            // Towards where the light goes: from the light's side down onto the plane.
+            assert!(t.dot(d) >= -1e-5);
+        }
+    }
+
+    #[test]
+    fn a_plane_is_oriented_towards_the_light_and_refused_when_edge_on() {
+        let ground = Vec4::new(0.0, 1.0, 0.0, 0.0);
+        let below = Vec4::new(0.0, -2.0, 0.0, 1.0);
+        let (p, f) = orient_to_light(ground, below).expect("below is fine");
+        assert_eq!((p, f), (-ground, 2.0));
+        assert!(orient_to_light(ground, Vec4::new(1.0, 0.0, 0.0, 1.0)).is_none());
+        assert!(orient_to_light(ground, Vec4::new(1.0, 0.0, 0.0, 0.0)).is_none());
+    }
+}
