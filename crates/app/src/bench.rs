@@ -1,5 +1,7 @@
 //! `penumbra bench reference`: speed of the CPU reference in shadow rays per second, and the
 //! size of its BVH, on the default scene and the Stanford bunny.
+//! `penumbra bench volumes`: the cost of `shadow-volumes` per light (silhouettes, extrusion on
+//! the CPU and on the GPU, the stencil pass), on the bunny.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -92,6 +94,126 @@ impl BenchRow {
             "bvh_mb": self.bvh_mb,
             "hard_mrays_per_s": self.hard_mrays,
             "area_mrays_per_s": self.area_mrays,
+        })
+    }
+}
+
+/// One light's figures from `penumbra bench volumes`.
+pub struct VolumeBenchRow {
+    pub light: usize,
+    pub light_kind: &'static str,
+    pub method: String,
+    pub casting_triangles: usize,
+    pub silhouette_edges: usize,
+    pub volume_triangles: usize,
+    /// Median CPU times: the silhouette search alone, and search plus extrusion.
+    pub cpu_silhouette_ms: f64,
+    pub cpu_extrusion_ms: f64,
+    /// Median GPU times (timestamps): the compute extrusion, and the stencil pass.
+    pub gpu_extrusion_ms: Option<f64>,
+    pub stencil_ms: Option<f64>,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// `shadow-volumes` on one scene, per light: the CPU silhouette search and extrusion (timed
+/// here, `frames` times), the GPU extrusion and the stencil pass (the technique's timestamps
+/// over `frames` rendered frames with `extrusion=gpu`). Medians.
+pub fn bench_volumes(
+    gpu: &Gpu,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    frames: u32,
+    sets: &[String],
+) -> Result<Vec<VolumeBenchRow>> {
+    use penumbra_render::volumes::{LightSource, Nudge, VolumeMesh, extrude_cpu, silhouettes};
+    let renderer = Renderer::new(gpu);
+    let sg = SceneGpu::new(gpu, scene);
+    let info = penumbra_render::find_technique("shadow-volumes")?;
+    let mut sets = sets.to_vec();
+    sets.push("extrusion=gpu".into());
+    let params = Params::from_sets(info.name, info.params, &sets)?;
+    let mut t = info.build(gpu, &renderer.layouts, &params)?;
+    let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    renderer.render(gpu, &sg, t.as_mut(), width, height)?; // warm-up: pipelines, buffers
+    for _ in 0..frames.max(1) {
+        let f = renderer.render(gpu, &sg, t.as_mut(), width, height)?;
+        for s in f.stages {
+            if let Some(ms) = s.gpu_ms {
+                stages.entry(s.name).or_default().push(ms);
+            }
+        }
+    }
+    let mesh = VolumeMesh::build(scene);
+    let (near, _) = scene.camera.clip_planes(&sg.bounds_ws);
+    let nudge = Nudge::for_camera(
+        scene.camera.position_ws,
+        near,
+        sg.bounds_ws.extent().length(),
+    );
+    let mut rows = Vec::new();
+    for (l, light) in scene.lights.iter().enumerate() {
+        let src = LightSource::of(light);
+        let (mut sil_ms, mut ext_ms) = (Vec::new(), Vec::new());
+        let (mut casting, mut extrusion) = (0, Default::default());
+        for _ in 0..frames.max(1) {
+            let s = Instant::now();
+            casting = silhouettes(&mesh, src).len();
+            sil_ms.push(s.elapsed().as_secs_f64() * 1e3);
+            let s = Instant::now();
+            extrusion = extrude_cpu(&mesh, src, &nudge);
+            ext_ms.push(s.elapsed().as_secs_f64() * 1e3);
+        }
+        let extrusion: penumbra_render::volumes::Extrusion = extrusion;
+        let find = |prefix: &str| {
+            stages
+                .iter()
+                .find(|(k, _)| k.starts_with(prefix))
+                .map(|(k, v)| (k.clone(), median(v.clone())))
+        };
+        let gpu_extrusion_ms = find(&format!("light {l}: extrusion")).and_then(|(_, m)| m);
+        let stencil = find(&format!("light {l}: stencil pass"));
+        let method = stencil
+            .as_ref()
+            .and_then(|(k, _)| k.split('(').nth(1))
+            .map(|m| m.trim_end_matches(')').to_string())
+            .unwrap_or_else(|| "?".into());
+        rows.push(VolumeBenchRow {
+            light: l,
+            light_kind: light.kind.name(),
+            method,
+            casting_triangles: casting,
+            silhouette_edges: extrusion.silhouette_edges,
+            volume_triangles: (extrusion.sides.len() + extrusion.caps.len()) / 3,
+            cpu_silhouette_ms: median(sil_ms).unwrap_or(0.0),
+            cpu_extrusion_ms: median(ext_ms).unwrap_or(0.0),
+            gpu_extrusion_ms,
+            stencil_ms: stencil.and_then(|(_, m)| m),
+        });
+    }
+    Ok(rows)
+}
+
+impl VolumeBenchRow {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "light": self.light,
+            "light_kind": self.light_kind,
+            "method": self.method,
+            "casting_triangles": self.casting_triangles,
+            "silhouette_edges": self.silhouette_edges,
+            "volume_triangles": self.volume_triangles,
+            "cpu_silhouette_ms": self.cpu_silhouette_ms,
+            "cpu_silhouette_and_extrusion_ms": self.cpu_extrusion_ms,
+            "gpu_extrusion_ms": self.gpu_extrusion_ms,
+            "stencil_pass_ms": self.stencil_ms,
         })
     }
 }

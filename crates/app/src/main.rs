@@ -57,7 +57,7 @@ enum Command {
     /// Move and turn the camera in small steps and measure flicker_pct: surface pixels whose
     /// hard visibility flips between consecutive frames where the reference's does not.
     Shimmer(ShimmerArgs),
-    /// Benchmarks (`penumbra bench reference`).
+    /// Benchmarks (`penumbra bench reference`, `penumbra bench volumes`).
     Bench {
         #[command(subcommand)]
         what: BenchWhat,
@@ -80,6 +80,26 @@ enum BenchWhat {
         /// Samples per light for area visibility.
         #[arg(long, default_value_t = 64)]
         samples: u32,
+        /// Also write the figures as JSON.
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<PathBuf>,
+    },
+    /// Cost of shadow-volumes per light: the CPU silhouette search, the CPU and GPU (compute)
+    /// extrusions and the stencil pass (GPU timestamps), medians over --frames. Default scene:
+    /// the Stanford bunny (examples/bunny.toml, when ../shared/models is there), else `default`.
+    Volumes {
+        #[arg(long)]
+        scene: Option<String>,
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// Frames (and CPU runs) to take the medians over.
+        #[arg(long, default_value_t = 10)]
+        frames: u32,
+        /// Set a shadow-volumes parameter, e.g. --set method=zfail (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
         /// Also write the figures as JSON.
         #[arg(long, value_name = "FILE.json")]
         json: Option<PathBuf>,
@@ -234,6 +254,24 @@ fn run(cli: Cli) -> Result<()> {
                     json,
                 },
         } => bench_cmd(&scene, width, height, samples, json.as_deref(), cli.verbose),
+        Command::Bench {
+            what:
+                BenchWhat::Volumes {
+                    scene,
+                    width,
+                    height,
+                    frames,
+                    sets,
+                    json,
+                },
+        } => bench_volumes_cmd(
+            scene.as_deref(),
+            (width, height),
+            frames,
+            &sets,
+            json.as_deref(),
+            cli.verbose,
+        ),
     }
 }
 
@@ -644,6 +682,96 @@ fn bench_cmd(
         compare::write_json(
             j,
             &json!({ "threads": rayon::current_num_threads(), "width": width, "height": height, "samples": samples, "rows": rows }),
+        )?;
+    }
+    Ok(())
+}
+
+fn bench_volumes_cmd(
+    scene: Option<&str>,
+    (width, height): (u32, u32),
+    frames: u32,
+    sets: &[String],
+    json: Option<&Path>,
+    verbose: bool,
+) -> Result<()> {
+    check_dims(width, height)?;
+    if !(1..=10_000).contains(&frames) {
+        bail!("--frames {frames}: must be in 1..=10000");
+    }
+    let info = find_technique("shadow-volumes")?;
+    Params::from_sets(info.name, info.params, sets)?;
+    let spec = match scene {
+        Some(s) => s.to_string(),
+        None => match bench::bunny_scene_path() {
+            Some(p) => p.display().to_string(),
+            None => {
+                eprintln!(
+                    "bench: the bunny is not there (examples/bunny.toml, ../shared/models/stanford-bunny.obj): using the default scene"
+                );
+                "default".into()
+            }
+        },
+    };
+    let scene = load_scene_verbose(&spec, verbose)?;
+    if scene.lights.is_empty() {
+        bail!("{spec}: the scene has no lights: nothing to cast shadows from");
+    }
+    if let Some(j) = json {
+        check_output_file(j, "json")?;
+    }
+    let gpu = open_gpu(verbose)?;
+    let rows = bench::bench_volumes(&gpu, &scene, width, height, frames, sets)?;
+    println!(
+        "shadow-volumes on {} ({} triangles), {width}x{height}, medians of {frames}; {} ({})",
+        scene.name,
+        scene.triangle_count(),
+        gpu.summary.name,
+        gpu.summary.backend
+    );
+    println!(
+        "{:<6} {:<12} {:<7} {:>9} {:>10} {:>9} {:>13} {:>15} {:>15} {:>11}",
+        "light",
+        "kind",
+        "method",
+        "casting",
+        "silhouette",
+        "vol tris",
+        "cpu silh. ms",
+        "cpu silh+ext ms",
+        "gpu extrude ms",
+        "stencil ms"
+    );
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for r in &rows {
+        println!(
+            "{:<6} {:<12} {:<7} {:>9} {:>10} {:>9} {:>13.3} {:>15.3} {:>15} {:>11}",
+            r.light,
+            r.light_kind,
+            r.method,
+            r.casting_triangles,
+            r.silhouette_edges,
+            r.volume_triangles,
+            r.cpu_silhouette_ms,
+            r.cpu_extrusion_ms,
+            opt(r.gpu_extrusion_ms),
+            opt(r.stencil_ms)
+        );
+    }
+    if let Some(j) = json {
+        compare::write_json(
+            j,
+            &json!({
+                "scene": scene.name,
+                "triangles": scene.triangle_count(),
+                "width": width,
+                "height": height,
+                "frames": frames,
+                "backend": gpu.summary.backend,
+                "adapter": gpu.summary.name,
+                "threads": rayon::current_num_threads(),
+                "lights": rows.iter().map(|r| r.to_json()).collect::<Vec<_>>(),
+            }),
         )?;
     }
     Ok(())

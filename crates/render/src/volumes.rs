@@ -192,46 +192,64 @@ pub struct Extrusion {
     pub silhouette_edges: usize,
 }
 
-/// Vertices a side quad takes: 6 (two triangles), or 3 when the far edge is one point.
-pub fn side_vertices(light: LightSource) -> usize {
-    match light {
-        LightSource::Point(_) => 6,
-        LightSource::Directional(_) => 3,
-    }
+/// One casting triangle: its index, whether it was turned to face the light (a back-facing
+/// triangle: every casting triangle of a closed object, the unlit ones of an open object), and
+/// which of its edges (in the turned order) are silhouettes (bit k: edge k → k + 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Casting {
+    pub triangle: u32,
+    pub flipped: bool,
+    pub silhouettes: u8,
 }
 
-/// Vertices the caps of one triangle take.
-pub fn cap_vertices(light: LightSource) -> usize {
-    match light {
-        LightSource::Point(_) => 6,
-        LightSource::Directional(_) => 3,
-    }
-}
-
-/// The CPU reference extrusion. `shaders/shadow_volumes/extrude.wgsl` does the same per
-/// triangle on the GPU.
-pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: &Nudge) -> Extrusion {
+/// The silhouette search on its own: which triangles cast, and which of their edges have a
+/// neighbour facing the other way, or none.
+pub fn silhouettes(mesh: &VolumeMesh, light: LightSource) -> Vec<Casting> {
     let lit: Vec<bool> = (0..mesh.triangle_count())
         .map(|t| light.faces(mesh.corners(t)))
         .collect();
-    let mut out = Extrusion::default();
+    let mut out = Vec::new();
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let two_sided = tri[3] & TWO_SIDED != 0;
         if lit[t] && !two_sided {
             continue;
         }
         let adj = mesh.adjacency[t];
-        // Oriented to face the light: a back-facing triangle of a two-sided object is flipped,
-        // and its edges (and their neighbours) run the other way.
-        let (v, nb) = if lit[t] {
-            ([tri[0], tri[1], tri[2]], [adj[0], adj[1], adj[2]])
+        // Turned to face the light, a triangle's edges (and their neighbours) run the other way.
+        let nb = if lit[t] {
+            [adj[0], adj[1], adj[2]]
         } else {
-            ([tri[0], tri[2], tri[1]], [adj[2], adj[1], adj[0]])
+            [adj[2], adj[1], adj[0]]
+        };
+        let mut mask = 0u8;
+        for (k, &m) in nb.iter().enumerate() {
+            if m == NONE || lit[m as usize] != lit[t] {
+                mask |= 1 << k;
+            }
+        }
+        out.push(Casting {
+            triangle: t as u32,
+            flipped: !lit[t],
+            silhouettes: mask,
+        });
+    }
+    out
+}
+
+/// The CPU reference extrusion. `shaders/shadow_volumes/extrude.wgsl` does the same per
+/// triangle on the GPU.
+pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: &Nudge) -> Extrusion {
+    let mut out = Extrusion::default();
+    for c in silhouettes(mesh, light) {
+        let tri = mesh.triangles[c.triangle as usize];
+        let v = if c.flipped {
+            [tri[0], tri[2], tri[1]]
+        } else {
+            [tri[0], tri[1], tri[2]]
         };
         let p = v.map(|i| Vec4::from_array(mesh.positions[i as usize]).truncate());
         for k in 0..3 {
-            let m = nb[k];
-            if m != NONE && lit[m as usize] == lit[t] {
+            if c.silhouettes & (1 << k) == 0 {
                 continue;
             }
             out.silhouette_edges += 1;
