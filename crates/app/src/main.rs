@@ -545,9 +545,15 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
         let mut j = c.to_json();
         // Bias tuning of the plain shadow map, and its artifacts provoked on purpose.
         let (mut tuned, mut artifacts) = (None, Vec::new());
-        if let (Ok(sm), false) = (find_technique("shadow-map"), scene.lights.is_empty()) {
-            let session = compare::Session::new(&gpu, scene, a.width, a.height, 1, verbose)?;
-            let t = tune::tune(&session, sm, &[])?;
+        let session = if scene.lights.is_empty() {
+            None
+        } else {
+            Some(compare::Session::new(
+                &gpu, scene, a.width, a.height, 1, verbose,
+            )?)
+        };
+        if let (Ok(sm), Some(session)) = (find_technique("shadow-map"), &session) {
+            let t = tune::tune(session, sm, &[])?;
             j["tune"] = t.to_json();
             let [b, sl, no] = t.best;
             let variants = [
@@ -600,6 +606,39 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
             j["artifacts"] = serde_json::Value::Array(arts);
             tuned = Some(t);
         }
+        // The stencil techniques' teaching views: planar's double blending without the
+        // stencil, and the shadow volumes' overdraw (their cost is fill).
+        let mut stencil_views = Vec::new();
+        if let Some(session) = &session {
+            let views = [
+                (
+                    "planar",
+                    "double-blending",
+                    "planar with stencil=off at opacity 0.5: overlapping projected triangles darken again and again",
+                    &["stencil=off", "opacity=0.5"][..],
+                ),
+                (
+                    "planar",
+                    "blend-once",
+                    "planar with the stencil (equal, then increment) at opacity 0.5: every shadowed pixel darkened exactly once",
+                    &["opacity=0.5"][..],
+                ),
+                (
+                    "shadow-volumes",
+                    "volume-overdraw",
+                    "shadow-volumes with debug=volumes: how many volume faces cover each pixel (blue 1, red 16 and more)",
+                    &["debug=volumes"][..],
+                ),
+            ];
+            for (tech, slug, caption, sets) in views {
+                let info = find_technique(tech)?;
+                let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+                let run = session.run(info, Params::from_sets(info.name, info.params, &sets)?)?;
+                let sub = a.out.join(&dir).join("views").join(slug);
+                compare::write_dump(&sub, &run.frame)?;
+                stencil_views.push((slug.to_string(), caption.to_string(), run));
+            }
+        }
         // Shimmer of cascades with and without stabilisation, where there is a sun.
         let mut shimmers = Vec::new();
         let sun = scene
@@ -624,6 +663,7 @@ fn report_cmd(a: &ReportArgs, verbose: bool) -> Result<()> {
             comparison: c,
             tune: tuned,
             artifacts,
+            views: stencil_views,
             shimmer: shimmers,
         });
     }

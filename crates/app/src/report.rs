@@ -18,6 +18,8 @@ pub struct SceneReport {
     pub tune: Option<TuneResult>,
     /// (folder under artifacts/, caption, the run) for shadow-map with a cure removed.
     pub artifacts: Vec<(String, String, TechniqueRun)>,
+    /// (folder under views/, caption, the run): the stencil techniques' teaching views.
+    pub views: Vec<(String, String, TechniqueRun)>,
     /// cascaded with stabilize=true, then false.
     pub shimmer: Vec<ShimmerResult>,
 }
@@ -258,10 +260,10 @@ fn scene_section(r: &SceneReport, html: &mut String) {
                 "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{l}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
                 esc(r.info.name),
                 r.info.kind.name(),
-                if r.info.kind == penumbra_render::ShadowKind::Hard {
-                    "hard"
-                } else {
-                    "area"
+                match (r.info.kind, r.info.scored) {
+                    (_, penumbra_render::Scored::PlaneReceivers) => "hard, planes only",
+                    (penumbra_render::ShadowKind::Hard, _) => "hard",
+                    _ => "area",
                 },
                 num(s.wrong_pct, 2),
                 num(s.false_shadow_pct, 2),
@@ -309,6 +311,22 @@ fn scene_section(r: &SceneReport, html: &mut String) {
         }
         html.push_str("</div>");
     }
+    if !r.views.is_empty() {
+        html.push_str(
+            "<h3>Stencil techniques, seen from inside</h3><p class=\"meta\">planar is defined on the plane receivers only \
+             (visibility 1 elsewhere) and scored on their pixels alone.</p><div class=\"row\">",
+        );
+        for (slug, caption, _) in &r.views {
+            let _ = write!(
+                html,
+                "<figure><img src=\"{d}/views/{s}/image.png\" alt=\"{s}\"><figcaption><b>{s}</b>: {cap}</figcaption></figure>",
+                d = esc(dir),
+                s = esc(slug),
+                cap = esc(caption),
+            );
+        }
+        html.push_str("</div>");
+    }
     if !r.shimmer.is_empty() {
         let _ = write!(
             html,
@@ -340,7 +358,7 @@ fn scene_section(r: &SceneReport, html: &mut String) {
             html,
             "<h3><code>{n}</code> <small>[{k}] {desc}</small></h3><div class=\"row\">\
              <figure><img src=\"{d}/{n}/image.png\" alt=\"{n}\"><figcaption>{n}: lit image</figcaption></figure>\
-             <figure><img src=\"{d}/{n}/heatmap.png\" alt=\"{n} errors\"><figcaption>errors against the {rk} reference</figcaption></figure>\
+             <figure><img src=\"{d}/{n}/heatmap.png\" alt=\"{n} errors\"><figcaption>errors against the {rk} reference{scope}</figcaption></figure>\
              <table class=\"numbers\"><tbody><tr><td>parameters</td><td><code>{p}</code></td></tr>",
             n = esc(r.info.name),
             k = r.info.kind.name(),
@@ -352,6 +370,11 @@ fn scene_section(r: &SceneReport, html: &mut String) {
                 "area"
             },
             p = esc(&params.join(" ")),
+            scope = if r.info.scored == penumbra_render::Scored::PlaneReceivers {
+                " (scored on plane receivers only)"
+            } else {
+                ""
+            },
         );
         for (l, s) in r.scores.iter().enumerate() {
             let _ = write!(
