@@ -370,6 +370,16 @@ pub fn params_json(p: &Params) -> Value {
     Value::Object(m)
 }
 
+/// A technique's own stages (per light) with their GPU or CPU times, as JSON.
+pub fn stages_json(stages: &[penumbra_render::StageTime]) -> Value {
+    Value::Array(
+        stages
+            .iter()
+            .map(|s| json!({ "stage": s.name, "gpu_ms": opt(s.gpu_ms), "cpu_ms": opt(s.cpu_ms) }))
+            .collect(),
+    )
+}
+
 fn opt(x: Option<f64>) -> Value {
     x.map_or(Value::Null, |v| json!(v))
 }
@@ -397,6 +407,7 @@ impl Comparison {
                     "flip_mean": r.flip_mean,
                     "wall_ms": r.wall_ms,
                     "gpu_ms": opt(r.gpu_ms),
+                    "stages": stages_json(&r.frame.stages),
                 }));
             }
         }

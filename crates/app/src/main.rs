@@ -414,6 +414,7 @@ fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
             "driver": gpu.summary.driver,
             "wall_ms": frame.wall_ms,
             "gpu_ms": frame.gpu_ms,
+            "stages": compare::stages_json(&frame.stages),
         });
         compare::write_json(&dir.join("frame.json"), &meta)?;
     }

@@ -218,8 +218,10 @@ fn shadow_volumes_are_exact_on_the_shared_models() {
     }
 }
 
-/// The camera stands inside the canopy's shadow: z-pass without the camera's count inverts the
-/// shadows (most scored pixels wrong); z-fail, auto and z-pass with the count are exact.
+/// The camera stands inside the canopy's shadow from light 0 (a point light above), not in
+/// any shadow of light 1 (a spot from the side). z-pass without the camera's count inverts
+/// light 0's shadows (most scored pixels wrong) and leaves light 1's right; z-fail, auto and
+/// z-pass with the count are exact for both, and auto picks z-fail for light 0 only.
 #[test]
 fn camera_inside_a_shadow_needs_the_count_or_z_fail() {
     let scene = repo().join("examples/camera-in-shadow.toml");
@@ -231,11 +233,13 @@ fn camera_inside_a_shadow_needs_the_count_or_z_fail() {
         "shadow-volumes",
         &["method=zpass", "camera_count=off"],
     );
+    assert_eq!(r.len(), 2);
     assert!(
         wrong_pct(&r[0]) > 50.0,
         "z-pass without the count: {}",
         r[0]
     );
+    assert!(wrong_pct(&r[1]) <= 0.3, "the spot's shadows: {}", r[1]);
     for (tag, sets) in [
         ("cis-zfail", &["method=zfail"][..]),
         ("cis-auto", &["method=auto"][..]),
@@ -243,7 +247,20 @@ fn camera_inside_a_shadow_needs_the_count_or_z_fail() {
     ] {
         let d = tmpdir(tag);
         let r = compare(&d, scene, "shadow-volumes", sets);
-        assert!(wrong_pct(&r[0]) <= 0.3, "{sets:?}: {}", r[0]);
+        for l in &r {
+            assert!(wrong_pct(l) <= 0.3, "{sets:?}: {l}");
+        }
+        if tag == "cis-auto" {
+            let stages: Vec<String> = r[0]["stages"]
+                .as_array()
+                .expect("stages")
+                .iter()
+                .map(|s| s["stage"].as_str().unwrap_or("").to_string())
+                .collect();
+            let has = |name: &str| stages.iter().any(|s| s == name);
+            assert!(has("light 0: stencil pass (z-fail)"), "{stages:?}");
+            assert!(has("light 1: stencil pass (z-pass)"), "{stages:?}");
+        }
         std::fs::remove_dir_all(&d).ok();
     }
     std::fs::remove_dir_all(&d).ok();

@@ -16,7 +16,9 @@ pub use gpu::{AdapterSummary, Gpu};
 pub use params::{ParamSpec, ParamValue, Params};
 pub use renderer::{FrameOutput, Renderer};
 pub use scene_gpu::SceneGpu;
-pub use technique::{FrameContext, Scored, ShadowKind, Technique, TechniqueInfo, find_technique};
+pub use technique::{
+    FrameContext, Scored, ShadowKind, StageTime, Technique, TechniqueInfo, find_technique,
+};
 pub use techniques::REGISTRY;
 
 #[derive(Debug, thiserror::Error)]
