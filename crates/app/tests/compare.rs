@@ -248,11 +248,13 @@ fn report_writes_an_offline_page_with_all_its_images() {
         assert!(d.join("rep").join(src).exists(), "missing image {src}");
         images += 1;
     }
-    // Two references, image and heat map for each technique, and three heat maps of
-    // shadow-map artifacts provoked on purpose (acne, peter-panning, front-face culling).
+    // Two references, image and heat map for each technique, three heat maps of shadow-map
+    // artifacts provoked on purpose (acne, peter-panning, front-face culling), and three
+    // views of the stencil techniques (double blending, blending once, volume overdraw).
     let techniques = penumbra_render_names();
-    assert_eq!(images, 2 + 2 * techniques + 3, "{images} images");
+    assert_eq!(images, 2 + 2 * techniques + 3 + 3, "{images} images");
     assert!(html.contains("peter-panning") && html.contains("Bias tuning"));
+    assert!(html.contains("double-blending") && html.contains("volume-overdraw"));
     assert!(html.contains("<svg") && html.contains("sortable"));
     let all = json(&d.join("rep/results.json"));
     assert_eq!(all.as_array().map(|a| a.len()), Some(1));
