@@ -1,33 +1,12 @@
 //! End-to-end tests of `penumbra compare` and `penumbra report` on the default scene.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{image_rgb, json, run, tmpdir};
+
+use std::path::PathBuf;
 use std::process::Command;
 
 use glam::Vec3;
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("penumbra-cmp-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("tmp dir");
-    d
-}
-
-fn run(dir: &Path, args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("json file")).expect("valid json")
-}
 
 fn result<'a>(j: &'a serde_json::Value, technique: &str) -> &'a serde_json::Value {
     j["results"]
@@ -529,14 +508,6 @@ fn cascade_debug_view_tints_each_cascade() {
         "some channel is tinted: {rn:?} {rf:?}"
     );
     std::fs::remove_dir_all(&d).ok();
-}
-
-fn image_rgb(path: &Path) -> Vec<[u8; 3]> {
-    let bytes = std::fs::read(path).expect("png");
-    let img = image::load_from_memory(&bytes)
-        .expect("decode png")
-        .to_rgb8();
-    img.pixels().map(|p| p.0).collect()
 }
 
 /// `debug=shadow-map` draws the light's maps in the bottom-left corner (six tiles for a cube)

@@ -1,8 +1,10 @@
 //! End-to-end tests of the stencil techniques (`shadow-volumes`, `planar`) against the
 //! ray-traced reference, through the command line, at the acceptance size (640×360).
 
+mod common;
+use common::{image_rgb, json, run, tmpdir};
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use glam::Vec3;
 use penumbra_metrics::read_npy_f32;
@@ -10,32 +12,8 @@ use penumbra_metrics::read_npy_f32;
 const W: usize = 640;
 const H: usize = 360;
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("penumbra-vol-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("tmp dir");
-    d
-}
-
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn run(dir: &Path, args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_penumbra"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("json file")).expect("valid json")
 }
 
 fn npy(path: &Path) -> Vec<f32> {
@@ -327,11 +305,6 @@ fn gpu_and_cpu_extrusion_give_the_same_pixels() {
         }
     }
     std::fs::remove_dir_all(&d).ok();
-}
-
-fn image_rgb(path: &Path) -> Vec<[u8; 3]> {
-    let img = image::open(path).expect("png").to_rgb8();
-    img.pixels().map(|p| p.0).collect()
 }
 
 /// `debug=volumes` tints where volumes are drawn and nowhere else: the sky at the top of the

@@ -84,6 +84,79 @@ pub fn colour_pass<'e>(
     })
 }
 
+/// A render pass writing one colour target (loaded) against the camera's depth-stencil buffer:
+/// the scene's depth kept, the stencil cleared to `stencil_clear`. The stencil techniques'
+/// passes (one per light, or per light and receiver).
+pub fn stencil_pass<'e>(
+    enc: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    color: &wgpu::TextureView,
+    depth_stencil: &wgpu::TextureView,
+    stencil_clear: u32,
+) -> wgpu::RenderPass<'e> {
+    fn keep<V>(load: wgpu::LoadOp<V>) -> wgpu::Operations<V> {
+        wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        }
+    }
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: color,
+            depth_slice: None,
+            resolve_target: None,
+            ops: keep(wgpu::LoadOp::Load),
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth_stencil,
+            depth_ops: Some(keep(wgpu::LoadOp::Load)),
+            stencil_ops: Some(keep(wgpu::LoadOp::Clear(stencil_clear))),
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// The shape of most pipelines here: one vertex and one fragment entry point of one module,
+/// one colour target.
+pub struct PipelineDesc<'a> {
+    pub label: &'a str,
+    pub layout: &'a wgpu::PipelineLayout,
+    pub module: &'a wgpu::ShaderModule,
+    pub vertex: &'a str,
+    pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    pub primitive: wgpu::PrimitiveState,
+    pub depth_stencil: Option<wgpu::DepthStencilState>,
+    pub fragment: &'a str,
+    pub target: wgpu::ColorTargetState,
+}
+
+pub fn pipeline(device: &wgpu::Device, d: PipelineDesc) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(d.label),
+        layout: Some(d.layout),
+        vertex: wgpu::VertexState {
+            module: d.module,
+            entry_point: Some(d.vertex),
+            compilation_options: Default::default(),
+            buffers: d.buffers,
+        },
+        primitive: d.primitive,
+        depth_stencil: d.depth_stencil,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: d.module,
+            entry_point: Some(d.fragment),
+            compilation_options: Default::default(),
+            targets: &[Some(d.target)],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 /// A row of GPU timestamps written between passes (needs `TIMESTAMP_QUERY_INSIDE_ENCODERS`,
 /// which [`Gpu::timestamps`] says the device has); read back once the frame is done.
 pub struct Timestamps {

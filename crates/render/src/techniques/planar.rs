@@ -26,6 +26,7 @@ use wgpu::util::DeviceExt;
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
+use crate::renderer::{PipelineDesc, stencil_pass};
 use crate::scene_gpu::VERTEX_LAYOUT;
 use crate::technique::{
     FrameContext, FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo, VISIBILITY_FORMAT,
@@ -179,49 +180,42 @@ fn create(
         depth_fail_op: keep,
         pass_op,
     };
-    let pipeline = |label: &str,
-                    vs: &str,
-                    fs: &str,
+    let pipeline = |label,
+                    vertex,
+                    fragment,
                     depth: wgpu::CompareFunction,
                     stencil: wgpu::StencilFaceState,
                     blend: Option<wgpu::BlendState>,
-                    write: wgpu::ColorWrites| {
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(label),
-            layout: Some(&pl),
-            vertex: wgpu::VertexState {
+                    write_mask: wgpu::ColorWrites| {
+        crate::renderer::pipeline(
+            device,
+            PipelineDesc {
+                label,
+                layout: &pl,
                 module: &module,
-                entry_point: Some(vs),
-                compilation_options: Default::default(),
+                vertex,
                 buffers: &[Some(VERTEX_LAYOUT)],
-            },
-            primitive: Default::default(), // both faces: the shadow's winding may flip
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: gpu.depth_stencil_format,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(depth),
-                stencil: wgpu::StencilState {
-                    front: stencil,
-                    back: stencil,
-                    read_mask: 0xff,
-                    write_mask: 0xff,
-                },
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some(fs),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
+                primitive: Default::default(), // both faces: the shadow's winding may flip
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: gpu.depth_stencil_format,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(depth),
+                    stencil: wgpu::StencilState {
+                        front: stencil,
+                        back: stencil,
+                        read_mask: 0xff,
+                        write_mask: 0xff,
+                    },
+                    bias: Default::default(),
+                }),
+                fragment,
+                target: wgpu::ColorTargetState {
                     format: VISIBILITY_FORMAT,
                     blend,
-                    write_mask: write,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
+                    write_mask,
+                },
+            },
+        )
     };
     let receiver = pipeline(
         "planar receiver",
@@ -340,32 +334,13 @@ impl Technique for Planar {
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         let scene = ctx.scene;
         for p in &self.passes {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("planar shadow"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &ctx.visibility_layers[p.light],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: ctx.depth_stencil,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = stencil_pass(
+                enc,
+                "planar shadow",
+                &ctx.visibility_layers[p.light],
+                ctx.depth_stencil,
+                0,
+            );
             pass.set_bind_group(0, ctx.frame_bind_group, &[]);
             pass.set_bind_group(1, &p.bind_group, &[]);
             pass.set_vertex_buffer(0, scene.vertices.slice(..));

@@ -27,7 +27,9 @@ use wgpu::util::DeviceExt;
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::renderer::{COLOR_FORMAT, Timestamps, texture_entry};
+use crate::renderer::{
+    COLOR_FORMAT, PipelineDesc, Timestamps, pipeline, stencil_pass, texture_entry,
+};
 use crate::technique::{
     FrameContext, FrameLayouts, Scored, ShadowKind, StageTime, Technique, TechniqueInfo,
     VISIBILITY_FORMAT,
@@ -275,43 +277,53 @@ fn create(
         unclipped_depth: true,
         ..Default::default()
     };
-    let volume = |label: &str, front, back| {
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(label),
-            layout: Some(&layout0),
-            vertex: wgpu::VertexState {
+    let desc = |label, layout, vertex, buffers, primitive, depth_stencil, fragment, target| {
+        pipeline(
+            device,
+            PipelineDesc {
+                label,
+                layout,
                 module: &st_mod,
-                entry_point: Some("vs_volume"),
-                compilation_options: Default::default(),
-                buffers: &[Some(VOLUME_VERTEX)],
+                vertex,
+                buffers,
+                primitive,
+                depth_stencil,
+                fragment,
+                target,
             },
-            primitive: volume_primitive,
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: gpu.depth_stencil_format,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: wgpu::StencilState {
-                    front,
-                    back,
-                    read_mask: 0xff,
-                    write_mask: 0xff,
-                },
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &st_mod,
-                entry_point: Some("fs_nothing"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: VISIBILITY_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::empty(),
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
+        )
+    };
+    let volume_buffers = [Some(VOLUME_VERTEX)];
+    let masked = wgpu::ColorTargetState {
+        format: VISIBILITY_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::empty(),
+    };
+    let depth_stencil = |depth_compare, front, back, write_mask| {
+        Some(wgpu::DepthStencilState {
+            format: gpu.depth_stencil_format,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(depth_compare),
+            stencil: wgpu::StencilState {
+                front,
+                back,
+                read_mask: 0xff,
+                write_mask,
+            },
+            bias: Default::default(),
         })
+    };
+    let volume = |label, front, back| {
+        desc(
+            label,
+            &layout0,
+            "vs_volume",
+            &volume_buffers[..],
+            volume_primitive,
+            depth_stencil(wgpu::CompareFunction::Less, front, back, 0xff),
+            "fs_nothing",
+            masked.clone(),
+        )
     };
     // Front faces (counter-clockwise on screen) enter a volume, back faces leave it.
     let zpass = volume("shadow volumes z-pass", face(inc, keep), face(dec, keep));
@@ -322,100 +334,55 @@ fn create(
         depth_fail_op: keep,
         pass_op: keep,
     };
-    let apply = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("shadow volumes apply"),
-        layout: Some(&layout0),
-        vertex: wgpu::VertexState {
-            module: &st_mod,
-            entry_point: Some("vs_fullscreen"),
-            compilation_options: Default::default(),
-            buffers: &[],
+    let apply = desc(
+        "shadow volumes apply",
+        &layout0,
+        "vs_fullscreen",
+        &[],
+        Default::default(),
+        depth_stencil(wgpu::CompareFunction::Always, not_zero, not_zero, 0),
+        "fs_shadowed",
+        wgpu::ColorTargetState {
+            write_mask: wgpu::ColorWrites::ALL,
+            ..masked.clone()
         },
-        primitive: Default::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: gpu.depth_stencil_format,
-            depth_write_enabled: Some(false),
-            depth_compare: Some(wgpu::CompareFunction::Always),
-            stencil: wgpu::StencilState {
-                front: not_zero,
-                back: not_zero,
-                read_mask: 0xff,
-                write_mask: 0,
-            },
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &st_mod,
-            entry_point: Some("fs_shadowed"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: VISIBILITY_FORMAT,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    );
     let additive = wgpu::BlendComponent {
         src_factor: wgpu::BlendFactor::One,
         dst_factor: wgpu::BlendFactor::One,
         operation: wgpu::BlendOperation::Add,
     };
-    let overdraw_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("shadow volumes overdraw"),
-        layout: Some(&layout0),
-        vertex: wgpu::VertexState {
-            module: &st_mod,
-            entry_point: Some("vs_volume"),
-            compilation_options: Default::default(),
-            buffers: &[Some(VOLUME_VERTEX)],
+    let overdraw_pipeline = desc(
+        "shadow volumes overdraw",
+        &layout0,
+        "vs_volume",
+        &volume_buffers[..],
+        volume_primitive,
+        None,
+        "fs_overdraw",
+        wgpu::ColorTargetState {
+            format: OVERDRAW_FORMAT,
+            blend: Some(wgpu::BlendState {
+                color: additive,
+                alpha: additive,
+            }),
+            write_mask: wgpu::ColorWrites::ALL,
         },
-        primitive: volume_primitive,
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &st_mod,
-            entry_point: Some("fs_overdraw"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: OVERDRAW_FORMAT,
-                blend: Some(wgpu::BlendState {
-                    color: additive,
-                    alpha: additive,
-                }),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let heat = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("shadow volumes heat map"),
-        layout: Some(&layout_heat),
-        vertex: wgpu::VertexState {
-            module: &st_mod,
-            entry_point: Some("vs_fullscreen"),
-            compilation_options: Default::default(),
-            buffers: &[],
+    );
+    let heat = desc(
+        "shadow volumes heat map",
+        &layout_heat,
+        "vs_fullscreen",
+        &[],
+        Default::default(),
+        None,
+        "fs_heat",
+        wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::ALL,
         },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &st_mod,
-            entry_point: Some("fs_heat"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: COLOR_FORMAT,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    );
     Ok(Box::new(ShadowVolumes {
         method,
         gpu_extrusion: params.choice("extrusion") == "gpu",
@@ -751,32 +718,13 @@ impl Technique for ShadowVolumes {
             }
             stamp(enc, 1);
             {
-                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("shadow volume stencil"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &ctx.visibility_layers[l],
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: ctx.depth_stencil,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(plan.stencil_start),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                    }),
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
+                let mut pass = stencil_pass(
+                    enc,
+                    "shadow volume stencil",
+                    &ctx.visibility_layers[l],
+                    ctx.depth_stencil,
+                    plan.stencil_start,
+                );
                 pass.set_bind_group(0, ctx.frame_bind_group, &[]);
                 pass.set_pipeline(if plan.zfail { &self.zfail } else { &self.zpass });
                 pass.set_stencil_reference(0);
