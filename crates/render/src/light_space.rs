@@ -149,11 +149,116 @@ pub fn light_rotation(dir: Vec3) -> Mat4 {
     Mat4::look_at_rh(Vec3::ZERO, dir, up_for(dir))
 }
 
+/// The part of a frustum slice (corners: near then far, each in the order (−1,−1), (1,−1),
+/// (−1,1), (1,1)) inside a box, as the points that span it: the corners of either inside the
+/// other, and where the edges of either cross the faces of the other. Empty when they do not
+/// meet.
+pub fn clip_slice_to_box(corners: &[Vec3; 8], b: &Aabb) -> Vec<Vec3> {
+    let centre = corners.iter().copied().sum::<Vec3>() / 8.0;
+    // The slice's six faces as planes (n, d) with n pointing inwards.
+    let faces: [[usize; 3]; 6] = [
+        [0, 1, 2],
+        [4, 5, 6],
+        [0, 2, 4],
+        [1, 3, 5],
+        [0, 1, 4],
+        [2, 3, 6],
+    ];
+    let planes: Vec<(Vec3, f32)> = faces
+        .iter()
+        .map(|&[a, bb, c]| {
+            let n = (corners[bb] - corners[a]).cross(corners[c] - corners[a]);
+            let n = if n.dot(centre - corners[a]) < 0.0 {
+                -n
+            } else {
+                n
+            };
+            let n = n.normalize_or_zero();
+            (n, -n.dot(corners[a]))
+        })
+        .collect();
+    let size = (b.extent().length() + (corners[7] - corners[0]).length()).max(1e-6);
+    let tol = 1e-5 * size;
+    let in_slice = |p: Vec3| planes.iter().all(|(n, d)| n.dot(p) + d >= -tol);
+    let in_box = |p: Vec3| {
+        p.cmpge(b.min - Vec3::splat(tol)).all() && p.cmple(b.max + Vec3::splat(tol)).all()
+    };
+    let slice_edges: [(usize, usize); 12] = [
+        (0, 1),
+        (1, 3),
+        (3, 2),
+        (2, 0),
+        (4, 5),
+        (5, 7),
+        (7, 6),
+        (6, 4),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+    ];
+    let bc = b.corners();
+    let mut box_edges = Vec::new();
+    for i in 0..8 {
+        for j in i + 1..8 {
+            // Box corners differing in exactly one coordinate share an edge.
+            let same = (bc[i] - bc[j])
+                .abs()
+                .cmplt(Vec3::splat(tol))
+                .bitmask()
+                .count_ones();
+            if same == 2 {
+                box_edges.push((bc[i], bc[j]));
+            }
+        }
+    }
+    let mut out: Vec<Vec3> = corners.iter().copied().filter(|p| in_box(*p)).collect();
+    out.extend(bc.iter().copied().filter(|p| in_slice(*p)));
+    for &(i, j) in &slice_edges {
+        let (p, q) = (corners[i], corners[j]);
+        for axis in 0..3 {
+            for plane in [b.min[axis], b.max[axis]] {
+                let den = q[axis] - p[axis];
+                if den.abs() < 1e-12 {
+                    continue;
+                }
+                let t = (plane - p[axis]) / den;
+                if (0.0..=1.0).contains(&t) {
+                    let x = p + (q - p) * t;
+                    if in_box(x) {
+                        out.push(x);
+                    }
+                }
+            }
+        }
+    }
+    for &(p, q) in &box_edges {
+        for (n, d) in &planes {
+            let den = n.dot(q - p);
+            if den.abs() < 1e-12 {
+                continue;
+            }
+            let t = -(n.dot(p) + d) / den;
+            if (0.0..=1.0).contains(&t) {
+                let x = p + (q - p) * t;
+                if in_slice(x) {
+                    out.push(x);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Fits a cascade covering the camera's view depths [z0, z1] for a directional light going
 /// along `dir`, with depth covering all of `bounds` (casters outside the slice still cast).
-/// `stabilize`: a bounding sphere of the slice (its size does not change as the camera turns)
-/// and a centre snapped to whole texels (the grid does not move as the camera moves): no
-/// shimmering. Otherwise the tightest light-space box around the slice.
+/// `to_scene`: fit to the part of the slice inside the scene's bounds (the sky above a low
+/// colonnade holds nothing to shadow) rather than to the whole slice.
+/// `stabilize`: a size that does not follow every camera turn and a corner snapped to whole
+/// texels (the grid does not move as the camera moves): no shimmering. For the whole slice that
+/// size is the slice's bounding sphere (constant); for its part in the scene, the side of its
+/// light-space square rounded up to a 1/16 step of its power of two (it changes only at those
+/// steps). Otherwise the tightest light-space box.
 #[allow(clippy::too_many_arguments)]
 pub fn fit_cascade(
     dir: Vec3,
@@ -164,6 +269,7 @@ pub fn fit_cascade(
     bounds: &Aabb,
     map_size: u32,
     stabilize: bool,
+    to_scene: bool,
 ) -> Cascade {
     let rot = light_rotation(dir);
     let fwd = (camera.target_ws - camera.position_ws).normalize_or(Vec3::NEG_Z);
@@ -182,7 +288,24 @@ pub fn fit_cascade(
         .collect();
     // The scene in light space: a cascade need not reach beyond it.
     let scene_ls = Aabb::from_points(bounds.corners().map(|p| rot.transform_point3(p)));
-    let extent = if stabilize {
+    let c8: [Vec3; 8] = std::array::from_fn(|i| corners[i]);
+    let clipped = if to_scene {
+        clip_slice_to_box(&c8, bounds)
+    } else {
+        Vec::new()
+    };
+    let extent = if stabilize && !clipped.is_empty() {
+        // The part of the slice inside the scene, in light space; its square's side rounded
+        // up to a 1/16 step of its power of two (stays put under small camera moves), its
+        // corner snapped to whole texels of the fixed rotation.
+        let ls = Aabb::from_points(clipped.iter().map(|p| rot.transform_point3(*p)));
+        let side = quantize_up(ls.extent().x.max(ls.extent().y) * 1.02);
+        let texel = side / map_size as f32;
+        let c = ls.center();
+        let x0 = ((c.x - 0.5 * side) / texel).floor() * texel;
+        let y0 = ((c.y - 0.5 * side) / texel).floor() * texel;
+        [x0, x0 + side + texel, y0, y0 + side + texel]
+    } else if stabilize {
         // The slice's bounding sphere, centre on the view axis: equal distance to the near
         // and far corner rings (radii r0, r1 about the axis), clamped into the slice.
         let r0 = z0 * tan_y * (1.0 + aspect * aspect).sqrt();
@@ -211,8 +334,14 @@ pub fn fit_cascade(
         let cy = (keep_in(centre.y, scene_ls.min.y, scene_ls.max.y) / texel).floor() * texel;
         [cx - radius, cx + radius, cy - radius, cy + radius]
     } else {
-        // The tightest box around the slice, cut to the scene.
-        let ls = Aabb::from_points(corners.iter().map(|p| rot.transform_point3(*p)));
+        // The tightest box around the slice (`to_scene`: around its part inside the scene),
+        // cut to the scene.
+        let inside = if clipped.is_empty() {
+            &corners
+        } else {
+            &clipped
+        };
+        let ls = Aabb::from_points(inside.iter().map(|p| rot.transform_point3(*p)));
         [
             ls.min.x.max(scene_ls.min.x),
             ls.max.x.min(scene_ls.max.x),
@@ -284,6 +413,87 @@ mod tests {
     }
 
     #[test]
+    fn a_slice_clipped_to_a_box_spans_exactly_their_intersection() {
+        // A frustum slice looking down -z from the origin, 2..10 deep, and a box cutting it.
+        let slice: [Vec3; 8] = std::array::from_fn(|i| {
+            let z = if i < 4 { 2.0 } else { 10.0 };
+            let (sx, sy) = [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)][i % 4];
+            Vec3::new(sx * 0.8 * z, sy * 0.5 * z, -z)
+        });
+        let inside_slice = |p: Vec3| {
+            let z = -p.z;
+            (2.0..=10.0).contains(&z) && p.x.abs() <= 0.8 * z + 1e-4 && p.y.abs() <= 0.5 * z + 1e-4
+        };
+        for b in [
+            Aabb {
+                min: Vec3::new(-3.0, -1.0, -7.0),
+                max: Vec3::new(12.0, 1.5, 0.0),
+            },
+            Aabb {
+                min: Vec3::splat(-100.0),
+                max: Vec3::splat(100.0),
+            },
+            Aabb {
+                min: Vec3::new(-0.5, -0.5, -6.0),
+                max: Vec3::new(0.5, 0.5, -5.0),
+            },
+        ] {
+            let pts = clip_slice_to_box(&slice, &b);
+            assert!(!pts.is_empty());
+            let got = Aabb::from_points(pts.iter().copied());
+            for p in &pts {
+                assert!(
+                    inside_slice(*p) && b.contains(*p + (b.center() - *p) * 1e-6),
+                    "{p}"
+                );
+            }
+            // Dense samples of the intersection all lie within the clipped points' bounds,
+            // and reach them (within the sampling step).
+            let mut seen = Aabb::EMPTY;
+            let n = 40;
+            for i in 0..=n {
+                for j in 0..=n {
+                    for k in 0..=n {
+                        let t = Vec3::new(i as f32, j as f32, k as f32) / n as f32;
+                        let p = b.min.max(Vec3::splat(-12.0))
+                            + (b.max.min(Vec3::splat(12.0)) - b.min.max(Vec3::splat(-12.0))) * t;
+                        if inside_slice(p) {
+                            assert!(
+                                got.contains(p) || (p - p.clamp(got.min, got.max)).length() < 1e-3,
+                                "{p} outside {got:?}"
+                            );
+                            seen.grow(p);
+                        }
+                    }
+                }
+            }
+            // A grid point next to a slanted face can sit a step inside it on every axis.
+            let step =
+                3.0 * (b.max.min(Vec3::splat(12.0)) - b.min.max(Vec3::splat(-12.0))) / n as f32;
+            assert!(
+                (seen.min - got.min)
+                    .abs()
+                    .cmple(step + Vec3::splat(1e-3))
+                    .all(),
+                "{seen:?} vs {got:?}"
+            );
+            assert!(
+                (seen.max - got.max)
+                    .abs()
+                    .cmple(step + Vec3::splat(1e-3))
+                    .all(),
+                "{seen:?} vs {got:?}"
+            );
+        }
+        // Apart: nothing.
+        let far = Aabb {
+            min: Vec3::new(50.0, 50.0, 50.0),
+            max: Vec3::new(51.0, 51.0, 51.0),
+        };
+        assert!(clip_slice_to_box(&slice, &far).is_empty());
+    }
+
+    #[test]
     fn cascade_splits_go_from_uniform_to_logarithmic() {
         let u = cascade_splits(1.0, 100.0, 4, 0.0);
         assert_eq!(u, vec![25.75, 50.5, 75.25, 100.0]);
@@ -313,7 +523,7 @@ mod tests {
                 near: None,
                 far: None,
             };
-            let c = fit_cascade(dir, &cam, 16.0 / 9.0, 5.0, 15.0, &b, 1024, true);
+            let c = fit_cascade(dir, &cam, 16.0 / 9.0, 5.0, 15.0, &b, 1024, true, false);
             // The extent's corners sit on the texel grid of the fixed light rotation.
             for e in c.extent {
                 let f = (e / c.texel).round() - e / c.texel;
@@ -334,8 +544,28 @@ mod tests {
             near: None,
             far: None,
         };
-        let a = fit_cascade(dir, &cam(0.0), 16.0 / 9.0, 5.0, 15.0, &b, 1024, false);
-        let c = fit_cascade(dir, &cam(3.0), 16.0 / 9.0, 5.0, 15.0, &b, 1024, false);
+        let a = fit_cascade(
+            dir,
+            &cam(0.0),
+            16.0 / 9.0,
+            5.0,
+            15.0,
+            &b,
+            1024,
+            false,
+            false,
+        );
+        let c = fit_cascade(
+            dir,
+            &cam(3.0),
+            16.0 / 9.0,
+            5.0,
+            15.0,
+            &b,
+            1024,
+            false,
+            false,
+        );
         assert!(((a.extent[1] - a.extent[0]) - (c.extent[1] - c.extent[0])).abs() > 1e-3);
     }
 

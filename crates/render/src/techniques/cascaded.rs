@@ -1,9 +1,11 @@
 //! `cascaded`: cascaded shadow maps for directional lights (TECHNIQUES.md §2b): the camera's
 //! view depth split into `cascades` slices by the practical scheme (`lambda` between uniform
 //! and logarithmic), one orthographic map of `map_size`² per slice, so shadow texels stay about
-//! the same size on screen from a metre away to the horizon. `stabilize` fits each cascade to
-//! its slice's bounding sphere and snaps it to whole texels: the shadow does not shimmer when
-//! the camera moves or turns. `blend` cross-fades into the next cascade over that fraction of
+//! the same size on screen from a metre away to the horizon. `fit=scene` fits each cascade to
+//! the part of its slice inside the scene's bounds (`slice`: the whole slice, sky included).
+//! `stabilize` keeps each cascade's size fixed under small camera moves (`slice`: the slice's
+//! bounding sphere; `scene`: a square whose side is rounded up to 1/16 steps) and snaps it to
+//! whole texels: the shadow does not shimmer when the camera moves or turns. `blend` cross-fades into the next cascade over that fraction of
 //! a cascade's depth range. `debug=cascades` tints each cascade. Point and spot lights get the
 //! single fitted frustum. Hard.
 
@@ -49,6 +51,12 @@ pub const PARAMS: &[ParamSpec] = &[
         help: "bounding-sphere cascades snapped to whole texels (no shimmering)",
     },
     ParamSpec {
+        name: "fit",
+        kind: ParamKind::Choice(&["scene", "slice"]),
+        default: "scene",
+        help: "fit each cascade to the part of its view slice inside the scene, or to the whole slice (stabilized: its bounding sphere)",
+    },
+    ParamSpec {
         name: "blend",
         kind: ParamKind::Float { min: 0.0, max: 0.5 },
         default: "0.1",
@@ -87,6 +95,7 @@ fn create(
         count: params.int("cascades"),
         lambda: params.float("lambda"),
         stabilize: params.choice("stabilize") == "true",
+        to_scene: params.choice("fit") == "scene",
         blend: params.float("blend"),
     };
     MapTechnique::create(

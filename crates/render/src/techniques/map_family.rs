@@ -420,6 +420,8 @@ pub enum Projection {
         count: u32,
         lambda: f32,
         stabilize: bool,
+        /// Fit each cascade to the part of its slice inside the scene.
+        to_scene: bool,
         blend: f32,
     },
 }
@@ -435,6 +437,7 @@ impl Projection {
                 count,
                 lambda,
                 stabilize,
+                to_scene,
                 ..
             } if light.kind == LightKind::Directional => {
                 let cam = ctx.shadow_camera;
@@ -466,6 +469,7 @@ impl Projection {
                             bounds,
                             map_size,
                             stabilize,
+                            to_scene,
                         )
                     })
                     .collect();
