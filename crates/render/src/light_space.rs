@@ -256,9 +256,9 @@ pub fn clip_slice_to_box(corners: &[Vec3; 8], b: &Aabb) -> Vec<Vec3> {
 /// colonnade holds nothing to shadow) rather than to the whole slice.
 /// `stabilize`: a size that does not follow every camera turn and a corner snapped to whole
 /// texels (the grid does not move as the camera moves): no shimmering. For the whole slice that
-/// size is the slice's bounding sphere (constant); for its part in the scene, the side of its
-/// light-space square rounded up to a 1/16 step of its power of two (it changes only at those
-/// steps). Otherwise the tightest light-space box.
+/// size is the slice's bounding sphere (constant); for its part in the scene, the sides of its
+/// light-space rectangle rounded up to 1/16 steps of their powers of two (they change only at
+/// those steps). Otherwise the tightest light-space box.
 #[allow(clippy::too_many_arguments)]
 pub fn fit_cascade(
     dir: Vec3,
@@ -295,16 +295,21 @@ pub fn fit_cascade(
         Vec::new()
     };
     let extent = if stabilize && !clipped.is_empty() {
-        // The part of the slice inside the scene, in light space; its square's side rounded
-        // up to a 1/16 step of its power of two (stays put under small camera moves), its
-        // corner snapped to whole texels of the fixed rotation.
+        // The part of the slice inside the scene, in light space; each side of its rectangle
+        // rounded up to a 1/16 step of its power of two (stays put under small camera moves),
+        // its corner snapped to whole texels of the fixed rotation. The texels need not be
+        // square: a long thin region keeps all of the map's resolution across it.
         let ls = Aabb::from_points(clipped.iter().map(|p| rot.transform_point3(*p)));
-        let side = quantize_up(ls.extent().x.max(ls.extent().y) * 1.02);
-        let texel = side / map_size as f32;
         let c = ls.center();
-        let x0 = ((c.x - 0.5 * side) / texel).floor() * texel;
-        let y0 = ((c.y - 0.5 * side) / texel).floor() * texel;
-        [x0, x0 + side + texel, y0, y0 + side + texel]
+        let span = |e: f32, c: f32| {
+            let side = quantize_up(e * 1.02);
+            let texel = side / map_size as f32;
+            let x0 = ((c - 0.5 * side) / texel).floor() * texel;
+            (x0, x0 + side + texel)
+        };
+        let (x0, x1) = span(ls.extent().x, c.x);
+        let (y0, y1) = span(ls.extent().y, c.y);
+        [x0, x1, y0, y1]
     } else if stabilize {
         // The slice's bounding sphere, centre on the view axis: equal distance to the near
         // and far corner rings (radii r0, r1 about the axis), clamped into the slice.

@@ -4,7 +4,7 @@
 //! the same size on screen from a metre away to the horizon. `fit=scene` fits each cascade to
 //! the part of its slice inside the scene's bounds (`slice`: the whole slice, sky included).
 //! `stabilize` keeps each cascade's size fixed under small camera moves (`slice`: the slice's
-//! bounding sphere; `scene`: a square whose side is rounded up to 1/16 steps) and snaps it to
+//! bounding sphere; `scene`: a rectangle whose sides are rounded up to 1/16 steps) and snaps it to
 //! whole texels: the shadow does not shimmer when the camera moves or turns. `blend` cross-fades into the next cascade over that fraction of
 //! a cascade's depth range. `debug=cascades` tints each cascade. Point and spot lights get the
 //! single fitted frustum. Hard.
