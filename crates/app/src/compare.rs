@@ -278,6 +278,14 @@ impl<'g> Session<'g> {
     /// A technique's full run: a warm-up frame (pipelines compile), two timed frames (best
     /// kept), scores, FLIP and the heat map.
     pub fn run(&self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
+        if info.scored == Scored::PlaneReceivers
+            && self.scene.objects.iter().all(|o| o.flat_plane().is_none())
+        {
+            eprintln!(
+                "note: {}: scene {} has no flat receiver (a `plane` mesh): its visibility is 1 everywhere and no pixel is scored",
+                info.name, self.scene.name
+            );
+        }
         let (gpu, w, h) = (self.gpu, self.width, self.height);
         let mut t = info.build(gpu, &self.renderer.layouts, &params)?;
         let mut frame = self

@@ -111,7 +111,8 @@ struct CompareArgs {
     /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
     #[arg(long, default_value = "default")]
     scene: String,
-    /// Technique name (see `penumbra list`), or `all`.
+    /// Technique name (see `penumbra list`), or `all`. `planar` is defined on plane receivers
+    /// only (visibility 1 elsewhere) and scored on their pixels alone.
     #[arg(long, default_value = "all")]
     technique: String,
     /// Set a technique parameter (repeatable); with `all`, it goes to the techniques that
@@ -199,7 +200,8 @@ struct RenderArgs {
     /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
     #[arg(long, default_value = "default")]
     scene: String,
-    /// Technique name (see `penumbra list`).
+    /// Technique name (see `penumbra list`). `planar` shadows plane receivers only
+    /// (visibility 1 elsewhere).
     #[arg(long, default_value = "shadow-map")]
     technique: String,
     /// Set a technique parameter, e.g. --set bias=0 --set map_size=1024 (repeatable).

@@ -195,6 +195,33 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["16000", "pixels"],
     );
     compare(&["--scene", "missing-mesh.toml"], &["nothere.obj"]);
+
+    // bench volumes checks its options and the technique's parameters before any work.
+    let bench = |args: &[&str], needles: &[&str]| {
+        let mut full = vec!["bench", "volumes", "--json", "b.json", "--scene", "default"];
+        full.extend_from_slice(args);
+        let r = penumbra(&d, &full);
+        assert_ne!(r.code, 0, "{args:?}");
+        assert_eq!(r.stderr_lines.len(), 1, "{args:?}: {:?}", r.stderr_lines);
+        for n in needles {
+            assert!(
+                r.stderr_lines[0].contains(n),
+                "{:?} should mention {n}",
+                r.stderr_lines[0]
+            );
+        }
+        assert!(!d.join("b.json").exists());
+    };
+    bench(&["--frames", "0"], &["--frames 0", "1..=10000"]);
+    bench(
+        &["--set", "method=sideways"],
+        &["method=sideways", "auto, zpass, zfail"],
+    );
+    bench(
+        &["--set", "bias=1"],
+        &["shadow-volumes has no parameter", "extrusion"],
+    );
+    bench(&["--width", "0"], &["--width", "at least 1"]);
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -48,7 +48,7 @@ pub const PARAMS: &[ParamSpec] = &[
         name: "stabilize",
         kind: ParamKind::Choice(&["true", "false"]),
         default: "true",
-        help: "bounding-sphere cascades snapped to whole texels (no shimmering)",
+        help: "cascade sizes held still (fit=slice: the slice's bounding sphere; fit=scene: sides rounded up to 1/16 steps), snapped to whole texels (no shimmering)",
     },
     ParamSpec {
         name: "fit",

@@ -49,7 +49,7 @@ pub const PARAMS: &[ParamSpec] = &[
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "planar",
-    description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (visibility defined on planes only)",
+    description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (defined on plane receivers only: visibility 1 elsewhere, scored on plane pixels)",
     kind: ShadowKind::Hard,
     scored: Scored::PlaneReceivers,
     params: PARAMS,
