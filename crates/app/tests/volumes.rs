@@ -452,3 +452,45 @@ fn planar_overlapping_shadows_darken_once() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Two plane receivers (a shelf over the ground: one stencil pass each) and two lights
+/// (additive, one layer each): `planar` stays within the 1 % bound on both lights, the shelf
+/// shadowing the ground included, and so do `shadow-volumes` (0.3 %).
+#[test]
+fn planar_handles_several_planes_and_lights() {
+    let scene = repo().join("examples/planes.toml");
+    let scene = scene.to_str().expect("path");
+    let d = tmpdir("planes");
+    let r = compare(&d, scene, "planar", &[]);
+    assert_eq!(r.len(), 2);
+    let s = penumbra_scene::load_scene(scene).expect("planes");
+    assert_eq!(
+        s.objects
+            .iter()
+            .filter(|o| o.flat_plane().is_some())
+            .count(),
+        2,
+        "ground and shelf are the receivers"
+    );
+    for l in &r {
+        assert!(wrong_pct(l) <= 1.0, "{l}");
+    }
+    let v = compare(&d, scene, "shadow-volumes", &[]);
+    for l in &v {
+        assert!(wrong_pct(l) <= 0.3, "{l}");
+    }
+    // Both receivers get shadows: the sphere's on the shelf (1.2 m up), the shelf's and the
+    // sphere's on the ground, for each light.
+    let vis = render_visibility(&d, scene, "planar", &[]);
+    let pos = npy(&d.join("dump/position.npy"));
+    for l in 0..2 {
+        let shadowed_at = |h: f32| {
+            (0..W * H)
+                .filter(|&i| (pos[3 * i + 1] - h).abs() < 1e-3 && vis[2 * i + l] < 0.5)
+                .count()
+        };
+        assert!(shadowed_at(1.2) > 100, "light {l}: shadow on the shelf");
+        assert!(shadowed_at(0.0) > 1000, "light {l}: shadows on the ground");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
