@@ -494,3 +494,51 @@ fn planar_handles_several_planes_and_lights() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Occluders below the plane or beyond the light cast nothing with `planar`: a box sunk under
+/// the ground and one above the point light leave the ground fully lit (both would project onto
+/// it without the clipping), while a box between the light and the ground does cast.
+#[test]
+fn planar_ignores_occluders_below_the_plane_or_beyond_the_light() {
+    let d = tmpdir("planar-clip");
+    let toml = |extra: &str| {
+        format!(
+            r#"
+name = "clip"
+[camera]
+position = [0.0, 6.0, 6.0]
+target = [0.0, 0.0, 0.0]
+fov_y_deg = 50.0
+[[light]]
+kind = "point"
+position = [0.0, 3.0, 0.0]
+[[object]]
+name = "ground"
+mesh = "plane"
+size = [8.0, 8.0]
+[[object]]
+name = "sunk"
+mesh = "box"
+size = [1.0, 1.0, 1.0]
+translate = [0.5, -1.5, 0.5]
+[[object]]
+name = "above-the-light"
+mesh = "box"
+size = [1.0, 0.2, 1.0]
+translate = [0.3, 4.0, 0.2]
+{extra}"#
+        )
+    };
+    std::fs::write(d.join("clip.toml"), toml("")).expect("write");
+    let vis = render_visibility(&d, "clip.toml", "planar", &[]);
+    let shadowed = vis.iter().filter(|v| **v < 0.5).count();
+    assert_eq!(shadowed, 0, "nothing between the light and the ground");
+    let between = "[[object]]\nname = \"between\"\nmesh = \"box\"\nsize = [0.5, 0.5, 0.5]\ntranslate = [0.0, 1.5, 0.0]\n";
+    std::fs::write(d.join("clip2.toml"), toml(between)).expect("write");
+    let vis = render_visibility(&d, "clip2.toml", "planar", &[]);
+    assert!(
+        vis.iter().filter(|v| **v < 0.5).count() > 1000,
+        "the box between casts"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
