@@ -438,35 +438,86 @@ fn cube_shadow_map_is_right_in_the_room_and_has_no_seams() {
 
 /// Stable cascades do not crawl over the world as the camera moves and turns: over 60 frames
 /// at 640×360 their flicker (surface points held still, maps following the camera) is at most a
-/// fifth of unstabilised cascades', and a shadow map fixed to the scene does not flicker at all.
+/// fifth of unstabilised cascades', for the default sample-fitted cascades and for the classic
+/// whole-slice fit (bounding spheres), and a shadow map fixed to the scene does not flicker.
 #[test]
 fn stabilised_cascades_do_not_shimmer() {
     let d = tmpdir("shimmer");
     let flicker = |sets: &[&str], out: &str| {
         let mut args = vec![
-            "shimmer", "--scene", "pillars", "--frames", "60", "--json", out,
+            "shimmer",
+            "--scene",
+            "pillars",
+            "--frames",
+            "60",
+            "--json",
+            out,
+            "--technique",
+            "cascaded",
         ];
-        args.extend_from_slice(sets);
+        for s in sets {
+            args.extend(["--set", s]);
+        }
         run(&d, &args);
         json(&d.join(out))["flicker_pct"]
             .as_f64()
             .expect("flicker_pct")
     };
-    let stable = flicker(
-        &["--technique", "cascaded", "--set", "stabilize=true"],
-        "s.json",
-    );
-    let unstable = flicker(
-        &["--technique", "cascaded", "--set", "stabilize=false"],
-        "u.json",
-    );
-    assert!(unstable > 0.01, "unstabilised cascades crawl: {unstable} %");
-    assert!(
-        stable <= unstable / 5.0,
-        "stabilised {stable} % vs {unstable} %"
-    );
-    let fixed = flicker(&["--technique", "shadow-map"], "f.json");
+    for (fit, crawl) in [("fit=samples", 0.005), ("fit=slice", 0.05)] {
+        let stable = flicker(&[fit, "stabilize=true"], "s.json");
+        let unstable = flicker(&[fit, "stabilize=false"], "u.json");
+        assert!(
+            unstable > crawl,
+            "{fit}: unstabilised cascades crawl: {unstable} %"
+        );
+        assert!(
+            stable <= unstable / 5.0,
+            "{fit}: stabilised {stable} % vs {unstable} %"
+        );
+    }
+    let mut args = vec![
+        "shimmer", "--scene", "pillars", "--frames", "60", "--json", "f.json",
+    ];
+    args.extend(["--technique", "shadow-map"]);
+    run(&d, &args);
+    let fixed = json(&d.join("f.json"))["flicker_pct"]
+        .as_f64()
+        .expect("flicker_pct");
     assert_eq!(fixed, 0.0, "a map fitted to the scene alone never moves");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The cascades' acceptance on `pillars` (640×360): 4 cascades of 1024² (the defaults) get at
+/// most half the wrong pixels of one 2048² shadow map on the same view.
+#[test]
+fn cascades_on_pillars_halve_the_single_maps_errors() {
+    let d = tmpdir("casc-pillars");
+    let score = |technique: &str, sets: &[&str]| {
+        let mut args = vec![
+            "compare",
+            "--scene",
+            "pillars",
+            "--technique",
+            technique,
+            "--samples",
+            "1",
+            "--json",
+            "r.json",
+        ];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        run(&d, &args);
+        result(&json(&d.join("r.json")), technique)["wrong_pct"]
+            .as_f64()
+            .expect("wrong_pct")
+    };
+    let cascaded = score("cascaded", &["cascades=4", "map_size=1024"]);
+    let single = score("shadow-map", &["map_size=2048"]);
+    assert!(
+        cascaded <= single / 2.0,
+        "cascaded {cascaded} % vs one 2048² map {single} %"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

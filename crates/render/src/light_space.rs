@@ -300,16 +300,7 @@ pub fn fit_cascade(
         // its corner snapped to whole texels of the fixed rotation. The texels need not be
         // square: a long thin region keeps all of the map's resolution across it.
         let ls = Aabb::from_points(clipped.iter().map(|p| rot.transform_point3(*p)));
-        let c = ls.center();
-        let span = |e: f32, c: f32| {
-            let side = quantize_up(e * 1.02);
-            let texel = side / map_size as f32;
-            let x0 = ((c - 0.5 * side) / texel).floor() * texel;
-            (x0, x0 + side + texel)
-        };
-        let (x0, x1) = span(ls.extent().x, c.x);
-        let (y0, y1) = span(ls.extent().y, c.y);
-        [x0, x1, y0, y1]
+        stable_rectangle(&ls, map_size)
     } else if stabilize {
         // The slice's bounding sphere, centre on the view axis: equal distance to the near
         // and far corner rings (radii r0, r1 about the axis), clamped into the slice.
@@ -354,6 +345,18 @@ pub fn fit_cascade(
             ls.max.y.min(scene_ls.max.y),
         ]
     };
+    cascade_of(rot, extent, &scene_ls, bounds, map_size)
+}
+
+/// The orthographic cascade over light-space `extent`, its depth covering the whole scene
+/// (casters outside the slice still cast).
+fn cascade_of(
+    rot: Mat4,
+    extent: [f32; 4],
+    scene_ls: &Aabb,
+    bounds: &Aabb,
+    map_size: u32,
+) -> Cascade {
     let m = (bounds.extent().length() * 0.01).max(1e-3);
     let (near, far) = (-scene_ls.max.z - m, -scene_ls.min.z + m);
     let proj = Mat4::orthographic_rh(extent[0], extent[1], extent[2], extent[3], near, far);
@@ -364,6 +367,60 @@ pub fn fit_cascade(
         texel: ((extent[1] - extent[0]).max(extent[3] - extent[2]) / map_size as f32).max(1e-9),
         extent,
     }
+}
+
+/// A light-space rectangle around `ls` that stays put under small changes of it: each side
+/// rounded up to a 1/16 step of its power of two, the corner snapped to whole texels.
+pub fn stable_rectangle(ls: &Aabb, map_size: u32) -> [f32; 4] {
+    let c = ls.center();
+    let span = |e: f32, c: f32| {
+        let side = quantize_up(e.max(1e-6) * 1.02);
+        let texel = side / map_size as f32;
+        let x0 = ((c - 0.5 * side) / texel).floor() * texel;
+        (x0, x0 + side + texel)
+    };
+    let (x0, x1) = span(ls.extent().x, c.x);
+    let (y0, y1) = span(ls.extent().y, c.y);
+    [x0, x1, y0, y1]
+}
+
+/// The light-space box a cascade fitted to surface points must cover (sample distribution
+/// shadow maps, Lauritzen et al. 2011): the light-space bounds of `points` (world space, those
+/// of the cascade's depth slice) plus `margin_texels` of a `map_size` map on every side
+/// (lookups move along the normal).
+pub fn points_bounds_ls(
+    dir: Vec3,
+    points: &[Vec3],
+    bounds: &Aabb,
+    map_size: u32,
+    margin_texels: f32,
+) -> Aabb {
+    let rot = light_rotation(dir);
+    let ls = Aabb::from_points(points.iter().map(|p| rot.transform_point3(*p)));
+    let e = ls.extent();
+    let m = margin_texels * e.x.max(e.y) / map_size as f32 + 1e-4 * bounds.extent().length();
+    Aabb {
+        min: ls.min - Vec3::new(m, m, 0.0),
+        max: ls.max + Vec3::new(m, m, 0.0),
+    }
+}
+
+/// The orthographic cascade over the light-space rectangle `extent` (min x, max x, min y,
+/// max y) for a directional light going along `dir`, its depth covering the whole scene.
+pub fn cascade_from_rect(dir: Vec3, extent: [f32; 4], bounds: &Aabb, map_size: u32) -> Cascade {
+    let rot = light_rotation(dir);
+    let scene_ls = Aabb::from_points(bounds.corners().map(|p| rot.transform_point3(p)));
+    cascade_of(rot, extent, &scene_ls, bounds, map_size)
+}
+
+/// `x` rounded down to a multiple of 1/16 of its power of two (the lower end of a range that
+/// should only grow in steps).
+pub fn quantize_down(x: f32) -> f32 {
+    if x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let step = 2f32.powi(x.log2().floor() as i32 - 4);
+    (x / step).floor() * step
 }
 
 #[cfg(test)]

@@ -564,6 +564,31 @@ impl Renderer {
             pass.set_bind_group(0, &frame_bg, &[]);
             scene.draw(&mut pass);
         }
+        // Techniques that fit themselves to what the camera sees (sample-distribution
+        // cascades) get the G-buffer's surface points before they prepare.
+        let surface_points: Option<Vec<Vec3>> = if technique.wants_surface_points() {
+            let rb = Readback::record(gpu, &mut enc, &position, 0);
+            let first =
+                std::mem::replace(&mut enc, device.create_command_encoder(&Default::default()));
+            gpu.queue.submit([first.finish()]);
+            let bytes = rb.finish(gpu)?;
+            Some(
+                bytemuck::cast_slice::<u8, [u32; 4]>(&bytes)
+                    .iter()
+                    .filter(|p| p[3] != 0)
+                    .map(|p| {
+                        Vec3::new(
+                            f32::from_bits(p[0]),
+                            f32::from_bits(p[1]),
+                            f32::from_bits(p[2]),
+                        )
+                    })
+                    .filter(|p| p.is_finite())
+                    .collect(),
+            )
+        } else {
+            None
+        };
         // 2. Visibility: clear every layer to 1 (lit), then let the technique write.
         for v in &vis_layer_views {
             colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));
@@ -584,6 +609,7 @@ impl Renderer {
             visibility_layers: &vis_layer_views[..lights],
             visibility_texture: &visibility,
             shadow_camera,
+            surface_points: surface_points.as_deref(),
         };
         technique.prepare(&ctx)?;
         gpu.check("preparing the technique")?;

@@ -122,6 +122,9 @@ pub struct FrameContext<'a> {
     pub visibility_texture: &'a wgpu::Texture,
     /// The camera camera-dependent maps (cascades) are fitted to: normally the view's own.
     pub shadow_camera: &'a penumbra_scene::Camera,
+    /// The world positions of every pixel's surface, when the technique asked for them
+    /// ([`Technique::wants_surface_points`]); None otherwise.
+    pub surface_points: Option<&'a [glam::Vec3]>,
 }
 
 pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -137,6 +140,11 @@ pub struct StageTime {
 }
 
 pub trait Technique {
+    /// Whether `prepare` needs the G-buffer's surface points (costs a read-back before the
+    /// technique's passes). False by default.
+    fn wants_surface_points(&self) -> bool {
+        false
+    }
     /// CPU work for this frame (light frusta, uploads); valid until the next call.
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError>;
     /// Records the GPU passes that write the visibility layers.

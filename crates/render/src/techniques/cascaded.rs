@@ -1,10 +1,14 @@
 //! `cascaded`: cascaded shadow maps for directional lights (TECHNIQUES.md §2b): the camera's
 //! view depth split into `cascades` slices by the practical scheme (`lambda` between uniform
 //! and logarithmic), one orthographic map of `map_size`² per slice, so shadow texels stay about
-//! the same size on screen from a metre away to the horizon. `fit=scene` fits each cascade to
-//! the part of its slice inside the scene's bounds (`slice`: the whole slice, sky included).
+//! the same size on screen from a metre away to the horizon. `fit=samples` (the default,
+//! sample distribution shadow maps) reads the G-buffer's surface points before the passes:
+//! the splits span their depth range and each cascade covers its slice's points in light
+//! space; `fit=scene` fits each cascade to the part of its slice inside the scene's bounds;
+//! `slice`, to the whole slice, sky included.
 //! `stabilize` keeps each cascade's size fixed under small camera moves (`slice`: the slice's
-//! bounding sphere; `scene`: a rectangle whose sides are rounded up to 1/16 steps) and snaps it to
+//! bounding sphere; `scene`, `samples`: rectangles whose sides are rounded up to 1/16 steps,
+//! kept from frame to frame while they still fit) and snaps it to
 //! whole texels: the shadow does not shimmer when the camera moves or turns. `blend` cross-fades into the next cascade over that fraction of
 //! a cascade's depth range. `debug=cascades` tints each cascade. Point and spot lights get the
 //! single fitted frustum. Hard.
@@ -48,13 +52,13 @@ pub const PARAMS: &[ParamSpec] = &[
         name: "stabilize",
         kind: ParamKind::Choice(&["true", "false"]),
         default: "true",
-        help: "cascade sizes held still (fit=slice: the slice's bounding sphere; fit=scene: sides rounded up to 1/16 steps), snapped to whole texels (no shimmering)",
+        help: "cascade sizes held still (fit=slice: the slice's bounding sphere; scene, samples: sides rounded up to 1/16 steps, kept while they fit), snapped to whole texels (no shimmering)",
     },
     ParamSpec {
         name: "fit",
-        kind: ParamKind::Choice(&["scene", "slice"]),
-        default: "scene",
-        help: "fit each cascade to the part of its view slice inside the scene, or to the whole slice (stabilized: its bounding sphere)",
+        kind: ParamKind::Choice(&["samples", "scene", "slice"]),
+        default: "samples",
+        help: "fit the cascades to the surface points the camera sees (SDSM: splits over their depth range, each cascade around its slice's points), to the part of each view slice inside the scene, or to the whole slice (stabilized: its bounding sphere)",
     },
     ParamSpec {
         name: "blend",
@@ -95,7 +99,8 @@ fn create(
         count: params.int("cascades"),
         lambda: params.float("lambda"),
         stabilize: params.choice("stabilize") == "true",
-        to_scene: params.choice("fit") == "scene",
+        to_scene: params.choice("fit") != "slice",
+        to_samples: params.choice("fit") == "samples",
         blend: params.float("blend"),
     };
     MapTechnique::create(

@@ -12,8 +12,8 @@
 //! * `normal_offset`: the lookup moves this many texels along the surface normal, × sin θ.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec4};
-use penumbra_scene::{Light, LightKind};
+use glam::{Mat4, Vec3, Vec4};
+use penumbra_scene::{Aabb, Light, LightKind};
 use wgpu::util::DeviceExt;
 
 use crate::RenderError;
@@ -176,6 +176,8 @@ pub struct MapTechnique {
     /// `debug=shadow-map`: the overlay pipeline and its layout.
     debug_view: Option<(wgpu::RenderPipeline, wgpu::BindGroupLayout)>,
     maps: Vec<LightMap>,
+    /// Per light: what sample-fitted cascades chose last frame.
+    sample_fits: Vec<Option<SampleFit>>,
 }
 
 impl MapTechnique {
@@ -317,6 +319,7 @@ impl MapTechnique {
             projection,
             debug_view,
             maps: Vec::new(),
+            sample_fits: Vec::new(),
         }))
     }
 }
@@ -422,8 +425,155 @@ pub enum Projection {
         stabilize: bool,
         /// Fit each cascade to the part of its slice inside the scene.
         to_scene: bool,
+        /// Fit the splits and each cascade to the surface points the camera sees (SDSM).
+        to_samples: bool,
         blend: f32,
     },
+}
+
+/// What sample-fitted cascades kept from the last frame (for hysteresis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleFit {
+    pub near: f32,
+    pub far: f32,
+    pub rects: Vec<[f32; 4]>,
+}
+
+/// Cascades fitted to the surface points the camera sees (sample distribution shadow maps):
+/// the splits span the points' own depth range (not the camera's near and far planes), and
+/// each cascade covers the light-space bounds of the points in its slice, those of the previous
+/// cascade's cross-fade zone included. `stabilize` rounds the depth range and each rectangle
+/// (grown by 5 %) outwards in 1/16 steps and keeps last frame's (`prev`) while it still covers
+/// what is needed without being more than 1.25× (depth range) or 1.5× (area) too large: small
+/// camera moves change nothing, so nothing shimmers.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_cascades(
+    light: &Light,
+    ctx: &FrameContext,
+    points: &[Vec3],
+    count: u32,
+    lambda: f32,
+    stabilize: bool,
+    blend: f32,
+    map_size: u32,
+    prev: Option<&SampleFit>,
+) -> (LightFaces, SampleFit) {
+    use crate::light_space::{
+        cascade_from_rect, cascade_splits, fit_cascade, points_bounds_ls, quantize_down,
+        quantize_up, stable_rectangle,
+    };
+    let cam = ctx.shadow_camera;
+    let bounds = &ctx.scene.bounds_ws;
+    let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
+    let depth = |p: &Vec3| (*p - cam.position_ws).dot(fwd);
+    let (cam_near, cam_far) = cam.clip_planes(bounds);
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for p in points {
+        let z = depth(p);
+        lo = lo.min(z);
+        hi = hi.max(z);
+    }
+    let near_raw = lo.max(cam_near);
+    let far_raw = hi.min(cam_far).max(near_raw * 1.01);
+    let prev = prev.filter(|_| stabilize);
+    let (near, far) = match prev {
+        Some(p)
+            if p.near <= near_raw
+                && p.far >= far_raw
+                && p.far - p.near <= 1.25 * (far_raw - near_raw) =>
+        {
+            (p.near, p.far)
+        }
+        _ if stabilize => (quantize_down(near_raw).max(cam_near), quantize_up(far_raw)),
+        _ => (near_raw, far_raw),
+    };
+    // Last frame's rectangles are only worth keeping over the same splits.
+    let prev_rects = prev
+        .filter(|p| (p.near, p.far) == (near, far))
+        .map(|p| &p.rects);
+    let splits = cascade_splits(near, far, count, lambda);
+    let mut rects = Vec::new();
+    let cascades: Vec<_> = splits
+        .iter()
+        .enumerate()
+        .map(|(i, &z1)| {
+            let z0 = if i == 0 { near } else { splits[i - 1] };
+            // The previous cascade fades into this one over its last `blend` of depth.
+            let zprev = if i <= 1 { near } else { splits[i - 2] };
+            let from = if i == 0 {
+                f32::NEG_INFINITY
+            } else {
+                z0 - blend * (z0 - zprev)
+            };
+            let to = if i + 1 == splits.len() {
+                f32::INFINITY
+            } else {
+                z1
+            };
+            let slice: Vec<Vec3> = points
+                .iter()
+                .copied()
+                .filter(|p| (from..=to).contains(&depth(p)))
+                .collect();
+            if slice.is_empty() {
+                let aspect = ctx.view.width as f32 / ctx.view.height as f32;
+                let c = fit_cascade(
+                    light.direction_ws,
+                    cam,
+                    aspect,
+                    z0,
+                    z1,
+                    bounds,
+                    map_size,
+                    stabilize,
+                    true,
+                );
+                rects.push(c.extent);
+                return c;
+            }
+            let need = points_bounds_ls(light.direction_ws, &slice, bounds, map_size, 4.0);
+            let area = |r: &[f32; 4]| (r[1] - r[0]) * (r[3] - r[2]);
+            // Stabilised: 5 % of headroom, so that a rectangle outlives small camera moves
+            // (unstabilised cascades are refitted every frame and need none).
+            let slack = if stabilize { 0.05 } else { 0.0 };
+            let grown = Aabb {
+                min: need.min - need.extent() * slack * 0.5,
+                max: need.max + need.extent() * slack * 0.5,
+            };
+            let fresh = || {
+                if stabilize {
+                    stable_rectangle(&grown, map_size)
+                } else {
+                    [need.min.x, need.max.x, need.min.y, need.max.y]
+                }
+            };
+            let rect = match prev_rects.and_then(|r| r.get(i)) {
+                Some(r)
+                    if r[0] <= need.min.x
+                        && r[1] >= need.max.x
+                        && r[2] <= need.min.y
+                        && r[3] >= need.max.y
+                        && area(r) <= 1.5 * area(&stable_rectangle(&grown, map_size)) =>
+                {
+                    *r
+                }
+                _ => fresh(),
+            };
+            rects.push(rect);
+            cascade_from_rect(light.direction_ws, rect, bounds, map_size)
+        })
+        .collect();
+    let faces = LightFaces {
+        view_proj: cascades.iter().map(|c| c.view_proj).collect(),
+        mode: FaceMode::Cascades,
+        perspective: false,
+        near: cascades[0].near,
+        far: cascades[0].far,
+        texel_unit: cascades[0].texel,
+        cascade_texel: cascades.iter().map(|c| c.texel).collect(),
+        splits,
+    };
+    (faces, SampleFit { near, far, rects })
 }
 
 impl Projection {
@@ -516,13 +666,50 @@ fn pack8(v: &[f32]) -> [Vec4; 2] {
 }
 
 impl Technique for MapTechnique {
+    fn wants_surface_points(&self) -> bool {
+        matches!(
+            self.projection,
+            Projection::Cascaded {
+                to_samples: true,
+                ..
+            }
+        )
+    }
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         let device = &ctx.gpu.device;
         let p = &self.params;
         let map_size = p.int("map_size");
         self.maps.clear();
-        for light in &ctx.scene.scene.lights {
-            let faces = self.projection.faces(light, ctx, map_size);
+        self.sample_fits.resize(ctx.scene.scene.lights.len(), None);
+        for (l, light) in ctx.scene.scene.lights.iter().enumerate() {
+            let faces = match (self.projection, ctx.surface_points) {
+                (
+                    Projection::Cascaded {
+                        count,
+                        lambda,
+                        stabilize,
+                        to_samples: true,
+                        blend,
+                        ..
+                    },
+                    Some(points),
+                ) if light.kind == LightKind::Directional && !points.is_empty() => {
+                    let (faces, fit) = sample_cascades(
+                        light,
+                        ctx,
+                        points,
+                        count,
+                        lambda,
+                        stabilize,
+                        blend,
+                        map_size,
+                        self.sample_fits[l].as_ref(),
+                    );
+                    self.sample_fits[l] = Some(fit);
+                    faces
+                }
+                _ => self.projection.faces(light, ctx, map_size),
+            };
             let n_faces = faces.view_proj.len() as u32;
             let cam = ctx.shadow_camera;
             let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
