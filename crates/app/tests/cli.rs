@@ -162,15 +162,11 @@ fn bad_input_gives_one_clear_line_and_no_output() {
     fails(&d, &["--set", "map_size=100000"], &["map_size", "16384"]);
 
     // compare shares the loaders and parameter checks, and checks its own options.
-    let compare = |args: &[&str], needles: &[&str]| {
-        let mut full = vec!["compare", "--json", "r.json"];
-        if !args.contains(&"--width") {
-            full.extend_from_slice(&["--width", "64", "--height", "36"]);
-        }
-        full.extend_from_slice(args);
+    // A command that must fail with one line mentioning every needle, and write no `out`.
+    let refuses = |full: Vec<&str>, out: &str, needles: &[&str]| {
         let r = penumbra(&d, &full);
-        assert_ne!(r.code, 0, "{args:?}");
-        assert_eq!(r.stderr_lines.len(), 1, "{args:?}: {:?}", r.stderr_lines);
+        assert_ne!(r.code, 0, "{full:?}");
+        assert_eq!(r.stderr_lines.len(), 1, "{full:?}: {:?}", r.stderr_lines);
         for n in needles {
             assert!(
                 r.stderr_lines[0].contains(n),
@@ -178,7 +174,15 @@ fn bad_input_gives_one_clear_line_and_no_output() {
                 r.stderr_lines[0]
             );
         }
-        assert!(!d.join("r.json").exists());
+        assert!(!d.join(out).exists());
+    };
+    let compare = |args: &[&str], needles: &[&str]| {
+        let mut full = vec!["compare", "--json", "r.json"];
+        if !args.contains(&"--width") {
+            full.extend_from_slice(&["--width", "64", "--height", "36"]);
+        }
+        full.extend_from_slice(args);
+        refuses(full, "r.json", needles);
     };
     compare(&["--technique", "nope"], &["nope", "shadow-map"]);
     compare(
@@ -200,17 +204,7 @@ fn bad_input_gives_one_clear_line_and_no_output() {
     let bench = |args: &[&str], needles: &[&str]| {
         let mut full = vec!["bench", "volumes", "--json", "b.json", "--scene", "default"];
         full.extend_from_slice(args);
-        let r = penumbra(&d, &full);
-        assert_ne!(r.code, 0, "{args:?}");
-        assert_eq!(r.stderr_lines.len(), 1, "{args:?}: {:?}", r.stderr_lines);
-        for n in needles {
-            assert!(
-                r.stderr_lines[0].contains(n),
-                "{:?} should mention {n}",
-                r.stderr_lines[0]
-            );
-        }
-        assert!(!d.join("b.json").exists());
+        refuses(full, "b.json", needles);
     };
     bench(&["--frames", "0"], &["--frames 0", "1..=10000"]);
     bench(

@@ -563,7 +563,15 @@ pub fn sample_cascades(
             cascade_from_rect(light.direction_ws, rect, bounds, map_size)
         })
         .collect();
-    let faces = LightFaces {
+    (
+        cascade_faces(&cascades, splits),
+        SampleFit { near, far, rects },
+    )
+}
+
+/// The faces of a light drawn as cascades over view depths ending at `splits`.
+fn cascade_faces(cascades: &[crate::light_space::Cascade], splits: Vec<f32>) -> LightFaces {
+    LightFaces {
         view_proj: cascades.iter().map(|c| c.view_proj).collect(),
         mode: FaceMode::Cascades,
         perspective: false,
@@ -572,8 +580,7 @@ pub fn sample_cascades(
         texel_unit: cascades[0].texel,
         cascade_texel: cascades.iter().map(|c| c.texel).collect(),
         splits,
-    };
-    (faces, SampleFit { near, far, rects })
+    }
 }
 
 impl Projection {
@@ -623,16 +630,7 @@ impl Projection {
                         )
                     })
                     .collect();
-                return LightFaces {
-                    view_proj: cascades.iter().map(|c| c.view_proj).collect(),
-                    mode: FaceMode::Cascades,
-                    perspective: false,
-                    near: cascades[0].near,
-                    far: cascades[0].far,
-                    texel_unit: cascades[0].texel,
-                    cascade_texel: cascades.iter().map(|c| c.texel).collect(),
-                    splits,
-                };
+                return cascade_faces(&cascades, splits);
             }
             _ => {}
         }
