@@ -267,9 +267,18 @@ impl<'g> Session<'g> {
 
     /// Per-light scores of a frame against the technique's reference, on its scored pixels.
     pub fn scores(&self, info: &TechniqueInfo, frame: &FrameOutput) -> Vec<VisibilityScore> {
+        self.scores_on(info, frame, &self.masks_for(info, frame))
+    }
+
+    /// [`Session::scores`] on masks already made by [`Session::masks_for`].
+    fn scores_on(
+        &self,
+        info: &TechniqueInfo,
+        frame: &FrameOutput,
+        masks: &[Vec<bool>],
+    ) -> Vec<VisibilityScore> {
         let (reference, _) = self.reference_for(info.kind);
         let lights = self.scene.lights.len();
-        let masks = self.masks_for(info, frame);
         (0..lights)
             .map(|l| score(&frame.visibility, reference, &masks[l], lights, l))
             .collect()
@@ -302,14 +311,15 @@ impl<'g> Session<'g> {
                 (a, b) => a.or(b),
             };
         }
-        let scores = self.scores(info, &frame);
+        let masks = self.masks_for(info, &frame);
+        let scores = self.scores_on(info, &frame, &masks);
         let (reference, ref_image) = self.reference_for(info.kind);
         let flip = flip_mean(ref_image, &frame.color, w, h);
         let heat = heat_map(
             &frame.color,
             &frame.visibility,
             reference,
-            &self.masks_for(info, &frame),
+            &masks,
             self.scene.lights.len(),
         );
         Ok(TechniqueRun {

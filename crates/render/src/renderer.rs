@@ -219,7 +219,8 @@ pub struct Renderer {
     lighting_pipeline: wgpu::RenderPipeline,
 }
 
-fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+/// A uniform-buffer binding visible to `vis`.
+pub fn uniform_entry(binding: u32, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: vis,
@@ -332,39 +333,32 @@ impl Renderer {
             bind_group_layouts: &[Some(&frame), Some(&vis_layout)],
             immediate_size: 0,
         });
-        let lighting_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("lighting"),
-            layout: Some(&li_layout),
-            vertex: wgpu::VertexState {
+        let lighting_pipeline = pipeline(
+            device,
+            PipelineDesc {
+                label: "lighting",
+                layout: &li_layout,
                 module: &li_mod,
-                entry_point: Some("vs_scene"),
-                compilation_options: Default::default(),
+                vertex: "vs_scene",
                 buffers: &[Some(VERTEX_LAYOUT)],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: gpu.depth_stencil_format,
-                depth_write_enabled: Some(false),
-                // Same vertex shader as the pre-pass: identical depths, so only the visible
-                // surface is shaded, once.
-                depth_compare: Some(wgpu::CompareFunction::Equal),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &li_mod,
-                entry_point: Some("fs_lighting"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: gpu.depth_stencil_format,
+                    depth_write_enabled: Some(false),
+                    // Same vertex shader as the pre-pass: identical depths, so only the visible
+                    // surface is shaded, once.
+                    depth_compare: Some(wgpu::CompareFunction::Equal),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                fragment: "fs_lighting",
+                target: wgpu::ColorTargetState {
                     format: COLOR_FORMAT,
                     blend: None,
                     write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+                },
+            },
+        );
 
         Renderer {
             layouts: FrameLayouts { frame, gbuffer },

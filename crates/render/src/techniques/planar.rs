@@ -26,7 +26,7 @@ use wgpu::util::DeviceExt;
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::renderer::{PipelineDesc, stencil_pass};
+use crate::renderer::{PipelineDesc, stencil_pass, uniform_entry};
 use crate::scene_gpu::VERTEX_LAYOUT;
 use crate::technique::{
     FrameContext, FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo, VISIBILITY_FORMAT,
@@ -156,16 +156,10 @@ fn create(
     let device = &gpu.device;
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("planar"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
+        entries: &[uniform_entry(
+            0,
+            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+        )],
     });
     let module = gpu.shader("planar", &source());
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

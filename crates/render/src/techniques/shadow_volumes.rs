@@ -28,7 +28,7 @@ use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::renderer::{
-    COLOR_FORMAT, PipelineDesc, Timestamps, pipeline, stencil_pass, texture_entry,
+    COLOR_FORMAT, PipelineDesc, Timestamps, pipeline, stencil_pass, texture_entry, uniform_entry,
 };
 use crate::technique::{
     FrameContext, FrameLayouts, Scored, ShadowKind, StageTime, Technique, TechniqueInfo,
@@ -205,16 +205,7 @@ fn create(
     let compute_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("shadow-volumes extrusion"),
         entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
+            uniform_entry(0, wgpu::ShaderStages::COMPUTE),
             storage(1, true),
             storage(2, true),
             storage(3, true),
