@@ -1,219 +1,221 @@
-//! `penumbra bench reference`: speed of the CPU reference in shadow rays per second, and the
-//! size of its BVH, on the default scene and the Stanford bunny.
-//! `penumbra bench volumes`: the cost of `shadow-volumes` per light (silhouettes, extrusion on
-//! the CPU and on the GPU, the stencil pass), on the bunny.
+//! `penumbra bench reference` and `penumbra bench volumes`.
 
-use std::path::PathBuf;
-use std::time::Instant;
+use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use penumbra_reference::{Quantity, Surfaces, Tracer, trace_frame};
-use penumbra_render::techniques::REGISTRY;
-use penumbra_render::{Gpu, Params, Renderer, SceneGpu};
-use penumbra_scene::Scene;
-use serde_json::{Value, json};
+use anyhow::{Result, bail};
+use penumbra_eval::bench::{bench_scene, bench_volumes as volumes_rows, bunny_scene_path};
+use penumbra_eval::output::write_json;
+use penumbra_render::techniques::shadow_volumes;
+use serde_json::json;
 
-/// The bunny scene, when `../shared/models/stanford-bunny.obj` can be found (beside the
-/// current directory's repository, or beside the one this binary was built from).
-pub fn bunny_scene_path() -> Option<PathBuf> {
-    let candidates = [
-        PathBuf::from("examples/bunny.toml"),
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bunny.toml"),
-    ];
-    candidates.into_iter().find(|p| {
-        p.exists()
-            && p.parent()
-                .map(|d| d.join("../../shared/models/stanford-bunny.obj").exists())
-                .unwrap_or(false)
-    })
+use crate::common::{
+    check_dims, check_frames, check_output_file, check_samples, load_scene_verbose, open_gpu,
+};
+
+#[derive(clap::Subcommand)]
+pub enum BenchWhat {
+    /// Shadow rays per second of the CPU reference (hard and area visibility) and BVH size,
+    /// on the default scene and the Stanford bunny (examples/bunny.toml, when
+    /// ../shared/models is there).
+    Reference {
+        /// Scenes to measure (default: default and the bunny).
+        #[arg(long)]
+        scene: Vec<String>,
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// Samples per light for area visibility.
+        #[arg(long, default_value_t = 64)]
+        samples: u32,
+        /// Also write the figures as JSON.
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<PathBuf>,
+    },
+    /// Cost of shadow-volumes per light: the CPU silhouette search, the CPU and GPU (compute)
+    /// extrusions and the stencil pass (GPU timestamps), medians over --frames. Default scene:
+    /// the Stanford bunny (examples/bunny.toml, when ../shared/models is there), else `default`.
+    Volumes {
+        #[arg(long)]
+        scene: Option<String>,
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// Frames (and CPU runs) to take the medians over.
+        #[arg(long, default_value_t = 10)]
+        frames: u32,
+        /// Set a shadow-volumes parameter, e.g. --set method=zfail (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Also write the figures as JSON.
+        #[arg(long, value_name = "FILE.json")]
+        json: Option<PathBuf>,
+    },
 }
 
-pub struct BenchRow {
-    pub scene: String,
-    pub triangles: usize,
-    pub build_ms: f64,
-    pub bvh_mb: f64,
-    pub hard_mrays: f64,
-    pub area_mrays: f64,
+pub fn bench(what: &BenchWhat, verbose: bool) -> Result<()> {
+    match what {
+        BenchWhat::Reference {
+            scene,
+            width,
+            height,
+            samples,
+            json,
+        } => bench_reference(scene, *width, *height, *samples, json.as_deref(), verbose),
+        BenchWhat::Volumes {
+            scene,
+            width,
+            height,
+            frames,
+            sets,
+            json,
+        } => bench_volumes(
+            scene.as_deref(),
+            (*width, *height),
+            *frames,
+            sets,
+            json.as_deref(),
+            verbose,
+        ),
+    }
 }
 
-/// Renders the scene's G-buffer once, then times hard and area tracing over it (best of
-/// `repeats`).
-pub fn bench_scene(
-    gpu: &Gpu,
-    scene: &Scene,
+pub fn bench_reference(
+    scenes: &[String],
     width: u32,
     height: u32,
     samples: u32,
-    repeats: u32,
-) -> Result<BenchRow> {
-    let renderer = Renderer::new(gpu);
-    let sg = SceneGpu::new(gpu, scene);
-    let none = REGISTRY
-        .iter()
-        .find(|t| t.name == "none")
-        .expect("none is registered");
-    let mut t = none.build(gpu, &renderer.layouts, &Params::default())?;
-    let frame = renderer.render(gpu, &sg, t.as_mut(), width, height)?;
-    let tris = scene.triangles_ws();
-    let start = Instant::now();
-    let tracer = Tracer::new(&tris);
-    let build_ms = start.elapsed().as_secs_f64() * 1e3;
-    let rate = |q: Quantity| {
-        let mut best = 0.0f64;
-        for _ in 0..repeats.max(1) {
-            let s = Instant::now();
-            let surfaces = Surfaces {
-                width: width as usize,
-                positions: &frame.position,
-                normals: &frame.normal,
-            };
-            let (_, rays) = trace_frame(&tracer, &scene.lights, surfaces, q, 1, &|| {});
-            best = best.max(rays as f64 / s.elapsed().as_secs_f64() * 1e-6);
-        }
-        best
-    };
-    let hard_mrays = rate(Quantity::Hard);
-    let area_mrays = rate(Quantity::Area { samples });
-    Ok(BenchRow {
-        scene: scene.name.clone(),
-        triangles: tris.len(),
-        build_ms,
-        bvh_mb: tracer.memory_bytes() as f64 / (1024.0 * 1024.0),
-        hard_mrays,
-        area_mrays,
-    })
-}
-
-impl BenchRow {
-    pub fn to_json(&self) -> Value {
-        json!({
-            "scene": self.scene,
-            "triangles": self.triangles,
-            "bvh_build_ms": self.build_ms,
-            "bvh_mb": self.bvh_mb,
-            "hard_mrays_per_s": self.hard_mrays,
-            "area_mrays_per_s": self.area_mrays,
-        })
-    }
-}
-
-/// One light's figures from `penumbra bench volumes`.
-pub struct VolumeBenchRow {
-    pub light: usize,
-    pub light_kind: &'static str,
-    pub method: String,
-    pub casting_triangles: usize,
-    pub silhouette_edges: usize,
-    pub volume_triangles: usize,
-    /// Median CPU times: the silhouette search alone, and search plus extrusion.
-    pub cpu_silhouette_ms: f64,
-    pub cpu_extrusion_ms: f64,
-    /// Median GPU times (timestamps): the compute extrusion, and the stencil pass.
-    pub gpu_extrusion_ms: Option<f64>,
-    pub stencil_ms: Option<f64>,
-}
-
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[v.len() / 2])
-}
-
-/// `shadow-volumes` on one scene, per light: the CPU silhouette search and extrusion (timed
-/// here, `frames` times), the GPU extrusion and the stencil pass (the technique's timestamps
-/// over `frames` rendered frames with `extrusion=gpu`). Medians.
-pub fn bench_volumes(
-    gpu: &Gpu,
-    scene: &Scene,
-    width: u32,
-    height: u32,
-    frames: u32,
-    sets: &[String],
-) -> Result<Vec<VolumeBenchRow>> {
-    use penumbra_render::volumes::{LightSource, Nudge, VolumeMesh, extrude_cpu, silhouettes};
-    let renderer = Renderer::new(gpu);
-    let sg = SceneGpu::new(gpu, scene);
-    let info = penumbra_render::find_technique("shadow-volumes")?;
-    let mut sets = sets.to_vec();
-    sets.push("extrusion=gpu".into());
-    let params = Params::from_sets(info.name, info.params, &sets)?;
-    let mut t = info.build(gpu, &renderer.layouts, &params)?;
-    let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
-    renderer.render(gpu, &sg, t.as_mut(), width, height)?; // warm-up: pipelines, buffers
-    for _ in 0..frames.max(1) {
-        let f = renderer.render(gpu, &sg, t.as_mut(), width, height)?;
-        for s in f.stages {
-            if let Some(ms) = s.gpu_ms {
-                stages.entry(s.name).or_default().push(ms);
-            }
+    json: Option<&Path>,
+    verbose: bool,
+) -> Result<()> {
+    check_dims(width, height)?;
+    check_samples("--samples", samples)?;
+    let mut specs: Vec<String> = scenes.to_vec();
+    if specs.is_empty() {
+        specs.push("default".into());
+        match bunny_scene_path() {
+            Some(p) => specs.push(p.display().to_string()),
+            None => eprintln!(
+                "bench: skipping the bunny (examples/bunny.toml or ../shared/models/stanford-bunny.obj not found)"
+            ),
         }
     }
-    let mesh = VolumeMesh::build(scene);
-    let (near, _) = scene.camera.clip_planes(&sg.bounds_ws);
-    let nudge = Nudge::for_camera(
-        scene.camera.position_ws,
-        near,
-        sg.bounds_ws.extent().length(),
+    if let Some(j) = json {
+        check_output_file(j, "json")?;
+    }
+    let gpu = open_gpu(verbose)?;
+    println!(
+        "{} threads; {width}x{height}; area: {samples} samples per light",
+        rayon::current_num_threads()
+    );
+    println!(
+        "{:<12} {:>10} {:>10} {:>9} {:>14} {:>14}",
+        "scene", "triangles", "build ms", "BVH MB", "hard Mrays/s", "area Mrays/s"
     );
     let mut rows = Vec::new();
-    for (l, light) in scene.lights.iter().enumerate() {
-        let src = LightSource::of(light);
-        let (mut sil_ms, mut ext_ms) = (Vec::new(), Vec::new());
-        let (mut casting, mut extrusion) = (0, Default::default());
-        for _ in 0..frames.max(1) {
-            let s = Instant::now();
-            casting = silhouettes(&mesh, src).len();
-            sil_ms.push(s.elapsed().as_secs_f64() * 1e3);
-            let s = Instant::now();
-            extrusion = extrude_cpu(&mesh, src, &nudge);
-            ext_ms.push(s.elapsed().as_secs_f64() * 1e3);
-        }
-        let extrusion: penumbra_render::volumes::Extrusion = extrusion;
-        let find = |prefix: &str| {
-            stages
-                .iter()
-                .find(|(k, _)| k.starts_with(prefix))
-                .map(|(k, v)| (k.clone(), median(v.clone())))
-        };
-        let gpu_extrusion_ms = find(&format!("light {l}: extrusion")).and_then(|(_, m)| m);
-        let stencil = find(&format!("light {l}: stencil pass"));
-        let method = stencil
-            .as_ref()
-            .and_then(|(k, _)| k.split('(').nth(1))
-            .map(|m| m.trim_end_matches(')').to_string())
-            .unwrap_or_else(|| "?".into());
-        rows.push(VolumeBenchRow {
-            light: l,
-            light_kind: light.kind.name(),
-            method,
-            casting_triangles: casting,
-            silhouette_edges: extrusion.silhouette_edges,
-            volume_triangles: (extrusion.sides.len() + extrusion.caps.len()) / 3,
-            cpu_silhouette_ms: median(sil_ms).unwrap_or(0.0),
-            cpu_extrusion_ms: median(ext_ms).unwrap_or(0.0),
-            gpu_extrusion_ms,
-            stencil_ms: stencil.and_then(|(_, m)| m),
-        });
+    for s in &specs {
+        let scene = load_scene_verbose(s, verbose)?;
+        let r = bench_scene(&gpu, &scene, width, height, samples, 3)?;
+        println!(
+            "{:<12} {:>10} {:>10.1} {:>9.2} {:>14.2} {:>14.2}",
+            r.scene, r.triangles, r.build_ms, r.bvh_mb, r.hard_mrays, r.area_mrays
+        );
+        rows.push(r.to_json());
     }
-    Ok(rows)
+    if let Some(j) = json {
+        write_json(
+            j,
+            &json!({ "threads": rayon::current_num_threads(), "width": width, "height": height, "samples": samples, "rows": rows }),
+        )?;
+    }
+    Ok(())
 }
 
-impl VolumeBenchRow {
-    pub fn to_json(&self) -> Value {
-        json!({
-            "light": self.light,
-            "light_kind": self.light_kind,
-            "method": self.method,
-            "casting_triangles": self.casting_triangles,
-            "silhouette_edges": self.silhouette_edges,
-            "volume_triangles": self.volume_triangles,
-            "cpu_silhouette_ms": self.cpu_silhouette_ms,
-            "cpu_silhouette_and_extrusion_ms": self.cpu_extrusion_ms,
-            "gpu_extrusion_ms": self.gpu_extrusion_ms,
-            "stencil_pass_ms": self.stencil_ms,
-        })
+pub fn bench_volumes(
+    scene: Option<&str>,
+    (width, height): (u32, u32),
+    frames: u32,
+    sets: &[String],
+    json: Option<&Path>,
+    verbose: bool,
+) -> Result<()> {
+    check_dims(width, height)?;
+    check_frames(frames, 1)?;
+    shadow_volumes::INFO.params_from(sets)?;
+    let spec = match scene {
+        Some(s) => s.to_string(),
+        None => match bunny_scene_path() {
+            Some(p) => p.display().to_string(),
+            None => {
+                eprintln!(
+                    "bench: the bunny is not there (examples/bunny.toml, ../shared/models/stanford-bunny.obj): using the default scene"
+                );
+                "default".into()
+            }
+        },
+    };
+    let scene = load_scene_verbose(&spec, verbose)?;
+    if scene.lights.is_empty() {
+        bail!("{spec}: the scene has no lights: nothing to cast shadows from");
     }
+    if let Some(j) = json {
+        check_output_file(j, "json")?;
+    }
+    let gpu = open_gpu(verbose)?;
+    let rows = volumes_rows(&gpu, &scene, width, height, frames, sets)?;
+    println!(
+        "shadow-volumes on {} ({} triangles), {width}x{height}, medians of {frames}; {} ({})",
+        scene.name,
+        scene.triangle_count(),
+        gpu.summary.name,
+        gpu.summary.backend
+    );
+    println!(
+        "{:<6} {:<12} {:<7} {:>9} {:>10} {:>9} {:>13} {:>15} {:>15} {:>11}",
+        "light",
+        "kind",
+        "method",
+        "casting",
+        "silhouette",
+        "vol tris",
+        "cpu silh. ms",
+        "cpu silh+ext ms",
+        "gpu extrude ms",
+        "stencil ms"
+    );
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for r in &rows {
+        println!(
+            "{:<6} {:<12} {:<7} {:>9} {:>10} {:>9} {:>13.3} {:>15.3} {:>15} {:>11}",
+            r.light,
+            r.light_kind,
+            r.method,
+            r.casting_triangles,
+            r.silhouette_edges,
+            r.volume_triangles,
+            r.cpu_silhouette_ms,
+            r.cpu_extrusion_ms,
+            opt(r.gpu_extrusion_ms),
+            opt(r.stencil_ms)
+        );
+    }
+    if let Some(j) = json {
+        write_json(
+            j,
+            &json!({
+                "scene": scene.name,
+                "triangles": scene.triangle_count(),
+                "width": width,
+                "height": height,
+                "frames": frames,
+                "backend": gpu.summary.backend,
+                "adapter": gpu.summary.name,
+                "threads": rayon::current_num_threads(),
+                "lights": rows.iter().map(|r| r.to_json()).collect::<Vec<_>>(),
+            }),
+        )?;
+    }
+    Ok(())
 }
+

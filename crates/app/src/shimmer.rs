@@ -1,190 +1,71 @@
-//! `penumbra shimmer`: how much a technique's shadows flicker when the camera moves and turns
-//! in small steps along a fixed path.
-//!
-//! Two numbers, both "surface pixels facing the light whose hard visibility flips between
-//! consecutive frames where the reference's does not":
-//! * `flicker_pct`: the surface points are held still (the first frame's G-buffer) while the
-//!   technique fits its maps to the moving camera: every flip is the technique's own (a cascade
-//!   grid crawling over the world), as the reference at fixed points never changes;
-//! * `screen_flicker_pct`: the image itself moves too. It adds the flips of pixels sliding
-//!   across a technique's slightly misplaced shadow edges, which even a shadow map fixed in the
-//!   world shows, so it measures edge error as much as shimmer.
+//! `penumbra shimmer`: flicker of a technique's shadows over a camera path.
 
-use anyhow::{Result, bail};
-use glam::{Quat, Vec3};
-use penumbra_reference::{Quantity, Surfaces, Tracer, trace_frame};
-use penumbra_render::{Gpu, Params, Renderer, SceneGpu, TechniqueInfo};
-use penumbra_scene::Scene;
-use serde_json::{Value, json};
+use std::path::PathBuf;
 
-use crate::compare::{SEED, params_json};
+use anyhow::Result;
+use penumbra_eval::output::write_json;
+use penumbra_eval::shimmer::shimmer;
+use penumbra_eval::{Session, SessionOptions};
+use penumbra_render::parse_techniques;
+use penumbra_render::registry::DEFAULT_SHIMMER;
+use serde_json::json;
 
-/// Per frame the camera moves this fraction of the scene's diagonal sideways and forwards…
-pub const STEP_FRACTION: f32 = 3e-4;
-/// …and turns by this many degrees about the vertical.
-pub const TURN_DEG: f32 = 0.05;
+use crate::common::{check_dims, check_frames, check_output_file, load_scene_verbose, open_gpu};
 
-pub struct ShimmerResult {
-    pub technique: &'static str,
-    pub params: Params,
+#[derive(clap::Args)]
+pub struct ShimmerArgs {
+    /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
+    #[arg(long, default_value = "pillars")]
+    pub scene: String,
+    /// Technique name (see `penumbra list`), or a comma list measured one after the other.
+    #[arg(long, default_value = DEFAULT_SHIMMER)]
+    pub technique: String,
+    /// Set a technique parameter (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Frames along the camera path.
+    #[arg(long, default_value_t = 60)]
     pub frames: u32,
-    pub flicker_pct: f64,
-    pub screen_flicker_pct: f64,
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    #[arg(long, default_value_t = 360)]
+    pub height: u32,
+    /// Also write the result as JSON (a list for several techniques).
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
 }
 
-impl ShimmerResult {
-    pub fn to_json(&self) -> Value {
-        json!({
-            "technique": self.technique,
-            "params": params_json(&self.params),
-            "frames": self.frames,
-            "flicker_pct": self.flicker_pct,
-            "screen_flicker_pct": self.screen_flicker_pct,
-            "step_fraction": STEP_FRACTION,
-            "turn_deg": TURN_DEG,
-        })
+pub fn shimmer_cmd(a: &ShimmerArgs, verbose: bool) -> Result<()> {
+    check_dims(a.width, a.height)?;
+    check_frames(a.frames, 2)?;
+    let techniques = parse_techniques(&a.technique)?;
+    let params = penumbra_eval::compare::split_sets(&techniques, &a.sets)?;
+    let scene = load_scene_verbose(&a.scene, verbose)?;
+    if let Some(j) = &a.json {
+        check_output_file(j, "json")?;
     }
-}
-
-/// The camera of frame `k` on the fixed path.
-pub fn camera_at(scene: &Scene, k: u32) -> penumbra_scene::Camera {
-    let mut cam = scene.camera.clone();
-    let diag = scene.bounds_ws().extent().length();
-    let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
-    let right = fwd.cross(cam.up_ws).normalize_or(Vec3::X);
-    let step = STEP_FRACTION * diag * k as f32;
-    let offset = right * step + fwd * (0.5 * step);
-    let turn = Quat::from_rotation_y((TURN_DEG * k as f32).to_radians());
-    let look = turn * (cam.target_ws - cam.position_ws);
-    cam.position_ws += offset;
-    cam.target_ws = cam.position_ws + look;
-    cam
-}
-
-/// Counts technique flips that the reference does not make, between consecutive frames.
-#[derive(Default)]
-struct FlipCounter {
-    prev: Option<(Vec<f32>, Vec<f32>, Vec<bool>)>,
-    flips: u64,
-    pixels: u64,
-}
-
-impl FlipCounter {
-    fn add(&mut self, vis: Vec<f32>, reference: Vec<f32>, mask: Vec<bool>) {
-        if let Some((pv, pr, pm)) = &self.prev {
-            for i in 0..mask.len() {
-                if !(mask[i] && pm[i]) || reference[i].is_nan() || pr[i].is_nan() {
-                    continue;
-                }
-                self.pixels += 1;
-                let tech_flip = (vis[i] > 0.5) != (pv[i] > 0.5);
-                let ref_flip = (reference[i] > 0.5) != (pr[i] > 0.5);
-                if tech_flip && !ref_flip {
-                    self.flips += 1;
-                }
-            }
-        }
-        self.prev = Some((vis, reference, mask));
-    }
-
-    fn pct(&self) -> f64 {
-        if self.pixels > 0 {
-            100.0 * self.flips as f64 / self.pixels as f64
-        } else {
-            0.0
-        }
-    }
-}
-
-pub fn shimmer(
-    gpu: &Gpu,
-    scene: &Scene,
-    info: &'static TechniqueInfo,
-    params: &Params,
-    frames: u32,
-    width: u32,
-    height: u32,
-) -> Result<ShimmerResult> {
-    if frames < 2 {
-        bail!("--frames {frames}: need at least 2 frames to see flicker");
-    }
-    if scene.lights.is_empty() {
-        bail!(
-            "scene {} has no lights: there is no shadow to flicker",
-            scene.name
+    let gpu = open_gpu(verbose)?;
+    let mut opts = SessionOptions::new(a.width, a.height, 1);
+    opts.verbose = verbose;
+    let mut session = Session::new(&gpu, &scene, opts)?;
+    let mut out = Vec::new();
+    for (info, params) in techniques.into_iter().zip(params) {
+        let r = shimmer(&mut session, info, &params, a.frames)?;
+        println!(
+            "{} on {}, {} frames: flicker_pct {:.4} % (surface points held still), screen_flicker_pct {:.4} % (image moving too)",
+            info.name, scene.name, r.frames, r.flicker_pct, r.screen_flicker_pct
         );
+        let mut v = r.to_json();
+        v["scene"] = json!(scene.name);
+        v["backend"] = json!(gpu.summary.backend);
+        v["adapter"] = json!(gpu.summary.name);
+        out.push(v);
     }
-    gpu.check_texture_size("--width/--height", width, height)?;
-    let renderer = Renderer::new(gpu);
-    let tracer = Tracer::new(&scene.triangles_ws());
-    let mut technique = info.build(gpu, &renderer.layouts, params)?;
-    let fixed_scene = SceneGpu::new(gpu, scene);
-    let pb = indicatif::ProgressBar::new(frames as u64);
-    pb.set_message(format!("shimmer {}", info.name));
-    let (mut fixed, mut screen) = (FlipCounter::default(), FlipCounter::default());
-    let mut fixed_reference: Option<(Vec<f32>, Vec<bool>)> = None;
-    for k in 0..frames {
-        let cam = camera_at(scene, k);
-        // (1) The surface points of frame 0, the maps fitted to the moving camera.
-        let frame =
-            renderer.render_fitting(gpu, &fixed_scene, technique.as_mut(), width, height, &cam)?;
-        let (reference, mask) = match &fixed_reference {
-            Some(r) => r.clone(),
-            None => {
-                let r = reference_and_mask(&tracer, scene, &frame, width);
-                fixed_reference = Some(r.clone());
-                r
-            }
-        };
-        fixed.add(frame.visibility, reference, mask);
-        // (2) The whole image moving with the camera.
-        let mut moved = scene.clone();
-        moved.camera = cam;
-        let sg = SceneGpu::new(gpu, &moved);
-        let frame = renderer.render(gpu, &sg, technique.as_mut(), width, height)?;
-        let (reference, mask) = reference_and_mask(&tracer, &moved, &frame, width);
-        screen.add(frame.visibility, reference, mask);
-        pb.inc(1);
+    if let Some(j) = &a.json {
+        match out.as_slice() {
+            [one] => write_json(j, one)?,
+            _ => write_json(j, &out)?,
+        }
     }
-    pb.finish_and_clear();
-    Ok(ShimmerResult {
-        technique: info.name,
-        params: params.clone(),
-        frames,
-        flicker_pct: fixed.pct(),
-        screen_flicker_pct: screen.pct(),
-    })
-}
-
-/// The hard reference of a frame's surface points, and which (pixel, light) pairs face the
-/// light, both pixel-major with one value per light.
-fn reference_and_mask(
-    tracer: &Tracer,
-    scene: &Scene,
-    frame: &penumbra_render::FrameOutput,
-    width: u32,
-) -> (Vec<f32>, Vec<bool>) {
-    let surfaces = Surfaces {
-        width: width as usize,
-        positions: &frame.position,
-        normals: &frame.normal,
-    };
-    let (hard, _) = trace_frame(
-        tracer,
-        &scene.lights,
-        surfaces,
-        Quantity::Hard,
-        SEED,
-        &|| {},
-    );
-    let lights = scene.lights.len();
-    let masks: Vec<Vec<bool>> = scene
-        .lights
-        .iter()
-        .map(|l| penumbra_metrics::score::facing_mask(&frame.position, &frame.normal, l))
-        .collect();
-    let mask = (0..frame.position.len() * lights)
-        .map(|i| masks[i % lights][i / lights])
-        .collect();
-    (hard, mask)
+    Ok(())
 }

@@ -7,7 +7,7 @@ use penumbra_scene::Light;
 /// |V − V_ref| above this counts a pixel as wrong (a hard misclassification).
 pub const WRONG_THRESHOLD: f32 = 0.5;
 
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct VisibilityScore {
     /// Pixels scored (surface, facing the light).
     pub pixels: usize,

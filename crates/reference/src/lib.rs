@@ -1,387 +1,56 @@
 //! penumbra's ground truth: a CPU ray tracer over every scene triangle (an eight-wide
 //! compressed BVH from `obvhs`, rayon across cores) that answers, for the rasteriser's own
-//! surface points, how much of each light they see.
+//! surface points, how much of each light they see and how open their surroundings are.
 //!
-//! * **hard visibility**: one ray to the emitter's centre;
-//! * **area visibility**: the fraction of the emitter, by solid angle, that is unoccluded, from
-//!   stratified samples (jittered `k × k` grid over the cone the emitter subtends);
-//! * **ambient occlusion**: Zhukov obscurance, cosine-weighted hemisphere rays, with the
-//!   falloff ρ of TECHNIQUES.md §6.
+//! Three parts, as pbrt keeps them apart:
+//! * the **aggregate** ([`Tracer`]): the BVH, occlusion and nearest-hit queries, and the
+//!   counting handle [`Rays`] every estimator casts through;
+//! * **light sampling** ([`lights`]): one ray to the emitter's centre, or stratified
+//!   directions uniform in solid angle over the cone the emitter subtends;
+//! * **estimators** ([`Estimator`]): [`Hard`] and [`Area`] visibility, one value per light,
+//!   and [`AmbientOcclusion`] (Zhukov obscurance with the falloff ρ of TECHNIQUES.md §6 and
+//!   a radius), one value per pixel. [`trace_frame`] is generic over them.
 //!
 //! Rays start at `p + n · epsilon`, with `epsilon` = 1e-4 × the scene's bounding-box diagonal
 //! (1.4 mm in the 14 m default scene): far below any modelled feature (the default scene's
 //! thinnest gap is 4 cm), far above f32 position noise. Everything is deterministic: the
 //! sample pattern depends only on the pixel, the light and the seed.
 
-use std::time::Duration;
+pub mod aggregate;
+pub mod estimator;
+pub mod frame;
+pub mod lights;
+pub mod sampling;
 
 use glam::Vec3;
-use glam_bvh::Vec3A;
-use obvhs::cwbvh::CwBvh;
-use obvhs::ray::Ray;
-use obvhs::rt_triangle::RtTriangle;
-use obvhs::triangle::Triangle;
-use penumbra_scene::{Aabb, Light, LightKind};
-use rayon::prelude::*;
+use penumbra_scene::Light;
 
-/// The workspace's Vec3 as obvhs's Vec3A.
-fn a(v: Vec3) -> Vec3A {
-    Vec3A::new(v.x, v.y, v.z)
-}
-
-/// Ray origins are offset by this fraction of the scene's bounding-box diagonal.
-pub const EPSILON_FRACTION: f32 = 1e-4;
-
-pub struct Tracer {
-    bvh: Option<CwBvh>,
-    /// Triangles in BVH primitive order.
-    tris: Vec<RtTriangle>,
-    pub bounds: Aabb,
-    /// Ray origin offset along the normal, world units.
-    pub epsilon: f32,
-    /// Farther than anything in the scene (for directional lights).
-    pub far: f32,
-}
+pub use aggregate::{EPSILON_FRACTION, Rays, Tracer};
+pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard};
+pub use frame::{Surfaces, trace_frame};
+pub use lights::has_extent;
+pub use sampling::{Rng, pixel_seed};
 
 impl Tracer {
-    pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
-        let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let diag = if bounds.is_empty() {
-            1.0
-        } else {
-            bounds.extent().length().max(1e-6)
-        };
-        let tris: Vec<Triangle> = triangles_ws
-            .iter()
-            .map(|t| Triangle {
-                v0: a(t[0]),
-                v1: a(t[1]),
-                v2: a(t[2]),
-            })
-            .collect();
-        let (bvh, ordered) = if tris.is_empty() {
-            (None, Vec::new())
-        } else {
-            let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-                &tris,
-                obvhs::BvhBuildParams::medium_build(),
-                &mut Duration::default(),
-            );
-            let ordered = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| RtTriangle::from(&tris[i as usize]))
-                .collect();
-            (Some(bvh), ordered)
-        };
-        Tracer {
-            bvh,
-            tris: ordered,
-            bounds,
-            epsilon: diag * EPSILON_FRACTION,
-            far: diag * 4.0 + bounds.max.abs().max_element() * 2.0,
-        }
-    }
-
-    /// Bytes held by the BVH and its triangles.
-    pub fn memory_bytes(&self) -> usize {
-        let nodes = self.bvh.as_ref().map_or(0, |b| {
-            b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
-                + b.primitive_indices.len() * 4
-        });
-        nodes + self.tris.len() * size_of::<RtTriangle>()
-    }
-
-    /// True if anything lies on the ray within (0, tmax).
-    pub fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        let Some(bvh) = &self.bvh else { return false };
-        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
-        !bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
-    }
-
-    /// Distance to the nearest hit within (0, tmax), if any.
-    pub fn closest_hit(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
-        let bvh = self.bvh.as_ref()?;
-        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
-        let mut hit = obvhs::ray::RayHit::none();
-        bvh.ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r))
-            .then_some(hit.t)
-    }
-
-    fn origin(&self, p: Vec3, n: Vec3) -> Vec3 {
-        p + n * self.epsilon
-    }
-
-    /// One ray to the light's centre: 1 lit, 0 shadowed.
+    /// One ray from surface point `p` (normal `n`) to the light's centre: 1 lit, 0 shadowed.
     pub fn hard_visibility(&self, light: &Light, p: Vec3, n: Vec3) -> f32 {
-        let o = self.origin(p, n);
-        let (dir, tmax) = match light.kind {
-            LightKind::Directional => (-light.direction_ws, self.far),
-            _ => {
-                let d = light.position_ws - o;
-                let len = d.length();
-                if len <= 0.0 {
-                    return 1.0;
-                }
-                (d / len, len)
-            }
-        };
-        if self.occluded(o, dir, tmax) {
-            0.0
-        } else {
-            1.0
-        }
+        lights::hard_from(&mut self.rays(), light, self.origin(p, n))
     }
 
-    /// The fraction of the emitter, by solid angle, that `p` sees, from `samples` stratified
-    /// directions within the cone the emitter subtends. Emitters without extent give the hard
-    /// visibility.
+    /// The fraction of the emitter, by solid angle, that `p` sees (see [`Area`]).
     pub fn area_visibility(&self, light: &Light, p: Vec3, n: Vec3, samples: u32, seed: u64) -> f32 {
-        let o = self.origin(p, n);
-        let (axis, sin_max, sphere) = match light.kind {
-            LightKind::Directional => {
-                let a = light.angular_radius_deg.to_radians();
-                (-light.direction_ws, a.sin(), None)
-            }
-            _ => {
-                let d = light.position_ws - o;
-                let dist = d.length();
-                if light.radius <= 0.0 || dist <= light.radius {
-                    return self.hard_visibility(light, p, n);
-                }
-                (
-                    d / dist,
-                    light.radius / dist,
-                    Some((light.position_ws, light.radius)),
-                )
-            }
+        lights::area_from(&mut self.rays(), light, self.origin(p, n), samples, seed)
+    }
+
+    /// Obscurance at `p` (see [`AmbientOcclusion`]).
+    pub fn ambient_occlusion(&self, p: Vec3, n: Vec3, falloff: Falloff, samples: u32, seed: u64) -> f32 {
+        let ao = AmbientOcclusion {
+            falloff,
+            samples,
+            seed,
         };
-        if sin_max <= 0.0 || samples <= 1 {
-            return self.hard_visibility(light, p, n);
-        }
-        let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
-        let (t, b) = axis.any_orthonormal_pair();
-        let mut rng = Rng::new(seed);
-        let mut lit = 0u32;
-        for i in 0..samples {
-            let (u, v) = stratified(i, samples, &mut rng);
-            // Uniform in solid angle over the cone: cos θ uniform in [cos_max, 1].
-            let cos_t = 1.0 - u * (1.0 - cos_max);
-            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let phi = std::f32::consts::TAU * v;
-            let dir =
-                (t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t).normalize();
-            let tmax = match sphere {
-                Some((c, r)) => ray_sphere_near(o, dir, c, r).unwrap_or_else(|| (c - o).dot(dir)),
-                None => self.far,
-            };
-            if !self.occluded(o, dir, tmax) {
-                lit += 1;
-            }
-        }
-        lit as f32 / samples as f32
+        ao.obscurance(&mut self.rays(), p, n, seed)
     }
-
-    /// Obscurance W(p) = (1/π) ∫ ρ(d(p, ω)) cos θ dω over the hemisphere around `n`, estimated
-    /// with `samples` cosine-weighted stratified rays (so W is the mean of ρ over them).
-    pub fn ambient_occlusion(
-        &self,
-        p: Vec3,
-        n: Vec3,
-        falloff: Falloff,
-        samples: u32,
-        seed: u64,
-    ) -> f32 {
-        let o = self.origin(p, n);
-        let (t, b) = n.any_orthonormal_pair();
-        let mut rng = Rng::new(seed);
-        let mut sum = 0.0;
-        let samples = samples.max(1);
-        for i in 0..samples {
-            let (u, v) = stratified(i, samples, &mut rng);
-            // Cosine-weighted: r = sqrt(u) on the disk, lifted to the hemisphere.
-            let r = u.sqrt();
-            let phi = std::f32::consts::TAU * v;
-            let z = (1.0 - u).max(0.0).sqrt();
-            let dir = (t * (r * phi.cos()) + b * (r * phi.sin()) + n * z).normalize();
-            let d = self.closest_hit(o, dir, falloff.max_distance());
-            sum += falloff.rho(d);
-        }
-        sum / samples as f32
-    }
-}
-
-/// The obscurance falloff ρ(L): 0 at L = 0, rising to 1 at `l_max`, 1 beyond it and for no hit.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Falloff {
-    Step {
-        l_max: f32,
-    },
-    Linear {
-        l_max: f32,
-    },
-    Sqrt {
-        l_max: f32,
-    },
-    /// 1 − e^(−τ L), cut to 1 at `l_max`.
-    Exp {
-        l_max: f32,
-        tau: f32,
-    },
-}
-
-impl Falloff {
-    pub fn max_distance(&self) -> f32 {
-        match *self {
-            Falloff::Step { l_max }
-            | Falloff::Linear { l_max }
-            | Falloff::Sqrt { l_max }
-            | Falloff::Exp { l_max, .. } => l_max,
-        }
-    }
-    pub fn rho(&self, hit: Option<f32>) -> f32 {
-        let Some(l) = hit else { return 1.0 };
-        let l_max = self.max_distance();
-        if l >= l_max {
-            return 1.0;
-        }
-        match *self {
-            Falloff::Step { .. } => 0.0,
-            Falloff::Linear { .. } => l / l_max,
-            Falloff::Sqrt { .. } => (l / l_max).sqrt(),
-            Falloff::Exp { tau, .. } => 1.0 - (-tau * l).exp(),
-        }
-    }
-}
-
-fn ray_sphere_near(o: Vec3, d: Vec3, c: Vec3, r: f32) -> Option<f32> {
-    let oc = o - c;
-    let b = oc.dot(d);
-    let cc = oc.length_squared() - r * r;
-    let disc = b * b - cc;
-    if disc < 0.0 {
-        return None;
-    }
-    let t = -b - disc.sqrt();
-    (t > 0.0).then_some(t)
-}
-
-/// Sample `i` of `n` in the unit square: a jittered k × k grid when n = k², otherwise n
-/// strata along u with v uniformly random.
-fn stratified(i: u32, n: u32, rng: &mut Rng) -> (f32, f32) {
-    let k = (n as f32).sqrt().round() as u32;
-    if k * k == n {
-        let (a, b) = (i % k, i / k);
-        (
-            (a as f32 + rng.next_f32()) / k as f32,
-            (b as f32 + rng.next_f32()) / k as f32,
-        )
-    } else {
-        ((i as f32 + rng.next_f32()) / n as f32, rng.next_f32())
-    }
-}
-
-/// A small PCG-style generator (O'Neill's PCG32): deterministic, seeded per pixel and light.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Rng {
-        let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03);
-        r.next_u32();
-        r
-    }
-    pub fn next_u32(&mut self) -> u32 {
-        let old = self.0;
-        self.0 = old
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
-        let rot = (old >> 59) as u32;
-        xorshifted.rotate_right(rot)
-    }
-    /// Uniform in [0, 1).
-    pub fn next_f32(&mut self) -> f32 {
-        (self.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
-    }
-}
-
-/// The seed of one pixel's samples for one light.
-pub fn pixel_seed(seed: u64, pixel: usize, light: usize) -> u64 {
-    seed ^ ((pixel as u64) << 8) ^ (light as u64).wrapping_mul(0x1000_0000_01B3)
-}
-
-/// What to trace per pixel and light.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Quantity {
-    /// One ray to the emitter's centre.
-    Hard,
-    /// Stratified samples over the emitter (this many).
-    Area { samples: u32 },
-}
-
-/// The rasteriser's surface points of a frame: one position and normal per pixel (NaN where
-/// no surface), rows of `width` pixels.
-#[derive(Clone, Copy)]
-pub struct Surfaces<'a> {
-    pub width: usize,
-    pub positions: &'a [[f32; 3]],
-    pub normals: &'a [[f32; 3]],
-}
-
-/// Per-pixel reference visibility for a frame: `lights` values per pixel (pixel-major), NaN
-/// where there is no surface. Rows are traced in parallel; `progress` is called once per row
-/// finished (from several threads). Returns the values and the number of rays traced.
-pub fn trace_frame(
-    tracer: &Tracer,
-    lights: &[Light],
-    surfaces: Surfaces,
-    quantity: Quantity,
-    seed: u64,
-    progress: &(dyn Fn() + Sync),
-) -> (Vec<f32>, u64) {
-    let Surfaces {
-        width,
-        positions,
-        normals,
-    } = surfaces;
-    let l = lights.len();
-    let mut out = vec![f32::NAN; positions.len() * l];
-    if l == 0 || width == 0 {
-        return (out, 0);
-    }
-    let rays: u64 = out
-        .par_chunks_mut(width * l)
-        .enumerate()
-        .map(|(row, out_row)| {
-            let mut rays = 0u64;
-            for x in 0..width {
-                let i = row * width + x;
-                let (p, n) = (Vec3::from_array(positions[i]), Vec3::from_array(normals[i]));
-                if !p.is_finite() || !n.is_finite() {
-                    continue;
-                }
-                for (li, light) in lights.iter().enumerate() {
-                    out_row[x * l + li] = match quantity {
-                        Quantity::Hard => {
-                            rays += 1;
-                            tracer.hard_visibility(light, p, n)
-                        }
-                        Quantity::Area { samples } => {
-                            rays += if has_extent(light) && samples > 1 {
-                                samples as u64
-                            } else {
-                                1
-                            };
-                            tracer.area_visibility(light, p, n, samples, pixel_seed(seed, i, li))
-                        }
-                    };
-                }
-            }
-            progress();
-            rays
-        })
-        .sum();
-    (out, rays)
 }
 
 /// Möller–Trumbore against every triangle, no acceleration structure: the test oracle the
@@ -391,17 +60,10 @@ pub fn brute_force_occluded(tris: &[[Vec3; 3]], o: Vec3, d: Vec3, tmax: f32) -> 
         .any(|t| penumbra_scene::mesh::ray_triangle(o, d, *t).is_some_and(|t| t < tmax))
 }
 
-pub fn has_extent(light: &Light) -> bool {
-    match light.kind {
-        LightKind::Directional => light.angular_radius_deg > 0.0,
-        _ => light.radius > 0.0,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use penumbra_scene::Mesh;
+    use penumbra_scene::{LightKind, Mesh};
 
     fn tris_of(meshes: &[(Mesh, glam::Mat4)]) -> Vec<[Vec3; 3]> {
         let mut out = Vec::new();

@@ -1,25 +1,40 @@
-//! penumbra's headless wgpu renderer: the GPU context, the frame's targets, the forward
-//! renderer, and the shadow techniques behind one [`Technique`] interface.
+//! penumbra's headless wgpu renderer, layered one way, from the bottom:
+//!
+//! 1. [`gpu`]: the GPU context, resource creation (counted) and read-back;
+//! 2. [`pass`], [`profiler`], [`shaders`], [`shared`]: pass and pipeline helpers, layout
+//!    entries and the uniform ring, named GPU timing scopes, WGSL composition, structs
+//!    shared with WGSL;
+//! 3. [`frame`], [`uniforms`], [`scene_gpu`]: the frame contract (formats, layouts, the view,
+//!    what a technique is handed), the scene on the GPU;
+//! 4. [`technique`], [`params`]: the interface and declaration of a technique;
+//! 5. [`renderer`] and [`techniques`] beside each other (with the CPU maths they share:
+//!    [`light_space`], [`silhouette`]); neither imports the other;
+//! 6. [`registry`] on top: the list of techniques.
 
+pub mod frame;
 pub mod gpu;
 pub mod light_space;
 pub mod params;
+pub mod pass;
+pub mod profiler;
+pub mod registry;
 pub mod renderer;
 pub mod scene_gpu;
 pub mod shaders;
+pub mod shared;
+pub mod silhouette;
 pub mod technique;
 pub mod techniques;
 pub mod uniforms;
-pub mod volumes;
 
-pub use gpu::{AdapterSummary, Gpu};
+pub use frame::{FrameContext, FrameLayouts, View, ViewInfo};
+pub use gpu::{AdapterSummary, Created, Gpu};
 pub use params::{ParamSpec, ParamValue, Params};
-pub use renderer::{FrameOutput, Renderer};
+pub use profiler::StageTime;
+pub use registry::{REGISTRY, find_technique, parse_techniques};
+pub use renderer::{FrameOutput, FrameRequest, Read, Renderer};
 pub use scene_gpu::SceneGpu;
-pub use technique::{
-    FrameContext, Scored, ShadowKind, StageTime, Technique, TechniqueInfo, find_technique,
-};
-pub use techniques::REGISTRY;
+pub use technique::{Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {

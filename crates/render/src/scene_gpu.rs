@@ -1,14 +1,23 @@
 //! The scene on the GPU: one vertex buffer of world-space vertices for the whole scene
-//! (one draw per pass), the index buffer, and the lights.
+//! (one draw per pass), the index buffer, and the lights. Vertices and indices are also
+//! storage buffers (compute passes read the scene's triangles without copying it again).
+//!
+//! A `SceneGpu` is made once per scene and never for a camera move (the camera is the
+//! frame's `View`); its `generation` tells techniques when their scene-derived buffers must
+//! be built again.
+
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use bytemuck::{Pod, Zeroable};
-use penumbra_scene::{Aabb, Scene};
-use wgpu::util::DeviceExt;
+use penumbra_scene::{Aabb, Light, Scene};
 
+use crate::RenderError;
 use crate::gpu::Gpu;
+use crate::shared::SharedStruct;
 use crate::uniforms::LightGpu;
 
-/// Matches `SceneVertex` in `shaders/common/vertex_format.wgsl`.
+/// Matches `SceneVertex` in `shaders/common/vertex_format.wgsl` (as vertex attributes) and
+/// `SceneVertexData` in `shaders/common/scene_storage.wgsl` (as storage).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct Vertex {
@@ -18,11 +27,18 @@ pub struct Vertex {
     pub object_id: u32,
 }
 
+pub const VERTEX_STRUCT: SharedStruct = crate::shared_struct!(Vertex as "SceneVertexData" {
+    position_ws, normal_ws, color, object_id
+});
+
 pub const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
     array_stride: size_of::<Vertex>() as u64,
     step_mode: wgpu::VertexStepMode::Vertex,
     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Uint32],
 };
+
+/// Every `SceneGpu` gets a new one.
+static GENERATION: AtomicU64 = AtomicU64::new(1);
 
 pub struct SceneGpu {
     pub scene: Scene,
@@ -33,6 +49,17 @@ pub struct SceneGpu {
     pub lights: wgpu::Buffer,
     /// Per object: its index range and world bounds, for culled draws.
     pub objects: Vec<(std::ops::Range<u32>, Aabb)>,
+    /// Unique to this scene's geometry: techniques rebuild what they derived from the scene
+    /// (adjacency, volumes) when it changes, never for a camera move.
+    pub generation: u64,
+}
+
+fn light_data(lights: &[Light]) -> Vec<LightGpu> {
+    let mut v: Vec<LightGpu> = lights.iter().map(LightGpu::new).collect();
+    if v.is_empty() {
+        v.push(bytemuck::Zeroable::zeroed()); // storage buffers may not be empty
+    }
+    v
 }
 
 impl SceneGpu {
@@ -55,36 +82,71 @@ impl SceneGpu {
             idx.extend(o.mesh.indices.iter().map(|i| i + base));
             objects.push((first..idx.len() as u32, o.bounds_ws()));
         }
-        let mut lights: Vec<LightGpu> = scene.lights.iter().map(LightGpu::new).collect();
-        if lights.is_empty() {
-            lights.push(bytemuck::Zeroable::zeroed()); // storage buffers may not be empty
+        if verts.is_empty() {
+            verts.push(Vertex::zeroed()); // storage buffers may not be empty
         }
-        let device = &gpu.device;
+        let index_count = idx.len() as u32;
+        if idx.is_empty() {
+            idx.push(0);
+        }
+        let storage = wgpu::BufferUsages::STORAGE;
         SceneGpu {
             scene: scene.clone(),
             bounds_ws: scene.bounds_ws(),
-            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene vertices"),
-                contents: bytemuck::cast_slice(&verts),
-                usage: wgpu::BufferUsages::VERTEX,
-            }),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("scene indices"),
-                contents: bytemuck::cast_slice(&idx),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            index_count: idx.len() as u32,
+            vertices: gpu.create_buffer_init(
+                "scene vertices",
+                bytemuck::cast_slice(&verts),
+                wgpu::BufferUsages::VERTEX | storage,
+            ),
+            indices: gpu.create_buffer_init(
+                "scene indices",
+                bytemuck::cast_slice(&idx),
+                wgpu::BufferUsages::INDEX | storage,
+            ),
+            index_count,
             objects,
-            lights: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("lights"),
-                contents: bytemuck::cast_slice(&lights),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            }),
+            lights: gpu.create_buffer_init(
+                "lights",
+                bytemuck::cast_slice(&light_data(&scene.lights)),
+                storage | wgpu::BufferUsages::COPY_DST,
+            ),
+            generation: GENERATION.fetch_add(1, Ordering::Relaxed),
         }
     }
 
     pub fn light_count(&self) -> usize {
         self.scene.lights.len()
+    }
+
+    /// Moves, recolours or resizes the lights without rebuilding the scene (the same number of
+    /// lights: techniques keep their per-light resources).
+    pub fn set_lights(&mut self, gpu: &Gpu, lights: &[Light]) -> Result<(), RenderError> {
+        if lights.len() != self.scene.lights.len() {
+            return Err(RenderError::Input(format!(
+                "set_lights: {} lights given, the scene has {}",
+                lights.len(),
+                self.scene.lights.len()
+            )));
+        }
+        self.scene.lights = lights.to_vec();
+        gpu.queue.write_buffer(
+            &self.lights,
+            0,
+            bytemuck::cast_slice(&light_data(&self.scene.lights)),
+        );
+        Ok(())
+    }
+
+    /// The bind group of the scene's geometry for compute passes (`FrameLayouts::scene_geometry`).
+    pub fn geometry_bind_group(&self, gpu: &Gpu, layout: &wgpu::BindGroupLayout) -> wgpu::BindGroup {
+        gpu.bind_group(
+            "scene geometry",
+            layout,
+            &[
+                self.vertices.as_entire_binding(),
+                self.indices.as_entire_binding(),
+            ],
+        )
     }
 
     /// Draws only the objects whose bounds can touch the clip volume of `view_proj`

@@ -1,37 +1,61 @@
-//! The interface every shadow technique implements, and what the renderer hands it.
+//! The interface every shadow (and ambient-occlusion) technique implements, and the one
+//! declaration of everything about it ([`TechniqueInfo`]): its name, parameters, shaders,
+//! the structs it shares with WGSL, which reference it is scored against, and its teaching
+//! views. The registry (`crate::registry`) lists them; nothing else names a technique.
 //!
-//! A technique fills one visibility layer per light (cleared to 1 = lit) for the current
-//! camera view. It may read the G-buffer (exact world positions and normals), the camera's
-//! depth-stencil buffer (already holding the scene's depth), and the scene's geometry.
-
-use glam::Mat4;
+//! A technique fills one visibility layer per light (cleared to 1 = lit), or the ambient
+//! layer, for the current view. It may read the G-buffer (exact world positions and normals),
+//! the camera's depth-stencil buffer (already holding the scene's depth), and the scene's
+//! geometry. It allocates in `prepare` only when its inputs changed (map size, light count,
+//! the scene's generation), never every frame.
 
 use crate::RenderError;
+use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};
-use crate::scene_gpu::SceneGpu;
+use crate::shared::SharedStruct;
 
-/// Whether a technique models the emitter's extent (scored against the area-light reference)
-/// or gives point-light shadows (scored against the hard reference).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ShadowKind {
+/// The ray-traced quantity a technique is scored against, which also says which layers it
+/// writes: hard and area visibility are per light, ambient occlusion is the ambient layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Reference {
+    /// One ray to each light's centre: hard shadows.
     Hard,
-    Soft,
+    /// The unoccluded fraction of each emitter: soft shadows.
+    Area,
+    /// Obscurance within the scene's AO radius: the ambient layer.
+    Ao,
 }
 
-impl ShadowKind {
+impl Reference {
+    /// The reference's name in JSON and file names (`reference_<name>.npy`).
     pub fn name(self) -> &'static str {
         match self {
-            ShadowKind::Hard => "hard",
-            ShadowKind::Soft => "soft",
+            Reference::Hard => "hard",
+            Reference::Area => "area",
+            Reference::Ao => "ao",
         }
+    }
+
+    /// The technique's kind as `penumbra list` shows it.
+    pub fn kind(self) -> &'static str {
+        match self {
+            Reference::Hard => "hard",
+            Reference::Area => "soft",
+            Reference::Ao => "ambient",
+        }
+    }
+
+    /// Scored on the ambient layer (one row), not per light.
+    pub fn is_ambient(self) -> bool {
+        self == Reference::Ao
     }
 }
 
-/// Which pixels a technique's visibility is defined on, and so scored on.
+/// Which pixels a technique's result is defined on, and so scored on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scored {
-    /// Every surface pixel facing the light.
+    /// Every surface pixel facing the light (every surface pixel for the ambient layer).
     Surfaces,
     /// Only pixels of the scene's flat receivers (`planar`: 1 elsewhere by definition).
     PlaneReceivers,
@@ -46,19 +70,59 @@ impl Scored {
     }
 }
 
+/// Where the report shows a teaching view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewSection {
+    /// "Artifacts on purpose": a parameter set that provokes an artifact, shown as its heat
+    /// map with its scores.
+    Artifact,
+    /// "Seen from inside": the lit image of a parameter set that shows how the technique works
+    /// (a debug view, a cure switched off).
+    Inside,
+    /// "Shimmer": flicker over a camera path (scenes with a directional light only).
+    Shimmer,
+}
+
+/// One parameter of a teaching view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ViewSet {
+    /// `key=value`, as on the command line.
+    Value(&'static str),
+    /// The value `tune` found for this parameter, times the factor.
+    TunedTimes(&'static str, f32),
+}
+
+/// A parameter set the report renders to teach something about a technique.
+#[derive(Clone, Copy, Debug)]
+pub struct TeachingView {
+    /// Folder name and label.
+    pub slug: &'static str,
+    pub caption: &'static str,
+    pub section: ViewSection,
+    /// Start from the biases `penumbra tune` finds (the report tunes the technique first),
+    /// not from the defaults.
+    pub from_tuned: bool,
+    pub sets: &'static [ViewSet],
+}
+
 /// Builds a technique from its parameters, against the renderer's frame layouts.
 pub type CreateFn = fn(&Gpu, &FrameLayouts, &Params) -> Result<Box<dyn Technique>, RenderError>;
 
-/// One entry of the registry.
+/// One entry of the registry: everything about a technique.
 pub struct TechniqueInfo {
     pub name: &'static str,
     pub description: &'static str,
-    pub kind: ShadowKind,
+    /// What it is scored against (and so whether it is hard, soft or ambient).
+    pub reference: Reference,
     pub scored: Scored,
     pub params: &'static [ParamSpec],
     pub create: CreateFn,
     /// Every WGSL module the technique compiles (validated by a unit test).
     pub shaders: fn() -> Vec<(&'static str, String)>,
+    /// The structs it shares with its WGSL (checked field by field against naga).
+    pub structs: &'static [SharedStruct],
+    /// The report's teaching views of it.
+    pub views: &'static [TeachingView],
 }
 
 impl TechniqueInfo {
@@ -74,69 +138,20 @@ impl TechniqueInfo {
         gpu.check(&format!("creating technique {}", self.name))?;
         Ok(t)
     }
-}
 
-pub fn find_technique(name: &str) -> Result<&'static TechniqueInfo, RenderError> {
-    crate::REGISTRY
-        .iter()
-        .find(|t| t.name == name)
-        .ok_or_else(|| {
-            let names: Vec<&str> = crate::REGISTRY.iter().map(|t| t.name).collect();
-            RenderError::Input(format!(
-                "unknown technique \"{name}\": valid techniques are {}",
-                names.join(", ")
-            ))
-        })
-}
+    /// "hard", "soft" or "ambient".
+    pub fn kind(&self) -> &'static str {
+        self.reference.kind()
+    }
 
-/// The camera view of the frame.
-#[derive(Clone, Copy, Debug)]
-pub struct ViewInfo {
-    pub width: u32,
-    pub height: u32,
-    pub view: Mat4,
-    pub proj: Mat4,
-}
+    /// Its parameters from `key=value` strings over the defaults.
+    pub fn params_from(&self, sets: &[String]) -> Result<Params, RenderError> {
+        Params::from_sets(self.name, self.params, sets)
+    }
 
-/// Bind group layouts every technique can build its pipelines against.
-pub struct FrameLayouts {
-    /// Group 0: `View` uniform and the `Light` storage array.
-    pub frame: wgpu::BindGroupLayout,
-    /// Group 1 of full-screen passes: the G-buffer (position and normal, Rgba32Uint).
-    pub gbuffer: wgpu::BindGroupLayout,
-}
-
-/// What a technique gets while it records its visibility.
-pub struct FrameContext<'a> {
-    pub gpu: &'a Gpu,
-    pub scene: &'a SceneGpu,
-    pub view: ViewInfo,
-    pub layouts: &'a FrameLayouts,
-    pub frame_bind_group: &'a wgpu::BindGroup,
-    pub gbuffer_bind_group: &'a wgpu::BindGroup,
-    /// The camera's depth-stencil buffer, holding the scene's depth (stencil cleared to 0).
-    pub depth_stencil: &'a wgpu::TextureView,
-    /// One render-target view per light: Rgba16Float, visibility in red, cleared to 1.
-    pub visibility_layers: &'a [wgpu::TextureView],
-    /// The texture behind `visibility_layers` (layer i = light i), for copies.
-    pub visibility_texture: &'a wgpu::Texture,
-    /// The camera camera-dependent maps (cascades) are fitted to: normally the view's own.
-    pub shadow_camera: &'a penumbra_scene::Camera,
-    /// The world positions of every pixel's surface, when the technique asked for them
-    /// ([`Technique::wants_surface_points`]); None otherwise.
-    pub surface_points: Option<&'a [glam::Vec3]>,
-}
-
-pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-
-/// The time one stage of a technique took (one light's extrusion, its stencil pass...).
-#[derive(Clone, Debug, PartialEq)]
-pub struct StageTime {
-    pub name: String,
-    /// GPU time from timestamps around the stage.
-    pub gpu_ms: Option<f64>,
-    /// CPU wall time, for stages that run on the CPU.
-    pub cpu_ms: Option<f64>,
+    pub fn has_param(&self, name: &str) -> bool {
+        self.params.iter().any(|p| p.name == name)
+    }
 }
 
 pub trait Technique {
@@ -145,9 +160,11 @@ pub trait Technique {
     fn wants_surface_points(&self) -> bool {
         false
     }
-    /// CPU work for this frame (light frusta, uploads); valid until the next call.
+    /// CPU work for this frame (light frusta, uploads); valid until the next call. Allocates
+    /// only when its inputs changed.
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError>;
-    /// Records the GPU passes that write the visibility layers.
+    /// Records the GPU passes that write the visibility (or ambient) layers, timing them
+    /// through `ctx.profiler`.
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
     /// Debug views drawn over the lit image (`color`, after lighting). None by default.
     fn overlay(
@@ -156,9 +173,5 @@ pub trait Technique {
         _enc: &mut wgpu::CommandEncoder,
         _color: &wgpu::TextureView,
     ) {
-    }
-    /// The stages of the last frame and their times, read once the frame has finished.
-    fn stages(&self, _gpu: &Gpu) -> Result<Vec<StageTime>, RenderError> {
-        Ok(Vec::new())
     }
 }

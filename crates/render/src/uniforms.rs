@@ -1,9 +1,11 @@
-//! GPU-side structs shared with WGSL (`shaders/common/view.wgsl` and the techniques').
-//! `shaders::tests::shared_structs_match_their_rust_twins` checks their sizes against naga.
+//! The frame's GPU-side structs shared with WGSL (`shaders/common/view.wgsl`); techniques
+//! declare their own. The registry's tests hold each against naga's layout (`crate::shared`).
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
 use penumbra_scene::{Light, LightKind};
+
+use crate::shared::SharedStruct;
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -14,8 +16,17 @@ pub struct ViewUniform {
     pub viewport: Vec4,
     pub ambient: f32,
     pub light_count: u32,
-    pub _pad: [u32; 2],
+    pub _pad0: u32,
+    pub _pad1: u32,
 }
+
+pub const VIEW_STRUCT: SharedStruct = crate::shared_struct!(ViewUniform as "View" {
+    view_proj, inv_view_proj, camera_ws, viewport, ambient, light_count, _pad0, _pad1
+});
+
+pub const LIGHT_STRUCT: SharedStruct = crate::shared_struct!(LightGpu as "Light" {
+    position_ws, direction_ws, radiance, size
+});
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -48,12 +59,3 @@ impl LightGpu {
     }
 }
 
-/// (WGSL struct name, size of the Rust twin), for the layout test.
-pub fn shared_structs() -> Vec<(&'static str, usize)> {
-    let mut v = vec![
-        ("View", size_of::<ViewUniform>()),
-        ("Light", size_of::<LightGpu>()),
-    ];
-    v.extend(crate::techniques::shared_structs());
-    v
-}

@@ -6,6 +6,7 @@ pub mod halfedge;
 pub mod load;
 pub mod mesh;
 pub mod scene;
+pub mod shared_models;
 
 pub use builtin::{BUILTIN_SCENES, load_scene};
 pub use halfedge::{HalfEdgeMesh, MeshReport};

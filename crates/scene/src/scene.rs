@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec3, Vec4};
 
 use crate::mesh::{Aabb, Mesh};
 
@@ -102,6 +102,16 @@ impl Light {
         match self.kind {
             LightKind::Directional => -self.direction_ws,
             _ => (self.position_ws - p_ws).normalize_or(Vec3::Y),
+        }
+    }
+
+    /// The light's centre in homogeneous coordinates: `(position, 1)` for point and spot
+    /// lights, `(direction of travel, 0)` for a directional light (a point at infinity).
+    /// Shadow volumes extrude away from it, planar shadows project from it.
+    pub fn homogeneous_ws(&self) -> Vec4 {
+        match self.kind {
+            LightKind::Directional => self.direction_ws.normalize().extend(0.0),
+            LightKind::Point | LightKind::Spot => self.position_ws.extend(1.0),
         }
     }
 }

@@ -1,23 +1,13 @@
 //! Half-edge tests on real meshes from `../shared/models/` (beside the repository root).
-//! Each test is skipped, with a message saying so, when that folder is absent.
+//! Each test is skipped, with a message saying so, when that folder is absent (and fails
+//! instead when `CI` is set).
 
 use std::path::PathBuf;
 
 use penumbra_scene::{HalfEdgeMesh, load::load_mesh_file};
 
 fn model(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/models")
-        .join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!(
-            "skipped: {} not found (tests read ../shared/models beside the repository)",
-            p.display()
-        );
-        None
-    }
+    penumbra_scene::shared_models::for_test(name)
 }
 
 #[test]

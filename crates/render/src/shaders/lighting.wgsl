@@ -1,8 +1,10 @@
 // Forward lighting: Lambert + Blinn-Phong per light, times the light's visibility from the
-// active technique, plus an unshadowed ambient term. Light is additive.
+// active technique, plus the ambient term times the ambient layer. Light is additive.
 
 // One layer per light, visibility in the red channel (cleared to 1 = lit); green, blue and
 // alpha multiply the pixel's colour (1 = none): techniques' debug views tint through them.
+// Layer `light_count` is the ambient layer (red: 1 = unoccluded), written by
+// ambient-occlusion techniques.
 @group(1) @binding(0) var visibility: texture_2d_array<f32>;
 
 const SPECULAR: f32 = 0.25;
@@ -21,7 +23,8 @@ fn fs_lighting(in: SceneVarying, @builtin(front_facing) front: bool) -> @locatio
     let n = facing_normal(in.normal_ws, front);
     let v = normalize(view.camera_ws.xyz - in.position_ws);
     let pixel = vec2<i32>(in.clip.xy);
-    var color = in.color * view.ambient;
+    let ambient = textureLoad(visibility, pixel, i32(view.light_count), 0).r;
+    var color = in.color * view.ambient * ambient;
     var tint = vec3<f32>(1.0);
     for (var i = 0u; i < view.light_count; i++) {
         let l = lights[i];

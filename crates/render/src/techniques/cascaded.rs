@@ -15,11 +15,15 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
+use super::map_family::fit::{CascadeSettings, Projection};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
+use crate::frame::FrameLayouts;
+use crate::technique::{
+    Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet,
+};
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec {
@@ -77,17 +81,34 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cascaded",
     description: "cascaded shadow maps: view-depth slices with their own maps, stabilised (hard, directional lights)",
-    kind: ShadowKind::Hard,
+    reference: Reference::Hard,
     scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,
+    structs: STRUCTS,
+    views: &[
+        TeachingView {
+            slug: "stabilize-true",
+            caption: "stabilised cascades: sizes held still and snapped to whole texels",
+            section: ViewSection::Shimmer,
+            from_tuned: false,
+            sets: &[ViewSet::Value("stabilize=true")],
+        },
+        TeachingView {
+            slug: "stabilize-false",
+            caption: "unstabilised cascades: refitted to every camera move",
+            section: ViewSection::Shimmer,
+            from_tuned: false,
+            sets: &[ViewSet::Value("stabilize=false")],
+        },
+    ],
 };
 
 const OWN: &str = include_str!("../shaders/shadow_map/shadow_map.wgsl");
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("cascaded", source(OWN))]
+    shaders_of("cascaded", OWN)
 }
 
 fn create(
@@ -95,14 +116,14 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let projection = Projection::Cascaded {
+    let projection = Projection::Cascaded(CascadeSettings {
         count: params.int("cascades"),
         lambda: params.float("lambda"),
         stabilize: params.choice("stabilize") == "true",
         to_scene: params.choice("fit") != "slice",
         to_samples: params.choice("fit") == "samples",
         blend: params.float("blend"),
-    };
+    });
     MapTechnique::create(
         gpu,
         layouts,

@@ -11,11 +11,12 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
+use crate::frame::FrameLayouts;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec {
@@ -59,18 +60,20 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cube-shadow-map",
     description: "cube shadow map: six 90-degree faces around each point light, seam-free lookup (hard)",
-    kind: ShadowKind::Hard,
+    reference: Reference::Hard,
     scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,
+    structs: STRUCTS,
+    views: &[],
 };
 
 // The filter is pcf's: one tap of radius 0 is the plain comparison.
 const OWN: &str = include_str!("../shaders/shadow_map/pcf.wgsl");
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("cube_shadow_map", source(OWN))]
+    shaders_of("cube_shadow_map", OWN)
 }
 
 fn create(
@@ -88,6 +91,6 @@ fn create(
             _ => Vec4::new(1.0, 0.0, 1.0, 0.0),
         },
         MapAccess::Compare,
-        Projection::Cube,
+        super::map_family::fit::Projection::Cube,
     )
 }

@@ -3,16 +3,19 @@
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::Params;
-use crate::technique::{FrameContext, FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
+use crate::frame::{FrameContext, FrameLayouts};
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "none",
     description: "no shadows: every light fully visible everywhere (the baseline)",
-    kind: ShadowKind::Hard,
+    reference: Reference::Hard,
     scored: Scored::Surfaces,
     params: &[],
     create,
     shaders: Vec::new,
+    structs: &[],
+    views: &[],
 };
 
 struct NoShadows;

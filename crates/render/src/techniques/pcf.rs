@@ -8,11 +8,12 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
+use crate::frame::FrameLayouts;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[0],
@@ -48,17 +49,19 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcf",
     description: "percentage-closer filtering: n depth comparisons around the lookup, averaged (soft, fixed width)",
-    kind: ShadowKind::Soft,
+    reference: Reference::Area,
     scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,
+    structs: STRUCTS,
+    views: &[],
 };
 
 const OWN: &str = include_str!("../shaders/shadow_map/pcf.wgsl");
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("pcf", source(OWN))]
+    shaders_of("pcf", OWN)
 }
 
 fn create(
@@ -85,6 +88,6 @@ fn create(
             Vec4::new(p.int("samples") as f32, p.float("radius"), pattern, 0.0)
         },
         access,
-        Projection::Fitted,
+        super::map_family::fit::Projection::Fitted,
     )
 }

@@ -8,11 +8,12 @@
 use glam::Vec4;
 use penumbra_scene::LightKind;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
+use crate::frame::FrameLayouts;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[0],
@@ -48,17 +49,19 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcss",
     description: "percentage-closer soft shadows: blocker search, penumbra width by similar triangles, PCF (soft, contact hardening)",
-    kind: ShadowKind::Soft,
+    reference: Reference::Area,
     scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,
+    structs: STRUCTS,
+    views: &[],
 };
 
 const OWN: &str = include_str!("../shaders/shadow_map/pcss.wgsl");
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("pcss", source(OWN))]
+    shaders_of("pcss", OWN)
 }
 
 fn create(
@@ -84,6 +87,6 @@ fn create(
             )
         },
         MapAccess::CompareAndDepths,
-        Projection::Fitted,
+        super::map_family::fit::Projection::Fitted,
     )
 }

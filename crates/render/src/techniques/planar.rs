@@ -21,15 +21,19 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Quat, Vec3, Vec4};
-use wgpu::util::DeviceExt;
 
 use crate::RenderError;
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::renderer::{PipelineDesc, stencil_pass, uniform_entry};
+use crate::pass::{
+    PipelineDesc, UniformRing, bind_group_layout, dynamic_uniform_entry, pipeline_layout,
+    stencil_pass,
+};
 use crate::scene_gpu::VERTEX_LAYOUT;
+use crate::shared::SharedStruct;
 use crate::technique::{
-    FrameContext, FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo, VISIBILITY_FORMAT,
+    Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet,
 };
 
 pub const PARAMS: &[ParamSpec] = &[
@@ -50,18 +54,34 @@ pub const PARAMS: &[ParamSpec] = &[
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "planar",
     description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (defined on plane receivers only: visibility 1 elsewhere, scored on plane pixels)",
-    kind: ShadowKind::Hard,
+    reference: Reference::Hard,
     scored: Scored::PlaneReceivers,
     params: PARAMS,
     create,
     shaders,
+    structs: &[PLANAR_STRUCT],
+    views: &[
+        TeachingView {
+            slug: "double-blending",
+            caption: "planar with stencil=off at opacity 0.5: overlapping projected triangles darken again and again",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            sets: &[ViewSet::Value("stencil=off"), ViewSet::Value("opacity=0.5")],
+        },
+        TeachingView {
+            slug: "blend-once",
+            caption: "planar with the stencil (equal, then increment) at opacity 0.5: every shadowed pixel darkened exactly once",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            sets: &[ViewSet::Value("opacity=0.5")],
+        },
+    ],
 };
 
 const OWN: &str = include_str!("../shaders/planar.wgsl");
 
 fn source() -> String {
-    use crate::shaders::*;
-    compose(&[VIEW, VERTEX_FORMAT, SCENE_VERTEX, OWN])
+    crate::shaders::scene_pass(OWN)
 }
 
 fn shaders() -> Vec<(&'static str, String)> {
@@ -77,7 +97,9 @@ pub struct PlanarGpu {
     pub params: [f32; 4],
 }
 
-const UNIFORM_STRIDE: u64 = 256;
+pub const PLANAR_STRUCT: SharedStruct = crate::shared_struct!(PlanarGpu as "Planar" {
+    projection, plane, params
+});
 
 /// The plane `(n, d)` turned so that the light is on its positive side, and the light's height
 /// above it (`f32::INFINITY` for a directional light); None when the light lies in the plane or
@@ -132,10 +154,10 @@ pub fn planar_projection(plane: Vec4, light: Vec4) -> Mat4 {
     }
 }
 
+/// One stencil pass: a light and a receiver, and its slot in the uniform ring.
 struct Pass {
     light: usize,
     receiver: usize,
-    bind_group: wgpu::BindGroup,
 }
 
 pub struct Planar {
@@ -144,8 +166,9 @@ pub struct Planar {
     receiver: wgpu::RenderPipeline,
     shadow: wgpu::RenderPipeline,
     passes: Vec<Pass>,
-    /// Keeps the uniforms the bind groups point into alive.
-    _uniforms: Option<wgpu::Buffer>,
+    uniforms: UniformRing<PlanarGpu>,
+    /// Over `uniforms` (made again when the ring grows).
+    bind_group: wgpu::BindGroup,
 }
 
 fn create(
@@ -153,20 +176,16 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let device = &gpu.device;
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("planar"),
-        entries: &[uniform_entry(
+    let layout = bind_group_layout(
+        gpu,
+        "planar",
+        &[dynamic_uniform_entry::<PlanarGpu>(
             0,
             wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
         )],
-    });
+    );
     let module = gpu.shader("planar", &source());
-    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("planar"),
-        bind_group_layouts: &[Some(&layouts.frame), Some(&layout)],
-        immediate_size: 0,
-    });
+    let pl = pipeline_layout(gpu, "planar", &[Some(&layouts.frame), Some(&layout)]);
     let keep = wgpu::StencilOperation::Keep;
     let face = |compare, pass_op| wgpu::StencilFaceState {
         compare,
@@ -181,35 +200,33 @@ fn create(
                     stencil: wgpu::StencilFaceState,
                     blend: Option<wgpu::BlendState>,
                     write_mask: wgpu::ColorWrites| {
-        crate::renderer::pipeline(
-            device,
-            PipelineDesc {
-                label,
-                layout: &pl,
-                module: &module,
-                vertex,
-                buffers: &[Some(VERTEX_LAYOUT)],
-                primitive: Default::default(), // both faces: the shadow's winding may flip
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: gpu.depth_stencil_format,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(depth),
-                    stencil: wgpu::StencilState {
-                        front: stencil,
-                        back: stencil,
-                        read_mask: 0xff,
-                        write_mask: 0xff,
-                    },
-                    bias: Default::default(),
-                }),
-                fragment,
-                target: wgpu::ColorTargetState {
-                    format: VISIBILITY_FORMAT,
-                    blend,
-                    write_mask,
+        PipelineDesc {
+            label,
+            layout: &pl,
+            module: &module,
+            vertex,
+            buffers: &[Some(VERTEX_LAYOUT)],
+            primitive: Default::default(), // both faces: the shadow's winding may flip
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: gpu.depth_stencil_format,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(depth),
+                stencil: wgpu::StencilState {
+                    front: stencil,
+                    back: stencil,
+                    read_mask: 0xff,
+                    write_mask: 0xff,
                 },
-            },
-        )
+                bias: Default::default(),
+            }),
+            fragment: Some(fragment),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: VISIBILITY_FORMAT,
+                blend,
+                write_mask,
+            })],
+        }
+        .build(gpu)
     };
     let receiver = pipeline(
         "planar receiver",
@@ -249,13 +266,16 @@ fn create(
         }),
         wgpu::ColorWrites::RED,
     );
+    let uniforms = UniformRing::new(gpu, "planar uniforms", 4);
+    let bind_group = gpu.bind_group("planar", &layout, &[uniforms.binding()]);
     Ok(Box::new(Planar {
         opacity: params.float("opacity"),
         layout,
         receiver,
         shadow,
         passes: Vec::new(),
-        _uniforms: None,
+        uniforms,
+        bind_group,
     }))
 }
 
@@ -268,86 +288,62 @@ impl Technique for Planar {
             .enumerate()
             .filter_map(|(i, o)| o.flat_plane().map(|p| (i, p)))
             .collect();
-        let mut entries = Vec::new();
+        let mut uniforms = Vec::new();
+        self.passes.clear();
         for (l, light) in scene.lights.iter().enumerate() {
-            let lv = crate::volumes::LightSource::of(light).to_vec4();
+            let lv = light.homogeneous_ws();
             for &(r, plane) in &receivers {
                 let Some((plane, height)) = orient_to_light(plane, lv) else {
                     continue;
                 };
-                entries.push((
-                    l,
-                    r,
-                    PlanarGpu {
-                        projection: planar_projection(plane, lv).to_cols_array_2d(),
-                        plane: plane.to_array(),
-                        params: [1.0 - self.opacity, height.min(f32::MAX), 0.0, 0.0],
-                    },
-                ));
+                uniforms.push(PlanarGpu {
+                    projection: planar_projection(plane, lv).to_cols_array_2d(),
+                    plane: plane.to_array(),
+                    params: [1.0 - self.opacity, height.min(f32::MAX), 0.0, 0.0],
+                });
+                self.passes.push(Pass {
+                    light: l,
+                    receiver: r,
+                });
             }
         }
-        self.passes.clear();
-        self._uniforms = None;
-        if entries.is_empty() {
-            return Ok(());
+        if self.uniforms.write(ctx.gpu, &uniforms) {
+            self.bind_group = ctx
+                .gpu
+                .bind_group("planar", &self.layout, &[self.uniforms.binding()]);
         }
-        let mut bytes = vec![0u8; entries.len() * UNIFORM_STRIDE as usize];
-        for (k, (_, _, u)) in entries.iter().enumerate() {
-            let at = k * UNIFORM_STRIDE as usize;
-            bytes[at..at + size_of::<PlanarGpu>()].copy_from_slice(bytemuck::bytes_of(u));
-        }
-        let device = &ctx.gpu.device;
-        let buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("planar uniforms"),
-            contents: &bytes,
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        for (k, (l, r, _)) in entries.into_iter().enumerate() {
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("planar"),
-                layout: &self.layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &buf,
-                        offset: k as u64 * UNIFORM_STRIDE,
-                        size: wgpu::BufferSize::new(size_of::<PlanarGpu>() as u64),
-                    }),
-                }],
-            });
-            self.passes.push(Pass {
-                light: l,
-                receiver: r,
-                bind_group,
-            });
-        }
-        self._uniforms = Some(buf);
         Ok(())
     }
 
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         let scene = ctx.scene;
-        for p in &self.passes {
-            let mut pass = stencil_pass(
-                enc,
-                "planar shadow",
-                &ctx.visibility_layers[p.light],
-                ctx.depth_stencil,
-                0,
-            );
-            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-            pass.set_bind_group(1, &p.bind_group, &[]);
-            pass.set_vertex_buffer(0, scene.vertices.slice(..));
-            pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.set_stencil_reference(1);
-            pass.set_pipeline(&self.receiver);
-            pass.draw_indexed(scene.objects[p.receiver].0.clone(), 0, 0..1);
-            pass.set_pipeline(&self.shadow);
-            for (i, (range, _)) in scene.objects.iter().enumerate() {
-                if i != p.receiver {
-                    pass.draw_indexed(range.clone(), 0, 0..1);
+        for (k, p) in self.passes.iter().enumerate() {
+            let s = ctx
+                .profiler
+                .begin(enc, format!("light {}: receiver {}", p.light, p.receiver));
+            {
+                let mut pass = stencil_pass(
+                    enc,
+                    "planar shadow",
+                    &ctx.visibility_layers[p.light],
+                    ctx.depth_stencil,
+                    0,
+                );
+                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(1, &self.bind_group, &[self.uniforms.offset(k)]);
+                pass.set_vertex_buffer(0, scene.vertices.slice(..));
+                pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.set_stencil_reference(1);
+                pass.set_pipeline(&self.receiver);
+                pass.draw_indexed(scene.objects[p.receiver].0.clone(), 0, 0..1);
+                pass.set_pipeline(&self.shadow);
+                for (i, (range, _)) in scene.objects.iter().enumerate() {
+                    if i != p.receiver {
+                        pass.draw_indexed(range.clone(), 0, 0..1);
+                    }
                 }
             }
+            ctx.profiler.end(enc, s);
         }
     }
 }

@@ -5,28 +5,31 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, Projection, source};
+use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, BIAS_ARTIFACTS, STRUCTS, shaders_of, source};
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};
-use crate::technique::{FrameLayouts, Scored, ShadowKind, Technique, TechniqueInfo};
+use crate::frame::FrameLayouts;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &COMMON_PARAMS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "shadow-map",
     description: "shadow map: depth from the light, one depth comparison per pixel (hard shadows)",
-    kind: ShadowKind::Hard,
+    reference: Reference::Hard,
     scored: Scored::Surfaces,
     params: PARAMS,
     create,
     shaders,
+    structs: STRUCTS,
+    views: BIAS_ARTIFACTS,
 };
 
 const OWN: &str = include_str!("../shaders/shadow_map/shadow_map.wgsl");
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("shadow_map", source(OWN))]
+    shaders_of("shadow_map", OWN)
 }
 
 fn create(
@@ -41,6 +44,6 @@ fn create(
         &source(OWN),
         |_, _| Vec4::ZERO,
         MapAccess::Compare,
-        Projection::Fitted,
+        super::map_family::fit::Projection::Fitted,
     )
 }

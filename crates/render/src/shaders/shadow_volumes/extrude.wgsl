@@ -1,6 +1,6 @@
 // Shadow-volume extrusion in a compute shader: the work the lecture gives to a geometry shader
 // fed "triangles with adjacency". One invocation per triangle; the rules are those of
-// `crate::volumes::extrude_cpu` (the CPU reference), line for line.
+// `techniques::shadow_volumes::geometry::extrude_cpu` (the CPU reference), line for line.
 
 struct ExtrudeParams {
     // xyz: light position (w = 1) or direction of travel (w = 0)
@@ -27,32 +27,18 @@ struct DrawCounts {
     cap_first_instance: u32,
 };
 
-const NONE: u32 = 0xffffffffu;
-const TWO_SIDED: u32 = 1u;
-
+// Group 1 is the scene's adjacency (`shaders/common/adjacency.wgsl`, composed before this).
 @group(0) @binding(0) var<uniform> params: ExtrudeParams;
-@group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
-@group(0) @binding(3) var<storage, read> adjacency: array<vec4<u32>>;
-@group(0) @binding(4) var<storage, read_write> sides: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read_write> caps: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read_write> counts: DrawCounts;
+@group(0) @binding(1) var<storage, read_write> sides: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> caps: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> counts: DrawCounts;
 
 fn is_directional() -> bool {
     return params.light.w < 0.5;
 }
 
 fn faces_light(t: u32) -> bool {
-    let v = triangles[t];
-    let a = positions[v.x].xyz;
-    let b = positions[v.y].xyz;
-    let c = positions[v.z].xyz;
-    let n = cross(b - a, c - a);
-    var to_light = -params.light.xyz;
-    if !is_directional() {
-        to_light = params.light.xyz - a;
-    }
-    return dot(n, to_light) > 0.0;
+    return triangle_faces(t, params.light);
 }
 
 fn away(p: vec3<f32>) -> vec3<f32> {

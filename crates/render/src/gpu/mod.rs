@@ -1,8 +1,50 @@
-//! The headless GPU context: adapter selection, device, and read-back helpers.
+//! The headless GPU context: adapter selection and the device, a counting wrapper around the
+//! device's resource creation (so a test can prove a steady-state frame allocates nothing),
+//! and read-back.
+//!
+//! Buffers, textures and bind groups are created through [`Gpu`]'s own `create_*` methods,
+//! never `device.create_*` directly (a source test holds every module to that).
 
-use std::sync::mpsc;
+mod readback;
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Once, mpsc};
+
+use wgpu::util::DeviceExt;
+
+pub use readback::Readback;
 
 use crate::RenderError;
+
+/// How many buffers, textures and bind groups a [`Gpu`] has created so far (never decreases).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Created {
+    pub buffers: u64,
+    pub textures: u64,
+    pub bind_groups: u64,
+}
+
+#[derive(Default)]
+struct Counters {
+    buffers: AtomicU64,
+    textures: AtomicU64,
+    bind_groups: AtomicU64,
+}
+
+/// Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` probes Wayland when
+/// `libwayland-client0` is installed and prints `error: XDG_RUNTIME_DIR is invalid or not
+/// set` twice on a headless machine; `NODEVICE_SELECT=1` before the first Vulkan instance
+/// skips that layer. A headless tool has no use for it (adapters are chosen here).
+fn skip_device_select_layer() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        if std::env::var_os("NODEVICE_SELECT").is_none() {
+            // SAFETY: done once, before any wgpu instance exists, and penumbra's other threads
+            // (rayon workers, the test harness) never write the environment.
+            unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+        }
+    });
+}
 
 /// What the chosen adapter is, for `--verbose` and for every JSON output.
 #[derive(Clone, Debug)]
@@ -26,9 +68,13 @@ pub struct Gpu {
     /// `DEPTH_CLIP_CONTROL`: primitives can skip depth clipping (depth clamp), which shadow
     /// volumes need for vertices at infinity.
     pub unclipped_depth: bool,
+    /// `Rgba16Float` (the visibility layers' format) can be a write-only storage texture:
+    /// compute shaders can write visibility.
+    pub storage_visibility: bool,
     /// The first GPU validation error since the last [`Gpu::check`] (wgpu reports them
     /// asynchronously; by default it would panic).
     errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    counters: Counters,
 }
 
 /// Help printed when no adapter could be found.
@@ -61,6 +107,7 @@ impl Gpu {
             }
             _ => wgpu::Backends::VULKAN | wgpu::Backends::GL,
         };
+        skip_device_select_layer();
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = allowed;
         desc.flags = wgpu::InstanceFlags::empty();
@@ -123,7 +170,13 @@ impl Gpu {
             } else {
                 wgpu::TextureFormat::Depth24PlusStencil8
             };
+        let storage_visibility = adapter
+            .get_texture_format_features(wgpu::TextureFormat::Rgba16Float)
+            .allowed_usages
+            .contains(wgpu::TextureUsages::STORAGE_BINDING);
         Ok(Gpu {
+            storage_visibility,
+            counters: Counters::default(),
             summary: AdapterSummary {
                 backend: backend_name(info.backend),
                 name: info.name.clone(),
@@ -142,6 +195,75 @@ impl Gpu {
             depth_stencil_format,
             errors,
         })
+    }
+
+    pub fn create_buffer(&self, desc: &wgpu::BufferDescriptor) -> wgpu::Buffer {
+        self.counters.buffers.fetch_add(1, Ordering::Relaxed);
+        self.device.create_buffer(desc)
+    }
+
+    /// A buffer holding `contents` from the start.
+    pub fn create_buffer_init(
+        &self,
+        label: &str,
+        contents: &[u8],
+        usage: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
+        self.counters.buffers.fetch_add(1, Ordering::Relaxed);
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+    }
+
+    pub fn create_texture(&self, desc: &wgpu::TextureDescriptor) -> wgpu::Texture {
+        self.counters.textures.fetch_add(1, Ordering::Relaxed);
+        self.device.create_texture(desc)
+    }
+
+    pub fn create_bind_group(&self, desc: &wgpu::BindGroupDescriptor) -> wgpu::BindGroup {
+        self.counters.bind_groups.fetch_add(1, Ordering::Relaxed);
+        self.device.create_bind_group(desc)
+    }
+
+    /// A bind group of `resources` at bindings 0, 1, 2, … of `layout`.
+    pub fn bind_group(
+        &self,
+        label: &str,
+        layout: &wgpu::BindGroupLayout,
+        resources: &[wgpu::BindingResource],
+    ) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = resources
+            .iter()
+            .enumerate()
+            .map(|(i, r)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: r.clone(),
+            })
+            .collect();
+        self.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout,
+            entries: &entries,
+        })
+    }
+
+    /// Everything created so far through this context.
+    pub fn created(&self) -> Created {
+        Created {
+            buffers: self.counters.buffers.load(Ordering::Relaxed),
+            textures: self.counters.textures.load(Ordering::Relaxed),
+            bind_groups: self.counters.bind_groups.load(Ordering::Relaxed),
+        }
+    }
+
+    /// The stride of uniform slots addressed by dynamic offsets: `size` rounded up to the
+    /// device's `min_uniform_buffer_offset_alignment`.
+    pub fn uniform_stride(&self, size: usize) -> u64 {
+        let align = self.device.limits().min_uniform_buffer_offset_alignment as u64;
+        (size as u64).div_ceil(align).max(1) * align
     }
 
     pub fn max_texture_size(&self) -> u32 {
@@ -216,82 +338,3 @@ impl Gpu {
     }
 }
 
-/// A pending copy of one texture layer to the CPU.
-pub struct Readback {
-    buffer: wgpu::Buffer,
-    width: u32,
-    height: u32,
-    bytes_per_pixel: u32,
-    padded_row: u32,
-}
-
-impl Readback {
-    /// Records a copy of mip 0, `layer`, of a colour texture into a mappable buffer.
-    /// Rows are padded to `COPY_BYTES_PER_ROW_ALIGNMENT` (256) in the buffer; [`Readback::finish`]
-    /// strips the padding again.
-    pub fn record(
-        gpu: &Gpu,
-        enc: &mut wgpu::CommandEncoder,
-        texture: &wgpu::Texture,
-        layer: u32,
-    ) -> Readback {
-        let (width, height) = (texture.width(), texture.height());
-        let bytes_per_pixel = texture
-            .format()
-            .block_copy_size(None)
-            .expect("colour formats have a block size");
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (width * bytes_per_pixel).div_ceil(align) * align;
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: padded_row as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d {
-                    x: 0,
-                    y: 0,
-                    z: layer,
-                },
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded_row),
-                    rows_per_image: Some(height),
-                },
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        );
-        Readback {
-            buffer,
-            width,
-            height,
-            bytes_per_pixel,
-            padded_row,
-        }
-    }
-
-    /// Maps the buffer (after the copy was submitted) and returns tightly packed rows,
-    /// row 0 at the top of the image.
-    pub fn finish(self, gpu: &Gpu) -> Result<Vec<u8>, RenderError> {
-        let data = gpu.read_buffer(&self.buffer)?;
-        let row = (self.width * self.bytes_per_pixel) as usize;
-        let mut out = Vec::with_capacity(row * self.height as usize);
-        for y in 0..self.height as usize {
-            let start = y * self.padded_row as usize;
-            out.extend_from_slice(&data[start..start + row]);
-        }
-        Ok(out)
-    }
-}

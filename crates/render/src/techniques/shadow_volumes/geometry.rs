@@ -1,7 +1,8 @@
-//! Shadow-volume geometry (TECHNIQUES.md §3), shared by the CPU reference path and the GPU
-//! compute path of `shadow-volumes`, which follow the same rules line for line:
+//! Shadow-volume geometry (TECHNIQUES.md §3), pure CPU and unit-tested: the CPU reference
+//! extrusion (the GPU compute path, `shaders/shadow_volumes/extrude.wgsl`, follows the same
+//! rules line for line), the camera's count and the near-clip test of `method=auto`:
 //!
-//! - Every object is welded and given half-edge adjacency ([`HalfEdgeMesh`]). A **closed**
+//! - Every object is welded and given half-edge adjacency (`crate::silhouette::AdjacencyMesh`). A **closed**
 //!   object (every edge has exactly two faces that agree on orientation) casts from its
 //!   triangles that face *away* from the light (the "dark cap" choice): a ray from a lit
 //!   point that enters a solid enters through such a face, so their volumes are the object's
@@ -33,125 +34,9 @@
 //! triangles between it and the light: never negative, so the non-zero rule is exact.
 
 use glam::{Mat4, Vec3, Vec4};
-use penumbra_scene::halfedge::NONE;
 use penumbra_scene::mesh::ray_triangle;
-use penumbra_scene::{Aabb, HalfEdgeMesh, Light, LightKind, Scene};
 
-/// Flag in a triangle's fourth word: the object is open, every triangle casts.
-pub const TWO_SIDED: u32 = 1;
-
-/// One object of a [`VolumeMesh`].
-#[derive(Clone, Debug)]
-pub struct VolumeObject {
-    pub name: String,
-    /// Closed 2-manifold: casts from its light-facing triangles only.
-    pub closed: bool,
-    pub triangles: std::ops::Range<u32>,
-    pub bounds_ws: Aabb,
-}
-
-/// The whole scene as the extrusion reads it: welded world-space vertices, triangles over
-/// them (`[a, b, c, flags]`) and, per triangle, the triangle across each edge (`[n0, n1, n2,
-/// 0]`, [`NONE`] where there is none). Laid out as the compute shader's storage buffers.
-#[derive(Clone, Debug, Default)]
-pub struct VolumeMesh {
-    pub positions: Vec<[f32; 4]>,
-    pub triangles: Vec<[u32; 4]>,
-    pub adjacency: Vec<[u32; 4]>,
-    pub objects: Vec<VolumeObject>,
-}
-
-impl VolumeMesh {
-    pub fn build(scene: &Scene) -> VolumeMesh {
-        let mut m = VolumeMesh::default();
-        for o in &scene.objects {
-            let he = HalfEdgeMesh::from_mesh(&o.mesh);
-            let closed = he.report.is_closed_manifold();
-            let vbase = m.positions.len() as u32;
-            let tbase = m.triangles.len() as u32;
-            m.positions.extend(
-                he.positions
-                    .iter()
-                    .map(|p| o.transform.transform_point3(*p).extend(1.0).to_array()),
-            );
-            let flags = if closed { 0 } else { TWO_SIDED };
-            m.triangles.extend(
-                he.triangles
-                    .iter()
-                    .map(|t| [t[0] + vbase, t[1] + vbase, t[2] + vbase, flags]),
-            );
-            m.adjacency.extend(he.triangle_adjacency().iter().map(|n| {
-                let g = |x: u32| if x == NONE { NONE } else { x + tbase };
-                [g(n[0]), g(n[1]), g(n[2]), 0]
-            }));
-            m.objects.push(VolumeObject {
-                name: o.name.clone(),
-                closed,
-                triangles: tbase..m.triangles.len() as u32,
-                bounds_ws: o.bounds_ws(),
-            });
-        }
-        m
-    }
-
-    pub fn triangle_count(&self) -> usize {
-        self.triangles.len()
-    }
-
-    fn corners(&self, t: usize) -> [Vec3; 3] {
-        let v = self.triangles[t];
-        [0, 1, 2].map(|k| Vec4::from_array(self.positions[v[k] as usize]).truncate())
-    }
-}
-
-/// The light as the extrusion sees it: a position (point and spot lights: a spot's cone
-/// bounds its light, not its shadows) or a direction of travel.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum LightSource {
-    Point(Vec3),
-    Directional(Vec3),
-}
-
-impl LightSource {
-    pub fn of(light: &Light) -> LightSource {
-        match light.kind {
-            LightKind::Directional => LightSource::Directional(light.direction_ws.normalize()),
-            LightKind::Point | LightKind::Spot => LightSource::Point(light.position_ws),
-        }
-    }
-    /// `xyz`: position or direction; `w`: 1 for a point, 0 for a direction (the GPU's form).
-    pub fn to_vec4(self) -> Vec4 {
-        match self {
-            LightSource::Point(p) => p.extend(1.0),
-            LightSource::Directional(d) => d.extend(0.0),
-        }
-    }
-    /// Does triangle `[a, b, c]` (counter-clockwise from its front) face the light?
-    pub fn faces(self, [a, b, c]: [Vec3; 3]) -> bool {
-        let n = (b - a).cross(c - a);
-        let to_light = match self {
-            LightSource::Point(l) => l - a,
-            LightSource::Directional(d) => -d,
-        };
-        n.dot(to_light) > 0.0
-    }
-    fn away(self, p: Vec3) -> Vec3 {
-        match self {
-            LightSource::Point(l) => p - l,
-            LightSource::Directional(d) => d,
-        }
-    }
-    /// The near vertex: `p` moved away from the light along its ray.
-    fn near(self, p: Vec3, nudge: &Nudge) -> [f32; 4] {
-        (p + self.away(p).normalize_or_zero() * nudge.at(p))
-            .extend(1.0)
-            .to_array()
-    }
-    /// `p` projected to infinity away from the light (homogeneous, w = 0).
-    fn far(self, p: Vec3) -> [f32; 4] {
-        self.away(p).extend(0.0).to_array()
-    }
-}
+use crate::silhouette::{AdjacencyMesh, LightSource, TWO_SIDED, silhouettes};
 
 /// How far a near vertex moves away from the light: `max(min, per_dist2 · |p − eye|²)`.
 /// Depth resolution of a perspective depth buffer at distance z is about
@@ -192,53 +77,9 @@ pub struct Extrusion {
     pub silhouette_edges: usize,
 }
 
-/// One casting triangle: its index, whether it was turned to face the light (a back-facing
-/// triangle: every casting triangle of a closed object, the unlit ones of an open object), and
-/// which of its edges (in the turned order) are silhouettes (bit k: edge k → k + 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Casting {
-    pub triangle: u32,
-    pub flipped: bool,
-    pub silhouettes: u8,
-}
-
-/// The silhouette search on its own: which triangles cast, and which of their edges have a
-/// neighbour facing the other way, or none.
-pub fn silhouettes(mesh: &VolumeMesh, light: LightSource) -> Vec<Casting> {
-    let lit: Vec<bool> = (0..mesh.triangle_count())
-        .map(|t| light.faces(mesh.corners(t)))
-        .collect();
-    let mut out = Vec::new();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let two_sided = tri[3] & TWO_SIDED != 0;
-        if lit[t] && !two_sided {
-            continue;
-        }
-        let adj = mesh.adjacency[t];
-        // Turned to face the light, a triangle's edges (and their neighbours) run the other way.
-        let nb = if lit[t] {
-            [adj[0], adj[1], adj[2]]
-        } else {
-            [adj[2], adj[1], adj[0]]
-        };
-        let mut mask = 0u8;
-        for (k, &m) in nb.iter().enumerate() {
-            if m == NONE || lit[m as usize] != lit[t] {
-                mask |= 1 << k;
-            }
-        }
-        out.push(Casting {
-            triangle: t as u32,
-            flipped: !lit[t],
-            silhouettes: mask,
-        });
-    }
-    out
-}
-
 /// The CPU reference extrusion. `shaders/shadow_volumes/extrude.wgsl` does the same per
 /// triangle on the GPU.
-pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: &Nudge) -> Extrusion {
+pub fn extrude_cpu(mesh: &AdjacencyMesh, light: LightSource, nudge: &Nudge) -> Extrusion {
     let mut out = Extrusion::default();
     for c in silhouettes(mesh, light) {
         let tri = mesh.triangles[c.triangle as usize];
@@ -254,19 +95,19 @@ pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: &Nudge) -> Extr
             }
             out.silhouette_edges += 1;
             let (a, b) = (p[k], p[(k + 1) % 3]);
-            let (an, bn) = (light.near(a, nudge), light.near(b, nudge));
+            let (an, bn) = (near(light, a, nudge), near(light, b, nudge));
             match light {
                 LightSource::Point(_) => {
-                    let (af, bf) = (light.far(a), light.far(b));
+                    let (af, bf) = (far(light, a), far(light, b));
                     out.sides.extend([bn, an, af, bn, af, bf]);
                 }
-                LightSource::Directional(_) => out.sides.extend([bn, an, light.far(a)]),
+                LightSource::Directional(_) => out.sides.extend([bn, an, far(light, a)]),
             }
         }
-        let n = p.map(|x| light.near(x, nudge));
+        let n = p.map(|x| near(light, x, nudge));
         out.caps.extend(n);
         if let LightSource::Point(_) = light {
-            let f = p.map(|x| light.far(x));
+            let f = p.map(|x| far(light, x));
             out.caps.extend([f[0], f[2], f[1]]);
         }
     }
@@ -275,7 +116,7 @@ pub fn extrude_cpu(mesh: &VolumeMesh, light: LightSource, nudge: &Nudge) -> Extr
 
 /// How many volumes contain `eye`: the casting triangles (see the module notes) crossed on the
 /// way from the eye to the light (z-pass starts its stencil there).
-pub fn camera_count(mesh: &VolumeMesh, light: LightSource, eye: Vec3) -> u32 {
+pub fn camera_count(mesh: &AdjacencyMesh, light: LightSource, eye: Vec3) -> u32 {
     let (dir, tmax) = match light {
         LightSource::Point(l) => (l - eye, 1.0),
         LightSource::Directional(d) => (-d, f32::INFINITY),
@@ -305,7 +146,7 @@ pub fn near_rectangle(inv_view_proj: Mat4) -> [Vec3; 4] {
 /// the light. Conservative (separating axes: the box's, and the hull's face planes taken
 /// from every triple of its points): `true` may be a false alarm, `false` never is.
 pub fn near_clip_may_be_shadowed(
-    mesh: &VolumeMesh,
+    mesh: &AdjacencyMesh,
     light: LightSource,
     eye: Vec3,
     near: [Vec3; 4],
@@ -361,10 +202,22 @@ pub fn near_clip_may_be_shadowed(
     })
 }
 
+/// The near vertex: `p` moved away from the light along its ray.
+fn near(light: LightSource, p: Vec3, nudge: &Nudge) -> [f32; 4] {
+    (p + light.away(p).normalize_or_zero() * nudge.at(p))
+        .extend(1.0)
+        .to_array()
+}
+
+/// `p` projected to infinity away from the light (homogeneous, w = 0).
+fn far(light: LightSource, p: Vec3) -> [f32; 4] {
+    light.away(p).extend(0.0).to_array()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use penumbra_scene::{Mesh, Object};
+    use penumbra_scene::{Mesh, Object, Scene};
     use std::sync::Arc;
 
     fn object(name: &str, mesh: Mesh, at: Vec3) -> Object {
@@ -401,7 +254,7 @@ mod tests {
             Mesh::cuboid(Vec3::ONE, 1),
             Vec3::new(0.0, 0.5, 0.0),
         )]);
-        let m = VolumeMesh::build(&s);
+        let m = AdjacencyMesh::build(&s);
         assert!(m.objects[0].closed);
         let light = LightSource::Point(Vec3::new(0.0, 5.0, 0.0));
         let e = extrude_cpu(&m, light, &Nudge::NONE);
@@ -442,7 +295,7 @@ mod tests {
     fn an_open_plane_is_two_sided_and_counts_once_from_either_side() {
         // A single quad with the light below it: it still casts (two-sided), upwards.
         let s = scene(vec![object("plane", Mesh::plane(2.0, 2.0, 2), Vec3::ZERO)]);
-        let m = VolumeMesh::build(&s);
+        let m = AdjacencyMesh::build(&s);
         assert!(!m.objects[0].closed);
         for ly in [3.0, -3.0] {
             let light = LightSource::Point(Vec3::new(0.1, ly, 0.2));
@@ -464,7 +317,7 @@ mod tests {
             object("a", Mesh::cuboid(Vec3::ONE, 1), Vec3::new(0.0, 2.0, 0.0)),
             object("b", Mesh::cuboid(Vec3::ONE, 1), Vec3::new(0.0, 4.0, 0.0)),
         ]);
-        let m = VolumeMesh::build(&s);
+        let m = AdjacencyMesh::build(&s);
         let sun = LightSource::Directional(Vec3::new(0.0, -1.0, 0.0));
         assert_eq!(camera_count(&m, sun, Vec3::new(0.1, 0.0, 0.3)), 2);
         assert_eq!(camera_count(&m, sun, Vec3::new(0.1, 3.0, 0.3)), 1);
@@ -483,7 +336,7 @@ mod tests {
             Mesh::cuboid(Vec3::ONE, 1),
             Vec3::new(0.0, 2.0, 0.0),
         )]);
-        let m = VolumeMesh::build(&s);
+        let m = AdjacencyMesh::build(&s);
         let light = LightSource::Point(Vec3::new(0.0, 5.0, 0.0));
         let rect = |c: Vec3| {
             [(-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)]

@@ -1,0 +1,283 @@
+//! `penumbra bench reference`: speed of the CPU reference in shadow rays per second, and the
+//! size of its BVH, on the default scene and the Stanford bunny.
+//! `penumbra bench volumes`: the cost of `shadow-volumes` per light (silhouettes, extrusion on
+//! the CPU and on the GPU, the stencil pass), on the bunny.
+//! [`frame_loop`]: a steady-state loop of frames without read-back (`render --frames`).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Result;
+use penumbra_reference::{Area, Hard, Surfaces, Tracer, trace_frame};
+use penumbra_render::techniques::shadow_volumes;
+use penumbra_render::techniques::shadow_volumes::geometry::{Extrusion, Nudge, extrude_cpu};
+use penumbra_render::silhouette::{AdjacencyMesh, LightSource, silhouettes};
+use penumbra_render::{Created, FrameRequest, Gpu, Renderer, SceneGpu, Technique, View};
+use serde::Serialize;
+use penumbra_scene::Scene;
+use serde_json::{Value, json};
+
+use crate::given::GivenVisibility;
+
+/// The bunny scene, when `../shared/models/stanford-bunny.obj` can be found (beside the
+/// current directory's repository, or beside the one this binary was built from).
+pub fn bunny_scene_path() -> Option<PathBuf> {
+    let candidates = [
+        PathBuf::from("examples/bunny.toml"),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/bunny.toml"),
+    ];
+    candidates.into_iter().find(|p| {
+        p.exists()
+            && p.parent()
+                .map(|d| d.join("../../shared/models/stanford-bunny.obj").exists())
+                .unwrap_or(false)
+    })
+}
+
+pub struct BenchRow {
+    pub scene: String,
+    pub triangles: usize,
+    pub build_ms: f64,
+    pub bvh_mb: f64,
+    pub hard_mrays: f64,
+    pub area_mrays: f64,
+}
+
+/// Renders the scene's G-buffer once, then times hard and area tracing over it (best of
+/// `repeats`).
+pub fn bench_scene(
+    gpu: &Gpu,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    samples: u32,
+    repeats: u32,
+) -> Result<BenchRow> {
+    let mut renderer = Renderer::new(gpu);
+    let sg = SceneGpu::new(gpu, scene);
+    let view = View::of_scene(scene, width, height);
+    let mut lit = GivenVisibility::lit((width * height) as usize, scene.lights.len());
+    let frame = renderer.render(gpu, &sg, &view, &mut lit, &FrameRequest::EVERYTHING)?;
+    let tris = scene.triangles_ws();
+    let start = Instant::now();
+    let tracer = Tracer::new(&tris);
+    let build_ms = start.elapsed().as_secs_f64() * 1e3;
+    let surfaces = Surfaces {
+        width: width as usize,
+        positions: &frame.position,
+        normals: &frame.normal,
+    };
+    let lights = &scene.lights;
+    let best = |trace: &dyn Fn() -> u64| {
+        let mut best = 0.0f64;
+        for _ in 0..repeats.max(1) {
+            let s = Instant::now();
+            let rays = trace();
+            best = best.max(rays as f64 / s.elapsed().as_secs_f64() * 1e-6);
+        }
+        best
+    };
+    let hard_mrays = best(&|| trace_frame(&tracer, surfaces, &Hard { lights }, &|| {}).1);
+    let area = Area {
+        lights,
+        samples,
+        seed: 1,
+    };
+    let area_mrays = best(&|| trace_frame(&tracer, surfaces, &area, &|| {}).1);
+    Ok(BenchRow {
+        scene: scene.name.clone(),
+        triangles: tris.len(),
+        build_ms,
+        bvh_mb: tracer.memory_bytes() as f64 / (1024.0 * 1024.0),
+        hard_mrays,
+        area_mrays,
+    })
+}
+
+impl BenchRow {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "scene": self.scene,
+            "triangles": self.triangles,
+            "bvh_build_ms": self.build_ms,
+            "bvh_mb": self.bvh_mb,
+            "hard_mrays_per_s": self.hard_mrays,
+            "area_mrays_per_s": self.area_mrays,
+        })
+    }
+}
+
+/// One light's figures from `penumbra bench volumes`.
+pub struct VolumeBenchRow {
+    pub light: usize,
+    pub light_kind: &'static str,
+    pub method: String,
+    pub casting_triangles: usize,
+    pub silhouette_edges: usize,
+    pub volume_triangles: usize,
+    /// Median CPU times: the silhouette search alone, and search plus extrusion.
+    pub cpu_silhouette_ms: f64,
+    pub cpu_extrusion_ms: f64,
+    /// Median GPU times (timestamps): the compute extrusion, and the stencil pass.
+    pub gpu_extrusion_ms: Option<f64>,
+    pub stencil_ms: Option<f64>,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// `shadow-volumes` on one scene, per light: the CPU silhouette search and extrusion (timed
+/// here, `frames` times), the GPU extrusion and the stencil pass (the technique's timestamps
+/// over `frames` rendered frames with `extrusion=gpu`). Medians.
+pub fn bench_volumes(
+    gpu: &Gpu,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+    frames: u32,
+    sets: &[String],
+) -> Result<Vec<VolumeBenchRow>> {
+    let mut renderer = Renderer::new(gpu);
+    let sg = SceneGpu::new(gpu, scene);
+    let view = View::of_scene(scene, width, height);
+    let info = &shadow_volumes::INFO;
+    let mut sets = sets.to_vec();
+    sets.push("extrusion=gpu".into());
+    let params = info.params_from(&sets)?;
+    let mut t = info.build(gpu, &renderer.layouts, &params)?;
+    let mut stages: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    // warm-up: pipelines, buffers
+    renderer.render(gpu, &sg, &view, t.as_mut(), &FrameRequest::TIMED)?;
+    for _ in 0..frames.max(1) {
+        let f = renderer.render(gpu, &sg, &view, t.as_mut(), &FrameRequest::TIMED)?;
+        for s in f.stages {
+            if let Some(ms) = s.gpu_ms {
+                stages.entry(s.name).or_default().push(ms);
+            }
+        }
+    }
+    let mesh = AdjacencyMesh::build(scene);
+    let (near, _) = scene.camera.clip_planes(&sg.bounds_ws);
+    let nudge = Nudge::for_camera(
+        scene.camera.position_ws,
+        near,
+        sg.bounds_ws.extent().length(),
+    );
+    let mut rows = Vec::new();
+    for (l, light) in scene.lights.iter().enumerate() {
+        let src = LightSource::of(light);
+        let (mut sil_ms, mut ext_ms) = (Vec::new(), Vec::new());
+        let (mut casting, mut extrusion) = (0, Default::default());
+        for _ in 0..frames.max(1) {
+            let s = Instant::now();
+            casting = silhouettes(&mesh, src).len();
+            sil_ms.push(s.elapsed().as_secs_f64() * 1e3);
+            let s = Instant::now();
+            extrusion = extrude_cpu(&mesh, src, &nudge);
+            ext_ms.push(s.elapsed().as_secs_f64() * 1e3);
+        }
+        let extrusion: Extrusion = extrusion;
+        let find = |prefix: &str| {
+            stages
+                .iter()
+                .find(|(k, _)| k.starts_with(prefix))
+                .map(|(k, v)| (k.clone(), median(v.clone())))
+        };
+        let gpu_extrusion_ms = find(&format!("light {l}: extrusion")).and_then(|(_, m)| m);
+        let stencil = find(&format!("light {l}: stencil pass"));
+        let method = stencil
+            .as_ref()
+            .and_then(|(k, _)| k.split('(').nth(1))
+            .map(|m| m.trim_end_matches(')').to_string())
+            .unwrap_or_else(|| "?".into());
+        rows.push(VolumeBenchRow {
+            light: l,
+            light_kind: light.kind.name(),
+            method,
+            casting_triangles: casting,
+            silhouette_edges: extrusion.silhouette_edges,
+            volume_triangles: (extrusion.sides.len() + extrusion.caps.len()) / 3,
+            cpu_silhouette_ms: median(sil_ms).unwrap_or(0.0),
+            cpu_extrusion_ms: median(ext_ms).unwrap_or(0.0),
+            gpu_extrusion_ms,
+            stencil_ms: stencil.and_then(|(_, m)| m),
+        });
+    }
+    Ok(rows)
+}
+
+impl VolumeBenchRow {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "light": self.light,
+            "light_kind": self.light_kind,
+            "method": self.method,
+            "casting_triangles": self.casting_triangles,
+            "silhouette_edges": self.silhouette_edges,
+            "volume_triangles": self.volume_triangles,
+            "cpu_silhouette_ms": self.cpu_silhouette_ms,
+            "cpu_silhouette_and_extrusion_ms": self.cpu_extrusion_ms,
+            "gpu_extrusion_ms": self.gpu_extrusion_ms,
+            "stencil_pass_ms": self.stencil_ms,
+        })
+    }
+}
+
+/// What a steady-state loop measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct LoopStats {
+    pub frames: u32,
+    /// Medians over the loop's frames.
+    pub wall_ms: f64,
+    pub gpu_ms: Option<f64>,
+    /// Buffers, textures and bind groups created after the first frame.
+    pub created_after_first: CreatedJson,
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct CreatedJson {
+    pub buffers: u64,
+    pub textures: u64,
+    pub bind_groups: u64,
+}
+
+fn since(a: Created, b: Created) -> CreatedJson {
+    CreatedJson {
+        buffers: b.buffers - a.buffers,
+        textures: b.textures - a.textures,
+        bind_groups: b.bind_groups - a.bind_groups,
+    }
+}
+
+
+/// `frames` frames without read-back, each timed (wall time to the GPU's end, GPU time of the
+/// whole frame from timestamps), after one untimed first frame.
+pub fn frame_loop(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    scene: &SceneGpu,
+    view: &View,
+    technique: &mut dyn Technique,
+    frames: u32,
+) -> Result<LoopStats> {
+    renderer.render(gpu, scene, view, technique, &FrameRequest::TIMED)?;
+    let before = gpu.created();
+    let (mut wall, mut gpu_ms) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        let f = renderer.render(gpu, scene, view, technique, &FrameRequest::TIMED)?;
+        wall.push(f.wall_ms);
+        gpu_ms.extend(f.frame_gpu_ms);
+    }
+    Ok(LoopStats {
+        frames,
+        wall_ms: median(wall).unwrap_or(0.0),
+        gpu_ms: median(gpu_ms),
+        created_after_first: since(before, gpu.created()),
+    })
+}
+

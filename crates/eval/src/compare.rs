@@ -1,0 +1,212 @@
+//! `compare`: techniques run in one session and scored per layer, as result rows (JSON) and
+//! files (each technique's image, heat map and dump; the references beside them).
+
+use std::path::Path;
+
+use anyhow::{Result, bail};
+use penumbra_metrics::score::VisibilityScore;
+use penumbra_metrics::{write_npy_f32, write_png_rgba8};
+use penumbra_render::{Params, Reference, TechniqueInfo};
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::output::{StageRow, create_dir, params_json, stage_rows, write_dump};
+use crate::progress::bar;
+use crate::session::{SEED, Session, TechniqueRun};
+
+/// Splits `--set` values among the selected techniques: each key goes to the techniques that
+/// declare it; a key none of them declares is an error that lists the valid keys.
+pub fn split_sets(techniques: &[&'static TechniqueInfo], sets: &[String]) -> Result<Vec<Params>> {
+    let key_of = |s: &str| s.split_once('=').map(|(k, _)| k.trim().to_string());
+    for s in sets {
+        let Some(key) = key_of(s) else {
+            bail!("--set {s}: expected key=value");
+        };
+        if !techniques.iter().any(|t| t.has_param(&key)) {
+            let mut valid: Vec<&str> = techniques
+                .iter()
+                .flat_map(|t| t.params.iter().map(|p| p.name))
+                .collect();
+            valid.sort();
+            valid.dedup();
+            let names: Vec<&str> = techniques.iter().map(|t| t.name).collect();
+            bail!(
+                "--set {s}: technique {} has no parameter \"{key}\"; valid: {}",
+                names.join(", "),
+                if valid.is_empty() {
+                    "(none)".to_string()
+                } else {
+                    valid.join(", ")
+                }
+            );
+        }
+    }
+    techniques
+        .iter()
+        .map(|t| {
+            let mine: Vec<String> = sets
+                .iter()
+                .filter(|s| key_of(s).is_some_and(|k| t.has_param(&k)))
+                .cloned()
+                .collect();
+            Ok(t.params_from(&mine)?)
+        })
+        .collect()
+}
+
+/// Runs every technique (with its share of `sets`) in the session, with a progress bar.
+pub fn run_all(
+    session: &mut Session,
+    techniques: &[&'static TechniqueInfo],
+    sets: &[String],
+) -> Result<Vec<TechniqueRun>> {
+    let params = split_sets(techniques, sets)?;
+    let pb = bar(techniques.len() as u64, "rendering techniques");
+    let mut runs = Vec::new();
+    for (info, p) in techniques.iter().zip(params) {
+        pb.set_message(format!("rendering {}", info.name));
+        runs.push(session.run(info, p)?);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    Ok(runs)
+}
+
+/// One result: a technique's scores on one layer (a light's, or the ambient layer).
+#[derive(Clone, Debug, Serialize)]
+pub struct ResultRow {
+    pub technique: &'static str,
+    /// hard, soft or ambient.
+    pub kind: &'static str,
+    /// The reference scored against: hard, area or ao.
+    pub reference: &'static str,
+    /// `light` or `ambient`.
+    pub layer: &'static str,
+    /// The light's index (light layers only).
+    pub light: Option<usize>,
+    pub light_kind: Option<&'static str>,
+    pub scored_pixels: &'static str,
+    pub params: Value,
+    #[serde(flatten)]
+    pub score: VisibilityScore,
+    pub flip_mean: f64,
+    pub wall_ms: f64,
+    pub gpu_ms: Option<f64>,
+    pub stages: Vec<StageRow>,
+}
+
+/// The result rows of one run: one per light, or one for the ambient layer.
+pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
+    let ambient = run.info.reference.is_ambient();
+    run.scores
+        .iter()
+        .enumerate()
+        .map(|(l, s)| ResultRow {
+            technique: run.info.name,
+            kind: run.info.kind(),
+            reference: run.info.reference.name(),
+            layer: if ambient { "ambient" } else { "light" },
+            light: (!ambient).then_some(l),
+            light_kind: (!ambient).then(|| session.scene.lights[l].kind.name()),
+            scored_pixels: run.info.scored.describe(),
+            params: params_json(&run.params),
+            score: *s,
+            flip_mean: run.flip_mean,
+            wall_ms: run.wall_ms,
+            gpu_ms: run.gpu_ms,
+            stages: stage_rows(&run.frame.stages),
+        })
+        .collect()
+}
+
+/// How the session defined ambient occlusion.
+#[derive(Clone, Debug, Serialize)]
+pub struct AoJson {
+    pub radius: f32,
+    pub falloff: &'static str,
+    pub samples: u32,
+}
+
+/// One traced reference's cost.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReferenceJson {
+    pub reference: &'static str,
+    pub ms: f64,
+    pub rays: u64,
+}
+
+/// The whole of `compare`'s JSON.
+#[derive(Clone, Debug, Serialize)]
+pub struct CompareJson {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub backend: String,
+    pub adapter: String,
+    pub lights: usize,
+    pub samples: u32,
+    pub seed: u64,
+    pub ray_epsilon: f32,
+    pub ao: AoJson,
+    /// Time and rays of every reference traced (sums in `reference_ms`, `reference_rays`).
+    pub references: Vec<ReferenceJson>,
+    pub reference_ms: f64,
+    pub reference_rays: u64,
+    pub results: Vec<ResultRow>,
+}
+
+pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
+    let mut references: Vec<ReferenceJson> = session
+        .traced()
+        .map(|(r, t)| ReferenceJson {
+            reference: r.name(),
+            ms: t.ms,
+            rays: t.rays,
+        })
+        .collect();
+    references.sort_by_key(|r| r.reference);
+    CompareJson {
+        scene: session.scene.name.clone(),
+        width: session.opts.width,
+        height: session.opts.height,
+        backend: session.gpu.summary.backend.clone(),
+        adapter: session.gpu.summary.name.clone(),
+        lights: session.scene.lights.len(),
+        samples: session.opts.samples,
+        seed: SEED,
+        ray_epsilon: session.tracer.epsilon,
+        ao: AoJson {
+            radius: session.falloff.max_distance(),
+            falloff: session.falloff.name(),
+            samples: session.opts.ao.samples,
+        },
+        reference_ms: references.iter().map(|r| r.ms).sum(),
+        reference_rays: references.iter().map(|r| r.rays).sum(),
+        references,
+        results: runs.iter().flat_map(|r| rows(session, r)).collect(),
+    }
+}
+
+/// Writes every reference (`reference_<name>.npy` and `.png`: hard and area H×W×L, ao H×W)
+/// and every technique's image, heat map and dump into `dir/<technique>/`.
+pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Result<()> {
+    create_dir(dir)?;
+    let (w, h) = (session.opts.width, session.opts.height);
+    let lights = session.scene.lights.len() as u64;
+    for r in [Reference::Hard, Reference::Area, Reference::Ao] {
+        let shape: Vec<u64> = match r {
+            Reference::Ao => vec![h as u64, w as u64],
+            _ => vec![h as u64, w as u64, lights],
+        };
+        let t = session.reference(r)?;
+        let name = r.name();
+        write_npy_f32(&dir.join(format!("reference_{name}.npy")), &shape, &t.values)?;
+        write_png_rgba8(&dir.join(format!("reference_{name}.png")), w, h, &t.image)?;
+    }
+    for r in runs {
+        let sub = dir.join(r.info.name);
+        write_dump(&sub, &r.frame)?;
+        write_png_rgba8(&sub.join("heatmap.png"), w, h, &r.heat_map)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,21 @@
+//! penumbra's evaluation, shared by every command that scores a technique (`compare`,
+//! `report`, `tune`, `shimmer`, the benchmarks) and by the tests:
+//!
+//! - [`session`]: one [`Session`] per scene and view draws the G-buffer once, builds the BVH
+//!   once and traces each reference (hard, area, ambient occlusion) once, when first needed,
+//!   then scores any number of technique runs against them;
+//! - [`compare`]: runs scored per layer as result rows ([`compare::ResultRow`], serialisable)
+//!   and the files beside them; [`tune`], [`shimmer`], [`bench`], [`report`] build on it;
+//! - [`given`]: visibility given from outside (the references lit by the same lighting pass).
+
+pub mod bench;
+pub mod compare;
+pub mod given;
+pub mod output;
+pub mod progress;
+pub mod report;
+pub mod session;
+pub mod shimmer;
+pub mod tune;
+
+pub use session::{AoSettings, SEED, Session, SessionOptions, TechniqueRun, Traced};

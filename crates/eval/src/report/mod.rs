@@ -1,0 +1,211 @@
+//! `penumbra report`: every technique scored on each scene, with what each technique declares
+//! it can teach (its `TeachingView`s: artifacts provoked on purpose, views from inside, shimmer
+//! on a camera path), as one offline HTML page with its images beside it. No technique is
+//! named here: the registry's declarations decide what is shown.
+
+mod html;
+mod svg;
+
+use std::path::Path;
+
+use anyhow::{Result, anyhow};
+use penumbra_metrics::score::{VisibilityScore, mean_over_lights};
+use penumbra_metrics::write_png_rgba8;
+use penumbra_render::{
+    Params, REGISTRY, TeachingView, TechniqueInfo, ViewSection, ViewSet,
+};
+use penumbra_scene::LightKind;
+use serde_json::{Value, json};
+
+use crate::compare::{CompareJson, compare_json, run_all, write_dir};
+use crate::output::{params_json, write_dump};
+use crate::session::{Session, TechniqueRun};
+use crate::shimmer::{ShimmerResult, shimmer};
+use crate::tune::{TuneResult, tune};
+
+pub use html::write_index;
+
+/// Frames of the camera path of the shimmer views.
+pub const SHIMMER_FRAMES: u32 = 60;
+
+/// What the page shows of one technique run (the frames themselves are written to files).
+pub struct RunSummary {
+    pub info: &'static TechniqueInfo,
+    pub params: Params,
+    pub scores: Vec<VisibilityScore>,
+    pub flip_mean: f64,
+    pub wall_ms: f64,
+    pub gpu_ms: Option<f64>,
+}
+
+impl RunSummary {
+    fn of(run: &TechniqueRun) -> RunSummary {
+        RunSummary {
+            info: run.info,
+            params: run.params.clone(),
+            scores: run.scores.clone(),
+            flip_mean: run.flip_mean,
+            wall_ms: run.wall_ms,
+            gpu_ms: run.gpu_ms,
+        }
+    }
+}
+
+/// A teaching view as run.
+pub struct ViewRun {
+    pub view: &'static TeachingView,
+    pub run: RunSummary,
+}
+
+/// Everything the report shows for one scene; its files are in `out/<dir>/`.
+pub struct SceneReport {
+    pub dir: String,
+    pub json: CompareJson,
+    pub triangles: usize,
+    pub runs: Vec<RunSummary>,
+    pub tunes: Vec<TuneResult>,
+    pub views: Vec<ViewRun>,
+    pub shimmer: Vec<(&'static TeachingView, ShimmerResult)>,
+}
+
+/// A folder name for a scene (its name, made safe for a path).
+pub fn scene_dir(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() { "scene".into() } else { s }
+}
+
+/// A view's parameters: the tuned biases first where it starts from them, then its own sets.
+fn view_params(
+    info: &TechniqueInfo,
+    view: &TeachingView,
+    tuned: Option<&TuneResult>,
+) -> Result<Params> {
+    let mut sets = Vec::new();
+    let tuned_value = |k: &str| -> Result<f32> {
+        let t = tuned.ok_or_else(|| anyhow!("view {} needs tuned biases", view.slug))?;
+        Ok(t.best_params.float(k))
+    };
+    if view.from_tuned {
+        for k in crate::tune::TUNED {
+            sets.push(format!("{k}={}", tuned_value(k)?));
+        }
+    }
+    for s in view.sets {
+        sets.push(match s {
+            ViewSet::Value(kv) => kv.to_string(),
+            ViewSet::TunedTimes(k, f) => format!("{k}={}", f * tuned_value(k)?),
+        });
+    }
+    Ok(info.params_from(&sets)?)
+}
+
+/// The artifact and inside views of one technique: run, dumped (and heat-mapped) into
+/// `dir/artifacts/<slug>` or `dir/views/<slug>`.
+fn run_views(
+    session: &mut Session,
+    info: &'static TechniqueInfo,
+    tuned: Option<&TuneResult>,
+    dir: &Path,
+) -> Result<Vec<ViewRun>> {
+    let mut out = Vec::new();
+    for view in info.views {
+        let folder = match view.section {
+            ViewSection::Artifact => "artifacts",
+            ViewSection::Inside => "views",
+            ViewSection::Shimmer => continue,
+        };
+        if view.from_tuned && tuned.is_none() {
+            continue;
+        }
+        let run = session.run(info, view_params(info, view, tuned)?)?;
+        let sub = dir.join(folder).join(view.slug);
+        write_dump(&sub, &run.frame)?;
+        if view.section == ViewSection::Artifact {
+            let (w, h) = (run.frame.width, run.frame.height);
+            write_png_rgba8(&sub.join("heatmap.png"), w, h, &run.heat_map)?;
+        }
+        out.push(ViewRun {
+            view,
+            run: RunSummary::of(&run),
+        });
+    }
+    Ok(out)
+}
+
+/// Scores every technique on the session's scene, writes its files into `out/dir`, and runs
+/// what the techniques declare they teach: tuning first where a view starts from the tuned
+/// biases, then their views, then shimmer (scenes with a sun). Returns the page's data and
+/// the scene's JSON (the compare JSON plus tune, artifacts and shimmer).
+pub fn scene_report(session: &mut Session, out: &Path, dir: String) -> Result<(SceneReport, Value)> {
+    let runs = run_all(session, &REGISTRY.iter().collect::<Vec<_>>(), &[])?;
+    let scene_out = out.join(&dir);
+    write_dir(session, &runs, &scene_out)?;
+    let cj = compare_json(session, &runs);
+    let mut j = serde_json::to_value(&cj)?;
+    let runs: Vec<RunSummary> = runs.iter().map(RunSummary::of).collect();
+    let lit = !session.scene.lights.is_empty();
+    let sun = session
+        .scene
+        .lights
+        .iter()
+        .any(|l| l.kind == LightKind::Directional);
+    let (mut tunes, mut views, mut shimmers) = (Vec::new(), Vec::new(), Vec::new());
+    for info in REGISTRY {
+        let tuned = if lit && info.views.iter().any(|v| v.from_tuned) {
+            Some(tune(session, info, &[])?)
+        } else {
+            None
+        };
+        if lit {
+            views.extend(run_views(session, info, tuned.as_ref(), &scene_out)?);
+        }
+        for view in info.views.iter().filter(|v| v.section == ViewSection::Shimmer) {
+            if sun {
+                let params = view_params(info, view, tuned.as_ref())?;
+                shimmers.push((view, shimmer(session, info, &params, SHIMMER_FRAMES)?));
+            }
+        }
+        tunes.extend(tuned);
+    }
+    if let Some(t) = tunes.first() {
+        j["tune"] = t.to_json();
+    }
+    j["artifacts"] = Value::Array(
+        views
+            .iter()
+            .filter(|v| v.view.section == ViewSection::Artifact)
+            .map(|v| {
+                json!({
+                    "technique": v.run.info.name,
+                    "artifact": v.view.slug,
+                    "params": params_json(&v.run.params),
+                    "wrong_pct": mean_over_lights(&v.run.scores, |s| s.wrong_pct),
+                    "false_shadow_pct": mean_over_lights(&v.run.scores, |s| s.false_shadow_pct),
+                    "false_light_pct": mean_over_lights(&v.run.scores, |s| s.false_light_pct),
+                })
+            })
+            .collect(),
+    );
+    if !shimmers.is_empty() {
+        j["shimmer"] = Value::Array(shimmers.iter().map(|(_, r)| r.to_json()).collect());
+    }
+    let report = SceneReport {
+        dir,
+        json: cj,
+        triangles: session.scene.triangle_count(),
+        runs,
+        tunes,
+        views,
+        shimmer: shimmers,
+    };
+    Ok((report, j))
+}

@@ -1,0 +1,362 @@
+//! One evaluation session per scene and view: the renderer and the scene on the GPU, the
+//! G-buffer drawn once, the BVH built once, and each reference traced once, the first time a
+//! technique needs it (hard, area, ambient occlusion), then any number of technique runs
+//! scored against them.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use penumbra_metrics::score::{VisibilityScore, facing_mask, flip_mean, heat_map, score};
+use penumbra_reference::{AmbientOcclusion, Area, Falloff, Hard, Surfaces, Tracer, trace_frame};
+use penumbra_render::{
+    FrameOutput, FrameRequest, Gpu, Params, Reference, Renderer, SceneGpu, Scored, TechniqueInfo,
+    View,
+};
+use penumbra_scene::Scene;
+
+use crate::given::GivenVisibility;
+use crate::progress::bar;
+
+/// Seed of the reference's sample patterns (fixed: the same command gives the same numbers).
+pub const SEED: u64 = 0x5EED_5EED_0F5A_D0D0;
+
+/// The AO radius, where none is given: this fraction of the scene's bounding-box diagonal
+/// (0.7 m in the 14 m default scene).
+pub const AO_RADIUS_FRACTION: f32 = 0.05;
+
+/// How ambient occlusion is defined for a session (TECHNIQUES.md §6): the reference and every
+/// AO technique use the same radius and falloff.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AoSettings {
+    /// World units; None: [`AO_RADIUS_FRACTION`] of the scene's diagonal.
+    pub radius: Option<f32>,
+    /// `step`, `linear`, `sqrt` or `exp` ([`Falloff::NAMES`]).
+    pub falloff: String,
+    /// Cosine-weighted rays per pixel.
+    pub samples: u32,
+}
+
+impl Default for AoSettings {
+    fn default() -> AoSettings {
+        AoSettings {
+            radius: None,
+            falloff: "linear".into(),
+            samples: 64,
+        }
+    }
+}
+
+impl AoSettings {
+    /// The falloff for a scene: the radius resolved, the name checked.
+    pub fn falloff_for(&self, scene: &Scene) -> Result<Falloff> {
+        let radius = self
+            .radius
+            .unwrap_or_else(|| AO_RADIUS_FRACTION * scene.bounds_ws().extent().length());
+        if !(radius.is_finite() && radius > 0.0) {
+            bail!("--ao-radius {radius}: must be a positive, finite distance");
+        }
+        Falloff::named(&self.falloff, radius).ok_or_else(|| {
+            anyhow::anyhow!(
+                "--ao-falloff {}: valid falloffs are {}",
+                self.falloff,
+                Falloff::NAMES.join(", ")
+            )
+        })
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct SessionOptions {
+    pub width: u32,
+    pub height: u32,
+    /// Stratified samples per light for the area reference.
+    pub samples: u32,
+    pub ao: AoSettings,
+    pub verbose: bool,
+}
+
+impl SessionOptions {
+    pub fn new(width: u32, height: u32, samples: u32) -> SessionOptions {
+        SessionOptions {
+            width,
+            height,
+            samples,
+            ao: AoSettings::default(),
+            verbose: false,
+        }
+    }
+}
+
+/// A traced reference quantity and the image lit with it.
+pub struct Traced {
+    /// Pixel-major: one value per light (hard, area) or one per pixel (AO); NaN off surfaces.
+    pub values: Vec<f32>,
+    pub image: Vec<u8>,
+    pub ms: f64,
+    pub rays: u64,
+}
+
+/// One technique's run: a frame read back and scored, and its cost.
+pub struct TechniqueRun {
+    pub info: &'static TechniqueInfo,
+    pub params: Params,
+    pub frame: FrameOutput,
+    /// Best of the timed frames (the first frame, which compiles pipelines, is not timed).
+    pub wall_ms: f64,
+    pub gpu_ms: Option<f64>,
+    /// One per light, or one for the ambient layer.
+    pub scores: Vec<VisibilityScore>,
+    pub flip_mean: f64,
+    pub heat_map: Vec<u8>,
+}
+
+pub struct Session<'g> {
+    pub gpu: &'g Gpu,
+    pub renderer: Renderer,
+    pub scene_gpu: SceneGpu,
+    pub scene: Scene,
+    pub view: View,
+    pub opts: SessionOptions,
+    pub tracer: Tracer,
+    pub falloff: Falloff,
+    /// The G-buffer every technique shares (same pre-pass): positions, normals, object ids.
+    pub base: FrameOutput,
+    /// Per light, the surface pixels facing it (N·L > 0).
+    pub masks: Vec<Vec<bool>>,
+    references: HashMap<Reference, Traced>,
+}
+
+impl<'g> Session<'g> {
+    pub fn new(gpu: &'g Gpu, scene: &Scene, opts: SessionOptions) -> Result<Session<'g>> {
+        if opts.samples == 0 {
+            bail!("--samples 0: need at least 1 sample per light");
+        }
+        let falloff = opts.ao.falloff_for(scene)?;
+        gpu.check_texture_size("--width/--height", opts.width, opts.height)?;
+        let mut renderer = Renderer::new(gpu);
+        gpu.check("creating the renderer")?;
+        let scene_gpu = SceneGpu::new(gpu, scene);
+        let view = View::of_scene(scene, opts.width, opts.height);
+        let px = (opts.width * opts.height) as usize;
+        let mut lit = GivenVisibility::lit(px, scene.lights.len());
+        let base = renderer.render(gpu, &scene_gpu, &view, &mut lit, &FrameRequest::EVERYTHING)?;
+        let start = Instant::now();
+        let tracer = Tracer::new(&scene.triangles_ws());
+        if opts.verbose {
+            eprintln!(
+                "reference: BVH over {} triangles in {:.0} ms, ray epsilon {:.2e}",
+                scene.triangle_count(),
+                start.elapsed().as_secs_f64() * 1e3,
+                tracer.epsilon
+            );
+        }
+        let masks = scene
+            .lights
+            .iter()
+            .map(|l| facing_mask(&base.position, &base.normal, l))
+            .collect();
+        Ok(Session {
+            gpu,
+            renderer,
+            scene_gpu,
+            scene: scene.clone(),
+            view,
+            opts,
+            tracer,
+            falloff,
+            base,
+            masks,
+            references: HashMap::new(),
+        })
+    }
+
+    pub fn surfaces(&self) -> Surfaces<'_> {
+        Surfaces {
+            width: self.opts.width as usize,
+            positions: &self.base.position,
+            normals: &self.base.normal,
+        }
+    }
+
+    fn trace(&self, reference: Reference) -> (Vec<f32>, u64, f64) {
+        let pb = bar(self.opts.height as u64, &format!("tracing {}", reference.name()));
+        let tick = || pb.inc(1);
+        let start = Instant::now();
+        let (lights, t, s) = (&self.scene.lights, &self.tracer, self.surfaces());
+        let (values, rays) = match reference {
+            Reference::Hard => trace_frame(t, s, &Hard { lights }, &tick),
+            Reference::Area => {
+                let e = Area {
+                    lights,
+                    samples: self.opts.samples,
+                    seed: SEED,
+                };
+                trace_frame(t, s, &e, &tick)
+            }
+            Reference::Ao => {
+                let e = AmbientOcclusion {
+                    falloff: self.falloff,
+                    samples: self.opts.ao.samples,
+                    seed: SEED,
+                };
+                trace_frame(t, s, &e, &tick)
+            }
+        };
+        pb.finish_and_clear();
+        (values, rays, start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// The reference, traced (and lit) the first time it is asked for.
+    pub fn reference(&mut self, reference: Reference) -> Result<&Traced> {
+        if !self.references.contains_key(&reference) {
+            let (values, rays, ms) = self.trace(reference);
+            if self.opts.verbose {
+                eprintln!(
+                    "reference {}: {:.1} Mrays in {ms:.0} ms ({:.1} Mrays/s)",
+                    reference.name(),
+                    rays as f64 * 1e-6,
+                    rays as f64 / ms.max(1e-9) * 1e-3
+                );
+            }
+            let px = (self.opts.width * self.opts.height) as usize;
+            let mut given = match reference {
+                Reference::Ao => {
+                    GivenVisibility::new(vec![1.0; px * self.scene.lights.len()], Some(values.clone()))
+                }
+                _ => GivenVisibility::new(values.clone(), None),
+            };
+            let image = self
+                .renderer
+                .render(self.gpu, &self.scene_gpu, &self.view, &mut given, &FrameRequest::EVERYTHING)?
+                .color;
+            self.references.insert(
+                reference,
+                Traced {
+                    values,
+                    image,
+                    ms,
+                    rays,
+                },
+            );
+        }
+        Ok(&self.references[&reference])
+    }
+
+    /// The references traced so far.
+    pub fn traced(&self) -> impl Iterator<Item = (Reference, &Traced)> {
+        self.references.iter().map(|(r, t)| (*r, t))
+    }
+
+    /// The pixels a technique is scored on, per light (or one mask for the ambient layer):
+    /// those facing the light (every surface pixel for AO), and for a technique defined on
+    /// plane receivers only (`planar`), those of the scene's flat objects.
+    pub fn masks_for(&self, info: &TechniqueInfo) -> Vec<Vec<bool>> {
+        let masks = if info.reference.is_ambient() {
+            vec![self.base.position.iter().map(|p| !p[0].is_nan()).collect()]
+        } else {
+            self.masks.clone()
+        };
+        match info.scored {
+            Scored::Surfaces => masks,
+            Scored::PlaneReceivers => {
+                let flat: Vec<bool> = self
+                    .scene
+                    .objects
+                    .iter()
+                    .map(|o| o.flat_plane().is_some())
+                    .collect();
+                let on_flat: Vec<bool> = self
+                    .base
+                    .object_id
+                    .iter()
+                    .map(|&id| flat.get(id as usize).copied().unwrap_or(false))
+                    .collect();
+                masks
+                    .iter()
+                    .map(|m| m.iter().zip(&on_flat).map(|(a, b)| *a && *b).collect())
+                    .collect()
+            }
+        }
+    }
+
+    /// Scores of a frame against the technique's reference, on its scored pixels: one per
+    /// light, or one for the ambient layer.
+    pub fn scores(&mut self, info: &TechniqueInfo, frame: &FrameOutput) -> Result<Vec<VisibilityScore>> {
+        let masks = self.masks_for(info);
+        let lights = self.scene.lights.len();
+        let reference = &self.reference(info.reference)?.values;
+        Ok(if info.reference.is_ambient() {
+            vec![score(&frame.ambient, reference, &masks[0], 1, 0)]
+        } else {
+            (0..lights)
+                .map(|l| score(&frame.visibility, reference, &masks[l], lights, l))
+                .collect()
+        })
+    }
+
+    /// One frame of a technique, read back, untimed (a new instance of it).
+    pub fn frame(&mut self, info: &TechniqueInfo, params: &Params) -> Result<FrameOutput> {
+        let mut t = info.build(self.gpu, &self.renderer.layouts, params)?;
+        Ok(self.renderer.render(
+            self.gpu,
+            &self.scene_gpu,
+            &self.view,
+            t.as_mut(),
+            &FrameRequest::EVERYTHING,
+        )?)
+    }
+
+    /// A technique's full run: one frame read back and scored (it also compiles the
+    /// pipelines), then two timed frames without read-back (the best kept), FLIP and the heat
+    /// map.
+    pub fn run(&mut self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
+        if info.scored == Scored::PlaneReceivers
+            && self.scene.objects.iter().all(|o| o.flat_plane().is_none())
+        {
+            eprintln!(
+                "note: {}: scene {} has no flat receiver (a `plane` mesh): its visibility is 1 everywhere and no pixel is scored",
+                info.name, self.scene.name
+            );
+        }
+        let gpu = self.gpu;
+        let mut t = info.build(gpu, &self.renderer.layouts, &params)?;
+        let (sg, view) = (&self.scene_gpu, &self.view);
+        let mut frame = self
+            .renderer
+            .render(gpu, sg, view, t.as_mut(), &FrameRequest::EVERYTHING)?;
+        let (mut wall_ms, mut gpu_ms) = (f64::INFINITY, None::<f64>);
+        for _ in 0..2 {
+            let f = self
+                .renderer
+                .render(gpu, sg, view, t.as_mut(), &FrameRequest::TIMED)?;
+            wall_ms = wall_ms.min(f.wall_ms);
+            gpu_ms = match (gpu_ms, f.gpu_ms) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+            frame.stages = f.stages;
+        }
+        let scores = self.scores(info, &frame)?;
+        let masks = self.masks_for(info);
+        let (w, h) = (self.opts.width, self.opts.height);
+        let lights = self.scene.lights.len();
+        let reference = self.reference(info.reference)?;
+        let flip = flip_mean(&reference.image, &frame.color, w, h);
+        let heat = if info.reference.is_ambient() {
+            heat_map(&frame.color, &frame.ambient, &reference.values, &masks, 1)
+        } else {
+            heat_map(&frame.color, &frame.visibility, &reference.values, &masks, lights)
+        };
+        Ok(TechniqueRun {
+            info,
+            params,
+            frame,
+            wall_ms,
+            gpu_ms,
+            scores,
+            flip_mean: flip,
+            heat_map: heat,
+        })
+    }
+}

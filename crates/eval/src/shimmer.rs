@@ -1,0 +1,193 @@
+//! `penumbra shimmer`: how much a technique's shadows flicker when the camera moves and turns
+//! in small steps along a fixed path.
+//!
+//! Two numbers, both "surface pixels facing the light whose hard visibility flips between
+//! consecutive frames where the reference's does not":
+//! * `flicker_pct`: the surface points are held still (the session's G-buffer) while the
+//!   technique fits its maps to the moving camera: every flip is the technique's own (a cascade
+//!   grid crawling over the world), as the reference at fixed points never changes;
+//! * `screen_flicker_pct`: the image itself moves too. It adds the flips of pixels sliding
+//!   across a technique's slightly misplaced shadow edges, which even a shadow map fixed in the
+//!   world shows, so it measures edge error as much as shimmer.
+//!
+//! Each path runs its own instance of the technique (its own frame-to-frame state), on the
+//! session's renderer and scene: the camera moves in the view, nothing is rebuilt.
+
+use anyhow::{Result, bail};
+use glam::{Quat, Vec3};
+use penumbra_metrics::score::facing_mask;
+use penumbra_reference::{Hard, Surfaces, trace_frame};
+use penumbra_render::{FrameOutput, FrameRequest, Params, Read, Reference, TechniqueInfo, View};
+use penumbra_scene::{Camera, Scene};
+use serde_json::{Value, json};
+
+use crate::output::params_json;
+use crate::progress::bar;
+use crate::session::Session;
+
+/// Per frame the camera moves this fraction of the scene's diagonal sideways and forwards…
+pub const STEP_FRACTION: f32 = 3e-4;
+/// …and turns by this many degrees about the vertical.
+pub const TURN_DEG: f32 = 0.05;
+
+pub struct ShimmerResult {
+    pub technique: &'static str,
+    pub params: Params,
+    pub frames: u32,
+    pub flicker_pct: f64,
+    pub screen_flicker_pct: f64,
+    pub wall_ms: f64,
+}
+
+impl ShimmerResult {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "technique": self.technique,
+            "params": params_json(&self.params),
+            "frames": self.frames,
+            "flicker_pct": self.flicker_pct,
+            "screen_flicker_pct": self.screen_flicker_pct,
+            "step_fraction": STEP_FRACTION,
+            "turn_deg": TURN_DEG,
+            "wall_ms": self.wall_ms,
+        })
+    }
+}
+
+/// The camera of frame `k` on the fixed path.
+pub fn camera_at(scene: &Scene, k: u32) -> Camera {
+    let mut cam = scene.camera.clone();
+    let diag = scene.bounds_ws().extent().length();
+    let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
+    let right = fwd.cross(cam.up_ws).normalize_or(Vec3::X);
+    let step = STEP_FRACTION * diag * k as f32;
+    let offset = right * step + fwd * (0.5 * step);
+    let turn = Quat::from_rotation_y((TURN_DEG * k as f32).to_radians());
+    let look = turn * (cam.target_ws - cam.position_ws);
+    cam.position_ws += offset;
+    cam.target_ws = cam.position_ws + look;
+    cam
+}
+
+/// Counts technique flips that the reference does not make, between consecutive frames.
+#[derive(Default)]
+struct FlipCounter {
+    prev: Option<(Vec<f32>, Vec<f32>, Vec<bool>)>,
+    flips: u64,
+    pixels: u64,
+}
+
+impl FlipCounter {
+    fn add(&mut self, vis: Vec<f32>, reference: Vec<f32>, mask: Vec<bool>) {
+        if let Some((pv, pr, pm)) = &self.prev {
+            for i in 0..mask.len() {
+                if !(mask[i] && pm[i]) || reference[i].is_nan() || pr[i].is_nan() {
+                    continue;
+                }
+                self.pixels += 1;
+                let tech_flip = (vis[i] > 0.5) != (pv[i] > 0.5);
+                let ref_flip = (reference[i] > 0.5) != (pr[i] > 0.5);
+                if tech_flip && !ref_flip {
+                    self.flips += 1;
+                }
+            }
+        }
+        self.prev = Some((vis, reference, mask));
+    }
+
+    fn pct(&self) -> f64 {
+        if self.pixels > 0 {
+            100.0 * self.flips as f64 / self.pixels as f64
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Which (pixel, light) pairs face their light, pixel-major like the visibility.
+fn pair_mask(masks: &[Vec<bool>], pixels: usize) -> Vec<bool> {
+    let lights = masks.len();
+    (0..pixels * lights)
+        .map(|i| masks[i % lights][i / lights])
+        .collect()
+}
+
+/// The hard reference of a moved frame's surface points, and which pairs face the light.
+fn moved_reference(session: &Session, frame: &FrameOutput) -> (Vec<f32>, Vec<bool>) {
+    let surfaces = Surfaces {
+        width: frame.width as usize,
+        positions: &frame.position,
+        normals: &frame.normal,
+    };
+    let lights = &session.scene.lights;
+    let (hard, _) = trace_frame(&session.tracer, surfaces, &Hard { lights }, &|| {});
+    let masks: Vec<Vec<bool>> = lights
+        .iter()
+        .map(|l| facing_mask(&frame.position, &frame.normal, l))
+        .collect();
+    (hard, pair_mask(&masks, frame.position.len()))
+}
+
+pub fn shimmer(
+    session: &mut Session,
+    info: &'static TechniqueInfo,
+    params: &Params,
+    frames: u32,
+) -> Result<ShimmerResult> {
+    if frames < 2 {
+        bail!("--frames {frames}: need at least 2 frames to see flicker");
+    }
+    if session.scene.lights.is_empty() {
+        bail!(
+            "scene {} has no lights: there is no shadow to flicker",
+            session.scene.name
+        );
+    }
+    let start = std::time::Instant::now();
+    let gpu = session.gpu;
+    let layouts = &session.renderer.layouts;
+    let (mut fixed_t, mut moved_t) = (
+        info.build(gpu, layouts, params)?,
+        info.build(gpu, layouts, params)?,
+    );
+    let fixed_reference = session.reference(Reference::Hard)?.values.clone();
+    let fixed_mask = pair_mask(&session.masks, session.base.position.len());
+    let (w, h) = (session.opts.width, session.opts.height);
+    let pb = bar(frames as u64, &format!("shimmer {}", info.name));
+    let (mut fixed, mut screen) = (FlipCounter::default(), FlipCounter::default());
+    let visibility = FrameRequest {
+        read: Read::Visibility,
+        timings: false,
+    };
+    let everything = FrameRequest {
+        read: Read::Everything,
+        timings: false,
+    };
+    for k in 0..frames {
+        let cam = camera_at(&session.scene, k);
+        // (1) The session's surface points, the maps fitted to the moving camera.
+        let view = View::of_scene(&session.scene, w, h).fitting(cam.clone());
+        let sg = &session.scene_gpu;
+        let frame = session
+            .renderer
+            .render(gpu, sg, &view, fixed_t.as_mut(), &visibility)?;
+        fixed.add(frame.visibility, fixed_reference.clone(), fixed_mask.clone());
+        // (2) The whole image moving with the camera.
+        let view = View::new(cam, w, h);
+        let frame = session
+            .renderer
+            .render(gpu, sg, &view, moved_t.as_mut(), &everything)?;
+        let (reference, mask) = moved_reference(session, &frame);
+        screen.add(frame.visibility, reference, mask);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    Ok(ShimmerResult {
+        technique: info.name,
+        params: params.clone(),
+        frames,
+        flicker_pct: fixed.pct(),
+        screen_flicker_pct: screen.pct(),
+        wall_ms: start.elapsed().as_secs_f64() * 1e3,
+    })
+}

@@ -1,0 +1,126 @@
+//! `penumbra tune`: searches a shadow-map technique's biases (`bias`, `slope_bias`,
+//! `normal_offset`) for the lowest `wrong_pct` against the hard reference, the question every
+//! engine's issue tracker asks by hand.
+//!
+//! The search is a full grid (7 × 5 × 5 = 175 frames): small enough to be exhaustive on a CPU
+//! rasteriser, and it gives the error curve along each parameter through the best point.
+
+use anyhow::{Result, bail};
+use penumbra_render::{Params, TechniqueInfo};
+use serde_json::{Value, json};
+
+use penumbra_metrics::score::mean_over_lights;
+
+use crate::output::params_json;
+use crate::progress::bar;
+use crate::session::Session;
+
+pub const BIAS: &[f32] = &[0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
+pub const SLOPE_BIAS: &[f32] = &[0.0, 0.5, 1.0, 2.0, 4.0];
+pub const NORMAL_OFFSET: &[f32] = &[0.0, 0.25, 0.5, 1.0, 2.0];
+pub const TUNED: [&str; 3] = ["bias", "slope_bias", "normal_offset"];
+
+pub struct TuneResult {
+    pub technique: &'static str,
+    /// (bias, slope_bias, normal_offset, wrong_pct averaged over lights).
+    pub grid: Vec<([f32; 3], f64)>,
+    pub best: [f32; 3],
+    pub best_wrong_pct: f64,
+    pub best_params: Params,
+}
+
+impl TuneResult {
+    /// wrong_pct along parameter `axis` (0 bias, 1 slope_bias, 2 normal_offset), the other two
+    /// held at their best values.
+    pub fn curve(&self, axis: usize) -> Vec<(f32, f64)> {
+        self.grid
+            .iter()
+            .filter(|(p, _)| (0..3).all(|k| k == axis || p[k] == self.best[k]))
+            .map(|(p, w)| (p[axis], *w))
+            .collect()
+    }
+
+    pub fn to_json(&self) -> Value {
+        json!({
+            "technique": self.technique,
+            "best": { "bias": self.best[0], "slope_bias": self.best[1], "normal_offset": self.best[2] },
+            "best_wrong_pct": self.best_wrong_pct,
+            "params": params_json(&self.best_params),
+            "curves": {
+                "bias": self.curve(0),
+                "slope_bias": self.curve(1),
+                "normal_offset": self.curve(2),
+            },
+            "grid": self.grid.iter().map(|(p, w)| json!({
+                "bias": p[0], "slope_bias": p[1], "normal_offset": p[2], "wrong_pct": w
+            })).collect::<Vec<_>>(),
+        })
+    }
+}
+
+/// Runs the grid for `info` (which must have the three bias parameters), other parameters from
+/// `sets`.
+pub fn tune(
+    session: &mut Session,
+    info: &'static TechniqueInfo,
+    sets: &[String],
+) -> Result<TuneResult> {
+    if session.scene.lights.is_empty() {
+        bail!(
+            "scene {} has no lights: there is no shadow to tune",
+            session.scene.name
+        );
+    }
+    for k in TUNED {
+        if !info.has_param(k) {
+            bail!(
+                "technique {} has no parameter {k}: tune searches bias, slope_bias and normal_offset",
+                info.name
+            );
+        }
+    }
+    if let Some(s) = sets.iter().find(|s| {
+        TUNED
+            .iter()
+            .any(|k| s.trim_start().starts_with(&format!("{k}=")))
+    }) {
+        bail!("--set {s}: tune searches that parameter itself");
+    }
+    let total = BIAS.len() * SLOPE_BIAS.len() * NORMAL_OFFSET.len();
+    let pb = bar(total as u64, &format!("tuning {}", info.name));
+    let mut grid = Vec::with_capacity(total);
+    let mut best: Option<([f32; 3], f64, Params)> = None;
+    for &b in BIAS {
+        for &s in SLOPE_BIAS {
+            for &n in NORMAL_OFFSET {
+                let mut all = sets.to_vec();
+                all.extend([
+                    format!("bias={b}"),
+                    format!("slope_bias={s}"),
+                    format!("normal_offset={n}"),
+                ]);
+                let params = info.params_from(&all)?;
+                let frame = session.frame(info, &params)?;
+                let scores = session.scores(info, &frame)?;
+                let wrong = mean_over_lights(&scores, |s| s.wrong_pct);
+                grid.push(([b, s, n], wrong));
+                // Ties go to the smaller biases (earlier in the grid): less peter-panning.
+                if best.as_ref().is_none_or(|(_, w, _)| wrong < *w) {
+                    best = Some(([b, s, n], wrong, params));
+                }
+                pb.inc(1);
+            }
+        }
+    }
+    pb.finish_and_clear();
+    let Some((best, best_wrong_pct, best_params)) = best else {
+        bail!("empty tuning grid");
+    };
+    Ok(TuneResult {
+        technique: info.name,
+        grid,
+        best,
+        best_wrong_pct,
+        best_params,
+    })
+}

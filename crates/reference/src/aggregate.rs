@@ -1,0 +1,130 @@
+//! The aggregate: every scene triangle in an eight-wide compressed BVH (obvhs), answering
+//! "is anything on this segment?" and "where is the nearest hit?". [`Rays`] is the handle an
+//! estimator casts through: it counts every ray where it is cast.
+
+use std::time::Duration;
+
+use glam::Vec3;
+use glam_bvh::Vec3A;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::Ray;
+use obvhs::rt_triangle::RtTriangle;
+use obvhs::triangle::Triangle;
+use penumbra_scene::Aabb;
+
+/// Ray origins are offset by this fraction of the scene's bounding-box diagonal.
+pub const EPSILON_FRACTION: f32 = 1e-4;
+
+/// The workspace's Vec3 as obvhs's Vec3A.
+fn a(v: Vec3) -> Vec3A {
+    Vec3A::new(v.x, v.y, v.z)
+}
+
+pub struct Tracer {
+    bvh: Option<CwBvh>,
+    /// Triangles in BVH primitive order.
+    tris: Vec<RtTriangle>,
+    pub bounds: Aabb,
+    /// Ray origin offset along the normal, world units.
+    pub epsilon: f32,
+    /// Farther than anything in the scene (for directional lights).
+    pub far: f32,
+}
+
+impl Tracer {
+    pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
+        let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
+        let diag = if bounds.is_empty() {
+            1.0
+        } else {
+            bounds.extent().length().max(1e-6)
+        };
+        let tris: Vec<Triangle> = triangles_ws
+            .iter()
+            .map(|t| Triangle {
+                v0: a(t[0]),
+                v1: a(t[1]),
+                v2: a(t[2]),
+            })
+            .collect();
+        let (bvh, ordered) = if tris.is_empty() {
+            (None, Vec::new())
+        } else {
+            let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+                &tris,
+                obvhs::BvhBuildParams::medium_build(),
+                &mut Duration::default(),
+            );
+            let ordered = bvh
+                .primitive_indices
+                .iter()
+                .map(|&i| RtTriangle::from(&tris[i as usize]))
+                .collect();
+            (Some(bvh), ordered)
+        };
+        Tracer {
+            bvh,
+            tris: ordered,
+            bounds,
+            epsilon: diag * EPSILON_FRACTION,
+            far: diag * 4.0 + bounds.max.abs().max_element() * 2.0,
+        }
+    }
+
+    /// Bytes held by the BVH and its triangles.
+    pub fn memory_bytes(&self) -> usize {
+        let nodes = self.bvh.as_ref().map_or(0, |b| {
+            b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                + b.primitive_indices.len() * 4
+        });
+        nodes + self.tris.len() * size_of::<RtTriangle>()
+    }
+
+    /// True if anything lies on the ray within (0, tmax).
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
+        let Some(bvh) = &self.bvh else { return false };
+        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
+        !bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
+    }
+
+    /// Distance to the nearest hit within (0, tmax), if any.
+    pub fn closest_hit(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
+        let bvh = self.bvh.as_ref()?;
+        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
+        let mut hit = obvhs::ray::RayHit::none();
+        bvh.ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r))
+            .then_some(hit.t)
+    }
+
+    /// Where rays from surface point `p` with normal `n` start: `p + n · epsilon`.
+    pub fn origin(&self, p: Vec3, n: Vec3) -> Vec3 {
+        p + n * self.epsilon
+    }
+
+    /// A counting handle for one thread's rays.
+    pub fn rays(&self) -> Rays<'_> {
+        Rays {
+            tracer: self,
+            cast: 0,
+        }
+    }
+}
+
+/// Rays cast through a [`Tracer`], counted as they are cast.
+pub struct Rays<'t> {
+    pub tracer: &'t Tracer,
+    /// Rays cast so far through this handle.
+    pub cast: u64,
+}
+
+impl Rays<'_> {
+    pub fn occluded(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
+        self.cast += 1;
+        self.tracer.occluded(origin, dir, tmax)
+    }
+
+    pub fn closest_hit(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
+        self.cast += 1;
+        self.tracer.closest_hit(origin, dir, tmax)
+    }
+}

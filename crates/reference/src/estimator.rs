@@ -1,0 +1,160 @@
+//! What a traced frame estimates per surface point: the integrators of pbrt's vocabulary.
+//! The loop over pixels ([`crate::trace_frame`]) is one; a new quantity is a new
+//! [`Estimator`], not a new copy of the loop.
+
+use glam::Vec3;
+use penumbra_scene::Light;
+
+use crate::aggregate::Rays;
+use crate::lights::{area_from, hard_from};
+use crate::sampling::{Rng, pixel_seed, stratified};
+
+/// A per-pixel quantity traced from the rasteriser's surface points.
+pub trait Estimator: Sync {
+    /// Values per pixel: one per light for visibility, one for ambient occlusion.
+    fn channels(&self) -> usize;
+    /// Fills `out` (`channels()` values) for the surface point `p` with unit normal `n`;
+    /// `pixel` seeds its samples.
+    fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]);
+}
+
+/// Hard visibility: one ray to each light's centre (1 lit, 0 shadowed).
+pub struct Hard<'a> {
+    pub lights: &'a [Light],
+}
+
+impl Estimator for Hard<'_> {
+    fn channels(&self) -> usize {
+        self.lights.len()
+    }
+    fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, _pixel: usize, out: &mut [f32]) {
+        let o = rays.tracer.origin(p, n);
+        for (v, light) in out.iter_mut().zip(self.lights) {
+            *v = hard_from(rays, light, o);
+        }
+    }
+}
+
+/// Area-light visibility: the unoccluded fraction of each emitter by solid angle, from
+/// `samples` stratified directions (seeded per pixel and light).
+pub struct Area<'a> {
+    pub lights: &'a [Light],
+    pub samples: u32,
+    pub seed: u64,
+}
+
+impl Estimator for Area<'_> {
+    fn channels(&self) -> usize {
+        self.lights.len()
+    }
+    fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]) {
+        let o = rays.tracer.origin(p, n);
+        for (l, (v, light)) in out.iter_mut().zip(self.lights).enumerate() {
+            *v = area_from(rays, light, o, self.samples, pixel_seed(self.seed, pixel, l));
+        }
+    }
+}
+
+/// The obscurance falloff ρ(L) of TECHNIQUES.md §6: 0 at L = 0, rising to 1 at `l_max`, 1
+/// beyond it and for no hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Falloff {
+    Step { l_max: f32 },
+    Linear { l_max: f32 },
+    Sqrt { l_max: f32 },
+    /// 1 − e^(−τ L), cut to 1 at `l_max`.
+    Exp { l_max: f32, tau: f32 },
+}
+
+impl Falloff {
+    /// The names `--ao-falloff` takes.
+    pub const NAMES: &'static [&'static str] = &["step", "linear", "sqrt", "exp"];
+
+    /// The falloff called `name` with radius `l_max`; `exp` takes τ = 3 / l_max (ρ(l_max) ≈
+    /// 0.95 before the cut). None for an unknown name.
+    pub fn named(name: &str, l_max: f32) -> Option<Falloff> {
+        Some(match name {
+            "step" => Falloff::Step { l_max },
+            "linear" => Falloff::Linear { l_max },
+            "sqrt" => Falloff::Sqrt { l_max },
+            "exp" => Falloff::Exp {
+                l_max,
+                tau: 3.0 / l_max,
+            },
+            _ => return None,
+        })
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Falloff::Step { .. } => "step",
+            Falloff::Linear { .. } => "linear",
+            Falloff::Sqrt { .. } => "sqrt",
+            Falloff::Exp { .. } => "exp",
+        }
+    }
+
+    pub fn max_distance(&self) -> f32 {
+        match *self {
+            Falloff::Step { l_max }
+            | Falloff::Linear { l_max }
+            | Falloff::Sqrt { l_max }
+            | Falloff::Exp { l_max, .. } => l_max,
+        }
+    }
+
+    pub fn rho(&self, hit: Option<f32>) -> f32 {
+        let Some(l) = hit else { return 1.0 };
+        let l_max = self.max_distance();
+        if l >= l_max {
+            return 1.0;
+        }
+        match *self {
+            Falloff::Step { .. } => 0.0,
+            Falloff::Linear { .. } => l / l_max,
+            Falloff::Sqrt { .. } => (l / l_max).sqrt(),
+            Falloff::Exp { tau, .. } => 1.0 - (-tau * l).exp(),
+        }
+    }
+}
+
+/// Ambient occlusion as Zhukov obscurance: W(p) = (1/π) ∫ ρ(d(p, ω)) cos θ dω over the
+/// hemisphere around n, from `samples` cosine-weighted stratified rays (so W is the mean of ρ
+/// over them). 1 = unoccluded.
+pub struct AmbientOcclusion {
+    pub falloff: Falloff,
+    pub samples: u32,
+    pub seed: u64,
+}
+
+impl AmbientOcclusion {
+    /// Obscurance at `p` (normal `n`) from rays seeded with `seed`.
+    pub fn obscurance(&self, rays: &mut Rays, p: Vec3, n: Vec3, seed: u64) -> f32 {
+        let o = rays.tracer.origin(p, n);
+        let (t, b) = n.any_orthonormal_pair();
+        let mut rng = Rng::new(seed);
+        let samples = self.samples.max(1);
+        let mut sum = 0.0;
+        for i in 0..samples {
+            let (u, v) = stratified(i, samples, &mut rng);
+            // Cosine-weighted: r = sqrt(u) on the disk, lifted to the hemisphere.
+            let r = u.sqrt();
+            let phi = std::f32::consts::TAU * v;
+            let z = (1.0 - u).max(0.0).sqrt();
+            let dir = (t * (r * phi.cos()) + b * (r * phi.sin()) + n * z).normalize();
+            let d = rays.closest_hit(o, dir, self.falloff.max_distance());
+            sum += self.falloff.rho(d);
+        }
+        sum / samples as f32
+    }
+}
+
+impl Estimator for AmbientOcclusion {
+    fn channels(&self) -> usize {
+        1
+    }
+    fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]) {
+        // Channel index past any light's: AO samples never repeat a light's pattern.
+        out[0] = self.obscurance(rays, p, n, pixel_seed(self.seed, pixel, usize::MAX >> 1));
+    }
+}

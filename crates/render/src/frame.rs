@@ -1,0 +1,156 @@
+//! The frame contract between the renderer and the techniques: the targets' formats, the
+//! view, the bind-group layouts every technique can build against, and what a technique is
+//! handed while it prepares and records ([`FrameContext`]).
+//!
+//! A frame's **visibility layers** are one `Rgba16Float` array: layer `i < lights` is light
+//! `i`'s visibility (red; green, blue and alpha tint the image for debug views), cleared to 1
+//! (lit); layer `lights` is the **ambient layer**, cleared to 1, which the lighting pass
+//! multiplies into the ambient term (ambient-occlusion techniques write it). Fragment passes
+//! render into single layers; where the adapter allows it (`Gpu::storage_visibility`; Vulkan
+//! and GL both do here) compute shaders write them through
+//! [`FrameContext::visibility_storage`] as a write-only `texture_storage_2d_array`.
+
+use glam::{Mat4, Vec3};
+use penumbra_scene::{Aabb, Camera, Scene};
+
+use crate::gpu::Gpu;
+use crate::profiler::Profiler;
+use crate::scene_gpu::SceneGpu;
+
+/// The lit image.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// World positions and normals as f32 bits (GL cannot render to `R32Float`/`Rgba32Float`).
+pub const GBUFFER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The visibility layers (and the ambient layer after them).
+pub const VISIBILITY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Linear RGB of pixels no surface covers.
+pub const BACKGROUND: wgpu::Color = wgpu::Color {
+    r: 0.32,
+    g: 0.40,
+    b: 0.52,
+    a: 1.0,
+};
+
+/// What a frame is seen from: the camera and the image size. The camera moves by changing
+/// the view, never the scene.
+#[derive(Clone, Debug)]
+pub struct View {
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+    /// The camera camera-dependent maps (cascades) are fitted to, when it is not `camera`
+    /// (`shimmer` holds the surface points still while the maps follow a moving camera).
+    pub fit_camera: Option<Camera>,
+}
+
+impl View {
+    pub fn new(camera: Camera, width: u32, height: u32) -> View {
+        View {
+            camera,
+            width,
+            height,
+            fit_camera: None,
+        }
+    }
+
+    /// The scene's own camera.
+    pub fn of_scene(scene: &Scene, width: u32, height: u32) -> View {
+        View::new(scene.camera.clone(), width, height)
+    }
+
+    /// The same view, with maps fitted to `camera` instead.
+    pub fn fitting(mut self, camera: Camera) -> View {
+        self.fit_camera = Some(camera);
+        self
+    }
+
+    pub fn aspect(&self) -> f32 {
+        self.width as f32 / self.height as f32
+    }
+
+    /// The camera's matrices for a scene with these bounds (its clip planes are fitted to them).
+    pub fn info(&self, bounds: &Aabb) -> ViewInfo {
+        ViewInfo {
+            width: self.width,
+            height: self.height,
+            view: self.camera.view(),
+            proj: self.camera.projection(self.aspect(), bounds),
+        }
+    }
+}
+
+/// The camera view of the frame, as matrices.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewInfo {
+    pub width: u32,
+    pub height: u32,
+    pub view: Mat4,
+    pub proj: Mat4,
+}
+
+/// Bind group layouts every technique can build its pipelines against.
+pub struct FrameLayouts {
+    /// Group 0: `View` uniform and the `Light` storage array.
+    pub frame: wgpu::BindGroupLayout,
+    /// Group 1 of full-screen passes: the G-buffer (position and normal, Rgba32Uint).
+    pub gbuffer: wgpu::BindGroupLayout,
+    /// The visibility layers as a write-only storage texture array, for compute passes
+    /// (None where the adapter cannot store to `Rgba16Float`).
+    pub visibility_storage: Option<wgpu::BindGroupLayout>,
+    /// The scene's vertices (`SceneVertexData`, 40 bytes each) and indices as read-only
+    /// storage buffers, for compute passes (`shaders/common/scene_storage.wgsl`).
+    pub scene_geometry: wgpu::BindGroupLayout,
+}
+
+/// What a technique gets while it prepares and records its visibility.
+pub struct FrameContext<'a> {
+    pub gpu: &'a Gpu,
+    pub scene: &'a SceneGpu,
+    pub view: ViewInfo,
+    /// The camera the image is seen from.
+    pub camera: &'a Camera,
+    /// The camera camera-dependent maps (cascades) are fitted to: normally `camera`.
+    pub shadow_camera: &'a Camera,
+    pub layouts: &'a FrameLayouts,
+    pub frame_bind_group: &'a wgpu::BindGroup,
+    pub gbuffer_bind_group: &'a wgpu::BindGroup,
+    /// The camera's depth-stencil buffer, holding the scene's depth (stencil cleared to 0).
+    pub depth_stencil: &'a wgpu::TextureView,
+    /// One render-target view per light: Rgba16Float, visibility in red, cleared to 1.
+    pub visibility_layers: &'a [wgpu::TextureView],
+    /// The ambient layer (after the lights' layers), cleared to 1.
+    pub ambient_layer: &'a wgpu::TextureView,
+    /// The texture behind the layers (layer i = light i, layer `lights` = ambient), for copies.
+    pub visibility_texture: &'a wgpu::Texture,
+    /// The layers as a storage texture array for compute passes, where the adapter allows.
+    pub visibility_storage: Option<&'a wgpu::BindGroup>,
+    /// The scene's vertices and indices for compute passes (layout `scene_geometry`).
+    pub scene_geometry: &'a wgpu::BindGroup,
+    /// The world positions of every pixel's surface, when the technique asked for them
+    /// ([`crate::Technique::wants_surface_points`]); None otherwise.
+    pub surface_points: Option<&'a [Vec3]>,
+    /// Named scopes for the technique's passes.
+    pub profiler: &'a Profiler,
+}
+
+/// Matches `Probe` in `shaders/frame_probe.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ProbeGpu {
+    pub layer: u32,
+    pub triangle: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+pub const PROBE_STRUCT: crate::shared::SharedStruct =
+    crate::shared_struct!(ProbeGpu as "Probe" { layer, triangle, width, height });
+
+/// The frame probe's module: a compute pass that reads the scene's triangles and writes a
+/// visibility layer through the storage binding (the tests run it to show both work).
+pub fn probe_source() -> String {
+    crate::shaders::compose(&[
+        &crate::shaders::scene_storage(1),
+        include_str!("shaders/frame_probe.wgsl"),
+    ])
+}

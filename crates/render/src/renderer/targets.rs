@@ -1,0 +1,304 @@
+//! The frame's targets, kept while the image size and the light count stay the same: the
+//! camera's depth-stencil buffer, the G-buffer, the lit image, the visibility layers (one per
+//! light, then the ambient layer) and their bind groups; read-back buffers are made the first
+//! time a frame asks for them.
+
+use std::cell::OnceCell;
+
+use glam::Vec3;
+
+use super::{FrameOutput, NO_OBJECT, Read, layer_readbacks, surface_points_of};
+use crate::RenderError;
+use crate::frame::{COLOR_FORMAT, FrameLayouts, GBUFFER_FORMAT, VISIBILITY_FORMAT};
+use crate::gpu::{Gpu, Readback};
+use crate::pass::{colour_attachment, render_pass};
+use crate::scene_gpu::SceneGpu;
+
+struct Readbacks {
+    color: Readback,
+    position: Readback,
+    normal: Readback,
+    layers: Vec<Readback>,
+}
+
+pub(super) struct Targets {
+    width: u32,
+    height: u32,
+    lights: usize,
+    pub depth_view: wgpu::TextureView,
+    position: wgpu::Texture,
+    position_view: wgpu::TextureView,
+    normal: wgpu::Texture,
+    normal_view: wgpu::TextureView,
+    color: wgpu::Texture,
+    pub color_view: wgpu::TextureView,
+    pub visibility: wgpu::Texture,
+    /// Layer i < lights: light i; layer `lights`: the ambient layer.
+    pub layer_views: Vec<wgpu::TextureView>,
+    pub vis_bg: wgpu::BindGroup,
+    pub gbuffer_bg: wgpu::BindGroup,
+    pub storage_bg: Option<wgpu::BindGroup>,
+    readbacks: OnceCell<Readbacks>,
+    points: OnceCell<Readback>,
+}
+
+/// Layers of the visibility array: the lights' and the ambient one, at least two (wgpu's GL
+/// backend takes a one-layer array for a plain 2-D texture), and not a multiple of six on a
+/// square image (GL would take it for a cube map).
+fn layer_count(width: u32, height: u32, lights: usize) -> u32 {
+    let n = (lights as u32 + 1).max(2);
+    if width == height && n % 6 == 0 { n + 1 } else { n }
+}
+
+impl Targets {
+    pub fn new(
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        vis_layout: &wgpu::BindGroupLayout,
+        width: u32,
+        height: u32,
+        lights: usize,
+    ) -> Targets {
+        let target = |label: &str, format, layers: u32, extra: wgpu::TextureUsages| {
+            gpu.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: layers,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | extra,
+                view_formats: &[],
+            })
+        };
+        let sampled_copy = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+        let depth = target(
+            "depth-stencil",
+            gpu.depth_stencil_format,
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let position = target("gbuffer position", GBUFFER_FORMAT, 1, sampled_copy);
+        let normal = target("gbuffer normal", GBUFFER_FORMAT, 1, sampled_copy);
+        let color = target("color", COLOR_FORMAT, 1, wgpu::TextureUsages::COPY_SRC);
+        let layers = layer_count(width, height, lights);
+        let storage = if gpu.storage_visibility {
+            wgpu::TextureUsages::STORAGE_BINDING
+        } else {
+            wgpu::TextureUsages::empty()
+        };
+        let visibility = target(
+            "visibility",
+            VISIBILITY_FORMAT,
+            layers,
+            sampled_copy | wgpu::TextureUsages::COPY_DST | storage,
+        );
+        let view_of = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let (position_view, normal_view) = (view_of(&position), view_of(&normal));
+        let layer_views: Vec<wgpu::TextureView> = (0..=lights as u32)
+            .map(|i| {
+                visibility.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("visibility layer"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: i,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let array_view = || {
+            visibility.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            })
+        };
+        use wgpu::BindingResource::TextureView as Tv;
+        let gbuffer_bg = gpu.bind_group(
+            "gbuffer",
+            &layouts.gbuffer,
+            &[Tv(&position_view), Tv(&normal_view)],
+        );
+        let (sampled, stored) = (array_view(), array_view());
+        let vis_bg = gpu.bind_group("visibility", vis_layout, &[Tv(&sampled)]);
+        let storage_bg = layouts
+            .visibility_storage
+            .as_ref()
+            .map(|l| gpu.bind_group("visibility storage", l, &[Tv(&stored)]));
+        Targets {
+            width,
+            height,
+            lights,
+            depth_view: view_of(&depth),
+            position,
+            position_view,
+            normal,
+            normal_view,
+            color_view: view_of(&color),
+            color,
+            visibility,
+            layer_views,
+            vis_bg,
+            gbuffer_bg,
+            storage_bg,
+            readbacks: OnceCell::new(),
+            points: OnceCell::new(),
+        }
+    }
+
+    pub fn fits(&self, width: u32, height: u32, lights: usize) -> bool {
+        (self.width, self.height, self.lights) == (width, height, lights)
+    }
+
+    /// The depth pre-pass writing the G-buffer (world positions and normals as f32 bits).
+    pub fn gbuffer_pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::RenderPipeline,
+        frame_bg: &wgpu::BindGroup,
+        scene: &SceneGpu,
+    ) {
+        let clear = Some(wgpu::Color::TRANSPARENT);
+        let mut pass = render_pass(
+            enc,
+            "gbuffer",
+            &[
+                colour_attachment(&self.position_view, clear),
+                colour_attachment(&self.normal_view, clear),
+            ],
+            Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0),
+                    store: wgpu::StoreOp::Store,
+                }),
+            }),
+        );
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, frame_bg, &[]);
+        scene.draw(&mut pass);
+    }
+
+    /// Submits the work so far (the G-buffer) and reads back the surface points; `enc` is a
+    /// fresh encoder afterwards.
+    pub fn surface_points(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+    ) -> Result<Vec<Vec3>, RenderError> {
+        let rb = self
+            .points
+            .get_or_init(|| Readback::for_texture(gpu, &self.position));
+        rb.record(enc, &self.position, 0);
+        let first = std::mem::replace(enc, gpu.device.create_command_encoder(&Default::default()));
+        gpu.queue.submit([first.finish()]);
+        Ok(surface_points_of(&rb.read(gpu)?))
+    }
+
+    fn readbacks(&self, gpu: &Gpu) -> &Readbacks {
+        self.readbacks.get_or_init(|| Readbacks {
+            color: Readback::for_texture(gpu, &self.color),
+            position: Readback::for_texture(gpu, &self.position),
+            normal: Readback::for_texture(gpu, &self.normal),
+            layers: layer_readbacks(gpu, &self.visibility, self.lights as u32 + 1),
+        })
+    }
+
+    pub fn record_readback(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        read: Read,
+        lights: usize,
+    ) {
+        if read == Read::Nothing {
+            return;
+        }
+        let rb = self.readbacks(gpu);
+        for (l, r) in rb.layers.iter().enumerate().take(lights + 1) {
+            r.record(enc, &self.visibility, l as u32);
+        }
+        if read == Read::Everything {
+            rb.color.record(enc, &self.color, 0);
+            rb.position.record(enc, &self.position, 0);
+            rb.normal.record(enc, &self.normal, 0);
+        }
+    }
+
+    /// The frame's outputs (after the read-back copies were submitted).
+    pub fn read(&self, gpu: &Gpu, read: Read, lights: usize) -> Result<FrameOutput, RenderError> {
+        let mut out = FrameOutput {
+            width: self.width,
+            height: self.height,
+            lights,
+            color: Vec::new(),
+            position: Vec::new(),
+            normal: Vec::new(),
+            object_id: Vec::new(),
+            visibility: Vec::new(),
+            ambient: Vec::new(),
+            wall_ms: 0.0,
+            gpu_ms: None,
+            frame_gpu_ms: None,
+            stages: Vec::new(),
+        };
+        if read == Read::Nothing {
+            return Ok(out);
+        }
+        let rb = self.readbacks(gpu);
+        let n_px = (self.width * self.height) as usize;
+        out.visibility = vec![0f32; n_px * lights];
+        for (l, r) in rb.layers.iter().enumerate().take(lights + 1) {
+            let bytes = r.read(gpu)?;
+            let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
+            let red = (0..n_px).map(|i| halves[4 * i].to_f32().clamp(0.0, 1.0));
+            if l == lights {
+                out.ambient = red.collect();
+            } else {
+                for (i, v) in red.enumerate() {
+                    out.visibility[i * lights + l] = v;
+                }
+            }
+        }
+        if read == Read::Everything {
+            out.color = rb.color.read(gpu)?;
+            decode_gbuffer(&rb.position.read(gpu)?, &rb.normal.read(gpu)?, &mut out);
+        }
+        Ok(out)
+    }
+}
+
+/// Positions, unit normals and object ids from the G-buffer's bits (the position's fourth
+/// word is the object's index + 1, 0 where no surface; NaN there).
+fn decode_gbuffer(pos: &[u8], nrm: &[u8], out: &mut FrameOutput) {
+    let words = |b: &[u8]| bytemuck::cast_slice::<u8, [u32; 4]>(b).to_vec();
+    let (pos, nrm) = (words(pos), words(nrm));
+    let f = |w: &[u32; 4]| [0, 1, 2].map(|k| f32::from_bits(w[k]));
+    let nan = [f32::NAN; 3];
+    out.position = pos
+        .iter()
+        .map(|p| if p[3] != 0 { f(p) } else { nan })
+        .collect();
+    out.normal = pos
+        .iter()
+        .zip(&nrm)
+        .map(|(p, n)| {
+            if p[3] != 0 {
+                Vec3::from_array(f(n)).normalize_or_zero().to_array()
+            } else {
+                nan
+            }
+        })
+        .collect();
+    out.object_id = pos
+        .iter()
+        .map(|p| p[3].checked_sub(1).unwrap_or(NO_OBJECT))
+        .collect();
+}

@@ -1,0 +1,347 @@
+//! Where a light's maps go, pure CPU maths unit-tested without a GPU: one frustum fitted to
+//! the scene, six cube faces around a point light, or cascades over the camera's view depth
+//! for a sun (fitted to the scene, to the whole view slice, or to the surface points the
+//! camera sees, with the hysteresis that keeps sample-fitted cascades still).
+
+use glam::{Mat4, Vec3, Vec4};
+use penumbra_scene::{Aabb, Camera, Light, LightKind};
+
+use crate::light_space::{LightFrustum, fit_light_frustum};
+
+/// What the fit needs to know of the frame: the camera maps are fitted to, the scene's
+/// bounds and the image's aspect ratio.
+#[derive(Clone, Copy, Debug)]
+pub struct FitInput<'a> {
+    pub camera: &'a Camera,
+    pub bounds: &'a Aabb,
+    pub aspect: f32,
+}
+
+/// Layers a light's map may have (`MAX_FACES` in `common.wgsl`): 6 cube faces or 8 cascades.
+pub const MAX_FACES: usize = 8;
+
+/// How the shader picks a layer (`MODE_*` in `common.wgsl`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaceMode {
+    Single = 0,
+    Cube = 1,
+    Cascades = 2,
+}
+
+/// World size of one texel at unit distance (perspective) or anywhere (orthographic).
+pub fn texel_world_unit(f: &LightFrustum, map_size: u32) -> f32 {
+    // proj.x_axis.x is 1 / tan(half fov) for a perspective frustum (so 2 / it is the map's
+    // width at unit distance) and 2 / width for an orthographic one: 2 / it is the width.
+    2.0 / f.proj.x_axis.x / map_size as f32
+}
+
+/// The faces of one light: view-projections, and what the shader needs to invert them.
+pub struct LightFaces {
+    pub view_proj: Vec<Mat4>,
+    pub mode: FaceMode,
+    pub perspective: bool,
+    pub near: f32,
+    pub far: f32,
+    /// World size of a texel at unit distance (perspective) or anywhere (orthographic).
+    pub texel_unit: f32,
+    /// Cascades: far view depth and texel size of each.
+    pub splits: Vec<f32>,
+    pub cascade_texel: Vec<f32>,
+}
+
+/// The six 90° faces around `p`, in the order +x, -x, +y, -y, +z, -z (the order of
+/// `cube_face` in `common.wgsl`). Any up vectors do: lookups use these same matrices.
+pub fn cube_faces(p: Vec3, bounds: &Aabb, map_size: u32) -> LightFaces {
+    let far = bounds
+        .corners()
+        .iter()
+        .map(|c| c.distance(p))
+        .fold(0.0f32, f32::max)
+        * 1.01
+        + 1e-3;
+    let near = (far * 1e-3).max(1e-4);
+    let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, near, far);
+    let dirs = [
+        (Vec3::X, Vec3::Y),
+        (Vec3::NEG_X, Vec3::Y),
+        (Vec3::Y, Vec3::Z),
+        (Vec3::NEG_Y, Vec3::Z),
+        (Vec3::Z, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::Y),
+    ];
+    LightFaces {
+        view_proj: dirs
+            .iter()
+            .map(|(d, up)| proj * Mat4::look_at_rh(p, p + *d, *up))
+            .collect(),
+        mode: FaceMode::Cube,
+        perspective: true,
+        near,
+        far,
+        // 90°: the face spans 2 units at unit distance
+        texel_unit: 2.0 / map_size as f32,
+        splits: Vec::new(),
+        cascade_texel: Vec::new(),
+    }
+}
+
+/// How a family member places its maps around a light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// One frustum fitted to the scene (`light_space::fit_light_frustum`).
+    Fitted,
+    /// Six cube faces for point and spot lights; the fitted orthographic map for a sun.
+    Cube,
+    /// Cascades over the camera's view depth for a sun (`light_space::fit_cascade`); the
+    /// fitted frustum for point and spot lights.
+    Cascaded(CascadeSettings),
+}
+
+/// `cascaded`'s settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CascadeSettings {
+    pub count: u32,
+    pub lambda: f32,
+    pub stabilize: bool,
+    /// Fit each cascade to the part of its slice inside the scene.
+    pub to_scene: bool,
+    /// Fit the splits and each cascade to the surface points the camera sees (SDSM).
+    pub to_samples: bool,
+    pub blend: f32,
+}
+
+/// What sample-fitted cascades kept from the last frame (for hysteresis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleFit {
+    pub near: f32,
+    pub far: f32,
+    pub rects: Vec<[f32; 4]>,
+}
+
+/// Cascades fitted to the surface points the camera sees (sample distribution shadow maps):
+/// the splits span the points' own depth range (not the camera's near and far planes), and
+/// each cascade covers the light-space bounds of the points in its slice, those of the previous
+/// cascade's cross-fade zone included. `stabilize` rounds the depth range and each rectangle
+/// (grown by 5 %) outwards in 1/16 steps and keeps last frame's (`prev`) while it still covers
+/// what is needed without being more than 1.25× (depth range) or 1.5× (area) too large: small
+/// camera moves change nothing, so nothing shimmers.
+pub fn sample_cascades(
+    light: &Light,
+    fit: &FitInput,
+    points: &[Vec3],
+    c: &CascadeSettings,
+    map_size: u32,
+    prev: Option<&SampleFit>,
+) -> (LightFaces, SampleFit) {
+    let CascadeSettings {
+        count,
+        lambda,
+        stabilize,
+        blend,
+        ..
+    } = *c;
+    use crate::light_space::{
+        cascade_from_rect, cascade_splits, fit_cascade, points_bounds_ls, quantize_down,
+        quantize_up, stable_rectangle,
+    };
+    let cam = fit.camera;
+    let bounds = fit.bounds;
+    let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
+    let depth = |p: &Vec3| (*p - cam.position_ws).dot(fwd);
+    let (cam_near, cam_far) = cam.clip_planes(bounds);
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for p in points {
+        let z = depth(p);
+        lo = lo.min(z);
+        hi = hi.max(z);
+    }
+    let near_raw = lo.max(cam_near);
+    let far_raw = hi.min(cam_far).max(near_raw * 1.01);
+    let prev = prev.filter(|_| stabilize);
+    let (near, far) = match prev {
+        Some(p)
+            if p.near <= near_raw
+                && p.far >= far_raw
+                && p.far - p.near <= 1.25 * (far_raw - near_raw) =>
+        {
+            (p.near, p.far)
+        }
+        _ if stabilize => (quantize_down(near_raw).max(cam_near), quantize_up(far_raw)),
+        _ => (near_raw, far_raw),
+    };
+    // Last frame's rectangles are only worth keeping over the same splits.
+    let prev_rects = prev
+        .filter(|p| (p.near, p.far) == (near, far))
+        .map(|p| &p.rects);
+    let splits = cascade_splits(near, far, count, lambda);
+    let mut rects = Vec::new();
+    let cascades: Vec<_> = splits
+        .iter()
+        .enumerate()
+        .map(|(i, &z1)| {
+            let z0 = if i == 0 { near } else { splits[i - 1] };
+            // The previous cascade fades into this one over its last `blend` of depth.
+            let zprev = if i <= 1 { near } else { splits[i - 2] };
+            let from = if i == 0 {
+                f32::NEG_INFINITY
+            } else {
+                z0 - blend * (z0 - zprev)
+            };
+            let to = if i + 1 == splits.len() {
+                f32::INFINITY
+            } else {
+                z1
+            };
+            let slice: Vec<Vec3> = points
+                .iter()
+                .copied()
+                .filter(|p| (from..=to).contains(&depth(p)))
+                .collect();
+            if slice.is_empty() {
+                let c = fit_cascade(
+                    light.direction_ws,
+                    cam,
+                    fit.aspect,
+                    z0,
+                    z1,
+                    bounds,
+                    map_size,
+                    stabilize,
+                    true,
+                );
+                rects.push(c.extent);
+                return c;
+            }
+            let need = points_bounds_ls(light.direction_ws, &slice, bounds, map_size, 4.0);
+            let area = |r: &[f32; 4]| (r[1] - r[0]) * (r[3] - r[2]);
+            // Stabilised: 5 % of headroom, so that a rectangle outlives small camera moves
+            // (unstabilised cascades are refitted every frame and need none).
+            let slack = if stabilize { 0.05 } else { 0.0 };
+            let grown = Aabb {
+                min: need.min - need.extent() * slack * 0.5,
+                max: need.max + need.extent() * slack * 0.5,
+            };
+            let fresh = || {
+                if stabilize {
+                    stable_rectangle(&grown, map_size)
+                } else {
+                    [need.min.x, need.max.x, need.min.y, need.max.y]
+                }
+            };
+            let rect = match prev_rects.and_then(|r| r.get(i)) {
+                Some(r)
+                    if r[0] <= need.min.x
+                        && r[1] >= need.max.x
+                        && r[2] <= need.min.y
+                        && r[3] >= need.max.y
+                        && area(r) <= 1.5 * area(&stable_rectangle(&grown, map_size)) =>
+                {
+                    *r
+                }
+                _ => fresh(),
+            };
+            rects.push(rect);
+            cascade_from_rect(light.direction_ws, rect, bounds, map_size)
+        })
+        .collect();
+    (
+        cascade_faces(&cascades, splits),
+        SampleFit { near, far, rects },
+    )
+}
+
+/// The faces of a light drawn as cascades over view depths ending at `splits`.
+fn cascade_faces(cascades: &[crate::light_space::Cascade], splits: Vec<f32>) -> LightFaces {
+    LightFaces {
+        view_proj: cascades.iter().map(|c| c.view_proj).collect(),
+        mode: FaceMode::Cascades,
+        perspective: false,
+        near: cascades[0].near,
+        far: cascades[0].far,
+        texel_unit: cascades[0].texel,
+        cascade_texel: cascades.iter().map(|c| c.texel).collect(),
+        splits,
+    }
+}
+
+impl Projection {
+    /// The faces of `light` for this frame (sample-fitted cascades aside: [`sample_cascades`]).
+    pub fn faces(self, light: &Light, fit: &FitInput, map_size: u32) -> LightFaces {
+        let bounds = fit.bounds;
+        match self {
+            Projection::Cube if light.kind != LightKind::Directional => {
+                return cube_faces(light.position_ws, bounds, map_size);
+            }
+            Projection::Cascaded(CascadeSettings {
+                count,
+                lambda,
+                stabilize,
+                to_scene,
+                ..
+            }) if light.kind == LightKind::Directional => {
+                let cam = fit.camera;
+                let (near, far) = cam.clip_planes(bounds);
+                // The clip planes are fitted to the scene from where the camera stands: they
+                // move with it. Stable cascades need stable splits: round them up to 1/16 of
+                // their power of two.
+                let (near, far) = if stabilize {
+                    (
+                        crate::light_space::quantize_up(near),
+                        crate::light_space::quantize_up(far),
+                    )
+                } else {
+                    (near, far)
+                };
+                let aspect = fit.aspect;
+                let splits = crate::light_space::cascade_splits(near, far, count, lambda);
+                let cascades: Vec<_> = splits
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &z1)| {
+                        let z0 = if i == 0 { near } else { splits[i - 1] };
+                        crate::light_space::fit_cascade(
+                            light.direction_ws,
+                            cam,
+                            aspect,
+                            z0,
+                            z1,
+                            bounds,
+                            map_size,
+                            stabilize,
+                            to_scene,
+                        )
+                    })
+                    .collect();
+                return cascade_faces(&cascades, splits);
+            }
+            _ => {}
+        }
+        let f = fit_light_frustum(light, bounds);
+        LightFaces {
+            view_proj: vec![f.view_proj()],
+            mode: FaceMode::Single,
+            perspective: f.perspective,
+            near: f.near,
+            far: f.far,
+            texel_unit: texel_world_unit(&f, map_size),
+            splits: Vec::new(),
+            cascade_texel: Vec::new(),
+        }
+    }
+
+    pub fn blend(self) -> f32 {
+        match self {
+            Projection::Cascaded(c) => c.blend,
+            _ => 0.0,
+        }
+    }
+}
+
+pub fn pack8(v: &[f32]) -> [Vec4; 2] {
+    let mut a = [0.0f32; 8];
+    for (d, s) in a.iter_mut().zip(v) {
+        *d = *s;
+    }
+    [Vec4::from_slice(&a[..4]), Vec4::from_slice(&a[4..])]
+}
+

@@ -1,0 +1,409 @@
+//! What `shadow-map`, `pcf`, `pcss`, `cube-shadow-map` and `cascaded` share (TECHNIQUES.md §2,
+//! §5): per light a depth array of one map (a frustum fitted to the scene), six cube faces or
+//! up to eight cascades (`fit`, pure CPU maths), kept between frames (`atlas`); the depth pass
+//! with its cull mode and rasteriser slope bias, and a full-screen visibility pass per light
+//! whose filter is the technique's own WGSL (`filter_visibility` in
+//! `shaders/shadow_map/<name>.wgsl`) (`pipelines`); the `debug=shadow-map` overlay (`debug`).
+//!
+//! Biases, all of them zeroable to show their artifact on purpose:
+//! * `bias`: constant, world units along the light's view axis (the comparison depth is moved
+//!   that far towards the light, through the same projection as the map);
+//! * `slope_bias`: texels × tan θ (θ between normal and light), in the shader;
+//! * `raster_slope_bias`: the depth pass's own slope-scaled depth bias (pipeline state, units
+//!   of the rasteriser's maximum depth slope);
+//! * `normal_offset`: the lookup moves this many texels along the surface normal, × sin θ.
+//!
+//! Per frame only uniforms are written: every light's `ShadowLight` and every face's index sit
+//! in two uniform rings bound once with dynamic offsets.
+
+pub mod atlas;
+mod debug;
+pub mod fit;
+mod params;
+mod pipelines;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec4};
+use penumbra_scene::{Light, LightKind};
+
+use crate::RenderError;
+use crate::frame::{FrameContext, FrameLayouts};
+use crate::gpu::Gpu;
+use crate::params::Params;
+use crate::pass::{UniformRing, colour_attachment, colour_pass, depth_pass};
+use crate::shared::SharedStruct;
+use crate::technique::{Technique, TeachingView, ViewSection, ViewSet};
+use atlas::{LightMap, MapShape};
+use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay};
+use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_cascades};
+use pipelines::Pipelines;
+
+pub use params::COMMON_PARAMS;
+
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Format of the depth-bits copy (see `shaders/shadow_map/pcss.wgsl`).
+pub const DEPTH_BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// Matches `ShadowLight` in `shaders/shadow_map/common.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct ShadowLightGpu {
+    pub view_proj: [Mat4; MAX_FACES],
+    pub params: Vec4,
+    pub texel: Vec4,
+    pub kernel: Vec4,
+    pub light_ws: Vec4,
+    pub faces: Vec4,
+    pub splits: [Vec4; 2],
+    pub cascade_texel: [Vec4; 2],
+    pub camera_ws: Vec4,
+    pub camera_fwd: Vec4,
+}
+
+/// Matches `DepthFace` in `common.wgsl`: the layer the depth pass draws (x).
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct DepthFaceGpu {
+    pub index: [u32; 4],
+}
+
+/// The structs every family member shares with its WGSL.
+pub const STRUCTS: &[SharedStruct] = &[
+    crate::shared_struct!(ShadowLightGpu as "ShadowLight" {
+        view_proj, params, texel, kernel, light_ws, faces, splits, cascade_texel, camera_ws,
+        camera_fwd
+    }),
+    crate::shared_struct!(DepthFaceGpu as "DepthFace" { index }),
+    DEBUG_VIEW_STRUCT,
+];
+
+/// The artifacts of the family's biases provoked on purpose, from the tuned biases (the
+/// report tunes the technique first).
+pub const BIAS_ARTIFACTS: &[TeachingView] = &[
+    TeachingView {
+        slug: "acne",
+        caption: "every cure zeroed: bias=0 slope_bias=0 normal_offset=0",
+        section: ViewSection::Artifact,
+        from_tuned: true,
+        sets: &[
+            ViewSet::Value("bias=0"),
+            ViewSet::Value("slope_bias=0"),
+            ViewSet::Value("normal_offset=0"),
+        ],
+    },
+    TeachingView {
+        slug: "peter-panning",
+        caption: "ten times the tuned bias",
+        section: ViewSection::Artifact,
+        from_tuned: true,
+        sets: &[ViewSet::TunedTimes("bias", 10.0)],
+    },
+    TeachingView {
+        slug: "front-faces",
+        caption: "cull=front: the depth pass stores back faces",
+        section: ViewSection::Artifact,
+        from_tuned: true,
+        sets: &[ViewSet::Value("cull=front")],
+    },
+];
+
+/// The module of a family member: the shared parts, then its own filter.
+pub fn source(own: &str) -> String {
+    crate::shaders::fullscreen(&crate::shaders::compose(&[
+        include_str!("../../shaders/shadow_map/common.wgsl"),
+        own,
+    ]))
+}
+
+/// A member's modules: its own, and the debug view's.
+pub fn shaders_of(name: &'static str, own: &str) -> Vec<(&'static str, String)> {
+    vec![
+        (name, source(own)),
+        ("shadow_map/debug", DEBUG_WGSL.to_string()),
+    ]
+}
+
+/// How a family member samples its map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapAccess {
+    /// Nearest-texel comparisons only.
+    Compare,
+    /// Bilinear comparisons (the hardware 2×2 PCF).
+    CompareBilinear,
+    /// Comparisons plus the depths themselves (the depth pass also writes R32Uint bits).
+    CompareAndDepths,
+}
+
+/// Per-technique filter settings for the `kernel` slot of `ShadowLight`.
+pub type FilterFn = fn(&Params, &Light) -> Vec4;
+
+/// One light's faces this frame, as the depth passes and the debug view need them.
+struct Faces {
+    view_proj: Vec<Mat4>,
+    perspective: bool,
+    near: f32,
+    far: f32,
+}
+
+pub struct MapTechnique {
+    params: Params,
+    filter: FilterFn,
+    p: Pipelines,
+    access: MapAccess,
+    projection: Projection,
+    debug: Option<DebugOverlay>,
+    maps: Vec<LightMap>,
+    /// Per light: a number that changes whenever its map is made again.
+    map_generation: Vec<u64>,
+    made: u64,
+    faces: Vec<Faces>,
+    /// Per light: what sample-fitted cascades chose last frame.
+    sample_fits: Vec<Option<SampleFit>>,
+    lights: UniformRing<ShadowLightGpu>,
+    face_slots: UniformRing<DepthFaceGpu>,
+    /// Group 2 over both rings (made again when one grows).
+    light_bg: wgpu::BindGroup,
+}
+
+impl MapTechnique {
+    pub fn create(
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        params: &Params,
+        module_src: &str,
+        filter: FilterFn,
+        access: MapAccess,
+        projection: Projection,
+    ) -> Result<Box<dyn Technique>, RenderError> {
+        let map_size = params.int("map_size");
+        gpu.check_texture_size("map_size", map_size, map_size)?;
+        let debug = (params.0.get("debug").map(|v| v.to_string()).as_deref()
+            == Some("shadow-map"))
+        .then(|| DebugOverlay::new(gpu));
+        // The debug view reads depths too.
+        let access = if debug.is_some() && access == MapAccess::Compare {
+            MapAccess::CompareAndDepths
+        } else {
+            access
+        };
+        let p = Pipelines::new(gpu, layouts, params, module_src, access);
+        let lights = UniformRing::new(gpu, "shadow lights", 1);
+        let face_slots = UniformRing::new(gpu, "depth faces", MAX_FACES);
+        let light_bg = light_bind_group(gpu, &p, &lights, &face_slots);
+        Ok(Box::new(MapTechnique {
+            params: params.clone(),
+            filter,
+            p,
+            access,
+            projection,
+            debug,
+            maps: Vec::new(),
+            map_generation: Vec::new(),
+            made: 0,
+            faces: Vec::new(),
+            sample_fits: Vec::new(),
+            lights,
+            face_slots,
+            light_bg,
+        }))
+    }
+
+    /// The faces of light `l` for this frame (sample-fitted cascades keep their last fit).
+    fn light_faces(&mut self, l: usize, light: &Light, ctx: &FrameContext) -> LightFaces {
+        let fit = FitInput {
+            camera: ctx.shadow_camera,
+            bounds: &ctx.scene.bounds_ws,
+            aspect: ctx.view.width as f32 / ctx.view.height as f32,
+        };
+        let map_size = self.params.int("map_size");
+        match (self.projection, ctx.surface_points) {
+            (Projection::Cascaded(c), Some(points))
+                if c.to_samples && light.kind == LightKind::Directional && !points.is_empty() =>
+            {
+                let prev = self.sample_fits[l].as_ref();
+                let (faces, fit) = sample_cascades(light, &fit, points, &c, map_size, prev);
+                self.sample_fits[l] = Some(fit);
+                faces
+            }
+            _ => self.projection.faces(light, &fit, map_size),
+        }
+    }
+
+    /// The `ShadowLight` uniform of one light.
+    fn uniform(&self, light: &Light, faces: &LightFaces, ctx: &FrameContext) -> ShadowLightGpu {
+        let p = &self.params;
+        let cam = ctx.shadow_camera;
+        let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
+        view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
+        // The debug tint of the layers (cascaded's debug=cascades).
+        let tint = p.0.get("debug").is_some_and(|v| v.to_string() == "cascades");
+        ShadowLightGpu {
+            view_proj,
+            params: Vec4::new(
+                if faces.perspective { 1.0 } else { 0.0 },
+                faces.near,
+                faces.far,
+                p.float("bias"),
+            ),
+            texel: Vec4::new(
+                p.int("map_size") as f32,
+                p.float("slope_bias"),
+                p.float("normal_offset"),
+                faces.texel_unit,
+            ),
+            kernel: (self.filter)(p, light),
+            light_ws: match light.kind {
+                LightKind::Directional => light.direction_ws.extend(0.0),
+                _ => light.position_ws.extend(1.0),
+            },
+            faces: Vec4::new(
+                faces.view_proj.len() as f32,
+                faces.mode as u32 as f32,
+                self.projection.blend(),
+                if tint { 1.0 } else { 0.0 },
+            ),
+            splits: pack8(&faces.splits),
+            cascade_texel: pack8(&faces.cascade_texel),
+            camera_ws: cam.position_ws.extend(1.0),
+            camera_fwd: (cam.target_ws - cam.position_ws)
+                .normalize_or(glam::Vec3::NEG_Z)
+                .extend(0.0),
+        }
+    }
+
+    /// Light `l`'s map in `shape`, made again only when its shape changed.
+    fn ensure_map(&mut self, gpu: &Gpu, l: usize, shape: MapShape) {
+        if self.maps.get(l).is_some_and(|m| m.shape == shape) {
+            return;
+        }
+        let map = LightMap::new(gpu, shape, &self.p.map_layout, &self.p.cmp);
+        self.made += 1;
+        if l < self.maps.len() {
+            self.maps[l] = map;
+            self.map_generation[l] = self.made;
+        } else {
+            self.maps.push(map);
+            self.map_generation.push(self.made);
+        }
+    }
+
+    fn face_slot(l: usize, f: usize) -> usize {
+        l * MAX_FACES + f
+    }
+}
+
+fn light_bind_group(
+    gpu: &Gpu,
+    p: &Pipelines,
+    lights: &UniformRing<ShadowLightGpu>,
+    faces: &UniformRing<DepthFaceGpu>,
+) -> wgpu::BindGroup {
+    gpu.bind_group(
+        "shadow light",
+        &p.light_layout,
+        &[lights.binding(), faces.binding()],
+    )
+}
+
+impl Technique for MapTechnique {
+    fn wants_surface_points(&self) -> bool {
+        matches!(self.projection, Projection::Cascaded(c) if c.to_samples)
+    }
+
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let gpu = ctx.gpu;
+        let lights = &ctx.scene.scene.lights;
+        self.sample_fits.resize(lights.len(), None);
+        self.maps.truncate(lights.len());
+        self.map_generation.truncate(lights.len());
+        let mut uniforms = Vec::with_capacity(lights.len());
+        let mut slots = Vec::with_capacity(lights.len() * MAX_FACES);
+        self.faces.clear();
+        for (l, light) in lights.iter().enumerate() {
+            let faces = self.light_faces(l, light, ctx);
+            uniforms.push(self.uniform(light, &faces, ctx));
+            slots.extend((0..MAX_FACES as u32).map(|f| DepthFaceGpu {
+                index: [f, 0, 0, 0],
+            }));
+            let shape = MapShape {
+                size: self.params.int("map_size"),
+                faces: faces.view_proj.len() as u32,
+                access: self.access,
+            };
+            self.ensure_map(gpu, l, shape);
+            self.faces.push(Faces {
+                view_proj: faces.view_proj,
+                perspective: faces.perspective,
+                near: faces.near,
+                far: faces.far,
+            });
+        }
+        let grew_lights = self.lights.write(gpu, &uniforms);
+        let grew_faces = self.face_slots.write(gpu, &slots);
+        if grew_lights || grew_faces {
+            self.light_bg = light_bind_group(gpu, &self.p, &self.lights, &self.face_slots);
+        }
+        if let (Some(d), Some(m), Some(f)) = (&mut self.debug, self.maps.first(), self.faces.first())
+        {
+            let size = (ctx.view.width, ctx.view.height);
+            d.prepare(gpu, m, self.map_generation[0], size, (f.perspective, f.near, f.far));
+        }
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        // Far depth, as f32 bits, where nothing was drawn.
+        let far_bits = wgpu::Color {
+            r: 1.0f32.to_bits() as f64,
+            g: 0.0,
+            b: 0.0,
+            a: 0.0,
+        };
+        for (l, (m, faces)) in self.maps.iter().zip(&self.faces).enumerate() {
+            let light_off = self.lights.offset(l);
+            let s = ctx.profiler.begin(enc, format!("light {l}: depth"));
+            for (f, depth_view) in m.depth_views.iter().enumerate() {
+                let bits = m
+                    .bits_views
+                    .as_ref()
+                    .map(|v| colour_attachment(&v[f], Some(far_bits)));
+                let colour: &[Option<wgpu::RenderPassColorAttachment>] = match &bits {
+                    Some(b) => std::slice::from_ref(b),
+                    None => &[],
+                };
+                let mut pass = depth_pass(enc, "shadow depth", depth_view, colour);
+                pass.set_pipeline(&self.p.depth);
+                let face_off = self.face_slots.offset(Self::face_slot(l, f));
+                pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
+                // Per-face culling: a cube face draws only the objects in its frustum.
+                ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
+            }
+            ctx.profiler.end(enc, s);
+            let s = ctx.profiler.begin(enc, format!("light {l}: visibility"));
+            {
+                let mut pass =
+                    colour_pass(enc, "shadow visibility", &ctx.visibility_layers[l], None);
+                pass.set_pipeline(&self.p.visibility);
+                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                let face_off = self.face_slots.offset(Self::face_slot(l, 0));
+                pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
+                pass.set_bind_group(3, &m.bind_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            ctx.profiler.end(enc, s);
+        }
+    }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        if let Some(d) = &self.debug
+            && !self.maps.is_empty()
+        {
+            d.draw(enc, color, (ctx.view.width, ctx.view.height));
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! The family's pipelines and layouts: the depth pass from the light (cull mode and rasteriser
+//! slope bias from the parameters; a depth-bits colour target for techniques that read depths)
+//! and the full-screen visibility pass whose filter is the technique's own WGSL.
+
+use super::{DEPTH_BITS_FORMAT, DEPTH_FORMAT, DepthFaceGpu, MapAccess, ShadowLightGpu};
+use crate::frame::{FrameLayouts, VISIBILITY_FORMAT};
+use crate::gpu::Gpu;
+use crate::params::Params;
+use crate::pass::{
+    PipelineDesc, bind_group_layout, comparison_sampler_entry, dynamic_uniform_entry,
+    pipeline_layout, target, texture_entry,
+};
+use crate::scene_gpu::VERTEX_LAYOUT;
+
+pub struct Pipelines {
+    /// Group 2: the light's uniform and the face being drawn, both by dynamic offset.
+    pub light_layout: wgpu::BindGroupLayout,
+    /// Group 3: a light's map (and its depth bits).
+    pub map_layout: wgpu::BindGroupLayout,
+    pub depth: wgpu::RenderPipeline,
+    pub visibility: wgpu::RenderPipeline,
+    /// One comparison sampler per map (GL cannot pair one texture with two samplers):
+    /// nearest, or bilinear for the hardware 2×2 filter.
+    pub cmp: wgpu::Sampler,
+}
+
+impl Pipelines {
+    pub fn new(
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        params: &Params,
+        module_src: &str,
+        access: MapAccess,
+    ) -> Pipelines {
+        let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        let light_layout = bind_group_layout(
+            gpu,
+            "shadow light",
+            &[
+                dynamic_uniform_entry::<ShadowLightGpu>(0, vf),
+                dynamic_uniform_entry::<DepthFaceGpu>(1, vf),
+            ],
+        );
+        let d2a = wgpu::TextureViewDimension::D2Array;
+        let mut entries = vec![
+            texture_entry(0, wgpu::TextureSampleType::Depth, d2a),
+            comparison_sampler_entry(1),
+        ];
+        if access == MapAccess::CompareAndDepths {
+            entries.push(texture_entry(2, wgpu::TextureSampleType::Uint, d2a));
+        }
+        let map_layout = bind_group_layout(gpu, "shadow map", &entries);
+        let module = gpu.shader("shadow map family", module_src);
+        let depth_layout =
+            pipeline_layout(gpu, "shadow depth", &[None, None, Some(&light_layout)]);
+        let cull_mode = match params.choice("cull") {
+            "back" => Some(wgpu::Face::Back),
+            "front" => Some(wgpu::Face::Front),
+            _ => None,
+        };
+        let bits = access == MapAccess::CompareAndDepths;
+        let depth = PipelineDesc {
+            label: "shadow depth",
+            layout: &depth_layout,
+            module: &module,
+            vertex: "vs_depth",
+            buffers: &[Some(VERTEX_LAYOUT)],
+            primitive: wgpu::PrimitiveState {
+                cull_mode,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: wgpu::DepthBiasState {
+                    constant: 0,
+                    slope_scale: params.float("raster_slope_bias"),
+                    clamp: 0.0,
+                },
+            }),
+            fragment: bits.then_some("fs_depth_bits"),
+            targets: &[target(DEPTH_BITS_FORMAT)],
+        }
+        .build(gpu);
+        let vis_layout = pipeline_layout(
+            gpu,
+            "shadow visibility",
+            &[
+                None,
+                Some(&layouts.gbuffer),
+                Some(&light_layout),
+                Some(&map_layout),
+            ],
+        );
+        let visibility = PipelineDesc {
+            label: "fs_visibility",
+            layout: &vis_layout,
+            module: &module,
+            vertex: "vs_fullscreen",
+            buffers: &[],
+            primitive: Default::default(),
+            depth_stencil: None,
+            fragment: Some("fs_visibility"),
+            targets: &[target(VISIBILITY_FORMAT)],
+        }
+        .build(gpu);
+        let mode = if access == MapAccess::CompareBilinear {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
+        let cmp = gpu.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow comparison"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            mag_filter: mode,
+            min_filter: mode,
+            ..Default::default()
+        });
+        Pipelines {
+            light_layout,
+            map_layout,
+            depth,
+            visibility,
+            cmp,
+        }
+    }
+}

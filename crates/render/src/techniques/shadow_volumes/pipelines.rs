@@ -1,0 +1,212 @@
+//! The pipelines of `shadow-volumes`: the extrusion (a reset and the per-triangle compute
+//! pass), the two-sided stencil counts (z-pass and z-fail), the full-screen pass that writes
+//! visibility 0 where the count is not zero, and the overdraw debug view.
+
+use super::ExtrudeParamsGpu;
+use crate::frame::{COLOR_FORMAT, FrameLayouts, VISIBILITY_FORMAT};
+use crate::gpu::Gpu;
+use crate::pass::{
+    PipelineDesc, bind_group_layout, compute_pipeline, dynamic_uniform_entry, pipeline_layout,
+    storage_entry, texture_entry,
+};
+use crate::silhouette::gpu::adjacency_layout;
+
+pub const OVERDRAW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// Homogeneous world positions, one `vec4` a vertex.
+pub const VOLUME_VERTEX: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: 16,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &wgpu::vertex_attr_array![0 => Float32x4],
+};
+
+pub struct Pipelines {
+    /// Group 0 of the extrusion: its parameters (a dynamic offset per light) and the buffers
+    /// it appends to.
+    pub extrude_layout: wgpu::BindGroupLayout,
+    /// Group 1 of the extrusion: the scene's adjacency.
+    pub adjacency_layout: wgpu::BindGroupLayout,
+    pub reset: wgpu::ComputePipeline,
+    pub extrude: wgpu::ComputePipeline,
+    pub zpass: wgpu::RenderPipeline,
+    pub zfail: wgpu::RenderPipeline,
+    pub apply: wgpu::RenderPipeline,
+    pub overdraw: wgpu::RenderPipeline,
+    pub heat: wgpu::RenderPipeline,
+    pub heat_layout: wgpu::BindGroupLayout,
+}
+
+fn compute(gpu: &Gpu) -> (wgpu::BindGroupLayout, wgpu::BindGroupLayout, [wgpu::ComputePipeline; 2]) {
+    let cs = wgpu::ShaderStages::COMPUTE;
+    let extrude_layout = bind_group_layout(
+        gpu,
+        "shadow-volumes extrusion",
+        &[
+            dynamic_uniform_entry::<ExtrudeParamsGpu>(0, cs),
+            storage_entry::<[f32; 4]>(1, cs, false),
+            storage_entry::<[f32; 4]>(2, cs, false),
+            storage_entry::<[u32; 8]>(3, cs, false),
+        ],
+    );
+    let adjacency_layout = adjacency_layout(gpu);
+    let module = gpu.shader("shadow-volumes extrude", &super::extrude_source());
+    let layout = pipeline_layout(
+        gpu,
+        "shadow-volumes extrusion",
+        &[Some(&extrude_layout), Some(&adjacency_layout)],
+    );
+    let pipelines = ["reset", "extrude"].map(|e| compute_pipeline(gpu, &layout, &module, e));
+    (extrude_layout, adjacency_layout, pipelines)
+}
+
+fn depth_stencil(
+    gpu: &Gpu,
+    depth_compare: wgpu::CompareFunction,
+    front: wgpu::StencilFaceState,
+    back: wgpu::StencilFaceState,
+    write_mask: u32,
+) -> Option<wgpu::DepthStencilState> {
+    Some(wgpu::DepthStencilState {
+        format: gpu.depth_stencil_format,
+        depth_write_enabled: Some(false),
+        depth_compare: Some(depth_compare),
+        stencil: wgpu::StencilState {
+            front,
+            back,
+            read_mask: 0xff,
+            write_mask,
+        },
+        bias: Default::default(),
+    })
+}
+
+impl Pipelines {
+    pub fn new(gpu: &Gpu, layouts: &FrameLayouts) -> Pipelines {
+        let (extrude_layout, adjacency_layout, [reset, extrude]) = compute(gpu);
+        let module = gpu.shader("shadow-volumes stencil", &super::stencil_source());
+        let frame_only = pipeline_layout(gpu, "shadow-volumes", &[Some(&layouts.frame)]);
+        let heat_layout = bind_group_layout(
+            gpu,
+            "shadow-volumes overdraw",
+            &[texture_entry(
+                0,
+                wgpu::TextureSampleType::Float { filterable: false },
+                wgpu::TextureViewDimension::D2,
+            )],
+        );
+        let with_heat = pipeline_layout(
+            gpu,
+            "shadow-volumes heat",
+            &[Some(&layouts.frame), Some(&heat_layout)],
+        );
+        let face = |pass_op, depth_fail_op| wgpu::StencilFaceState {
+            compare: wgpu::CompareFunction::Always,
+            fail_op: wgpu::StencilOperation::Keep,
+            depth_fail_op,
+            pass_op,
+        };
+        let (inc, dec, keep) = (
+            wgpu::StencilOperation::IncrementWrap,
+            wgpu::StencilOperation::DecrementWrap,
+            wgpu::StencilOperation::Keep,
+        );
+        let volume_primitive = wgpu::PrimitiveState {
+            cull_mode: None,
+            unclipped_depth: true,
+            ..Default::default()
+        };
+        let buffers = [Some(VOLUME_VERTEX)];
+        let masked = [Some(wgpu::ColorTargetState {
+            format: VISIBILITY_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::empty(),
+        })];
+        let volume = |label, front, back| {
+            PipelineDesc {
+                label,
+                layout: &frame_only,
+                module: &module,
+                vertex: "vs_volume",
+                buffers: &buffers,
+                primitive: volume_primitive,
+                depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Less, front, back, 0xff),
+                fragment: Some("fs_nothing"),
+                targets: &masked,
+            }
+            .build(gpu)
+        };
+        // Front faces (counter-clockwise on screen) enter a volume, back faces leave it.
+        let zpass = volume("shadow volumes z-pass", face(inc, keep), face(dec, keep));
+        let zfail = volume("shadow volumes z-fail", face(keep, dec), face(keep, inc));
+        let not_zero = wgpu::StencilFaceState {
+            compare: wgpu::CompareFunction::NotEqual,
+            fail_op: keep,
+            depth_fail_op: keep,
+            pass_op: keep,
+        };
+        let apply = PipelineDesc {
+            label: "shadow volumes apply",
+            layout: &frame_only,
+            module: &module,
+            vertex: "vs_fullscreen",
+            buffers: &[],
+            primitive: Default::default(),
+            depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Always, not_zero, not_zero, 0),
+            fragment: Some("fs_shadowed"),
+            targets: &[crate::pass::target(VISIBILITY_FORMAT)],
+        }
+        .build(gpu);
+        let additive = wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::One,
+            dst_factor: wgpu::BlendFactor::One,
+            operation: wgpu::BlendOperation::Add,
+        };
+        let overdraw = PipelineDesc {
+            label: "shadow volumes overdraw",
+            layout: &frame_only,
+            module: &module,
+            vertex: "vs_volume",
+            buffers: &buffers,
+            primitive: volume_primitive,
+            depth_stencil: None,
+            fragment: Some("fs_overdraw"),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: OVERDRAW_FORMAT,
+                blend: Some(wgpu::BlendState {
+                    color: additive,
+                    alpha: additive,
+                }),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }
+        .build(gpu);
+        let heat = PipelineDesc {
+            label: "shadow volumes heat map",
+            layout: &with_heat,
+            module: &module,
+            vertex: "vs_fullscreen",
+            buffers: &[],
+            primitive: Default::default(),
+            depth_stencil: None,
+            fragment: Some("fs_heat"),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }
+        .build(gpu);
+        Pipelines {
+            extrude_layout,
+            adjacency_layout,
+            reset,
+            extrude,
+            zpass,
+            zfail,
+            apply,
+            overdraw,
+            heat,
+            heat_layout,
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! glTF 2.0 (`.gltf` with its buffers, `.glb`): meshes with node transforms, base colours,
+//! KHR_lights_punctual lights and the first camera.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+
+use super::{SceneError, auto_camera, err, finish_mesh, stem};
+use crate::mesh::Mesh;
+use crate::scene::{Camera, Light, LightKind, Object, Scene};
+
+/// (mesh in world space, base colour, name).
+pub(super) fn gltf_primitives(path: &Path) -> Result<Vec<(Mesh, Vec3, String)>, SceneError> {
+    let (doc, buffers) = open_gltf(path)?;
+    let label = path.display().to_string();
+    let mut out = Vec::new();
+    visit_gltf_nodes(&doc, &mut |node, world| {
+        let Some(mesh) = node.mesh() else {
+            return Ok(());
+        };
+        for (pi, prim) in mesh.primitives().enumerate() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let Some(pos) = reader.read_positions() else {
+                return err(format!(
+                    "{label}: mesh {} has a primitive without positions",
+                    mesh.index()
+                ));
+            };
+            let mut m = Mesh {
+                positions: pos.map(Vec3::from_array).collect(),
+                ..Default::default()
+            };
+            m.normals = match reader.read_normals() {
+                Some(n) => n.map(Vec3::from_array).collect(),
+                None => vec![Vec3::ZERO; m.positions.len()],
+            };
+            m.indices = match reader.read_indices() {
+                Some(ix) => ix.into_u32().collect(),
+                None => (0..m.positions.len() as u32).collect(),
+            };
+            if let Some(&bad) = m.indices.iter().find(|&&i| i as usize >= m.positions.len()) {
+                return err(format!(
+                    "{label}: mesh {} index {bad} out of range",
+                    mesh.index()
+                ));
+            }
+            m.transform(&world);
+            let c = prim.material().pbr_metallic_roughness().base_color_factor();
+            let name = mesh
+                .name()
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("mesh{}", mesh.index()));
+            out.push((m, Vec3::new(c[0], c[1], c[2]), format!("{name}.{pi}")));
+        }
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+fn open_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), SceneError> {
+    let label = path.display().to_string();
+    let g = gltf::Gltf::open(path).map_err(|e| {
+        SceneError(format!(
+            "{label}: malformed glTF: {}",
+            e.to_string().replace('\n', " ")
+        ))
+    })?;
+    let base = path.parent();
+    let buffers = gltf::import_buffers(&g.document, base, g.blob.clone())
+        .map_err(|e| SceneError(format!("{label}: glTF buffers: {e}")))?;
+    Ok((g.document, buffers))
+}
+
+fn visit_gltf_nodes(
+    doc: &gltf::Document,
+    f: &mut dyn FnMut(&gltf::Node, Mat4) -> Result<(), SceneError>,
+) -> Result<(), SceneError> {
+    fn walk(
+        node: &gltf::Node,
+        parent: Mat4,
+        f: &mut dyn FnMut(&gltf::Node, Mat4) -> Result<(), SceneError>,
+        depth: usize,
+    ) -> Result<(), SceneError> {
+        if depth > 256 {
+            return err("glTF node hierarchy deeper than 256 levels (a cycle?)");
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        f(node, world)?;
+        for c in node.children() {
+            walk(&c, world, f, depth + 1)?;
+        }
+        Ok(())
+    }
+    let scene = doc.default_scene().or_else(|| doc.scenes().next());
+    match scene {
+        Some(s) => {
+            for n in s.nodes() {
+                walk(&n, Mat4::IDENTITY, f, 0)?;
+            }
+        }
+        None => {
+            for n in doc.nodes() {
+                walk(&n, Mat4::IDENTITY, f, 0)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A whole glTF file as a scene: every primitive an object, KHR_lights_punctual lights, the
+/// first camera (or an automatic one). glTF light intensities are photometric (cd, lx); they
+/// are normalised so the brightest light has intensity 1. With no light, one sun is added.
+pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
+    let label = path.display().to_string();
+    let prims = gltf_primitives(path)?;
+    let mut objects = Vec::new();
+    for (mut m, color, name) in prims {
+        if finish_mesh(&mut m, &format!("{label}: {name}")).is_err() {
+            continue; // an empty primitive among others is no reason to refuse the file
+        }
+        objects.push(Object {
+            name,
+            mesh: Arc::new(m),
+            transform: Mat4::IDENTITY,
+            color,
+        });
+    }
+    if objects.is_empty() {
+        return err(format!("{label}: mesh has no triangles"));
+    }
+    let (doc, _) = open_gltf(path)?;
+    let mut lights = Vec::new();
+    let mut camera = None;
+    visit_gltf_nodes(&doc, &mut |node, world| {
+        let (_, rot, pos) = world.to_scale_rotation_translation();
+        let fwd = (rot * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
+        if let Some(l) = node.light() {
+            use gltf::khr_lights_punctual::Kind;
+            let (kind, cone) = match l.kind() {
+                Kind::Directional => (LightKind::Directional, 30.0),
+                Kind::Point => (LightKind::Point, 30.0),
+                Kind::Spot {
+                    outer_cone_angle, ..
+                } => (
+                    LightKind::Spot,
+                    outer_cone_angle.to_degrees().clamp(1.0, 89.0),
+                ),
+            };
+            lights.push(Light {
+                kind,
+                position_ws: pos,
+                direction_ws: fwd,
+                radius: 0.0,
+                angular_radius_deg: 0.0,
+                cone_angle_deg: cone,
+                intensity: l.intensity().max(0.0),
+                color: Vec3::from_array(l.color()),
+            });
+        }
+        if camera.is_none()
+            && let Some(c) = node.camera()
+        {
+            let fov = match c.projection() {
+                gltf::camera::Projection::Perspective(p) => p.yfov().to_degrees(),
+                gltf::camera::Projection::Orthographic(_) => 45.0,
+            };
+            camera = Some(Camera {
+                position_ws: pos,
+                target_ws: pos + fwd,
+                up_ws: (rot * Vec3::Y).normalize_or(Vec3::Y),
+                fov_y_deg: fov.clamp(1.0, 170.0),
+                near: None,
+                far: None,
+            });
+        }
+        Ok(())
+    })?;
+    let max_i = lights.iter().map(|l| l.intensity).fold(0.0f32, f32::max);
+    for l in &mut lights {
+        l.intensity = if max_i > 0.0 {
+            l.intensity / max_i
+        } else {
+            1.0
+        };
+    }
+    let mut scene = Scene {
+        name: stem(&label),
+        objects,
+        lights,
+        camera: auto_camera(&crate::mesh::Aabb::EMPTY),
+        ambient: 0.15,
+    };
+    if scene.lights.is_empty() {
+        scene.lights.push(Light {
+            kind: LightKind::Directional,
+            position_ws: Vec3::ZERO,
+            direction_ws: Vec3::new(-0.4, -1.0, -0.3).normalize(),
+            radius: 0.0,
+            angular_radius_deg: 0.27,
+            cone_angle_deg: 30.0,
+            intensity: 1.0,
+            color: Vec3::ONE,
+        });
+    }
+    scene.camera = camera.unwrap_or_else(|| auto_camera(&scene.bounds_ws()));
+    Ok(scene)
+}

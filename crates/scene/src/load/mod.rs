@@ -1,0 +1,146 @@
+//! Loading scenes from TOML, and meshes from OBJ and glTF 2.0 (one module each).
+//!
+//! Every error is one line that names the file and, where the parser tells, the line.
+
+mod gltf_scene;
+mod obj;
+mod toml_scene;
+
+use std::path::Path;
+
+use glam::Vec3;
+
+use crate::mesh::Mesh;
+use crate::scene::{Camera, Scene};
+
+pub use gltf_scene::load_gltf_scene;
+pub use toml_scene::{
+    BUILTIN_MESHES, CameraDef, LightDef, LightKindDef, ObjectDef, SceneFile, parse_scene_toml,
+};
+
+/// A scene or mesh could not be loaded; the message is one line naming the culprit.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct SceneError(pub String);
+
+fn err<T>(msg: impl Into<String>) -> Result<T, SceneError> {
+    Err(SceneError(msg.into()))
+}
+
+/// Where a scene comes from, for error messages and relative paths.
+pub struct Source<'a> {
+    /// Shown in messages: a file path, or `builtin:NAME`.
+    pub label: &'a str,
+    /// Directory relative mesh paths are resolved against.
+    pub dir: &'a Path,
+}
+
+/// Loads a scene from a file: `.toml`, or a whole `.gltf` / `.glb` (meshes, lights, camera).
+pub fn load_scene_file(path: &Path) -> Result<Scene, SceneError> {
+    let label = path.display().to_string();
+    let ext = extension(path);
+    if !path.exists() {
+        return err(format!("{label}: scene file not found"));
+    }
+    match ext.as_str() {
+        "toml" => {
+            let src = std::fs::read_to_string(path)
+                .map_err(|e| SceneError(format!("{label}: cannot read: {e}")))?;
+            let dir = path.parent().unwrap_or(Path::new("."));
+            parse_scene_toml(&src, &Source { label: &label, dir })
+        }
+        "gltf" | "glb" => gltf_scene::load_gltf_scene(path),
+        _ => err(format!(
+            "{label}: unknown scene file type (expected .toml, .gltf or .glb)"
+        )),
+    }
+}
+
+
+fn v3(a: [f32; 3]) -> Vec3 {
+    Vec3::from_array(a)
+}
+
+fn stem(label: &str) -> String {
+    let base = label.strip_prefix("builtin:").unwrap_or(label);
+    Path::new(base)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| base.to_string())
+}
+
+/// A camera that frames the given bounds from the front and above.
+pub fn auto_camera(bounds: &crate::mesh::Aabb) -> Camera {
+    let (c, r) = if bounds.is_empty() {
+        (Vec3::ZERO, 1.0)
+    } else {
+        (bounds.center(), bounds.extent().length().max(1e-3) * 0.5)
+    };
+    let dist = r / (22.5f32.to_radians()).sin() * 1.1;
+    Camera {
+        position_ws: c + Vec3::new(0.0, 0.45, 1.0).normalize() * dist,
+        target_ws: c,
+        up_ws: Vec3::Y,
+        fov_y_deg: 45.0,
+        near: None,
+        far: None,
+    }
+}
+
+fn extension(p: &Path) -> String {
+    p.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default()
+}
+
+/// Loads one mesh file (all its parts merged, glTF node transforms applied).
+pub fn load_mesh_file(path: &Path) -> Result<Mesh, SceneError> {
+    let label = path.display().to_string();
+    if !path.exists() {
+        return err(format!("{label}: mesh file not found"));
+    }
+    let mut mesh = match extension(path).as_str() {
+        "obj" => obj::load_obj(path)?,
+        "gltf" | "glb" => {
+            let mut all = Mesh::default();
+            for (m, _, _) in gltf_scene::gltf_primitives(path)? {
+                all.append(&m);
+            }
+            all
+        }
+        _ => {
+            return err(format!(
+                "{label}: unknown mesh file type (expected .obj, .gltf or .glb)"
+            ));
+        }
+    };
+    finish_mesh(&mut mesh, &label)?;
+    Ok(mesh)
+}
+
+/// Common clean-up for loaded meshes: finite positions, no degenerate triangles, usable normals.
+fn finish_mesh(mesh: &mut Mesh, label: &str) -> Result<(), SceneError> {
+    if let Some(i) = mesh.positions.iter().position(|p| !p.is_finite()) {
+        return err(format!(
+            "{label}: vertex {} has a non-finite position",
+            i + 1
+        ));
+    }
+    mesh.remove_degenerate_triangles();
+    if mesh.triangle_count() == 0 {
+        return err(format!("{label}: mesh has no triangles"));
+    }
+    let normals_ok = mesh.normals.len() == mesh.positions.len()
+        && mesh
+            .normals
+            .iter()
+            .all(|n| n.is_finite() && n.length_squared() > 1e-12);
+    if normals_ok {
+        for n in &mut mesh.normals {
+            *n = n.normalize();
+        }
+    } else {
+        mesh.compute_smooth_normals();
+    }
+    Ok(())
+}
