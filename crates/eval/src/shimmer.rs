@@ -16,8 +16,7 @@
 use anyhow::{Result, bail};
 use glam::{Quat, Vec3};
 use penumbra_metrics::score::facing_mask;
-use penumbra_reference::{Hard, Surfaces, trace_frame};
-use penumbra_render::{FrameOutput, FrameRequest, Params, Read, Reference, TechniqueInfo, View};
+use penumbra_render::{FrameOutput, FrameRequest, Params, Read, Renderer, TechniqueInfo, View};
 use penumbra_scene::{Camera, Scene};
 use serde_json::{Value, json};
 
@@ -69,30 +68,68 @@ pub fn camera_at(scene: &Scene, k: u32) -> Camera {
     cam
 }
 
+/// A frame's surface points: positions and normals per pixel.
+struct Points {
+    position: Vec<[f32; 3]>,
+    normal: Vec<[f32; 3]>,
+}
+
 /// Counts technique flips that the reference does not make, between consecutive frames.
-#[derive(Default)]
-struct FlipCounter {
-    prev: Option<(Vec<f32>, Vec<f32>, Vec<bool>)>,
+/// The reference is traced only where the technique flips (one hard ray per light, from the
+/// very points the full traced frame would use, so the count is the same as tracing every
+/// pixel): a flip is rare, and at fixed points the reference cannot flip at all.
+struct FlipCounter<'a> {
+    session: &'a Session<'a>,
+    prev: Option<(Vec<f32>, Vec<bool>, Option<Points>)>,
     flips: u64,
     pixels: u64,
 }
 
-impl FlipCounter {
-    fn add(&mut self, vis: Vec<f32>, reference: Vec<f32>, mask: Vec<bool>) {
-        if let Some((pv, pr, pm)) = &self.prev {
+impl<'a> FlipCounter<'a> {
+    fn new(session: &'a Session<'a>) -> FlipCounter<'a> {
+        FlipCounter {
+            session,
+            prev: None,
+            flips: 0,
+            pixels: 0,
+        }
+    }
+
+    /// The hard reference of light `l` at pixel `px` of `points`.
+    fn reference(&self, points: &Points, px: usize, l: usize) -> f32 {
+        let p = Vec3::from_array(points.position[px]);
+        let n = Vec3::from_array(points.normal[px]);
+        self.session
+            .tracer
+            .hard_visibility(&self.session.scene.lights[l], p, n)
+    }
+
+    /// A frame's visibility and facing mask (pixel-major, one value per light), and its
+    /// surface points where they moved (None: the session's own, held still).
+    fn add(&mut self, vis: Vec<f32>, mask: Vec<bool>, points: Option<Points>) {
+        let lights = self.session.scene.lights.len();
+        if let Some((pv, pm, pp)) = &self.prev {
             for i in 0..mask.len() {
-                if !(mask[i] && pm[i]) || reference[i].is_nan() || pr[i].is_nan() {
+                if !(mask[i] && pm[i]) {
                     continue;
                 }
                 self.pixels += 1;
-                let tech_flip = (vis[i] > 0.5) != (pv[i] > 0.5);
-                let ref_flip = (reference[i] > 0.5) != (pr[i] > 0.5);
-                if tech_flip && !ref_flip {
+                if (vis[i] > 0.5) == (pv[i] > 0.5) {
+                    continue;
+                }
+                let (px, l) = (i / lights, i % lights);
+                let ref_flip = match (&points, pp) {
+                    (Some(now), Some(before)) => {
+                        (self.reference(now, px, l) > 0.5) != (self.reference(before, px, l) > 0.5)
+                    }
+                    _ => false,
+                };
+                if !ref_flip {
                     self.flips += 1;
                 }
             }
         }
-        self.prev = Some((vis, reference, mask));
+        self.prev = Some((vis, mask, points));
     }
 
     fn pct(&self) -> f64 {
@@ -112,22 +149,27 @@ fn pair_mask(masks: &[Vec<bool>], pixels: usize) -> Vec<bool> {
         .collect()
 }
 
-/// The hard reference of a moved frame's surface points, and which pairs face the light.
-fn moved_reference(session: &Session, frame: &FrameOutput) -> (Vec<f32>, Vec<bool>) {
-    let surfaces = Surfaces {
-        width: frame.width as usize,
-        positions: &frame.position,
-        normals: &frame.normal,
-    };
-    let lights = &session.scene.lights;
-    let (hard, _) = trace_frame(&session.tracer, surfaces, &Hard { lights }, &|| {});
-    let masks: Vec<Vec<bool>> = lights
+/// A moved frame's facing mask and surface points.
+fn moved_points(session: &Session, frame: FrameOutput) -> (Vec<bool>, Points) {
+    let masks: Vec<Vec<bool>> = session
+        .scene
+        .lights
         .iter()
         .map(|l| facing_mask(&frame.position, &frame.normal, l))
         .collect();
-    (hard, pair_mask(&masks, frame.position.len()))
+    let mask = pair_mask(&masks, frame.position.len());
+    (
+        mask,
+        Points {
+            position: frame.position,
+            normal: frame.normal,
+        },
+    )
 }
 
+/// Flicker of `info` over `frames` frames of the camera path, at the session's size. The
+/// surface points held still are the session's G-buffer (drawn once, reused by every frame);
+/// the moving image has a renderer of its own.
 pub fn shimmer(
     session: &mut Session,
     info: &'static TechniqueInfo,
@@ -145,43 +187,40 @@ pub fn shimmer(
     }
     let start = std::time::Instant::now();
     let gpu = session.gpu;
-    let layouts = &session.renderer.layouts;
-    let (mut fixed_t, mut moved_t) = (
-        info.build(gpu, layouts, params)?,
-        info.build(gpu, layouts, params)?,
-    );
-    let fixed_reference = session.reference(Reference::Hard)?.values.clone();
+    let mut moving = Renderer::new(gpu);
+    let mut fixed_t = info.build(gpu, &session.renderer.layouts, params)?;
+    let mut moved_t = info.build(gpu, &moving.layouts, params)?;
     let fixed_mask = pair_mask(&session.masks, session.base.position.len());
     let (w, h) = (session.opts.width, session.opts.height);
     let pb = bar(frames as u64, &format!("shimmer {}", info.name));
-    let (mut fixed, mut screen) = (FlipCounter::default(), FlipCounter::default());
-    let visibility = FrameRequest {
-        read: Read::Visibility,
-        timings: false,
-    };
-    let everything = FrameRequest {
-        read: Read::Everything,
-        timings: false,
-    };
+    let mut visibility = Vec::with_capacity(frames as usize);
+    let mut moved = Vec::with_capacity(frames as usize);
     for k in 0..frames {
         let cam = camera_at(&session.scene, k);
         // (1) The session's surface points, the maps fitted to the moving camera.
         let view = View::of_scene(&session.scene, w, h).fitting(cam.clone());
         let sg = &session.scene_gpu;
-        let frame = session
-            .renderer
-            .render(gpu, sg, &view, fixed_t.as_mut(), &visibility)?;
-        fixed.add(frame.visibility, fixed_reference.clone(), fixed_mask.clone());
+        let request = FrameRequest::reading(Read::Visibility);
+        let frame = session.renderer.render(gpu, sg, &view, fixed_t.as_mut(), &request)?;
+        visibility.push(frame.visibility);
         // (2) The whole image moving with the camera.
         let view = View::new(cam, w, h);
-        let frame = session
-            .renderer
-            .render(gpu, sg, &view, moved_t.as_mut(), &everything)?;
-        let (reference, mask) = moved_reference(session, &frame);
-        screen.add(frame.visibility, reference, mask);
+        let request = FrameRequest::reading(Read::Surfaces);
+        let frame = moving.render(gpu, sg, &view, moved_t.as_mut(), &request)?;
+        moved.push(frame);
         pb.inc(1);
     }
     pb.finish_and_clear();
+    let session: &Session = session;
+    let (mut fixed, mut screen) = (FlipCounter::new(session), FlipCounter::new(session));
+    for v in visibility {
+        fixed.add(v, fixed_mask.clone(), None);
+    }
+    for frame in moved {
+        let vis = frame.visibility.clone();
+        let (mask, points) = moved_points(session, frame);
+        screen.add(vis, mask, Some(points));
+    }
     Ok(ShimmerResult {
         technique: info.name,
         params: params.clone(),

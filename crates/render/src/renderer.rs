@@ -36,10 +36,20 @@ use targets::Targets;
 pub enum Read {
     /// Nothing: a real-time frame.
     Nothing,
-    /// The visibility and ambient layers.
+    /// The visibility and ambient layers only; the lighting pass is skipped.
     Visibility,
-    /// The lit image, the G-buffer (positions, normals, object ids) and the layers.
+    /// The G-buffer (positions, normals, object ids) and the layers; no lighting pass.
+    Surfaces,
+    /// The lit image, the G-buffer and the layers.
     Everything,
+}
+
+impl Read {
+    /// Whether the frame draws the lit image (frames that read only the layers or the
+    /// surfaces need none).
+    pub fn shades(self) -> bool {
+        matches!(self, Read::Nothing | Read::Everything)
+    }
 }
 
 /// What the caller wants from a frame besides the drawing.
@@ -48,6 +58,10 @@ pub struct FrameRequest {
     pub read: Read,
     /// Wait for the GPU and read the profiler's timestamps (`gpu_ms`, `stages`).
     pub timings: bool,
+    /// Keep the last frame's G-buffer (and its surface points) when the camera, the scene and
+    /// the image size are unchanged: frames that only vary the technique (tuning, a viewer
+    /// with a still camera) skip the pre-pass. Off, every frame draws it.
+    pub reuse_gbuffer: bool,
 }
 
 impl FrameRequest {
@@ -55,17 +69,29 @@ impl FrameRequest {
     pub const REALTIME: FrameRequest = FrameRequest {
         read: Read::Nothing,
         timings: false,
+        reuse_gbuffer: false,
     };
     /// A timed frame without read-back.
     pub const TIMED: FrameRequest = FrameRequest {
         read: Read::Nothing,
         timings: true,
+        reuse_gbuffer: false,
     };
     /// Everything read back, with timings.
     pub const EVERYTHING: FrameRequest = FrameRequest {
         read: Read::Everything,
         timings: true,
+        reuse_gbuffer: false,
     };
+
+    /// Only `read` read back, untimed, the G-buffer reused where it can be.
+    pub const fn reading(read: Read) -> FrameRequest {
+        FrameRequest {
+            read,
+            timings: false,
+            reuse_gbuffer: true,
+        }
+    }
 }
 
 /// What a frame produced, on the CPU. Row 0 is the top of the image. Fields the request did
@@ -105,6 +131,14 @@ impl FrameOutput {
     }
 }
 
+/// What the G-buffer in the targets was drawn from.
+#[derive(Clone, Debug, PartialEq)]
+struct GBufferKey {
+    generation: u64,
+    camera: penumbra_scene::Camera,
+    size: (u32, u32),
+}
+
 /// Per-scene bindings: the frame's uniforms with the scene's lights, its geometry for compute.
 struct SceneBindings {
     generation: u64,
@@ -121,6 +155,9 @@ pub struct Renderer {
     targets: Option<Targets>,
     bindings: Option<SceneBindings>,
     profiler: Profiler,
+    /// What the targets' G-buffer shows, and its surface points once read.
+    gbuffer_of: Option<GBufferKey>,
+    points: Option<Vec<Vec3>>,
 }
 
 /// The renderer's own WGSL modules (validated with the techniques' by the registry's tests).
@@ -256,6 +293,8 @@ impl Renderer {
             targets: None,
             bindings: None,
             profiler: Profiler::new(gpu),
+            gbuffer_of: None,
+            points: None,
         }
     }
 
@@ -300,6 +339,7 @@ impl Renderer {
             .as_ref()
             .is_some_and(|t| t.fits(view.width, view.height, lights));
         if !fits {
+            self.gbuffer_of = None;
             self.targets = Some(Targets::new(
                 gpu,
                 &self.layouts,
@@ -332,16 +372,24 @@ impl Renderer {
         profiler.start_frame();
         let mut enc = gpu.device.create_command_encoder(&Default::default());
         let frame_scope = profiler.begin(&mut enc, "frame");
-        let s = profiler.begin(&mut enc, "gbuffer");
-        t.gbuffer_pass(&mut enc, &self.gbuffer_pipeline, &b.frame, scene);
-        profiler.end(&mut enc, s);
+        let key = GBufferKey {
+            generation: scene.generation,
+            camera: view.camera.clone(),
+            size: (view.width, view.height),
+        };
+        if !(request.reuse_gbuffer && self.gbuffer_of.as_ref() == Some(&key)) {
+            let s = profiler.begin(&mut enc, "gbuffer");
+            t.gbuffer_pass(&mut enc, &self.gbuffer_pipeline, &b.frame, scene);
+            profiler.end(&mut enc, s);
+            self.gbuffer_of = Some(key);
+            self.points = None;
+        }
         // Techniques that fit themselves to what the camera sees (sample-distribution
         // cascades) get the G-buffer's surface points before they prepare.
-        let surface_points = if technique.wants_surface_points() {
-            Some(t.surface_points(gpu, &mut enc)?)
-        } else {
-            None
-        };
+        if technique.wants_surface_points() && self.points.is_none() {
+            self.points = Some(t.surface_points(gpu, &mut enc)?);
+        }
+        let surface_points = self.points.as_deref().filter(|_| technique.wants_surface_points());
         for v in t.layer_views.iter() {
             colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));
         }
@@ -361,7 +409,7 @@ impl Renderer {
             visibility_texture: &t.visibility,
             visibility_storage: t.storage_bg.as_ref(),
             scene_geometry: &b.geometry,
-            surface_points: surface_points.as_deref(),
+            surface_points,
             profiler,
         };
         technique.prepare(&ctx)?;
@@ -369,8 +417,9 @@ impl Renderer {
         let s = profiler.begin(&mut enc, "technique");
         technique.record(&ctx, &mut enc);
         profiler.end(&mut enc, s);
+        let shade = request.read.shades();
         let s = profiler.begin(&mut enc, "lighting");
-        {
+        if shade {
             let mut pass = render_pass(
                 &mut enc,
                 "lighting",
@@ -390,7 +439,9 @@ impl Renderer {
             scene.draw(&mut pass);
         }
         profiler.end(&mut enc, s);
-        technique.overlay(&ctx, &mut enc, &t.color_view);
+        if shade {
+            technique.overlay(&ctx, &mut enc, &t.color_view);
+        }
         profiler.end(&mut enc, frame_scope);
         if request.timings {
             profiler.resolve(&mut enc);

@@ -116,7 +116,7 @@ impl Light {
     }
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
     pub position_ws: Vec3,
     pub target_ws: Vec3,

@@ -298,21 +298,44 @@ impl Gpu {
     /// Maps a `MAP_READ` buffer (after the work writing it was submitted), copies it out and
     /// unmaps it again.
     pub fn read_buffer(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, RenderError> {
-        let slice = buffer.slice(..);
-        let (tx, rx) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.wait()?;
-        rx.recv()
-            .map_err(|_| RenderError::Gpu("read-back callback never ran".into()))?
-            .map_err(|e| RenderError::Gpu(format!("read-back failed: {e}")))?;
-        let out = slice
-            .get_mapped_range()
-            .map_err(|e| RenderError::Gpu(format!("read-back mapping failed: {e}")))?
-            .to_vec();
-        buffer.unmap();
+        let mut out = Vec::new();
+        self.map_read_all(&[buffer], |_, bytes| out = bytes.to_vec())?;
         Ok(out)
+    }
+
+    /// Maps every buffer (after the work writing them was submitted) with one wait, hands
+    /// each mapped range to `f` with its index, and unmaps them: no copy the caller does not
+    /// make itself.
+    pub fn map_read_all(
+        &self,
+        buffers: &[&wgpu::Buffer],
+        mut f: impl FnMut(usize, &[u8]),
+    ) -> Result<(), RenderError> {
+        let (tx, rx) = mpsc::channel();
+        for b in buffers {
+            let tx = tx.clone();
+            b.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+        }
+        drop(tx);
+        self.wait()?;
+        for _ in buffers {
+            rx.recv()
+                .map_err(|_| RenderError::Gpu("read-back callback never ran".into()))?
+                .map_err(|e| RenderError::Gpu(format!("read-back failed: {e}")))?;
+        }
+        for (i, b) in buffers.iter().enumerate() {
+            {
+                let view = b
+                    .slice(..)
+                    .get_mapped_range()
+                    .map_err(|e| RenderError::Gpu(format!("read-back mapping failed: {e}")))?;
+                f(i, &view);
+            }
+            b.unmap();
+        }
+        Ok(())
     }
 
     /// Fails with the first GPU error reported since the last check (a shader the driver

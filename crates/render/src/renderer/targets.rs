@@ -225,14 +225,17 @@ impl Targets {
         for (l, r) in rb.layers.iter().enumerate().take(lights + 1) {
             r.record(enc, &self.visibility, l as u32);
         }
-        if read == Read::Everything {
-            rb.color.record(enc, &self.color, 0);
+        if matches!(read, Read::Surfaces | Read::Everything) {
             rb.position.record(enc, &self.position, 0);
             rb.normal.record(enc, &self.normal, 0);
         }
+        if read == Read::Everything {
+            rb.color.record(enc, &self.color, 0);
+        }
     }
 
-    /// The frame's outputs (after the read-back copies were submitted).
+    /// The frame's outputs (after the read-back copies were submitted): every buffer mapped
+    /// with one wait and decoded straight from the mapping.
     pub fn read(&self, gpu: &Gpu, read: Read, lights: usize) -> Result<FrameOutput, RenderError> {
         let mut out = FrameOutput {
             width: self.width,
@@ -254,22 +257,43 @@ impl Targets {
         }
         let rb = self.readbacks(gpu);
         let n_px = (self.width * self.height) as usize;
-        out.visibility = vec![0f32; n_px * lights];
-        for (l, r) in rb.layers.iter().enumerate().take(lights + 1) {
-            let bytes = r.read(gpu)?;
-            let halves: &[half::f16] = bytemuck::cast_slice(&bytes);
-            let red = (0..n_px).map(|i| halves[4 * i].to_f32().clamp(0.0, 1.0));
-            if l == lights {
-                out.ambient = red.collect();
-            } else {
-                for (i, v) in red.enumerate() {
-                    out.visibility[i * lights + l] = v;
-                }
-            }
+        let surfaces = matches!(read, Read::Surfaces | Read::Everything);
+        let mut buffers: Vec<&Readback> = rb.layers.iter().take(lights + 1).collect();
+        if surfaces {
+            buffers.extend([&rb.position, &rb.normal]);
         }
         if read == Read::Everything {
-            out.color = rb.color.read(gpu)?;
-            decode_gbuffer(&rb.position.read(gpu)?, &rb.normal.read(gpu)?, &mut out);
+            buffers.push(&rb.color);
+        }
+        let raw: Vec<&wgpu::Buffer> = buffers.iter().map(|r| r.buffer()).collect();
+        out.visibility = vec![0f32; n_px * lights];
+        out.ambient = Vec::with_capacity(n_px);
+        let (mut pos_words, mut nrm_words) = (Vec::new(), Vec::new());
+        gpu.map_read_all(&raw, |i, data| {
+            let rows = buffers[i].rows(data);
+            if i <= lights {
+                let mut px = 0;
+                for row in rows {
+                    for texel in bytemuck::cast_slice::<u8, [half::f16; 4]>(row) {
+                        let v = texel[0].to_f32().clamp(0.0, 1.0);
+                        if i == lights {
+                            out.ambient.push(v);
+                        } else {
+                            out.visibility[px * lights + i] = v;
+                        }
+                        px += 1;
+                    }
+                }
+            } else if surfaces && i == lights + 1 {
+                pos_words = rows.flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied()).collect();
+            } else if surfaces && i == lights + 2 {
+                nrm_words = rows.flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied()).collect();
+            } else {
+                out.color = rows.flat_map(|r| r.iter().copied()).collect();
+            }
+        })?;
+        if surfaces {
+            decode_gbuffer(&pos_words, &nrm_words, &mut out);
         }
         Ok(out)
     }
@@ -277,9 +301,7 @@ impl Targets {
 
 /// Positions, unit normals and object ids from the G-buffer's bits (the position's fourth
 /// word is the object's index + 1, 0 where no surface; NaN there).
-fn decode_gbuffer(pos: &[u8], nrm: &[u8], out: &mut FrameOutput) {
-    let words = |b: &[u8]| bytemuck::cast_slice::<u8, [u32; 4]>(b).to_vec();
-    let (pos, nrm) = (words(pos), words(nrm));
+fn decode_gbuffer(pos: &[[u32; 4]], nrm: &[[u32; 4]], out: &mut FrameOutput) {
     let f = |w: &[u32; 4]| [0, 1, 2].map(|k| f32::from_bits(w[k]));
     let nan = [f32::NAN; 3];
     out.position = pos
@@ -288,7 +310,7 @@ fn decode_gbuffer(pos: &[u8], nrm: &[u8], out: &mut FrameOutput) {
         .collect();
     out.normal = pos
         .iter()
-        .zip(&nrm)
+        .zip(nrm)
         .map(|(p, n)| {
             if p[3] != 0 {
                 Vec3::from_array(f(n)).normalize_or_zero().to_array()
