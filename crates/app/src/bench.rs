@@ -218,4 +218,3 @@ pub fn bench_volumes(
     }
     Ok(())
 }
-

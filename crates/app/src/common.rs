@@ -53,7 +53,7 @@ pub fn check_frames(frames: u32, lo: u32) -> Result<()> {
 #[derive(clap::Args, Clone, Debug)]
 pub struct AoArgs {
     /// AO radius L_max in world units (default: 5% of the scene's bounding-box diagonal).
-    #[arg(long, value_name = "DISTANCE")]
+    #[arg(long, value_name = "DISTANCE", allow_negative_numbers = true)]
     pub ao_radius: Option<f32>,
     /// Obscurance falloff ρ(L): step, linear, sqrt or exp (1 − e^(−3L/L_max)).
     #[arg(long, default_value = "linear")]
@@ -156,7 +156,10 @@ pub fn print_summary(session: &Session, runs: &[TechniqueRun]) {
         "{:<16} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>9}",
         "technique", "layer", "wrong%", "fshadow%", "flight%", "mae", "pen.mae", "flip", "wall ms"
     );
-    for row in runs.iter().flat_map(|r| penumbra_eval::compare::rows(session, r)) {
+    for row in runs
+        .iter()
+        .flat_map(|r| penumbra_eval::compare::rows(session, r))
+    {
         let s = row.score;
         println!(
             "{:<16} {:>7} {:>8.2} {:>8.2} {:>8.2} {:>8.4} {:>8} {:>7.4} {:>9.1}",

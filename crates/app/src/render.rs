@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
+use penumbra_eval::bench::{LoopStats, frame_loop};
 use penumbra_eval::output::{params_json, stage_rows, write_dump, write_json};
 use penumbra_render::registry::DEFAULT_TECHNIQUE;
-use penumbra_eval::bench::{LoopStats, frame_loop};
 use penumbra_render::{
     FrameRequest, Gpu, Params, Renderer, SceneGpu, TechniqueInfo, View, parse_techniques,
 };
@@ -53,7 +53,10 @@ fn out_path(out: &Path, info: &TechniqueInfo, several: bool) -> PathBuf {
     if !several {
         return out.to_path_buf();
     }
-    let stem = out.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default();
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy())
+        .unwrap_or_default();
     out.with_file_name(format!("{stem}-{}.png", info.name))
 }
 
@@ -75,7 +78,14 @@ pub fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
     for (info, params) in techniques.into_iter().zip(params) {
         let mut technique = info.build(&gpu, &renderer.layouts, &params)?;
         let stats = if a.frames > 0 {
-            let s = frame_loop(&gpu, &mut renderer, &scene_gpu, &view, technique.as_mut(), a.frames)?;
+            let s = frame_loop(
+                &gpu,
+                &mut renderer,
+                &scene_gpu,
+                &view,
+                technique.as_mut(),
+                a.frames,
+            )?;
             let c = s.created_after_first;
             println!(
                 "{}: {} frames at {}x{}: {:.2} ms wall, {} ms GPU per frame (medians); created after the first frame: {} buffers, {} textures, {} bind groups",
@@ -93,12 +103,22 @@ pub fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
         } else {
             None
         };
-        let frame = renderer.render(&gpu, &scene_gpu, &view, technique.as_mut(), &FrameRequest::EVERYTHING)?;
+        let frame = renderer.render(
+            &gpu,
+            &scene_gpu,
+            &view,
+            technique.as_mut(),
+            &FrameRequest::EVERYTHING,
+        )?;
         if verbose {
             eprintln!("{}: frame {:.1} ms wall", info.name, frame.wall_ms);
         }
         if let Some(dir) = &a.dump {
-            let dir = if several { dir.join(info.name) } else { dir.clone() };
+            let dir = if several {
+                dir.join(info.name)
+            } else {
+                dir.clone()
+            };
             write_dump(&dir, &frame)?;
             let meta = frame_meta(&scene, info, &params, &gpu, &frame, stats.as_ref());
             write_json(&dir.join("frame.json"), &meta)?;

@@ -1,5 +1,6 @@
-//! End-to-end tests of the `penumbra` binary: bad input gives one clear line and no output;
-//! a good render writes its PNG and the four dump files with the documented shapes.
+//! End-to-end tests of the `penumbra` binary, for what only the binary can show: bad input
+//! gives one clear line and no output; a good run writes the documented files, and nothing
+//! else on stderr. (The techniques' scores are tested in process: `penumbra-eval`'s tests.)
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -26,12 +27,8 @@ fn penumbra(dir: &Path, args: &[&str]) -> Run {
     let stderr = String::from_utf8_lossy(&out.stderr);
     Run {
         code: out.status.code().unwrap_or(-1),
-        // Mesa's adapters print this without a display; it is not ours.
-        stderr_lines: stderr
-            .lines()
-            .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
-            .map(str::to_string)
-            .collect(),
+        // Every line: Mesa's device-select layer is skipped, so it prints nothing of its own.
+        stderr_lines: stderr.lines().map(str::to_string).collect(),
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
     }
 }
@@ -149,7 +146,7 @@ fn bad_input_gives_one_clear_line_and_no_output() {
     fails(
         &d,
         &["--set", "bais=0.1"],
-        &["bais", "map_size, bias, slope_bias"],
+        &["bais", "bias, cull, debug, map_size"],
     );
     fails(&d, &["--set", "bias=nan"], &["bias", "finite"]);
     fails(&d, &["--width", "0"], &["--width", "at least 1"]);
@@ -216,6 +213,137 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["shadow-volumes has no parameter", "extrusion"],
     );
     bench(&["--width", "0"], &["--width", "at least 1"]);
+
+    // The ambient-occlusion options and technique lists are checked too.
+    compare(
+        &["--ao-falloff", "cubic"],
+        &["--ao-falloff cubic", "step, linear, sqrt, exp"],
+    );
+    compare(&["--ao-radius", "-1"], &["--ao-radius", "positive"]);
+    compare(&["--ao-samples", "0"], &["--ao-samples 0"]);
+    compare(&["--technique", "pcf,laser"], &["laser", "shadow-volumes"]);
+    compare(&["--technique", "pcf,"], &["empty name"]);
+    fails(
+        &d,
+        &["--technique", "pcf,nope"],
+        &["nope", "none, shadow-map"],
+    );
+    fails(&d, &["--frames", "20000"], &["--frames 20000", "10000"]);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `compare` writes every reference beside the scores (`reference_ao.npy` H×W, the hard and
+/// area ones H×W×L), one result row per technique and layer in the order of the comma list,
+/// and the JSON records how ambient occlusion was defined.
+#[test]
+fn compare_writes_every_reference_and_a_row_per_layer() {
+    let d = tmpdir("compare");
+    let r = penumbra(
+        &d,
+        &[
+            "compare",
+            "--technique",
+            "shadow-map,none",
+            "--width",
+            "160",
+            "--height",
+            "90",
+            "--samples",
+            "4",
+            "--ao-samples",
+            "8",
+            "--json",
+            "r.json",
+            "--out-dir",
+            "out",
+        ],
+    );
+    assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
+    assert!(r.stderr_lines.is_empty(), "{:?}", r.stderr_lines);
+    let shape = |name: &str| penumbra_metrics::read_npy_f32(&d.join("out").join(name)).expect(name);
+    assert_eq!(shape("reference_hard.npy").0, vec![90, 160, 1]);
+    assert_eq!(shape("reference_area.npy").0, vec![90, 160, 1]);
+    let (s, ao) = shape("reference_ao.npy");
+    assert_eq!(s, vec![90, 160]);
+    let surface: Vec<f32> = ao.iter().copied().filter(|v| !v.is_nan()).collect();
+    assert!(surface.iter().all(|v| (0.0..=1.0).contains(v)) && surface.len() > 1000);
+    for f in [
+        "reference_ao.png",
+        "shadow-map/heatmap.png",
+        "none/visibility.npy",
+    ] {
+        assert!(d.join("out").join(f).exists(), "{f}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("r.json")).expect("json"))
+            .expect("parse");
+    let techniques: Vec<&str> = j["results"]
+        .as_array()
+        .expect("results")
+        .iter()
+        .map(|r| r["technique"].as_str().expect("name"))
+        .collect();
+    assert_eq!(techniques, ["shadow-map", "none"]);
+    let row = &j["results"][0];
+    assert_eq!(
+        (row["layer"].as_str(), row["light"].as_u64()),
+        (Some("light"), Some(0))
+    );
+    for key in [
+        "wrong_pct",
+        "false_shadow_pct",
+        "false_light_pct",
+        "mae",
+        "penumbra_mae",
+        "flip_mean",
+        "wall_ms",
+        "gpu_ms",
+        "stages",
+        "reference",
+    ] {
+        assert!(row.get(key).is_some(), "row field {key}");
+    }
+    assert_eq!(j["ao"]["falloff"], "linear");
+    assert!(j["ao"]["radius"].as_f64().is_some_and(|r| r > 0.0));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `render --frames N` measures a steady-state loop first and says what it allocated after
+/// the first frame (nothing); with a comma list it writes one image per technique.
+#[test]
+fn render_measures_a_steady_loop_and_takes_a_technique_list() {
+    let d = tmpdir("frames");
+    let r = penumbra(
+        &d,
+        &[
+            "render",
+            "--technique",
+            "shadow-map,pcf",
+            "--frames",
+            "5",
+            "--width",
+            "160",
+            "--height",
+            "90",
+            "--out",
+            "a.png",
+            "--dump",
+            "dump",
+        ],
+    );
+    assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
+    assert!(
+        r.stdout.contains("0 buffers, 0 textures, 0 bind groups"),
+        "{}",
+        r.stdout
+    );
+    assert!(d.join("a-shadow-map.png").exists() && d.join("a-pcf.png").exists());
+    let meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.join("dump/pcf/frame.json")).expect("frame.json"),
+    )
+    .expect("parse");
+    assert_eq!(meta["frame_loop"]["frames"], 5);
+    assert_eq!(meta["frame_loop"]["created_after_first"]["textures"], 0);
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -263,6 +391,8 @@ fn render_writes_png_and_dump_with_documented_shapes() {
         ],
     );
     assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
+    // No stray lines (Mesa's `XDG_RUNTIME_DIR is invalid` among them) on a good run.
+    assert!(r.stderr_lines.is_empty(), "{:?}", r.stderr_lines);
     let png = std::fs::read(d.join("a.png")).expect("png");
     assert_eq!(&png[1..4], b"PNG");
     let shape =

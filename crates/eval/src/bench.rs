@@ -9,12 +9,12 @@ use std::time::Instant;
 
 use anyhow::Result;
 use penumbra_reference::{Area, Hard, Surfaces, Tracer, trace_frame};
+use penumbra_render::silhouette::{AdjacencyMesh, LightSource, silhouettes};
 use penumbra_render::techniques::shadow_volumes;
 use penumbra_render::techniques::shadow_volumes::geometry::{Extrusion, Nudge, extrude_cpu};
-use penumbra_render::silhouette::{AdjacencyMesh, LightSource, silhouettes};
 use penumbra_render::{Created, FrameRequest, Gpu, Renderer, SceneGpu, Technique, View};
-use serde::Serialize;
 use penumbra_scene::Scene;
+use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::given::GivenVisibility;
@@ -254,7 +254,6 @@ fn since(a: Created, b: Created) -> CreatedJson {
     }
 }
 
-
 /// `frames` frames without read-back, each timed (wall time to the GPU's end, GPU time of the
 /// whole frame from timestamps), after one untimed first frame.
 pub fn frame_loop(
@@ -280,4 +279,3 @@ pub fn frame_loop(
         created_after_first: since(before, gpu.created()),
     })
 }
-

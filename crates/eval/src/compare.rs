@@ -200,7 +200,11 @@ pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Re
         };
         let t = session.reference(r)?;
         let name = r.name();
-        write_npy_f32(&dir.join(format!("reference_{name}.npy")), &shape, &t.values)?;
+        write_npy_f32(
+            &dir.join(format!("reference_{name}.npy")),
+            &shape,
+            &t.values,
+        )?;
         write_png_rgba8(&dir.join(format!("reference_{name}.png")), w, h, &t.image)?;
     }
     for r in runs {

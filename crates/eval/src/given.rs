@@ -37,7 +37,15 @@ impl GivenVisibility {
         self.dirty = true;
     }
 
-    fn upload(&self, ctx: &FrameContext, tex: &wgpu::Texture, layer: u32, values: &[f32], stride: usize, at: usize) {
+    fn upload(
+        &self,
+        ctx: &FrameContext,
+        tex: &wgpu::Texture,
+        layer: u32,
+        values: &[f32],
+        stride: usize,
+        at: usize,
+    ) {
         let (w, h) = (ctx.view.width, ctx.view.height);
         let texels: Vec<half::f16> = (0..(w * h) as usize)
             .flat_map(|i| {
@@ -56,7 +64,11 @@ impl GivenVisibility {
             wgpu::TexelCopyTextureInfo {
                 texture: tex,
                 mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: layer,
+                },
                 aspect: wgpu::TextureAspect::All,
             },
             bytemuck::cast_slice(&texels),
@@ -130,7 +142,9 @@ impl Technique for GivenVisibility {
     }
 
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        let Some((tex, _)) = &self.texture else { return };
+        let Some((tex, _)) = &self.texture else {
+            return;
+        };
         enc.copy_texture_to_texture(
             tex.as_image_copy(),
             ctx.visibility_texture.as_image_copy(),

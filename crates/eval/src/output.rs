@@ -10,7 +10,8 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 pub fn create_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create directory", dir.display()))
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create directory", dir.display()))
 }
 
 /// The four dump files of a frame: position, normal, visibility (NPY) and image.png.
@@ -18,10 +19,19 @@ pub fn write_dump(dir: &Path, frame: &FrameOutput) -> Result<()> {
     create_dir(dir)?;
     let (h, w, l) = (frame.height as u64, frame.width as u64, frame.lights as u64);
     let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
-    write_npy_f32(&dir.join("position.npy"), &[h, w, 3], &flat(&frame.position))?;
+    write_npy_f32(
+        &dir.join("position.npy"),
+        &[h, w, 3],
+        &flat(&frame.position),
+    )?;
     write_npy_f32(&dir.join("normal.npy"), &[h, w, 3], &flat(&frame.normal))?;
     write_npy_f32(&dir.join("visibility.npy"), &[h, w, l], &frame.visibility)?;
-    write_png_rgba8(&dir.join("image.png"), frame.width, frame.height, &frame.color)
+    write_png_rgba8(
+        &dir.join("image.png"),
+        frame.width,
+        frame.height,
+        &frame.color,
+    )
 }
 
 /// Pretty JSON of anything serialisable, written atomically.

@@ -180,7 +180,10 @@ impl<'g> Session<'g> {
     }
 
     fn trace(&self, reference: Reference) -> (Vec<f32>, u64, f64) {
-        let pb = bar(self.opts.height as u64, &format!("tracing {}", reference.name()));
+        let pb = bar(
+            self.opts.height as u64,
+            &format!("tracing {}", reference.name()),
+        );
         let tick = || pb.inc(1);
         let start = Instant::now();
         let (lights, t, s) = (&self.scene.lights, &self.tracer, self.surfaces());
@@ -221,14 +224,21 @@ impl<'g> Session<'g> {
             }
             let px = (self.opts.width * self.opts.height) as usize;
             let mut given = match reference {
-                Reference::Ao => {
-                    GivenVisibility::new(vec![1.0; px * self.scene.lights.len()], Some(values.clone()))
-                }
+                Reference::Ao => GivenVisibility::new(
+                    vec![1.0; px * self.scene.lights.len()],
+                    Some(values.clone()),
+                ),
                 _ => GivenVisibility::new(values.clone(), None),
             };
             let image = self
                 .renderer
-                .render(self.gpu, &self.scene_gpu, &self.view, &mut given, &FrameRequest::EVERYTHING)?
+                .render(
+                    self.gpu,
+                    &self.scene_gpu,
+                    &self.view,
+                    &mut given,
+                    &FrameRequest::EVERYTHING,
+                )?
                 .color;
             self.references.insert(
                 reference,
@@ -282,7 +292,11 @@ impl<'g> Session<'g> {
 
     /// Scores of a frame against the technique's reference, on its scored pixels: one per
     /// light, or one for the ambient layer.
-    pub fn scores(&mut self, info: &TechniqueInfo, frame: &FrameOutput) -> Result<Vec<VisibilityScore>> {
+    pub fn scores(
+        &mut self,
+        info: &TechniqueInfo,
+        frame: &FrameOutput,
+    ) -> Result<Vec<VisibilityScore>> {
         let masks = self.masks_for(info);
         let lights = self.scene.lights.len();
         let reference = &self.reference(info.reference)?.values;
@@ -322,9 +336,9 @@ impl<'g> Session<'g> {
         let gpu = self.gpu;
         let mut t = info.build(gpu, &self.renderer.layouts, &params)?;
         let (sg, view) = (&self.scene_gpu, &self.view);
-        let mut frame = self
-            .renderer
-            .render(gpu, sg, view, t.as_mut(), &FrameRequest::EVERYTHING)?;
+        let mut frame =
+            self.renderer
+                .render(gpu, sg, view, t.as_mut(), &FrameRequest::EVERYTHING)?;
         let (mut wall_ms, mut gpu_ms) = (f64::INFINITY, None::<f64>);
         for _ in 0..2 {
             let f = self
@@ -346,7 +360,13 @@ impl<'g> Session<'g> {
         let heat = if info.reference.is_ambient() {
             heat_map(&frame.color, &frame.ambient, &reference.values, &masks, 1)
         } else {
-            heat_map(&frame.color, &frame.visibility, &reference.values, &masks, lights)
+            heat_map(
+                &frame.color,
+                &frame.visibility,
+                &reference.values,
+                &masks,
+                lights,
+            )
         };
         Ok(TechniqueRun {
             info,

@@ -16,8 +16,9 @@
 use anyhow::{Result, bail};
 use glam::{Quat, Vec3};
 use penumbra_metrics::score::facing_mask;
+use penumbra_reference::Tracer;
 use penumbra_render::{FrameOutput, FrameRequest, Params, Read, Renderer, TechniqueInfo, View};
-use penumbra_scene::{Camera, Scene};
+use penumbra_scene::{Camera, Light, Scene};
 use serde_json::{Value, json};
 
 use crate::output::params_json;
@@ -79,16 +80,18 @@ struct Points {
 /// very points the full traced frame would use, so the count is the same as tracing every
 /// pixel): a flip is rare, and at fixed points the reference cannot flip at all.
 struct FlipCounter<'a> {
-    session: &'a Session<'a>,
+    tracer: &'a Tracer,
+    lights: &'a [Light],
     prev: Option<(Vec<f32>, Vec<bool>, Option<Points>)>,
     flips: u64,
     pixels: u64,
 }
 
 impl<'a> FlipCounter<'a> {
-    fn new(session: &'a Session<'a>) -> FlipCounter<'a> {
+    fn new(tracer: &'a Tracer, lights: &'a [Light]) -> FlipCounter<'a> {
         FlipCounter {
-            session,
+            tracer,
+            lights,
             prev: None,
             flips: 0,
             pixels: 0,
@@ -99,15 +102,13 @@ impl<'a> FlipCounter<'a> {
     fn reference(&self, points: &Points, px: usize, l: usize) -> f32 {
         let p = Vec3::from_array(points.position[px]);
         let n = Vec3::from_array(points.normal[px]);
-        self.session
-            .tracer
-            .hard_visibility(&self.session.scene.lights[l], p, n)
+        self.tracer.hard_visibility(&self.lights[l], p, n)
     }
 
     /// A frame's visibility and facing mask (pixel-major, one value per light), and its
     /// surface points where they moved (None: the session's own, held still).
     fn add(&mut self, vis: Vec<f32>, mask: Vec<bool>, points: Option<Points>) {
-        let lights = self.session.scene.lights.len();
+        let lights = self.lights.len();
         if let Some((pv, pm, pp)) = &self.prev {
             for i in 0..mask.len() {
                 if !(mask[i] && pm[i]) {
@@ -150,10 +151,8 @@ fn pair_mask(masks: &[Vec<bool>], pixels: usize) -> Vec<bool> {
 }
 
 /// A moved frame's facing mask and surface points.
-fn moved_points(session: &Session, frame: FrameOutput) -> (Vec<bool>, Points) {
-    let masks: Vec<Vec<bool>> = session
-        .scene
-        .lights
+fn moved_points(lights: &[Light], frame: FrameOutput) -> (Vec<bool>, Points) {
+    let masks: Vec<Vec<bool>> = lights
         .iter()
         .map(|l| facing_mask(&frame.position, &frame.normal, l))
         .collect();
@@ -192,35 +191,35 @@ pub fn shimmer(
     let mut moved_t = info.build(gpu, &moving.layouts, params)?;
     let fixed_mask = pair_mask(&session.masks, session.base.position.len());
     let (w, h) = (session.opts.width, session.opts.height);
+    let Session {
+        renderer,
+        scene_gpu,
+        scene,
+        tracer,
+        ..
+    } = session;
     let pb = bar(frames as u64, &format!("shimmer {}", info.name));
-    let mut visibility = Vec::with_capacity(frames as usize);
-    let mut moved = Vec::with_capacity(frames as usize);
+    let (mut fixed, mut screen) = (
+        FlipCounter::new(tracer, &scene.lights),
+        FlipCounter::new(tracer, &scene.lights),
+    );
     for k in 0..frames {
-        let cam = camera_at(&session.scene, k);
+        let cam = camera_at(scene, k);
         // (1) The session's surface points, the maps fitted to the moving camera.
-        let view = View::of_scene(&session.scene, w, h).fitting(cam.clone());
-        let sg = &session.scene_gpu;
+        let view = View::of_scene(scene, w, h).fitting(cam.clone());
         let request = FrameRequest::reading(Read::Visibility);
-        let frame = session.renderer.render(gpu, sg, &view, fixed_t.as_mut(), &request)?;
-        visibility.push(frame.visibility);
+        let frame = renderer.render(gpu, scene_gpu, &view, fixed_t.as_mut(), &request)?;
+        fixed.add(frame.visibility, fixed_mask.clone(), None);
         // (2) The whole image moving with the camera.
         let view = View::new(cam, w, h);
         let request = FrameRequest::reading(Read::Surfaces);
-        let frame = moving.render(gpu, sg, &view, moved_t.as_mut(), &request)?;
-        moved.push(frame);
+        let frame = moving.render(gpu, scene_gpu, &view, moved_t.as_mut(), &request)?;
+        let vis = frame.visibility.clone();
+        let (mask, points) = moved_points(&scene.lights, frame);
+        screen.add(vis, mask, Some(points));
         pb.inc(1);
     }
     pb.finish_and_clear();
-    let session: &Session = session;
-    let (mut fixed, mut screen) = (FlipCounter::new(session), FlipCounter::new(session));
-    for v in visibility {
-        fixed.add(v, fixed_mask.clone(), None);
-    }
-    for frame in moved {
-        let vis = frame.visibility.clone();
-        let (mask, points) = moved_points(session, frame);
-        screen.add(vis, mask, Some(points));
-    }
     Ok(ShimmerResult {
         technique: info.name,
         params: params.clone(),

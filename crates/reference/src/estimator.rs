@@ -50,7 +50,13 @@ impl Estimator for Area<'_> {
     fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]) {
         let o = rays.tracer.origin(p, n);
         for (l, (v, light)) in out.iter_mut().zip(self.lights).enumerate() {
-            *v = area_from(rays, light, o, self.samples, pixel_seed(self.seed, pixel, l));
+            *v = area_from(
+                rays,
+                light,
+                o,
+                self.samples,
+                pixel_seed(self.seed, pixel, l),
+            );
         }
     }
 }
@@ -59,11 +65,20 @@ impl Estimator for Area<'_> {
 /// beyond it and for no hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Falloff {
-    Step { l_max: f32 },
-    Linear { l_max: f32 },
-    Sqrt { l_max: f32 },
+    Step {
+        l_max: f32,
+    },
+    Linear {
+        l_max: f32,
+    },
+    Sqrt {
+        l_max: f32,
+    },
     /// 1 − e^(−τ L), cut to 1 at `l_max`.
-    Exp { l_max: f32, tau: f32 },
+    Exp {
+        l_max: f32,
+        tau: f32,
+    },
 }
 
 impl Falloff {

@@ -43,7 +43,14 @@ impl Tracer {
     }
 
     /// Obscurance at `p` (see [`AmbientOcclusion`]).
-    pub fn ambient_occlusion(&self, p: Vec3, n: Vec3, falloff: Falloff, samples: u32, seed: u64) -> f32 {
+    pub fn ambient_occlusion(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        falloff: Falloff,
+        samples: u32,
+        seed: u64,
+    ) -> f32 {
         let ao = AmbientOcclusion {
             falloff,
             samples,

@@ -29,7 +29,11 @@ pub fn hard_from(rays: &mut Rays, light: &Light, o: Vec3) -> f32 {
             (d / len, len)
         }
     };
-    if rays.occluded(o, dir, tmax) { 0.0 } else { 1.0 }
+    if rays.occluded(o, dir, tmax) {
+        0.0
+    } else {
+        1.0
+    }
 }
 
 /// The fraction of the emitter, by solid angle, that `o` sees, from `samples` stratified

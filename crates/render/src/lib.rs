@@ -34,7 +34,9 @@ pub use profiler::StageTime;
 pub use registry::{REGISTRY, find_technique, parse_techniques};
 pub use renderer::{FrameOutput, FrameRequest, Read, Renderer};
 pub use scene_gpu::SceneGpu;
-pub use technique::{Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet};
+pub use technique::{
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {

@@ -142,7 +142,11 @@ mod tests {
                     Err(e) => panic!("{name}: {e}"),
                 }
             }
-            assert!(found > 0, "struct {} is used by no shader of its owner", twin.wgsl);
+            assert!(
+                found > 0,
+                "struct {} is used by no shader of its owner",
+                twin.wgsl
+            );
         }
     }
 
@@ -183,15 +187,24 @@ mod tests {
         let e = check(&bad, &twin).expect_err("swapped WGSL fields");
         assert!(e.contains("texel") && e.contains("params"), "{e}");
         // And the size alone would not have told.
-        assert_eq!(size_of::<crate::techniques::map_family::ShadowLightGpu>(), twin.size);
+        assert_eq!(
+            size_of::<crate::techniques::map_family::ShadowLightGpu>(),
+            twin.size
+        );
     }
 
     #[test]
     fn technique_lists_parse_and_unknown_names_list_the_valid_ones() {
         let v = parse_techniques("pcf, shadow-map,pcf").expect("list");
-        assert_eq!(v.iter().map(|t| t.name).collect::<Vec<_>>(), ["pcf", "shadow-map"]);
+        assert_eq!(
+            v.iter().map(|t| t.name).collect::<Vec<_>>(),
+            ["pcf", "shadow-map"]
+        );
         assert_eq!(parse_techniques("all").expect("all").len(), REGISTRY.len());
-        let e = parse_techniques("pcf,laser").err().map(|e| e.to_string()).unwrap_or_default();
+        let e = parse_techniques("pcf,laser")
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(e.contains("laser") && e.contains("shadow-volumes"), "{e}");
         assert!(parse_techniques("pcf,").is_err());
     }

@@ -21,8 +21,8 @@ use crate::frame::{
 };
 use crate::gpu::{Gpu, Readback};
 use crate::pass::{
-    PipelineDesc, bind_group_layout, colour_attachment, colour_pass, pipeline_layout,
-    render_pass, storage_entry, storage_texture_entry, target, texture_entry, uniform_entry,
+    PipelineDesc, bind_group_layout, colour_attachment, colour_pass, pipeline_layout, render_pass,
+    storage_entry, storage_texture_entry, target, texture_entry, uniform_entry,
 };
 use crate::profiler::{Profiler, StageTime};
 use crate::scene_gpu::{SceneGpu, VERTEX_LAYOUT, Vertex};
@@ -160,7 +160,7 @@ pub struct Renderer {
     points: Option<Vec<Vec3>>,
 }
 
-/// The renderer's own WGSL modules (validated with the techniques' by the registry's tests).
+/// The renderer's own WGSL modules (validated with every technique's by the unit tests).
 pub fn shaders() -> Vec<(&'static str, String)> {
     vec![
         (
@@ -175,7 +175,8 @@ pub fn shaders() -> Vec<(&'static str, String)> {
 }
 
 fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
-    let all = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
+    let all =
+        wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
     let frame = bind_group_layout(
         gpu,
         "frame",
@@ -253,11 +254,8 @@ impl Renderer {
         }
         .build(gpu);
         let li_mod = gpu.shader("lighting", &lighting_src);
-        let li_layout = pipeline_layout(
-            gpu,
-            "lighting",
-            &[Some(&layouts.frame), Some(&vis_layout)],
-        );
+        let li_layout =
+            pipeline_layout(gpu, "lighting", &[Some(&layouts.frame), Some(&vis_layout)]);
         let lighting_pipeline = PipelineDesc {
             label: "lighting",
             layout: &li_layout,
@@ -389,7 +387,10 @@ impl Renderer {
         if technique.wants_surface_points() && self.points.is_none() {
             self.points = Some(t.surface_points(gpu, &mut enc)?);
         }
-        let surface_points = self.points.as_deref().filter(|_| technique.wants_surface_points());
+        let surface_points = self
+            .points
+            .as_deref()
+            .filter(|_| technique.wants_surface_points());
         for v in t.layer_views.iter() {
             colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));
         }
@@ -420,23 +421,7 @@ impl Renderer {
         let shade = request.read.shades();
         let s = profiler.begin(&mut enc, "lighting");
         if shade {
-            let mut pass = render_pass(
-                &mut enc,
-                "lighting",
-                &[colour_attachment(&t.color_view, Some(BACKGROUND))],
-                Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &t.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-            );
-            pass.set_pipeline(&self.lighting_pipeline);
-            pass.set_bind_group(0, &b.frame, &[]);
-            pass.set_bind_group(1, &t.vis_bg, &[]);
-            scene.draw(&mut pass);
+            lighting_pass(&mut enc, &self.lighting_pipeline, t, &b.frame, scene);
         }
         profiler.end(&mut enc, s);
         if shade {
@@ -467,13 +452,46 @@ impl Renderer {
     }
 }
 
+/// The forward lighting pass over the scene, depth `Equal` against the pre-pass.
+fn lighting_pass(
+    enc: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::RenderPipeline,
+    t: &Targets,
+    frame_bg: &wgpu::BindGroup,
+    scene: &SceneGpu,
+) {
+    let mut pass = render_pass(
+        enc,
+        "lighting",
+        &[colour_attachment(&t.color_view, Some(BACKGROUND))],
+        Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &t.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+    );
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, frame_bg, &[]);
+    pass.set_bind_group(1, &t.vis_bg, &[]);
+    scene.draw(&mut pass);
+}
+
 /// World positions of the surface pixels in a position read-back (`Rgba32Uint`, the fourth
 /// word the object's index + 1, 0 where no surface).
 fn surface_points_of(bytes: &[u8]) -> Vec<Vec3> {
     bytemuck::cast_slice::<u8, [u32; 4]>(bytes)
         .iter()
         .filter(|p| p[3] != 0)
-        .map(|p| Vec3::new(f32::from_bits(p[0]), f32::from_bits(p[1]), f32::from_bits(p[2])))
+        .map(|p| {
+            Vec3::new(
+                f32::from_bits(p[0]),
+                f32::from_bits(p[1]),
+                f32::from_bits(p[2]),
+            )
+        })
         .filter(|p| p.is_finite())
         .collect()
 }

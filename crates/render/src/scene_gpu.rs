@@ -138,7 +138,11 @@ impl SceneGpu {
     }
 
     /// The bind group of the scene's geometry for compute passes (`FrameLayouts::scene_geometry`).
-    pub fn geometry_bind_group(&self, gpu: &Gpu, layout: &wgpu::BindGroupLayout) -> wgpu::BindGroup {
+    pub fn geometry_bind_group(
+        &self,
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+    ) -> wgpu::BindGroup {
         gpu.bind_group(
             "scene geometry",
             layout,

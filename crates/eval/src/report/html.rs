@@ -6,7 +6,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Result;
-use penumbra_metrics::score::{FALSE_LIGHT_RGB, FALSE_SHADOW_RGB, VisibilityScore, mean_over_lights};
+use penumbra_metrics::score::{
+    FALSE_LIGHT_RGB, FALSE_SHADOW_RGB, VisibilityScore, mean_over_lights,
+};
 use penumbra_render::{Reference, Scored, ViewSection};
 
 use super::svg::{scatter_svg, tune_svg};
@@ -66,7 +68,6 @@ document.querySelectorAll('table.sortable').forEach(function (table) {
 });
 "#;
 
-
 /// "light 0" or "ambient" for score `i` of a run.
 fn layer_label(run: &RunSummary, i: usize) -> String {
     if run.info.reference.is_ambient() {
@@ -88,7 +89,14 @@ fn header(r: &SceneReport, html: &mut String) {
     let traced: Vec<String> = c
         .references
         .iter()
-        .map(|t| format!("{} {:.1} Mrays in {:.0} ms", t.reference, t.rays as f64 * 1e-6, t.ms))
+        .map(|t| {
+            format!(
+                "{} {:.1} Mrays in {:.0} ms",
+                t.reference,
+                t.rays as f64 * 1e-6,
+                t.ms
+            )
+        })
         .collect();
     let _ = write!(
         html,
@@ -108,9 +116,21 @@ fn header(r: &SceneReport, html: &mut String) {
     );
     let _ = write!(html, "<div class=\"row\">");
     for (file, caption) in [
-        ("hard", "Ray-traced reference, hard (one ray to each light's centre)".to_string()),
-        ("area", format!("Ray-traced reference, area light ({} stratified samples)", c.samples)),
-        ("ao", "Ray-traced ambient occlusion (obscurance), lighting the ambient term".to_string()),
+        (
+            "hard",
+            "Ray-traced reference, hard (one ray to each light's centre)".to_string(),
+        ),
+        (
+            "area",
+            format!(
+                "Ray-traced reference, area light ({} stratified samples)",
+                c.samples
+            ),
+        ),
+        (
+            "ao",
+            "Ray-traced ambient occlusion (obscurance), lighting the ambient term".to_string(),
+        ),
     ] {
         let _ = write!(
             html,
@@ -170,17 +190,37 @@ fn tunes(r: &SceneReport, html: &mut String) {
 }
 
 fn params_text(run: &RunSummary) -> String {
-    let p: Vec<String> = run.params.0.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let p: Vec<String> = run
+        .params
+        .0
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
     p.join(" ")
 }
 
 fn views(r: &SceneReport, html: &mut String) {
-    let avg = |s: &[VisibilityScore], f: fn(&VisibilityScore) -> f64| num(mean_over_lights(s, f), 2);
+    let avg =
+        |s: &[VisibilityScore], f: fn(&VisibilityScore) -> f64| num(mean_over_lights(s, f), 2);
     for (section, title, folder, image) in [
-        (ViewSection::Artifact, "Artifacts on purpose: a cure removed", "artifacts", "heatmap.png"),
-        (ViewSection::Inside, "Seen from inside", "views", "image.png"),
+        (
+            ViewSection::Artifact,
+            "Artifacts on purpose: a cure removed",
+            "artifacts",
+            "heatmap.png",
+        ),
+        (
+            ViewSection::Inside,
+            "Seen from inside",
+            "views",
+            "image.png",
+        ),
     ] {
-        let these: Vec<_> = r.views.iter().filter(|v| v.view.section == section).collect();
+        let these: Vec<_> = r
+            .views
+            .iter()
+            .filter(|v| v.view.section == section)
+            .collect();
         if these.is_empty() {
             continue;
         }

@@ -11,9 +11,7 @@ use std::path::Path;
 use anyhow::{Result, anyhow};
 use penumbra_metrics::score::{VisibilityScore, mean_over_lights};
 use penumbra_metrics::write_png_rgba8;
-use penumbra_render::{
-    Params, REGISTRY, TeachingView, TechniqueInfo, ViewSection, ViewSet,
-};
+use penumbra_render::{Params, REGISTRY, TeachingView, TechniqueInfo, ViewSection, ViewSet};
 use penumbra_scene::LightKind;
 use serde_json::{Value, json};
 
@@ -145,7 +143,11 @@ fn run_views(
 /// what the techniques declare they teach: tuning first where a view starts from the tuned
 /// biases, then their views, then shimmer (scenes with a sun). Returns the page's data and
 /// the scene's JSON (the compare JSON plus tune, artifacts and shimmer).
-pub fn scene_report(session: &mut Session, out: &Path, dir: String) -> Result<(SceneReport, Value)> {
+pub fn scene_report(
+    session: &mut Session,
+    out: &Path,
+    dir: String,
+) -> Result<(SceneReport, Value)> {
     let runs = run_all(session, &REGISTRY.iter().collect::<Vec<_>>(), &[])?;
     let scene_out = out.join(&dir);
     write_dir(session, &runs, &scene_out)?;
@@ -168,7 +170,11 @@ pub fn scene_report(session: &mut Session, out: &Path, dir: String) -> Result<(S
         if lit {
             views.extend(run_views(session, info, tuned.as_ref(), &scene_out)?);
         }
-        for view in info.views.iter().filter(|v| v.section == ViewSection::Shimmer) {
+        for view in info
+            .views
+            .iter()
+            .filter(|v| v.section == ViewSection::Shimmer)
+        {
             if sun {
                 let params = view_params(info, view, tuned.as_ref())?;
                 shimmers.push((view, shimmer(session, info, &params, SHIMMER_FRAMES)?));

@@ -3,8 +3,8 @@
 
 use std::fmt::Write as _;
 
-use super::html::{esc, num};
 use super::RunSummary;
+use super::html::{esc, num};
 use crate::tune::{TUNED, TuneResult};
 
 /// One line chart per tuned parameter: wrong_pct along it, the other two at their best.
@@ -135,4 +135,3 @@ pub fn scatter_svg(runs: &[RunSummary]) -> String {
     s.push_str("</svg>");
     s
 }
-

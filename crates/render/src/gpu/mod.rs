@@ -90,48 +90,54 @@ fn backend_name(b: wgpu::Backend) -> String {
     }
 }
 
-impl Gpu {
-    /// Picks an adapter: the backends named by `WGPU_BACKEND` (vulkan, gl) if set, otherwise
-    /// Vulkan first and GL as the fallback. Among adapters of one backend, a real GPU is
-    /// preferred over a CPU rasteriser.
-    pub fn new() -> Result<Gpu, RenderError> {
-        let allowed = match std::env::var("WGPU_BACKEND") {
-            Ok(s) if !s.trim().is_empty() => {
-                let b = wgpu::Backends::from_comma_list(&s);
-                if !b.intersects(wgpu::Backends::VULKAN | wgpu::Backends::GL) {
-                    return Err(RenderError::Gpu(format!(
-                        "WGPU_BACKEND=\"{s}\": supported backends are vulkan and gl"
-                    )));
-                }
-                b & (wgpu::Backends::VULKAN | wgpu::Backends::GL)
+/// The adapter: the backends named by `WGPU_BACKEND` (vulkan, gl) if set, otherwise Vulkan
+/// first and GL as the fallback; among adapters of one backend, a real GPU before a CPU
+/// rasteriser. The error says which package to install when there is none.
+fn choose_adapter() -> Result<wgpu::Adapter, RenderError> {
+    let allowed = match std::env::var("WGPU_BACKEND") {
+        Ok(s) if !s.trim().is_empty() => {
+            let b = wgpu::Backends::from_comma_list(&s);
+            if !b.intersects(wgpu::Backends::VULKAN | wgpu::Backends::GL) {
+                return Err(RenderError::Gpu(format!(
+                    "WGPU_BACKEND=\"{s}\": supported backends are vulkan and gl"
+                )));
             }
-            _ => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+            b & (wgpu::Backends::VULKAN | wgpu::Backends::GL)
+        }
+        _ => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+    };
+    skip_device_select_layer();
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = allowed;
+    desc.flags = wgpu::InstanceFlags::empty();
+    let instance = wgpu::Instance::new(desc);
+    let adapters = pollster::block_on(instance.enumerate_adapters(allowed));
+    let rank = |a: &wgpu::Adapter| {
+        let i = a.get_info();
+        let backend = match i.backend {
+            wgpu::Backend::Vulkan => 0,
+            _ => 1,
         };
-        skip_device_select_layer();
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = allowed;
-        desc.flags = wgpu::InstanceFlags::empty();
-        let instance = wgpu::Instance::new(desc);
-        let adapters = pollster::block_on(instance.enumerate_adapters(allowed));
-        let rank = |a: &wgpu::Adapter| {
-            let i = a.get_info();
-            let backend = match i.backend {
-                wgpu::Backend::Vulkan => 0,
-                _ => 1,
-            };
-            let kind = match i.device_type {
-                wgpu::DeviceType::DiscreteGpu => 0,
-                wgpu::DeviceType::IntegratedGpu => 1,
-                wgpu::DeviceType::VirtualGpu => 2,
-                wgpu::DeviceType::Cpu => 3,
-                wgpu::DeviceType::Other => 4,
-            };
-            (backend, kind)
+        let kind = match i.device_type {
+            wgpu::DeviceType::DiscreteGpu => 0,
+            wgpu::DeviceType::IntegratedGpu => 1,
+            wgpu::DeviceType::VirtualGpu => 2,
+            wgpu::DeviceType::Cpu => 3,
+            wgpu::DeviceType::Other => 4,
         };
-        let adapter = adapters
-            .into_iter()
-            .min_by_key(rank)
-            .ok_or_else(|| RenderError::Gpu(NO_ADAPTER_HELP.into()))?;
+        (backend, kind)
+    };
+    adapters
+        .into_iter()
+        .min_by_key(rank)
+        .ok_or_else(|| RenderError::Gpu(NO_ADAPTER_HELP.into()))
+}
+
+impl Gpu {
+    /// Opens the device of the chosen adapter (see `choose_adapter`) with the features
+    /// penumbra uses where the adapter has them.
+    pub fn new() -> Result<Gpu, RenderError> {
+        let adapter = choose_adapter()?;
         let info = adapter.get_info();
         let features = adapter.features();
         let want = wgpu::Features::DEPTH32FLOAT_STENCIL8
@@ -360,4 +366,3 @@ impl Gpu {
         self.check("GPU work")
     }
 }
-

@@ -76,14 +76,18 @@ impl Readback {
     /// The image's rows (tightly packed, row 0 at the top) in the mapped `data` of
     /// [`Readback::buffer`].
     pub fn rows<'d>(&self, data: &'d [u8]) -> impl Iterator<Item = &'d [u8]> + 'd {
-        let (row, padded) = ((self.width * self.bytes_per_pixel) as usize, self.padded_row as usize);
+        let (row, padded) = (
+            (self.width * self.bytes_per_pixel) as usize,
+            self.padded_row as usize,
+        );
         (0..self.height as usize).map(move |y| &data[y * padded..y * padded + row])
     }
 
     /// Maps the buffer (after the copy was submitted) and returns tightly packed rows,
     /// row 0 at the top of the image.
     pub fn read(&self, gpu: &Gpu) -> Result<Vec<u8>, RenderError> {
-        let mut out = Vec::with_capacity((self.width * self.bytes_per_pixel * self.height) as usize);
+        let mut out =
+            Vec::with_capacity((self.width * self.bytes_per_pixel * self.height) as usize);
         gpu.map_read_all(&[&self.buffer], |_, data| {
             for r in self.rows(data) {
                 out.extend_from_slice(r);

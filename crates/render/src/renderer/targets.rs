@@ -47,7 +47,11 @@ pub(super) struct Targets {
 /// square image (GL would take it for a cube map).
 fn layer_count(width: u32, height: u32, lights: usize) -> u32 {
     let n = (lights as u32 + 1).max(2);
-    if width == height && n % 6 == 0 { n + 1 } else { n }
+    if width == height && n.is_multiple_of(6) {
+        n + 1
+    } else {
+        n
+    }
 }
 
 impl Targets {
@@ -285,9 +289,13 @@ impl Targets {
                     }
                 }
             } else if surfaces && i == lights + 1 {
-                pos_words = rows.flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied()).collect();
+                pos_words = rows
+                    .flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied())
+                    .collect();
             } else if surfaces && i == lights + 2 {
-                nrm_words = rows.flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied()).collect();
+                nrm_words = rows
+                    .flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied())
+                    .collect();
             } else {
                 out.color = rows.flat_map(|r| r.iter().copied()).collect();
             }

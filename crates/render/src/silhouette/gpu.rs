@@ -25,7 +25,10 @@ pub fn adjacency_source(group: u32) -> String {
 
 /// The silhouette pass's module: the adjacency at group 1, then its own source.
 pub fn silhouette_source() -> String {
-    crate::shaders::compose(&[&adjacency_source(1), include_str!("../shaders/silhouette.wgsl")])
+    crate::shaders::compose(&[
+        &adjacency_source(1),
+        include_str!("../shaders/silhouette.wgsl"),
+    ])
 }
 
 /// The layout of the adjacency's bind group: three read-only storage buffers for compute.
@@ -46,7 +49,11 @@ pub fn adjacency_layout(gpu: &Gpu) -> wgpu::BindGroupLayout {
 /// within the device's limit; an error naming the limit when even its square is too small.
 pub fn dispatch_grid(gpu: &Gpu, items: usize, what: &str) -> Result<(u32, u32), RenderError> {
     let groups = (items.max(1) as u64).div_ceil(WORKGROUP as u64);
-    let max = gpu.device.limits().max_compute_workgroups_per_dimension.max(1) as u64;
+    let max = gpu
+        .device
+        .limits()
+        .max_compute_workgroups_per_dimension
+        .max(1) as u64;
     let gx = groups.min(max);
     let gy = groups.div_ceil(gx);
     if gy > max {
@@ -130,10 +137,9 @@ pub struct SilhouetteParamsGpu {
     pub _pad: u32,
 }
 
-pub const SILHOUETTE_PARAMS_STRUCT: SharedStruct =
-    crate::shared_struct!(SilhouetteParamsGpu as "SilhouetteParams" {
-        light, triangle_count, row_threads, capacity, _pad
-    });
+pub const SILHOUETTE_PARAMS_STRUCT: SharedStruct = crate::shared_struct!(SilhouetteParamsGpu as "SilhouetteParams" {
+    light, triangle_count, row_threads, capacity, _pad
+});
 
 /// Finds silhouette edges on the GPU. `run` is synchronous (it reads the edges back): the
 /// tests hold it against the CPU, and techniques that draw edges record its dispatch into
@@ -152,7 +158,8 @@ impl SilhouettePass {
             "silhouette",
             &[
                 dynamic_uniform_entry::<SilhouetteParamsGpu>(0, cs),
-                storage_entry::<[u32; 4]>(1, cs, false),
+                // The count (padded to 16 bytes), then at least one edge.
+                storage_entry::<[u32; 8]>(1, cs, false),
             ],
         );
         let module = gpu.shader("silhouette", &silhouette_source());
@@ -178,7 +185,9 @@ impl SilhouettePass {
         let edges = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("silhouette edges"),
             size: bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let read = gpu.create_buffer(&wgpu::BufferDescriptor {

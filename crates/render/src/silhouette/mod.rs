@@ -243,7 +243,10 @@ mod tests {
         let diagonal = silhouette_edges(&m, LightSource::Directional(Vec3::new(-1.0, -1.0, -1.0)));
         assert_eq!(diagonal.len(), 6);
         // Each edge is emitted once, by its lit triangle.
-        let mut keys: Vec<(u32, u32)> = diagonal.iter().map(|e| (e.a.min(e.b), e.a.max(e.b))).collect();
+        let mut keys: Vec<(u32, u32)> = diagonal
+            .iter()
+            .map(|e| (e.a.min(e.b), e.a.max(e.b)))
+            .collect();
         keys.sort();
         keys.dedup();
         assert_eq!(keys.len(), 6);

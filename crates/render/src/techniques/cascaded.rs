@@ -18,11 +18,11 @@ use glam::Vec4;
 use super::map_family::fit::{CascadeSettings, Projection};
 use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
 use crate::RenderError;
+use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::frame::FrameLayouts;
 use crate::technique::{
-    Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet,
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 
 pub const PARAMS: &[ParamSpec] = &[

@@ -1,9 +1,9 @@
 //! `none`: no shadows at all, visibility 1 everywhere. The baseline every technique beats.
 
 use crate::RenderError;
+use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::Params;
-use crate::frame::{FrameContext, FrameLayouts};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const INFO: TechniqueInfo = TechniqueInfo {

@@ -10,9 +10,9 @@ use glam::Vec4;
 
 use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
 use crate::RenderError;
+use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::frame::FrameLayouts;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &[

@@ -33,7 +33,7 @@ use crate::pass::{
 use crate::scene_gpu::VERTEX_LAYOUT;
 use crate::shared::SharedStruct;
 use crate::technique::{
-    Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet,
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 
 pub const PARAMS: &[ParamSpec] = &[
@@ -171,21 +171,16 @@ pub struct Planar {
     bind_group: wgpu::BindGroup,
 }
 
-fn create(
+/// The receiver pass (depth `Equal`, stencil := 1) and the flattened occluders (stencil
+/// `equal 1`, then `increment` with `once`, multiplying visibility by `1 − opacity`).
+fn pipelines(
     gpu: &Gpu,
     layouts: &FrameLayouts,
-    params: &Params,
-) -> Result<Box<dyn Technique>, RenderError> {
-    let layout = bind_group_layout(
-        gpu,
-        "planar",
-        &[dynamic_uniform_entry::<PlanarGpu>(
-            0,
-            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-        )],
-    );
+    layout: &wgpu::BindGroupLayout,
+    once: bool,
+) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
     let module = gpu.shader("planar", &source());
-    let pl = pipeline_layout(gpu, "planar", &[Some(&layouts.frame), Some(&layout)]);
+    let pl = pipeline_layout(gpu, "planar", &[Some(&layouts.frame), Some(layout)]);
     let keep = wgpu::StencilOperation::Keep;
     let face = |compare, pass_op| wgpu::StencilFaceState {
         compare,
@@ -246,7 +241,6 @@ fn create(
         dst_factor: wgpu::BlendFactor::Src,
         operation: wgpu::BlendOperation::Add,
     };
-    let once = params.choice("stencil") == "once";
     let shadow = pipeline(
         "planar shadow",
         "vs_shadow",
@@ -266,6 +260,24 @@ fn create(
         }),
         wgpu::ColorWrites::RED,
     );
+    (receiver, shadow)
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    let layout = bind_group_layout(
+        gpu,
+        "planar",
+        &[dynamic_uniform_entry::<PlanarGpu>(
+            0,
+            wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+        )],
+    );
+    let once = params.choice("stencil") == "once";
+    let (receiver, shadow) = pipelines(gpu, layouts, &layout, once);
     let uniforms = UniformRing::new(gpu, "planar uniforms", 4);
     let bind_group = gpu.bind_group("planar", &layout, &[uniforms.binding()]);
     Ok(Box::new(Planar {
@@ -308,9 +320,9 @@ impl Technique for Planar {
             }
         }
         if self.uniforms.write(ctx.gpu, &uniforms) {
-            self.bind_group = ctx
-                .gpu
-                .bind_group("planar", &self.layout, &[self.uniforms.binding()]);
+            self.bind_group =
+                ctx.gpu
+                    .bind_group("planar", &self.layout, &[self.uniforms.binding()]);
         }
         Ok(())
     }

@@ -5,11 +5,13 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, BIAS_ARTIFACTS, STRUCTS, shaders_of, source};
+use super::map_family::{
+    BIAS_ARTIFACTS, COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source,
+};
 use crate::RenderError;
+use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};
-use crate::frame::FrameLayouts;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
 pub const PARAMS: &[ParamSpec] = &COMMON_PARAMS;

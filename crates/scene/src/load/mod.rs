@@ -56,7 +56,6 @@ pub fn load_scene_file(path: &Path) -> Result<Scene, SceneError> {
     }
 }
 
-
 fn v3(a: [f32; 3]) -> Vec3 {
     Vec3::from_array(a)
 }

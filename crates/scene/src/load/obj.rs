@@ -87,11 +87,9 @@ fn find_bad_obj_line(src: &str) -> Option<(usize, String)> {
     None
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
 
     #[test]
     fn obj_errors_point_at_the_line() {

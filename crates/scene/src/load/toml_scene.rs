@@ -77,7 +77,6 @@ pub struct ObjectDef {
     pub tiles: Option<u32>,
 }
 
-
 /// Parses a TOML scene. Numbers must be finite; unknown keys are errors.
 pub fn parse_scene_toml(src: &str, source: &Source) -> Result<Scene, SceneError> {
     let label = source.label;
@@ -163,7 +162,6 @@ fn build_scene(file: SceneFile, source: &Source) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
-
 fn build_camera(c: &CameraDef, what: &str) -> Result<Camera, SceneError> {
     let fov = c.fov_y_deg.unwrap_or(45.0);
     if !(fov > 0.0 && fov < 179.0) {
@@ -195,7 +193,6 @@ fn build_camera(c: &CameraDef, what: &str) -> Result<Camera, SceneError> {
         far: c.far,
     })
 }
-
 
 fn build_light(l: &LightDef, what: &str) -> Result<Light, SceneError> {
     let kind = match l.kind {
@@ -366,7 +363,12 @@ fn file_mesh(
 
 /// `fit = f`: the mesh file's largest extent becomes `f`, centred on x = z = 0, lowest point
 /// at y = 0.
-fn fit_transform(fit: Option<f32>, is_file: bool, mesh: &Mesh, what: &str) -> Result<Mat4, SceneError> {
+fn fit_transform(
+    fit: Option<f32>,
+    is_file: bool,
+    mesh: &Mesh,
+    what: &str,
+) -> Result<Mat4, SceneError> {
     match (fit, is_file) {
         (Some(f), true) => {
             if f <= 0.0 {

@@ -108,7 +108,12 @@ impl DebugOverlay {
         ];
         let u = DebugViewGpu {
             rect: self.rect,
-            grid: [cols as f32, layers as f32, if perspective { 1.0 } else { 0.0 }, 0.0],
+            grid: [
+                cols as f32,
+                layers as f32,
+                if perspective { 1.0 } else { 0.0 },
+                0.0,
+            ],
             range: [near, far, 0.0, 0.0],
         };
         gpu.queue
@@ -126,7 +131,12 @@ impl DebugOverlay {
         }
     }
 
-    pub fn draw(&self, enc: &mut wgpu::CommandEncoder, color: &wgpu::TextureView, size: (u32, u32)) {
+    pub fn draw(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        size: (u32, u32),
+    ) {
         let Some((_, bg)) = &self.bound else { return };
         let (w, h) = (size.0 as f32, size.1 as f32);
         let r = self.rect;

@@ -133,47 +133,18 @@ pub fn sample_cascades(
     map_size: u32,
     prev: Option<&SampleFit>,
 ) -> (LightFaces, SampleFit) {
-    let CascadeSettings {
-        count,
-        lambda,
-        stabilize,
-        blend,
-        ..
-    } = *c;
-    use crate::light_space::{
-        cascade_from_rect, cascade_splits, fit_cascade, points_bounds_ls, quantize_down,
-        quantize_up, stable_rectangle,
-    };
+    use crate::light_space::{cascade_from_rect, cascade_splits, fit_cascade, points_bounds_ls};
     let cam = fit.camera;
     let bounds = fit.bounds;
     let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
     let depth = |p: &Vec3| (*p - cam.position_ws).dot(fwd);
-    let (cam_near, cam_far) = cam.clip_planes(bounds);
-    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-    for p in points {
-        let z = depth(p);
-        lo = lo.min(z);
-        hi = hi.max(z);
-    }
-    let near_raw = lo.max(cam_near);
-    let far_raw = hi.min(cam_far).max(near_raw * 1.01);
-    let prev = prev.filter(|_| stabilize);
-    let (near, far) = match prev {
-        Some(p)
-            if p.near <= near_raw
-                && p.far >= far_raw
-                && p.far - p.near <= 1.25 * (far_raw - near_raw) =>
-        {
-            (p.near, p.far)
-        }
-        _ if stabilize => (quantize_down(near_raw).max(cam_near), quantize_up(far_raw)),
-        _ => (near_raw, far_raw),
-    };
+    let prev = prev.filter(|_| c.stabilize);
+    let (near, far) = sample_depth_range(points, fit, c.stabilize, prev);
     // Last frame's rectangles are only worth keeping over the same splits.
     let prev_rects = prev
         .filter(|p| (p.near, p.far) == (near, far))
         .map(|p| &p.rects);
-    let splits = cascade_splits(near, far, count, lambda);
+    let splits = cascade_splits(near, far, c.count, c.lambda);
     let mut rects = Vec::new();
     let cascades: Vec<_> = splits
         .iter()
@@ -185,7 +156,7 @@ pub fn sample_cascades(
             let from = if i == 0 {
                 f32::NEG_INFINITY
             } else {
-                z0 - blend * (z0 - zprev)
+                z0 - c.blend * (z0 - zprev)
             };
             let to = if i + 1 == splits.len() {
                 f32::INFINITY
@@ -198,48 +169,28 @@ pub fn sample_cascades(
                 .filter(|p| (from..=to).contains(&depth(p)))
                 .collect();
             if slice.is_empty() {
-                let c = fit_cascade(
-                    light.direction_ws,
+                let dir = light.direction_ws;
+                let cascade = fit_cascade(
+                    dir,
                     cam,
                     fit.aspect,
                     z0,
                     z1,
                     bounds,
                     map_size,
-                    stabilize,
+                    c.stabilize,
                     true,
                 );
-                rects.push(c.extent);
-                return c;
+                rects.push(cascade.extent);
+                return cascade;
             }
             let need = points_bounds_ls(light.direction_ws, &slice, bounds, map_size, 4.0);
-            let area = |r: &[f32; 4]| (r[1] - r[0]) * (r[3] - r[2]);
-            // Stabilised: 5 % of headroom, so that a rectangle outlives small camera moves
-            // (unstabilised cascades are refitted every frame and need none).
-            let slack = if stabilize { 0.05 } else { 0.0 };
-            let grown = Aabb {
-                min: need.min - need.extent() * slack * 0.5,
-                max: need.max + need.extent() * slack * 0.5,
-            };
-            let fresh = || {
-                if stabilize {
-                    stable_rectangle(&grown, map_size)
-                } else {
-                    [need.min.x, need.max.x, need.min.y, need.max.y]
-                }
-            };
-            let rect = match prev_rects.and_then(|r| r.get(i)) {
-                Some(r)
-                    if r[0] <= need.min.x
-                        && r[1] >= need.max.x
-                        && r[2] <= need.min.y
-                        && r[3] >= need.max.y
-                        && area(r) <= 1.5 * area(&stable_rectangle(&grown, map_size)) =>
-                {
-                    *r
-                }
-                _ => fresh(),
-            };
+            let rect = cascade_rect(
+                &need,
+                prev_rects.and_then(|r| r.get(i)),
+                c.stabilize,
+                map_size,
+            );
             rects.push(rect);
             cascade_from_rect(light.direction_ws, rect, bounds, map_size)
         })
@@ -248,6 +199,70 @@ pub fn sample_cascades(
         cascade_faces(&cascades, splits),
         SampleFit { near, far, rects },
     )
+}
+
+/// The view-depth range the splits span: the points' own, within the camera's clip planes;
+/// stabilised, rounded outwards in 1/16 steps and last frame's kept while it covers the points
+/// and is at most 1.25× too deep.
+fn sample_depth_range(
+    points: &[Vec3],
+    fit: &FitInput,
+    stabilize: bool,
+    prev: Option<&SampleFit>,
+) -> (f32, f32) {
+    use crate::light_space::{quantize_down, quantize_up};
+    let cam = fit.camera;
+    let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
+    let (cam_near, cam_far) = cam.clip_planes(fit.bounds);
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for p in points {
+        let z = (*p - cam.position_ws).dot(fwd);
+        lo = lo.min(z);
+        hi = hi.max(z);
+    }
+    let near_raw = lo.max(cam_near);
+    let far_raw = hi.min(cam_far).max(near_raw * 1.01);
+    match prev {
+        Some(p)
+            if p.near <= near_raw
+                && p.far >= far_raw
+                && p.far - p.near <= 1.25 * (far_raw - near_raw) =>
+        {
+            (p.near, p.far)
+        }
+        _ if stabilize => (quantize_down(near_raw).max(cam_near), quantize_up(far_raw)),
+        _ => (near_raw, far_raw),
+    }
+}
+
+/// One cascade's light-space rectangle around the points it must cover (`need`): exactly
+/// that, unstabilised; stabilised, grown by 5 % and rounded to 1/16 steps, or last frame's
+/// (`prev`) while it still covers them and is at most 1.5× too large.
+fn cascade_rect(need: &Aabb, prev: Option<&[f32; 4]>, stabilize: bool, map_size: u32) -> [f32; 4] {
+    use crate::light_space::stable_rectangle;
+    if !stabilize {
+        return [need.min.x, need.max.x, need.min.y, need.max.y];
+    }
+    let area = |r: &[f32; 4]| (r[1] - r[0]) * (r[3] - r[2]);
+    // 5 % of headroom, so that a rectangle outlives small camera moves (unstabilised cascades
+    // are refitted every frame and need none).
+    let grown = Aabb {
+        min: need.min - need.extent() * 0.025,
+        max: need.max + need.extent() * 0.025,
+    };
+    let fresh = stable_rectangle(&grown, map_size);
+    match prev {
+        Some(r)
+            if r[0] <= need.min.x
+                && r[1] >= need.max.x
+                && r[2] <= need.min.y
+                && r[3] >= need.max.y
+                && area(r) <= 1.5 * area(&fresh) =>
+        {
+            *r
+        }
+        _ => fresh,
+    }
 }
 
 /// The faces of a light drawn as cascades over view depths ending at `splits`.
@@ -344,4 +359,3 @@ pub fn pack8(v: &[f32]) -> [Vec4; 2] {
     }
     [Vec4::from_slice(&a[..4]), Vec4::from_slice(&a[4..])]
 }
-

@@ -32,7 +32,7 @@ use crate::gpu::Gpu;
 use crate::params::Params;
 use crate::pass::{UniformRing, colour_attachment, colour_pass, depth_pass};
 use crate::shared::SharedStruct;
-use crate::technique::{Technique, TeachingView, ViewSection, ViewSet};
+use crate::technique::{TeachingView, Technique, ViewSection, ViewSet};
 use atlas::{LightMap, MapShape};
 use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay};
 use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_cascades};
@@ -177,9 +177,8 @@ impl MapTechnique {
     ) -> Result<Box<dyn Technique>, RenderError> {
         let map_size = params.int("map_size");
         gpu.check_texture_size("map_size", map_size, map_size)?;
-        let debug = (params.0.get("debug").map(|v| v.to_string()).as_deref()
-            == Some("shadow-map"))
-        .then(|| DebugOverlay::new(gpu));
+        let debug = (params.0.get("debug").map(|v| v.to_string()).as_deref() == Some("shadow-map"))
+            .then(|| DebugOverlay::new(gpu));
         // The debug view reads depths too.
         let access = if debug.is_some() && access == MapAccess::Compare {
             MapAccess::CompareAndDepths
@@ -236,7 +235,9 @@ impl MapTechnique {
         let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
         view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
         // The debug tint of the layers (cascaded's debug=cascades).
-        let tint = p.0.get("debug").is_some_and(|v| v.to_string() == "cascades");
+        let tint =
+            p.0.get("debug")
+                .is_some_and(|v| v.to_string() == "cascades");
         ShadowLightGpu {
             view_proj,
             params: Vec4::new(
@@ -343,10 +344,17 @@ impl Technique for MapTechnique {
         if grew_lights || grew_faces {
             self.light_bg = light_bind_group(gpu, &self.p, &self.lights, &self.face_slots);
         }
-        if let (Some(d), Some(m), Some(f)) = (&mut self.debug, self.maps.first(), self.faces.first())
+        if let (Some(d), Some(m), Some(f)) =
+            (&mut self.debug, self.maps.first(), self.faces.first())
         {
             let size = (ctx.view.width, ctx.view.height);
-            d.prepare(gpu, m, self.map_generation[0], size, (f.perspective, f.near, f.far));
+            d.prepare(
+                gpu,
+                m,
+                self.map_generation[0],
+                size,
+                (f.perspective, f.near, f.far),
+            );
         }
         Ok(())
     }

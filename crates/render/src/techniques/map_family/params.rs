@@ -63,4 +63,3 @@ pub const COMMON_PARAMS: [ParamSpec; 7] = [
         help: "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image",
     },
 ];
-

@@ -24,6 +24,49 @@ pub struct Pipelines {
     pub cmp: wgpu::Sampler,
 }
 
+/// The depth pass from the light: the parameters' cull mode and rasteriser slope bias, and a
+/// depth-bits colour target where the technique reads depths.
+fn depth_pipeline(
+    gpu: &Gpu,
+    module: &wgpu::ShaderModule,
+    light_layout: &wgpu::BindGroupLayout,
+    params: &Params,
+    access: MapAccess,
+) -> wgpu::RenderPipeline {
+    let layout = pipeline_layout(gpu, "shadow depth", &[None, None, Some(light_layout)]);
+    let cull_mode = match params.choice("cull") {
+        "back" => Some(wgpu::Face::Back),
+        "front" => Some(wgpu::Face::Front),
+        _ => None,
+    };
+    let bits = access == MapAccess::CompareAndDepths;
+    PipelineDesc {
+        label: "shadow depth",
+        layout: &layout,
+        module,
+        vertex: "vs_depth",
+        buffers: &[Some(VERTEX_LAYOUT)],
+        primitive: wgpu::PrimitiveState {
+            cull_mode,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: wgpu::DepthBiasState {
+                constant: 0,
+                slope_scale: params.float("raster_slope_bias"),
+                clamp: 0.0,
+            },
+        }),
+        fragment: bits.then_some("fs_depth_bits"),
+        targets: &[target(DEPTH_BITS_FORMAT)],
+    }
+    .build(gpu)
+}
+
 impl Pipelines {
     pub fn new(
         gpu: &Gpu,
@@ -51,39 +94,7 @@ impl Pipelines {
         }
         let map_layout = bind_group_layout(gpu, "shadow map", &entries);
         let module = gpu.shader("shadow map family", module_src);
-        let depth_layout =
-            pipeline_layout(gpu, "shadow depth", &[None, None, Some(&light_layout)]);
-        let cull_mode = match params.choice("cull") {
-            "back" => Some(wgpu::Face::Back),
-            "front" => Some(wgpu::Face::Front),
-            _ => None,
-        };
-        let bits = access == MapAccess::CompareAndDepths;
-        let depth = PipelineDesc {
-            label: "shadow depth",
-            layout: &depth_layout,
-            module: &module,
-            vertex: "vs_depth",
-            buffers: &[Some(VERTEX_LAYOUT)],
-            primitive: wgpu::PrimitiveState {
-                cull_mode,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: wgpu::DepthBiasState {
-                    constant: 0,
-                    slope_scale: params.float("raster_slope_bias"),
-                    clamp: 0.0,
-                },
-            }),
-            fragment: bits.then_some("fs_depth_bits"),
-            targets: &[target(DEPTH_BITS_FORMAT)],
-        }
-        .build(gpu);
+        let depth = depth_pipeline(gpu, &module, &light_layout, params, access);
         let vis_layout = pipeline_layout(
             gpu,
             "shadow visibility",

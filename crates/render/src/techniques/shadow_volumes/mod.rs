@@ -36,7 +36,7 @@ use crate::shared::SharedStruct;
 use crate::silhouette::LightSource;
 use crate::silhouette::gpu::{AdjacencyGpu, WORKGROUP, adjacency_source};
 use crate::technique::{
-    Reference, Scored, Technique, TechniqueInfo, TeachingView, ViewSection, ViewSet,
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 use geometry::{Nudge, camera_count, extrude_cpu, near_clip_may_be_shadowed, near_rectangle};
 use pipelines::{OVERDRAW_FORMAT, Pipelines};
@@ -405,10 +405,11 @@ impl Technique for ShadowVolumes {
                 _pad: 0,
             });
             if !self.gpu_extrusion {
-                let e = ctx.profiler.time_cpu(
-                    format!("light {l}: silhouettes + extrusion (cpu)"),
-                    || extrude_cpu(mesh, src, &nudge),
-                );
+                let e = ctx
+                    .profiler
+                    .time_cpu(format!("light {l}: silhouettes + extrusion (cpu)"), || {
+                        extrude_cpu(mesh, src, &nudge)
+                    });
                 let c = &mut self.cpu[l];
                 GrowBuffer::write(&mut c.sides, gpu, &e.sides);
                 GrowBuffer::write(&mut c.caps, gpu, &e.caps);
@@ -465,7 +466,11 @@ impl Technique for ShadowVolumes {
                     plan.stencil_start,
                 );
                 pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-                pass.set_pipeline(if plan.zfail { &self.p.zfail } else { &self.p.zpass });
+                pass.set_pipeline(if plan.zfail {
+                    &self.p.zfail
+                } else {
+                    &self.p.zpass
+                });
                 pass.set_stencil_reference(0);
                 self.draw_volumes(&mut pass, l);
                 pass.set_pipeline(&self.p.apply);

@@ -36,7 +36,13 @@ pub struct Pipelines {
     pub heat_layout: wgpu::BindGroupLayout,
 }
 
-fn compute(gpu: &Gpu) -> (wgpu::BindGroupLayout, wgpu::BindGroupLayout, [wgpu::ComputePipeline; 2]) {
+fn compute(
+    gpu: &Gpu,
+) -> (
+    wgpu::BindGroupLayout,
+    wgpu::BindGroupLayout,
+    [wgpu::ComputePipeline; 2],
+) {
     let cs = wgpu::ShaderStages::COMPUTE;
     let extrude_layout = bind_group_layout(
         gpu,
@@ -78,6 +84,61 @@ fn depth_stencil(
         },
         bias: Default::default(),
     })
+}
+
+/// `debug=volumes`: the volumes' faces counted (additively, no depth test) into the overdraw
+/// target, and its heat map over the image.
+fn debug_pipelines(
+    gpu: &Gpu,
+    module: &wgpu::ShaderModule,
+    frame_only: &wgpu::PipelineLayout,
+    with_heat: &wgpu::PipelineLayout,
+) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
+    let additive = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    };
+    let overdraw = PipelineDesc {
+        label: "shadow volumes overdraw",
+        layout: frame_only,
+        module,
+        vertex: "vs_volume",
+        buffers: &[Some(VOLUME_VERTEX)],
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            unclipped_depth: true,
+            ..Default::default()
+        },
+        depth_stencil: None,
+        fragment: Some("fs_overdraw"),
+        targets: &[Some(wgpu::ColorTargetState {
+            format: OVERDRAW_FORMAT,
+            blend: Some(wgpu::BlendState {
+                color: additive,
+                alpha: additive,
+            }),
+            write_mask: wgpu::ColorWrites::ALL,
+        })],
+    }
+    .build(gpu);
+    let heat = PipelineDesc {
+        label: "shadow volumes heat map",
+        layout: with_heat,
+        module,
+        vertex: "vs_fullscreen",
+        buffers: &[],
+        primitive: Default::default(),
+        depth_stencil: None,
+        fragment: Some("fs_heat"),
+        targets: &[Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+            write_mask: wgpu::ColorWrites::ALL,
+        })],
+    }
+    .build(gpu);
+    (overdraw, heat)
 }
 
 impl Pipelines {
@@ -156,46 +217,7 @@ impl Pipelines {
             targets: &[crate::pass::target(VISIBILITY_FORMAT)],
         }
         .build(gpu);
-        let additive = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Add,
-        };
-        let overdraw = PipelineDesc {
-            label: "shadow volumes overdraw",
-            layout: &frame_only,
-            module: &module,
-            vertex: "vs_volume",
-            buffers: &buffers,
-            primitive: volume_primitive,
-            depth_stencil: None,
-            fragment: Some("fs_overdraw"),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: OVERDRAW_FORMAT,
-                blend: Some(wgpu::BlendState {
-                    color: additive,
-                    alpha: additive,
-                }),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }
-        .build(gpu);
-        let heat = PipelineDesc {
-            label: "shadow volumes heat map",
-            layout: &with_heat,
-            module: &module,
-            vertex: "vs_fullscreen",
-            buffers: &[],
-            primitive: Default::default(),
-            depth_stencil: None,
-            fragment: Some("fs_heat"),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: COLOR_FORMAT,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }
-        .build(gpu);
+        let (overdraw, heat) = debug_pipelines(gpu, &module, &frame_only, &with_heat);
         Pipelines {
             extrude_layout,
             adjacency_layout,

@@ -1,10 +1,9 @@
-//! GPU tests: a unit box above a plane, lit from above, must cast the shadow that similar
-//! triangles predict. Runs on whichever backend WGPU_BACKEND selects (CI runs both).
+//! A unit box above a plane, lit from above, must cast the shadow that similar triangles
+//! predict.
 
-use std::path::Path;
+use penumbra_render::{FrameOutput, FrameRequest, Renderer, SceneGpu, View, find_technique};
 
-use penumbra_render::{FrameOutput, Gpu, Params, Renderer, SceneGpu, find_technique};
-use penumbra_scene::load::{Source, parse_scene_toml};
+use crate::{gpu, toml_scene};
 
 fn scene(light: &str) -> penumbra_scene::Scene {
     let src = format!(
@@ -28,28 +27,20 @@ size = [1.0, 1.0, 1.0]
 translate = [0.0, 1.5, 0.0]
 "#
     );
-    parse_scene_toml(
-        &src,
-        &Source {
-            label: "footprint",
-            dir: Path::new("."),
-        },
-    )
-    .expect("test scene")
+    toml_scene(&src)
 }
 
 fn render(scene: &penumbra_scene::Scene, technique: &str, sets: &[&str]) -> FrameOutput {
-    let gpu = Gpu::new().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
+    let gpu = gpu();
     let info = find_technique(technique).expect("technique");
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let params = Params::from_sets(info.name, info.params, &sets).expect("params");
-    let renderer = Renderer::new(&gpu);
-    let sg = SceneGpu::new(&gpu, scene);
-    let mut t = info
-        .build(&gpu, &renderer.layouts, &params)
-        .expect("create");
+    let params = info.params_from(&sets).expect("params");
+    let mut renderer = Renderer::new(gpu);
+    let sg = SceneGpu::new(gpu, scene);
+    let mut t = info.build(gpu, &renderer.layouts, &params).expect("create");
+    let view = View::of_scene(scene, 256, 256);
     renderer
-        .render(&gpu, &sg, t.as_mut(), 256, 256)
+        .render(gpu, &sg, &view, t.as_mut(), &FrameRequest::EVERYTHING)
         .expect("render")
 }
 

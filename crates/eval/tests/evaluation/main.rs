@@ -1,0 +1,9 @@
+//! The techniques scored against the ray-traced reference, in process: one GPU and one
+//! session per scene (its G-buffer drawn once, its references traced once) shared by every
+//! test of this binary.
+
+mod common;
+mod map_family;
+mod references;
+mod report;
+mod stencil;

@@ -1,0 +1,45 @@
+//! The report's page: every technique and every teaching view the registry declares, offline.
+
+use penumbra_eval::report::{scene_report, write_index};
+use penumbra_render::{REGISTRY, ViewSection};
+
+use crate::common::with_session_at;
+
+/// The report of the default scene at 320×180: an offline page whose every image exists (three
+/// references, image and heat map per technique, the artifacts' heat maps and the inside views
+/// the registry declares), with the tuning curves and the sortable table.
+#[test]
+fn report_writes_an_offline_page_with_all_its_images() {
+    let out = std::env::temp_dir().join(format!("penumbra-report-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).expect("dir");
+    let (r, j) = with_session_at("default", (320, 180), 4, |s| {
+        scene_report(s, &out, "default".into()).expect("report")
+    });
+    write_index(&out, &[r]).expect("index");
+    let html = std::fs::read_to_string(out.join("index.html")).expect("index.html");
+    assert!(
+        !html.contains("src=\"http") && !html.contains("href=\"http"),
+        "no network links"
+    );
+    let mut images = 0;
+    for part in html.split("src=\"").skip(1) {
+        let src = &part[..part.find('"').expect("closing quote")];
+        assert!(out.join(src).exists(), "missing image {src}");
+        images += 1;
+    }
+    let views = REGISTRY
+        .iter()
+        .flat_map(|t| t.views)
+        .filter(|v| v.section != ViewSection::Shimmer)
+        .count();
+    assert_eq!(images, 3 + 2 * REGISTRY.len() + views, "{images} images");
+    assert!(html.contains("peter-panning") && html.contains("Bias tuning"));
+    assert!(html.contains("double-blending") && html.contains("volume-overdraw"));
+    assert!(html.contains("<svg") && html.contains("sortable"));
+    assert!(
+        j["tune"]["best_wrong_pct"].is_number()
+            && j["artifacts"].as_array().is_some_and(|a| a.len() == 3)
+    );
+    std::fs::remove_dir_all(&out).ok();
+}
