@@ -271,6 +271,45 @@ mod tests {
         }
     }
 
+    /// The rays a traced frame reports are the rays its estimator cast: one per light for hard
+    /// visibility, `samples` per light with an extent (one for a hard light) for area
+    /// visibility, `samples` per pixel for AO; nothing for pixels without a surface.
+    #[test]
+    fn traced_frames_count_the_rays_they_cast() {
+        let tracer = Tracer::new(&tris_of(&[(
+            Mesh::plane(4.0, 4.0, 1),
+            glam::Mat4::IDENTITY,
+        )]));
+        let lights = [
+            point_light(Vec3::new(0.0, 3.0, 0.0), 0.3),
+            point_light(Vec3::new(1.0, 3.0, 0.0), 0.0),
+        ];
+        let mut positions = vec![[0.1f32, 0.0, 0.2]; 12];
+        positions[5] = [f32::NAN; 3]; // no surface
+        let normals = vec![[0.0f32, 1.0, 0.0]; 12];
+        let s = Surfaces {
+            width: 4,
+            positions: &positions,
+            normals: &normals,
+        };
+        let (v, rays) = trace_frame(&tracer, s, &Hard { lights: &lights }, &|| {});
+        assert_eq!((v.len(), rays), (24, 11 * 2));
+        assert!(v[10].is_nan() && v[11].is_nan());
+        let area = Area {
+            lights: &lights,
+            samples: 16,
+            seed: 1,
+        };
+        assert_eq!(trace_frame(&tracer, s, &area, &|| {}).1, 11 * (16 + 1));
+        let ao = AmbientOcclusion {
+            falloff: Falloff::Linear { l_max: 1.0 },
+            samples: 9,
+            seed: 1,
+        };
+        let (w, rays) = trace_frame(&tracer, s, &ao, &|| {});
+        assert_eq!((w.len(), rays), (12, 11 * 9));
+    }
+
     #[test]
     fn the_same_seed_gives_the_same_numbers() {
         let tracer = Tracer::new(&tris_of(&[(

@@ -359,3 +359,170 @@ pub fn pack8(v: &[f32]) -> [Vec4; 2] {
     }
     [Vec4::from_slice(&a[..4]), Vec4::from_slice(&a[4..])]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sun() -> Light {
+        Light {
+            kind: LightKind::Directional,
+            position_ws: Vec3::ZERO,
+            direction_ws: Vec3::new(-0.3, -1.0, -0.4).normalize(),
+            radius: 0.0,
+            angular_radius_deg: 0.27,
+            cone_angle_deg: 30.0,
+            intensity: 1.0,
+            color: Vec3::ONE,
+        }
+    }
+
+    fn camera(x: f32) -> Camera {
+        Camera {
+            position_ws: Vec3::new(x, 1.7, 12.0),
+            target_ws: Vec3::new(x, 0.5, 0.0),
+            up_ws: Vec3::Y,
+            fov_y_deg: 50.0,
+            near: None,
+            far: None,
+        }
+    }
+
+    /// Points on a 40 m ground strip in front of a camera at `x` (a deterministic grid that
+    /// moves with it), as its G-buffer would give them.
+    fn ground_points_at(x: f32) -> Vec<Vec3> {
+        let mut v = Vec::new();
+        for i in 0..60 {
+            for j in 0..40 {
+                v.push(Vec3::new(x - 10.0 + i as f32 / 3.0, 0.0, 11.0 - j as f32));
+            }
+        }
+        v
+    }
+
+    fn ground_points() -> Vec<Vec3> {
+        ground_points_at(0.0)
+    }
+
+    const BOUNDS: Aabb = Aabb {
+        min: Vec3::new(-20.0, 0.0, -40.0),
+        max: Vec3::new(20.0, 4.0, 20.0),
+    };
+
+    fn settings(stabilize: bool) -> CascadeSettings {
+        CascadeSettings {
+            count: 4,
+            lambda: 0.75,
+            stabilize,
+            to_scene: true,
+            to_samples: true,
+            blend: 0.1,
+        }
+    }
+
+    fn fit(cam: &Camera) -> FitInput<'_> {
+        FitInput {
+            camera: cam,
+            bounds: &BOUNDS,
+            aspect: 16.0 / 9.0,
+        }
+    }
+
+    /// Every point falls inside the map of the cascade its view depth selects (as the shader
+    /// selects it), within its depth range: no point the camera sees is left unshadowed.
+    #[test]
+    fn sample_cascades_cover_every_point_in_its_own_cascade() {
+        let cam = camera(0.0);
+        let points = ground_points();
+        for stabilize in [false, true] {
+            let (faces, _) = sample_cascades(
+                &sun(),
+                &fit(&cam),
+                &points,
+                &settings(stabilize),
+                1024,
+                None,
+            );
+            assert_eq!(faces.view_proj.len(), 4);
+            assert!(
+                faces.splits.windows(2).all(|w| w[0] < w[1]),
+                "{:?}",
+                faces.splits
+            );
+            let fwd = (cam.target_ws - cam.position_ws).normalize();
+            for p in &points {
+                let z = (*p - cam.position_ws).dot(fwd);
+                let c = faces.splits.iter().position(|&s| z <= s).unwrap_or(3);
+                let ndc = faces.view_proj[c].project_point3(*p);
+                assert!(
+                    ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0 && (0.0..=1.0).contains(&ndc.z),
+                    "{p} in cascade {c}: {ndc}"
+                );
+            }
+            // Near cascades are finer than far ones.
+            assert!(faces.cascade_texel[0] < faces.cascade_texel[3]);
+        }
+    }
+
+    /// Hysteresis: a camera moved by a centimetre keeps the stabilised fit exactly (depth range
+    /// and every rectangle), so nothing in the maps moves; unstabilised cascades follow the
+    /// move; and a large move leaves last frame's fit behind.
+    #[test]
+    fn stabilised_sample_fits_hold_still_under_small_moves() {
+        let (points, moved) = (ground_points(), ground_points_at(0.01));
+        let (cam0, cam1, far) = (camera(0.0), camera(0.01), camera(6.0));
+        let first =
+            |s: bool| sample_cascades(&sun(), &fit(&cam0), &points, &settings(s), 1024, None);
+        let (f0, s0) = first(true);
+        let (f1, s1) = sample_cascades(
+            &sun(),
+            &fit(&cam1),
+            &moved,
+            &settings(true),
+            1024,
+            Some(&s0),
+        );
+        assert_eq!(s1, s0, "a small move keeps the fit");
+        assert_eq!(f1.view_proj, f0.view_proj);
+        let (u0, _) = first(false);
+        let (u1, _) = sample_cascades(&sun(), &fit(&cam1), &moved, &settings(false), 1024, None);
+        assert_ne!(
+            u1.view_proj, u0.view_proj,
+            "unstabilised cascades follow every move"
+        );
+        // Moved 6 m sideways, the points' depths and light-space bounds change: refitted.
+        let (_, s2) = sample_cascades(
+            &sun(),
+            &fit(&far),
+            &ground_points_at(6.0),
+            &settings(true),
+            1024,
+            Some(&s0),
+        );
+        assert_ne!(s2.rects, s0.rects);
+    }
+
+    /// Cube faces: the centre of each face's direction projects to the centre of that face,
+    /// in the order of `cube_face` in the shader (+x, -x, +y, -y, +z, -z).
+    #[test]
+    fn cube_faces_look_along_the_six_axes() {
+        let p = Vec3::new(0.5, 2.0, -1.0);
+        let f = cube_faces(p, &BOUNDS, 512);
+        assert_eq!(f.view_proj.len(), 6);
+        for (k, d) in [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ]
+        .iter()
+        .enumerate()
+        {
+            let ndc = f.view_proj[k].project_point3(p + *d * 3.0);
+            assert!(ndc.x.abs() < 1e-4 && ndc.y.abs() < 1e-4, "face {k}: {ndc}");
+            assert!((0.0..1.0).contains(&ndc.z));
+        }
+    }
+}
