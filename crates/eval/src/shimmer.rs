@@ -4,14 +4,18 @@
 //! Two numbers, both "surface pixels facing the light whose hard visibility flips between
 //! consecutive frames where the reference's does not":
 //! * `flicker_pct`: the surface points are held still (the session's G-buffer) while the
-//!   technique fits its maps to the moving camera: every flip is the technique's own (a cascade
-//!   grid crawling over the world), as the reference at fixed points never changes;
+//!   technique's maps follow the moving camera: every flip is the technique's own (a cascade
+//!   grid crawling over the world), as the reference at fixed points never changes. Techniques
+//!   with shadow maps (`Technique::shares_maps`) are read at the still points in exactly the
+//!   maps the moving camera's frame drew; the others run a frame of their own, fitted to the
+//!   moving camera, over the still points;
 //! * `screen_flicker_pct`: the image itself moves too. It adds the flips of pixels sliding
 //!   across a technique's slightly misplaced shadow edges, which even a shadow map fixed in the
 //!   world shows, so it measures edge error as much as shimmer.
 //!
-//! Each path runs its own instance of the technique (its own frame-to-frame state), on the
-//! session's renderer and scene: the camera moves in the view, nothing is rebuilt.
+//! The moving image has a renderer of its own; the still points are the session's (its
+//! G-buffer drawn once, reused by every frame). The camera moves in the view: nothing is
+//! rebuilt.
 
 use anyhow::{Result, bail};
 use glam::{Quat, Vec3};
@@ -187,8 +191,13 @@ pub fn shimmer(
     let start = std::time::Instant::now();
     let gpu = session.gpu;
     let mut moving = Renderer::new(gpu);
-    let mut fixed_t = info.build(gpu, &session.renderer.layouts, params)?;
     let mut moved_t = info.build(gpu, &moving.layouts, params)?;
+    // A technique that cannot share its maps runs a second instance over the still points.
+    let mut fixed_t = if moved_t.shares_maps() {
+        None
+    } else {
+        Some(info.build(gpu, &session.renderer.layouts, params)?)
+    };
     let fixed_mask = pair_mask(&session.masks, session.base.position.len());
     let (w, h) = (session.opts.width, session.opts.height);
     let Session {
@@ -203,20 +212,29 @@ pub fn shimmer(
         FlipCounter::new(tracer, &scene.lights),
         FlipCounter::new(tracer, &scene.lights),
     );
+    let (moving_request, still_request) = (
+        FrameRequest::reading(Read::Surfaces),
+        FrameRequest::reading(Read::Visibility),
+    );
     for k in 0..frames {
         let cam = camera_at(scene, k);
-        // (1) The session's surface points, the maps fitted to the moving camera.
-        let view = View::of_scene(scene, w, h).fitting(cam.clone());
-        let request = FrameRequest::reading(Read::Visibility);
-        let frame = renderer.render(gpu, scene_gpu, &view, fixed_t.as_mut(), &request)?;
-        fixed.add(frame.visibility, fixed_mask.clone(), None);
-        // (2) The whole image moving with the camera.
-        let view = View::new(cam, w, h);
-        let request = FrameRequest::reading(Read::Surfaces);
-        let frame = moving.render(gpu, scene_gpu, &view, moved_t.as_mut(), &request)?;
+        // (1) The whole image moving with the camera.
+        let view = View::new(cam.clone(), w, h);
+        let moved = moving.submit(gpu, scene_gpu, &view, moved_t.as_mut(), &moving_request)?;
+        // (2) The session's surface points held still, under maps following the camera:
+        // submitted before (1) is read, so the GPU draws it while the CPU reads (1).
+        let view = View::of_scene(scene, w, h).fitting(cam);
+        let still = match &mut fixed_t {
+            None => renderer
+                .submit_with_maps_of(gpu, scene_gpu, &view, moved_t.as_ref(), &still_request)?
+                .ok_or_else(|| anyhow::anyhow!("{} shares no maps", info.name))?,
+            Some(t) => renderer.submit(gpu, scene_gpu, &view, t.as_mut(), &still_request)?,
+        };
+        let frame = moved.finish(gpu)?;
         let vis = frame.visibility.clone();
         let (mask, points) = moved_points(&scene.lights, frame);
         screen.add(vis, mask, Some(points));
+        fixed.add(still.finish(gpu)?.visibility, fixed_mask.clone(), None);
         pb.inc(1);
     }
     pb.finish_and_clear();

@@ -36,11 +36,11 @@ use targets::Targets;
 pub enum Read {
     /// Nothing: a real-time frame.
     Nothing,
-    /// The visibility and ambient layers only; the lighting pass is skipped.
+    /// The lights' visibility layers only; the lighting pass is skipped.
     Visibility,
-    /// The G-buffer (positions, normals, object ids) and the layers; no lighting pass.
+    /// The G-buffer (positions, normals, object ids) and the lights' layers; no lighting pass.
     Surfaces,
-    /// The lit image, the G-buffer and the layers.
+    /// The lit image, the G-buffer, the lights' layers and the ambient layer.
     Everything,
 }
 
@@ -128,6 +128,46 @@ pub const NO_OBJECT: u32 = u32::MAX;
 impl FrameOutput {
     pub fn is_surface(&self, i: usize) -> bool {
         !self.position[i][0].is_nan()
+    }
+}
+
+/// The technique of a frame: run in full, or only reading the maps it drew for another view.
+enum Run<'a> {
+    Own(&'a mut dyn Technique),
+    Shared(&'a dyn Technique),
+}
+
+impl Run<'_> {
+    /// Prepares and records the technique (or only its visibility passes, over maps it drew
+    /// for another view) in a "technique" scope.
+    fn run(
+        &mut self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+    ) -> Result<(), RenderError> {
+        let s = match self {
+            Run::Own(t) => {
+                t.prepare(ctx)?;
+                ctx.gpu.check("preparing the technique")?;
+                let s = ctx.profiler.begin(enc, "technique");
+                t.record(ctx, enc);
+                s
+            }
+            Run::Shared(t) => {
+                let s = ctx.profiler.begin(enc, "technique");
+                t.record_visibility(ctx, enc);
+                s
+            }
+        };
+        ctx.profiler.end(enc, s);
+        Ok(())
+    }
+
+    fn get(&self) -> &dyn Technique {
+        match self {
+            Run::Own(t) => &**t,
+            Run::Shared(t) => *t,
+        }
     }
 }
 
@@ -359,6 +399,65 @@ impl Renderer {
         technique: &mut dyn Technique,
         request: &FrameRequest,
     ) -> Result<FrameOutput, RenderError> {
+        self.submit(gpu, scene, view, technique, request)?
+            .finish(gpu)
+    }
+
+    /// Records and submits a frame without waiting for it: [`PendingFrame::finish`] waits and
+    /// reads back. Two renderers can have a frame each in flight (the CPU reads one while the
+    /// GPU draws the other).
+    pub fn submit(
+        &mut self,
+        gpu: &Gpu,
+        scene: &SceneGpu,
+        view: &View,
+        technique: &mut dyn Technique,
+        request: &FrameRequest,
+    ) -> Result<PendingFrame<'_>, RenderError> {
+        self.frame(gpu, scene, view, Run::Own(technique), request)
+    }
+
+    /// A frame of `view` whose visibility reads the maps `technique` drew in its last frame
+    /// (of another view, through another renderer): its own G-buffer, the technique's
+    /// visibility passes only ([`Technique::record_visibility`]), no `prepare`. None where the
+    /// technique cannot share its maps ([`Technique::shares_maps`]).
+    pub fn render_with_maps_of(
+        &mut self,
+        gpu: &Gpu,
+        scene: &SceneGpu,
+        view: &View,
+        technique: &dyn Technique,
+        request: &FrameRequest,
+    ) -> Result<Option<FrameOutput>, RenderError> {
+        self.submit_with_maps_of(gpu, scene, view, technique, request)?
+            .map(|p| p.finish(gpu))
+            .transpose()
+    }
+
+    /// [`Renderer::render_with_maps_of`], submitted without waiting (see [`Renderer::submit`]).
+    pub fn submit_with_maps_of(
+        &mut self,
+        gpu: &Gpu,
+        scene: &SceneGpu,
+        view: &View,
+        technique: &dyn Technique,
+        request: &FrameRequest,
+    ) -> Result<Option<PendingFrame<'_>>, RenderError> {
+        if !technique.shares_maps() {
+            return Ok(None);
+        }
+        self.frame(gpu, scene, view, Run::Shared(technique), request)
+            .map(Some)
+    }
+
+    fn frame(
+        &mut self,
+        gpu: &Gpu,
+        scene: &SceneGpu,
+        view: &View,
+        mut technique: Run,
+        request: &FrameRequest,
+    ) -> Result<PendingFrame<'_>, RenderError> {
         gpu.check_texture_size("image", view.width, view.height)?;
         let start = Instant::now();
         let info = view.info(&scene.bounds_ws);
@@ -384,17 +483,19 @@ impl Renderer {
         }
         // Techniques that fit themselves to what the camera sees (sample-distribution
         // cascades) get the G-buffer's surface points before they prepare.
-        if technique.wants_surface_points() && self.points.is_none() {
+        let wants_points = matches!(&technique, Run::Own(t) if t.wants_surface_points());
+        if wants_points && self.points.is_none() {
             self.points = Some(t.surface_points(gpu, &mut enc)?);
         }
-        let surface_points = self
-            .points
-            .as_deref()
-            .filter(|_| technique.wants_surface_points());
-        for v in t.layer_views.iter() {
+        let surface_points = self.points.as_deref().filter(|_| wants_points);
+        let lights = scene.light_count();
+        // Every layer starts at 1; the ambient layer only where the frame uses it (lighting or
+        // its read-back): frames of the lights' layers alone leave it as it is.
+        let uses_ambient = request.read.shades() || request.read == Read::Everything;
+        let cleared = if uses_ambient { lights + 1 } else { lights };
+        for v in &t.layer_views[..cleared] {
             colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));
         }
-        let lights = scene.light_count();
         let ctx = FrameContext {
             gpu,
             scene,
@@ -413,11 +514,7 @@ impl Renderer {
             surface_points,
             profiler,
         };
-        technique.prepare(&ctx)?;
-        gpu.check("preparing the technique")?;
-        let s = profiler.begin(&mut enc, "technique");
-        technique.record(&ctx, &mut enc);
-        profiler.end(&mut enc, s);
+        technique.run(&ctx, &mut enc)?;
         let shade = request.read.shades();
         let s = profiler.begin(&mut enc, "lighting");
         if shade {
@@ -425,7 +522,7 @@ impl Renderer {
         }
         profiler.end(&mut enc, s);
         if shade {
-            technique.overlay(&ctx, &mut enc, &t.color_view);
+            technique.get().overlay(&ctx, &mut enc, &t.color_view);
         }
         profiler.end(&mut enc, frame_scope);
         if request.timings {
@@ -433,11 +530,36 @@ impl Renderer {
         }
         t.record_readback(gpu, &mut enc, request.read, lights);
         gpu.check("recording the frame")?;
-        gpu.queue.submit([enc.finish()]);
+        let submission = gpu.queue.submit([enc.finish()]);
+        Ok(PendingFrame {
+            submission,
+            targets: t,
+            profiler,
+            request: *request,
+            lights,
+            start,
+        })
+    }
+}
 
-        let mut out = t.read(gpu, request.read, lights)?;
-        if request.timings {
-            out.stages = profiler.read(gpu)?;
+/// A submitted frame (see [`Renderer::submit`]): its renderer is borrowed until it is read.
+pub struct PendingFrame<'r> {
+    submission: wgpu::SubmissionIndex,
+    targets: &'r Targets,
+    profiler: &'r Profiler,
+    request: FrameRequest,
+    lights: usize,
+    start: Instant,
+}
+
+impl PendingFrame<'_> {
+    /// Waits for the frame (when it reads anything back or is timed) and reads it.
+    pub fn finish(self, gpu: &Gpu) -> Result<FrameOutput, RenderError> {
+        let mut out = self
+            .targets
+            .read(gpu, &self.submission, self.request.read, self.lights)?;
+        if self.request.timings {
+            out.stages = self.profiler.read(gpu)?;
             let find = |name: &str| {
                 out.stages
                     .iter()
@@ -447,7 +569,7 @@ impl Renderer {
             out.gpu_ms = find("technique");
             out.frame_gpu_ms = find("frame");
         }
-        out.wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        out.wall_ms = self.start.elapsed().as_secs_f64() * 1e3;
         Ok(out)
     }
 }

@@ -166,6 +166,16 @@ pub trait Technique {
     /// Records the GPU passes that write the visibility (or ambient) layers, timing them
     /// through `ctx.profiler`.
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
+    /// Whether [`Technique::record_visibility`] can read what this frame's `record` drew
+    /// (its shadow maps) at the surfaces of another view: `shimmer` holds surface points
+    /// still under the maps a moving camera's frame made. False by default (the results
+    /// depend on the view in other ways, or there are no maps).
+    fn shares_maps(&self) -> bool {
+        false
+    }
+    /// Records only the passes that read the surfaces, against what the last `record` drew,
+    /// for another view's G-buffer (see [`Technique::shares_maps`]). Nothing by default.
+    fn record_visibility(&self, _ctx: &FrameContext, _enc: &mut wgpu::CommandEncoder) {}
     /// Debug views drawn over the lit image (`color`, after lighting). None by default.
     fn overlay(
         &self,

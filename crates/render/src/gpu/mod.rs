@@ -315,6 +315,17 @@ impl Gpu {
     pub fn map_read_all(
         &self,
         buffers: &[&wgpu::Buffer],
+        f: impl FnMut(usize, &[u8]),
+    ) -> Result<(), RenderError> {
+        self.map_read_after(None, buffers, f)
+    }
+
+    /// [`Gpu::map_read_all`] waiting only for submission `after` (None: the latest), so that
+    /// work submitted since goes on while the caller reads.
+    pub fn map_read_after(
+        &self,
+        after: Option<&wgpu::SubmissionIndex>,
+        buffers: &[&wgpu::Buffer],
         mut f: impl FnMut(usize, &[u8]),
     ) -> Result<(), RenderError> {
         let (tx, rx) = mpsc::channel();
@@ -325,7 +336,13 @@ impl Gpu {
             });
         }
         drop(tx);
-        self.wait()?;
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: after.cloned(),
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Gpu(format!("device poll failed: {e}")))?;
+        self.check("GPU work")?;
         for _ in buffers {
             rx.recv()
                 .map_err(|_| RenderError::Gpu("read-back callback never ran".into()))?

@@ -3,7 +3,7 @@
 //! light, then the ambient layer) and their bind groups; read-back buffers are made the first
 //! time a frame asks for them.
 
-use std::cell::OnceCell;
+use std::cell::{Cell, OnceCell};
 
 use glam::Vec3;
 
@@ -40,6 +40,9 @@ pub(super) struct Targets {
     pub storage_bg: Option<wgpu::BindGroup>,
     readbacks: OnceCell<Readbacks>,
     points: OnceCell<Readback>,
+    /// `points` holds the G-buffer's positions as they are now (read this frame, or in a
+    /// frame whose G-buffer is still there): a frame reading surfaces needs no second copy.
+    points_current: Cell<bool>,
 }
 
 /// Layers of the visibility array: the lights' and the ambient one, at least two (wgpu's GL
@@ -150,6 +153,7 @@ impl Targets {
             storage_bg,
             readbacks: OnceCell::new(),
             points: OnceCell::new(),
+            points_current: Cell::new(false),
         }
     }
 
@@ -188,6 +192,7 @@ impl Targets {
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame_bg, &[]);
         scene.draw(&mut pass);
+        self.points_current.set(false);
     }
 
     /// Submits the work so far (the G-buffer) and reads back the surface points; `enc` is a
@@ -203,7 +208,12 @@ impl Targets {
         rb.record(enc, &self.position, 0);
         let first = std::mem::replace(enc, gpu.device.create_command_encoder(&Default::default()));
         gpu.queue.submit([first.finish()]);
-        Ok(surface_points_of(&rb.read(gpu)?))
+        let mut points = Vec::new();
+        gpu.map_read_all(&[rb.buffer()], |_, data| {
+            points = rb.rows(data).flat_map(surface_points_of).collect();
+        })?;
+        self.points_current.set(true);
+        Ok(points)
     }
 
     fn readbacks(&self, gpu: &Gpu) -> &Readbacks {
@@ -226,11 +236,14 @@ impl Targets {
             return;
         }
         let rb = self.readbacks(gpu);
-        for (l, r) in rb.layers.iter().enumerate().take(lights + 1) {
+        let layers = lights + (read == Read::Everything) as usize;
+        for (l, r) in rb.layers.iter().enumerate().take(layers) {
             r.record(enc, &self.visibility, l as u32);
         }
         if matches!(read, Read::Surfaces | Read::Everything) {
-            rb.position.record(enc, &self.position, 0);
+            if !self.points_current.get() {
+                rb.position.record(enc, &self.position, 0);
+            }
             rb.normal.record(enc, &self.normal, 0);
         }
         if read == Read::Everything {
@@ -238,9 +251,24 @@ impl Targets {
         }
     }
 
+    /// Where this frame's positions are read from: the surface points' read-back when it is
+    /// current, else the frame's own.
+    fn position_readback<'a>(&'a self, rb: &'a Readbacks) -> &'a Readback {
+        match (self.points_current.get(), self.points.get()) {
+            (true, Some(p)) => p,
+            _ => &rb.position,
+        }
+    }
+
     /// The frame's outputs (after the read-back copies were submitted): every buffer mapped
     /// with one wait and decoded straight from the mapping.
-    pub fn read(&self, gpu: &Gpu, read: Read, lights: usize) -> Result<FrameOutput, RenderError> {
+    pub fn read(
+        &self,
+        gpu: &Gpu,
+        submission: &wgpu::SubmissionIndex,
+        read: Read,
+        lights: usize,
+    ) -> Result<FrameOutput, RenderError> {
         let mut out = FrameOutput {
             width: self.width,
             height: self.height,
@@ -262,9 +290,11 @@ impl Targets {
         let rb = self.readbacks(gpu);
         let n_px = (self.width * self.height) as usize;
         let surfaces = matches!(read, Read::Surfaces | Read::Everything);
-        let mut buffers: Vec<&Readback> = rb.layers.iter().take(lights + 1).collect();
+        // The ambient layer (index `lights`) only for Everything.
+        let layers = lights + (read == Read::Everything) as usize;
+        let mut buffers: Vec<&Readback> = rb.layers.iter().take(layers).collect();
         if surfaces {
-            buffers.extend([&rb.position, &rb.normal]);
+            buffers.extend([self.position_readback(rb), &rb.normal]);
         }
         if read == Read::Everything {
             buffers.push(&rb.color);
@@ -272,10 +302,9 @@ impl Targets {
         let raw: Vec<&wgpu::Buffer> = buffers.iter().map(|r| r.buffer()).collect();
         out.visibility = vec![0f32; n_px * lights];
         out.ambient = Vec::with_capacity(n_px);
-        let (mut pos_words, mut nrm_words) = (Vec::new(), Vec::new());
-        gpu.map_read_all(&raw, |i, data| {
+        gpu.map_read_after(Some(submission), &raw, |i, data| {
             let rows = buffers[i].rows(data);
-            if i <= lights {
+            if i < layers {
                 let mut px = 0;
                 for row in rows {
                     for texel in bytemuck::cast_slice::<u8, [half::f16; 4]>(row) {
@@ -288,47 +317,50 @@ impl Targets {
                         px += 1;
                     }
                 }
-            } else if surfaces && i == lights + 1 {
-                pos_words = rows
-                    .flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied())
-                    .collect();
-            } else if surfaces && i == lights + 2 {
-                nrm_words = rows
-                    .flat_map(|r| bytemuck::cast_slice::<u8, [u32; 4]>(r).iter().copied())
-                    .collect();
+            } else if surfaces && i == layers {
+                decode_positions(rows, n_px, &mut out);
+            } else if surfaces && i == layers + 1 {
+                decode_normals(rows, n_px, &mut out);
             } else {
                 out.color = rows.flat_map(|r| r.iter().copied()).collect();
             }
         })?;
-        if surfaces {
-            decode_gbuffer(&pos_words, &nrm_words, &mut out);
-        }
         Ok(out)
     }
 }
 
-/// Positions, unit normals and object ids from the G-buffer's bits (the position's fourth
-/// word is the object's index + 1, 0 where no surface; NaN there).
-fn decode_gbuffer(pos: &[[u32; 4]], nrm: &[[u32; 4]], out: &mut FrameOutput) {
-    let f = |w: &[u32; 4]| [0, 1, 2].map(|k| f32::from_bits(w[k]));
-    let nan = [f32::NAN; 3];
-    out.position = pos
-        .iter()
-        .map(|p| if p[3] != 0 { f(p) } else { nan })
-        .collect();
-    out.normal = pos
-        .iter()
-        .zip(nrm)
-        .map(|(p, n)| {
-            if p[3] != 0 {
-                Vec3::from_array(f(n)).normalize_or_zero().to_array()
+/// Positions and object ids from the G-buffer's position bits (the fourth word is the
+/// object's index + 1, 0 where no surface: NaN there).
+fn decode_positions<'d>(rows: impl Iterator<Item = &'d [u8]>, n: usize, out: &mut FrameOutput) {
+    out.position = Vec::with_capacity(n);
+    out.object_id = Vec::with_capacity(n);
+    for row in rows {
+        for w in bytemuck::cast_slice::<u8, [u32; 4]>(row) {
+            let surface = w[3] != 0;
+            out.position.push(if surface {
+                [0, 1, 2].map(|k| f32::from_bits(w[k]))
             } else {
-                nan
-            }
-        })
-        .collect();
-    out.object_id = pos
-        .iter()
-        .map(|p| p[3].checked_sub(1).unwrap_or(NO_OBJECT))
-        .collect();
+                [f32::NAN; 3]
+            });
+            out.object_id.push(w[3].checked_sub(1).unwrap_or(NO_OBJECT));
+        }
+    }
+}
+
+/// Unit normals from the G-buffer's normal bits, NaN where [`decode_positions`] found no
+/// surface (it runs first).
+fn decode_normals<'d>(rows: impl Iterator<Item = &'d [u8]>, n: usize, out: &mut FrameOutput) {
+    out.normal = Vec::with_capacity(n);
+    for row in rows {
+        for w in bytemuck::cast_slice::<u8, [u32; 4]>(row) {
+            let i = out.normal.len();
+            out.normal.push(if out.object_id[i] != NO_OBJECT {
+                Vec3::from_array([0, 1, 2].map(|k| f32::from_bits(w[k])))
+                    .normalize_or_zero()
+                    .to_array()
+            } else {
+                [f32::NAN; 3]
+            });
+        }
+    }
 }

@@ -5,7 +5,7 @@
 use penumbra_render::frame::{ProbeGpu, probe_source};
 use penumbra_render::pass::{bind_group_layout, compute_pipeline, pipeline_layout, uniform_entry};
 use penumbra_render::{
-    FrameContext, FrameLayouts, FrameRequest, Gpu, REGISTRY, Read, RenderError, Renderer, SceneGpu,
+    FrameContext, FrameLayouts, FrameRequest, Gpu, REGISTRY, RenderError, Renderer, SceneGpu,
     Technique, View, find_technique,
 };
 
@@ -148,13 +148,8 @@ fn compute_writes_the_layers_and_reads_the_scenes_triangles() {
     let mut renderer = Renderer::new(gpu);
     let mut probe = Probe::new(gpu, &renderer.layouts, 0, 1);
     let view = View::of_scene(&scene, 96, 64);
-    let request = FrameRequest {
-        read: Read::Visibility,
-        timings: false,
-        reuse_gbuffer: false,
-    };
     let f = renderer
-        .render(gpu, &sg, &view, &mut probe, &request)
+        .render(gpu, &sg, &view, &mut probe, &FrameRequest::EVERYTHING)
         .expect("frame");
     assert_eq!(f.visibility.len(), 96 * 64);
     assert!(

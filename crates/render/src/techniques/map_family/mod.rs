@@ -291,6 +291,38 @@ impl MapTechnique {
     fn face_slot(l: usize, f: usize) -> usize {
         l * MAX_FACES + f
     }
+
+    /// Every light's depth passes, one per face or cascade.
+    fn record_maps(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        // Far depth, as f32 bits, where nothing was drawn.
+        let far_bits = wgpu::Color {
+            r: 1.0f32.to_bits() as f64,
+            g: 0.0,
+            b: 0.0,
+            a: 0.0,
+        };
+        for (l, (m, faces)) in self.maps.iter().zip(&self.faces).enumerate() {
+            let light_off = self.lights.offset(l);
+            let s = ctx.profiler.begin(enc, format!("light {l}: depth"));
+            for (f, depth_view) in m.depth_views.iter().enumerate() {
+                let bits = m
+                    .bits_views
+                    .as_ref()
+                    .map(|v| colour_attachment(&v[f], Some(far_bits)));
+                let colour: &[Option<wgpu::RenderPassColorAttachment>] = match &bits {
+                    Some(b) => std::slice::from_ref(b),
+                    None => &[],
+                };
+                let mut pass = depth_pass(enc, "shadow depth", depth_view, colour);
+                pass.set_pipeline(&self.p.depth);
+                let face_off = self.face_slots.offset(Self::face_slot(l, f));
+                pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
+                // Per-face culling: a cube face draws only the objects in its frustum.
+                ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
+            }
+            ctx.profiler.end(enc, s);
+        }
+    }
 }
 
 fn light_bind_group(
@@ -360,41 +392,27 @@ impl Technique for MapTechnique {
     }
 
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        // Far depth, as f32 bits, where nothing was drawn.
-        let far_bits = wgpu::Color {
-            r: 1.0f32.to_bits() as f64,
-            g: 0.0,
-            b: 0.0,
-            a: 0.0,
-        };
-        for (l, (m, faces)) in self.maps.iter().zip(&self.faces).enumerate() {
-            let light_off = self.lights.offset(l);
-            let s = ctx.profiler.begin(enc, format!("light {l}: depth"));
-            for (f, depth_view) in m.depth_views.iter().enumerate() {
-                let bits = m
-                    .bits_views
-                    .as_ref()
-                    .map(|v| colour_attachment(&v[f], Some(far_bits)));
-                let colour: &[Option<wgpu::RenderPassColorAttachment>] = match &bits {
-                    Some(b) => std::slice::from_ref(b),
-                    None => &[],
-                };
-                let mut pass = depth_pass(enc, "shadow depth", depth_view, colour);
-                pass.set_pipeline(&self.p.depth);
-                let face_off = self.face_slots.offset(Self::face_slot(l, f));
-                pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
-                // Per-face culling: a cube face draws only the objects in its frustum.
-                ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
-            }
-            ctx.profiler.end(enc, s);
+        self.record_maps(ctx, enc);
+        self.record_visibility(ctx, enc);
+    }
+
+    fn shares_maps(&self) -> bool {
+        true
+    }
+
+    fn record_visibility(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        for (l, m) in self.maps.iter().enumerate() {
             let s = ctx.profiler.begin(enc, format!("light {l}: visibility"));
             {
                 let mut pass =
                     colour_pass(enc, "shadow visibility", &ctx.visibility_layers[l], None);
                 pass.set_pipeline(&self.p.visibility);
                 pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-                let face_off = self.face_slots.offset(Self::face_slot(l, 0));
-                pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
+                let offsets = [
+                    self.lights.offset(l),
+                    self.face_slots.offset(Self::face_slot(l, 0)),
+                ];
+                pass.set_bind_group(2, &self.light_bg, &offsets);
                 pass.set_bind_group(3, &m.bind_group, &[]);
                 pass.draw(0..3, 0..1);
             }
