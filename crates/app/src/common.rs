@@ -175,3 +175,19 @@ pub fn print_summary(session: &Session, runs: &[TechniqueRun]) {
         );
     }
 }
+
+/// A result's JSON with the scene and the adapter it came from.
+pub fn tagged(mut v: serde_json::Value, scene: &Scene, gpu: &Gpu) -> serde_json::Value {
+    v["scene"] = serde_json::json!(scene.name);
+    v["backend"] = serde_json::json!(gpu.summary.backend);
+    v["adapter"] = serde_json::json!(gpu.summary.name);
+    v
+}
+
+/// Writes one result as an object, several as a list.
+pub fn write_results(path: &Path, results: &[serde_json::Value]) -> Result<()> {
+    match results {
+        [one] => penumbra_eval::output::write_json(path, one),
+        _ => penumbra_eval::output::write_json(path, &results),
+    }
+}

@@ -3,14 +3,15 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use penumbra_eval::output::write_json;
 use penumbra_eval::shimmer::shimmer;
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_render::parse_techniques;
 use penumbra_render::registry::DEFAULT_SHIMMER;
-use serde_json::json;
 
-use crate::common::{check_dims, check_frames, check_output_file, load_scene_verbose, open_gpu};
+use crate::common::{
+    check_dims, check_frames, check_output_file, load_scene_verbose, open_gpu, tagged,
+    write_results,
+};
 
 #[derive(clap::Args)]
 pub struct ShimmerArgs {
@@ -55,17 +56,10 @@ pub fn shimmer_cmd(a: &ShimmerArgs, verbose: bool) -> Result<()> {
             "{} on {}, {} frames: flicker_pct {:.4} % (surface points held still), screen_flicker_pct {:.4} % (image moving too)",
             info.name, scene.name, r.frames, r.flicker_pct, r.screen_flicker_pct
         );
-        let mut v = r.to_json();
-        v["scene"] = json!(scene.name);
-        v["backend"] = json!(gpu.summary.backend);
-        v["adapter"] = json!(gpu.summary.name);
-        out.push(v);
+        out.push(tagged(r.to_json(), &scene, &gpu));
     }
     if let Some(j) = &a.json {
-        match out.as_slice() {
-            [one] => write_json(j, one)?,
-            _ => write_json(j, &out)?,
-        }
+        write_results(j, &out)?;
     }
     Ok(())
 }

@@ -3,14 +3,14 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use penumbra_eval::output::write_json;
 use penumbra_eval::tune::{TUNED, tune};
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_render::parse_techniques;
 use penumbra_render::registry::DEFAULT_TECHNIQUE;
-use serde_json::json;
 
-use crate::common::{check_dims, check_output_file, load_scene_verbose, open_gpu};
+use crate::common::{
+    check_dims, check_output_file, load_scene_verbose, open_gpu, tagged, write_results,
+};
 
 #[derive(clap::Args)]
 pub struct TuneArgs {
@@ -64,17 +64,10 @@ pub fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
                 .collect();
             println!("  {name:<14} {}", curve.join("  "));
         }
-        let mut v = t.to_json();
-        v["scene"] = json!(scene.name);
-        v["backend"] = json!(gpu.summary.backend);
-        v["adapter"] = json!(gpu.summary.name);
-        out.push(v);
+        out.push(tagged(t.to_json(), &scene, &gpu));
     }
     if let Some(j) = &a.json {
-        match out.as_slice() {
-            [one] => write_json(j, one)?,
-            _ => write_json(j, &out)?,
-        }
+        write_results(j, &out)?;
     }
     Ok(())
 }

@@ -321,6 +321,24 @@ impl<'g> Session<'g> {
         )?)
     }
 
+    /// One frame of a technique with only what scoring needs read back (the lights' layers, no
+    /// lighting pass, the session's G-buffer reused; everything for an AO technique, whose
+    /// ambient layer is read with the lit image).
+    pub fn visibility_frame(
+        &mut self,
+        info: &TechniqueInfo,
+        params: &Params,
+    ) -> Result<FrameOutput> {
+        if info.reference.is_ambient() {
+            return self.frame(info, params);
+        }
+        let mut t = info.build(self.gpu, &self.renderer.layouts, params)?;
+        let request = FrameRequest::reading(penumbra_render::Read::Visibility);
+        Ok(self
+            .renderer
+            .render(self.gpu, &self.scene_gpu, &self.view, t.as_mut(), &request)?)
+    }
+
     /// A technique's full run: one frame read back and scored (it also compiles the
     /// pipelines), then two timed frames without read-back (the best kept), FLIP and the heat
     /// map.

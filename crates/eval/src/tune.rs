@@ -100,7 +100,7 @@ pub fn tune(
                     format!("normal_offset={n}"),
                 ]);
                 let params = info.params_from(&all)?;
-                let frame = session.frame(info, &params)?;
+                let frame = session.visibility_frame(info, &params)?;
                 let scores = session.scores(info, &frame)?;
                 let wrong = mean_over_lights(&scores, |s| s.wrong_pct);
                 grid.push(([b, s, n], wrong));
