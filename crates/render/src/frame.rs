@@ -127,7 +127,7 @@ pub struct FrameContext<'a> {
     /// The scene's vertices and indices for compute passes (layout `scene_geometry`).
     pub scene_geometry: &'a wgpu::BindGroup,
     /// The world positions of every pixel's surface, when the technique asked for them
-    /// ([`crate::Technique::wants_surface_points`]); None otherwise.
+    /// (`Technique::wants_surface_points`); None otherwise.
     pub surface_points: Option<&'a [Vec3]>,
     /// Named scopes for the technique's passes.
     pub profiler: &'a Profiler,
@@ -144,7 +144,7 @@ pub struct ProbeGpu {
 }
 
 pub const PROBE_STRUCT: crate::shared::SharedStruct =
-    crate::shared_struct!(ProbeGpu as "Probe" { layer, triangle, width, height });
+    crate::shared::shared_struct!(ProbeGpu as "Probe" { layer, triangle, width, height });
 
 /// The frame probe's module: a compute pass that reads the scene's triangles and writes a
 /// visibility layer through the storage binding (the tests run it to show both work).

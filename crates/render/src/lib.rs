@@ -1,6 +1,6 @@
 //! penumbra's headless wgpu renderer, layered one way, from the bottom:
 //!
-//! 1. [`gpu`]: the GPU context, resource creation (counted) and read-back;
+//! 1. [`error`], [`gpu`]: errors; the GPU context, resource creation (counted) and read-back;
 //! 2. [`pass`], [`profiler`], [`shaders`], [`shared`]: pass and pipeline helpers, layout
 //!    entries and the uniform ring, named GPU timing scopes, WGSL composition, structs
 //!    shared with WGSL;
@@ -11,6 +11,7 @@
 //!    [`light_space`], [`silhouette`]); neither imports the other;
 //! 6. [`registry`] on top: the list of techniques.
 
+pub mod error;
 pub mod frame;
 pub mod gpu;
 pub mod light_space;
@@ -27,6 +28,7 @@ pub mod technique;
 pub mod techniques;
 pub mod uniforms;
 
+pub use error::RenderError;
 pub use frame::{FrameContext, FrameLayouts, View, ViewInfo};
 pub use gpu::{AdapterSummary, Created, Gpu};
 pub use params::{ParamSpec, ParamValue, Params};
@@ -37,13 +39,3 @@ pub use scene_gpu::SceneGpu;
 pub use technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
-
-#[derive(Debug, thiserror::Error)]
-pub enum RenderError {
-    /// No adapter, device lost, a GPU call failed.
-    #[error("{0}")]
-    Gpu(String),
-    /// A user-supplied value the GPU cannot take (sizes, limits, parameters).
-    #[error("{0}")]
-    Input(String),
-}

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use crate::RenderError;
+use crate::error::RenderError;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {

@@ -10,7 +10,7 @@
 use std::cell::{Cell, RefCell};
 use std::time::Instant;
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::gpu::Gpu;
 
 /// Timestamps per frame (two per scope).

@@ -3,7 +3,7 @@
 //! command line, `penumbra list`, the report, the tests of shaders and shared structs) reads
 //! the technique's [`TechniqueInfo`].
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use glam::{Vec3, Vec4};
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{
     BACKGROUND, COLOR_FORMAT, FrameContext, FrameLayouts, GBUFFER_FORMAT, View, ViewInfo,
 };

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use bytemuck::{Pod, Zeroable};
 use penumbra_scene::{Aabb, Light, Scene};
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::gpu::Gpu;
 use crate::shared::SharedStruct;
 use crate::uniforms::LightGpu;
@@ -27,7 +27,7 @@ pub struct Vertex {
     pub object_id: u32,
 }
 
-pub const VERTEX_STRUCT: SharedStruct = crate::shared_struct!(Vertex as "SceneVertexData" {
+pub const VERTEX_STRUCT: SharedStruct = crate::shared::shared_struct!(Vertex as "SceneVertexData" {
     position_ws, normal_ws, color, object_id
 });
 

@@ -15,7 +15,6 @@ pub struct SharedStruct {
 
 /// Declares a Rust struct's WGSL twin: `shared_struct!(ViewUniform as "View" { view_proj,
 /// inv_view_proj, … })`. Every field must be listed, named as in WGSL.
-#[macro_export]
 macro_rules! shared_struct {
     ($ty:ty as $wgsl:literal { $($field:ident),* $(,)? }) => {
         $crate::shared::SharedStruct {
@@ -25,6 +24,7 @@ macro_rules! shared_struct {
         }
     };
 }
+pub(crate) use shared_struct;
 
 /// Checks `twin` against the WGSL struct of its name in `module`: Ok(false) when the module
 /// has no such struct, Ok(true) when every field matches in name and offset and the sizes

@@ -9,7 +9,7 @@
 //! geometry. It allocates in `prepare` only when its inputs changed (map size, light count,
 //! the scene's generation), never every frame.
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};

@@ -20,11 +20,11 @@ pub struct ViewUniform {
     pub _pad1: u32,
 }
 
-pub const VIEW_STRUCT: SharedStruct = crate::shared_struct!(ViewUniform as "View" {
+pub const VIEW_STRUCT: SharedStruct = crate::shared::shared_struct!(ViewUniform as "View" {
     view_proj, inv_view_proj, camera_ws, viewport, ambient, light_count, _pad0, _pad1
 });
 
-pub const LIGHT_STRUCT: SharedStruct = crate::shared_struct!(LightGpu as "Light" {
+pub const LIGHT_STRUCT: SharedStruct = crate::shared::shared_struct!(LightGpu as "Light" {
     position_ws, direction_ws, radiance, size
 });
 

@@ -26,58 +26,7 @@ pub struct HalfEdge {
     pub face: u32,
 }
 
-/// Result of welding: unique positions and, for every input vertex, its welded index.
-pub struct Weld {
-    pub positions: Vec<Vec3>,
-    pub remap: Vec<u32>,
-}
-
-/// Merges vertices closer than a tolerance relative to the mesh size (1e-6 of the bounding
-/// box diagonal: far below any modelled feature, far above float noise in exported seams).
-pub fn weld_by_position(positions: &[Vec3]) -> Weld {
-    let bounds = crate::mesh::Aabb::from_points(positions.iter().copied());
-    let diag = if bounds.is_empty() {
-        1.0
-    } else {
-        bounds.extent().length().max(f32::MIN_POSITIVE)
-    };
-    let eps = diag * 1e-6;
-    let key = |p: Vec3| {
-        let q = (p / eps).floor();
-        (q.x as i64, q.y as i64, q.z as i64)
-    };
-    let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
-    let mut out = Weld {
-        positions: Vec::new(),
-        remap: Vec::with_capacity(positions.len()),
-    };
-    for &p in positions {
-        let (kx, ky, kz) = key(p);
-        let mut found = None;
-        'search: for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(cands) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
-                        for &c in cands {
-                            if out.positions[c as usize].distance(p) <= eps {
-                                found = Some(c);
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        let idx = found.unwrap_or_else(|| {
-            let i = out.positions.len() as u32;
-            out.positions.push(p);
-            grid.entry((kx, ky, kz)).or_default().push(i);
-            i
-        });
-        out.remap.push(idx);
-    }
-    out
-}
+pub use crate::mesh::{Weld, weld_by_position};
 
 /// Counts that describe how clean a mesh is.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -3,6 +3,8 @@
 //! Every mesh is in its own object space (`_os`); [`crate::Object`] places it in the world.
 //! Triangles are counter-clockwise seen from outside (wgpu's default front face).
 
+use std::collections::HashMap;
+
 use glam::{Mat4, Vec3};
 
 /// Möller–Trumbore: the distance `t > 0` along `d` (not necessarily unit) at which the ray
@@ -120,7 +122,7 @@ impl Mesh {
     /// Replaces the normals with area-weighted smooth normals; vertices that share a position
     /// (seams) share a normal, so a seam-split mesh shades without visible cracks.
     pub fn compute_smooth_normals(&mut self) {
-        let weld = crate::halfedge::weld_by_position(&self.positions);
+        let weld = weld_by_position(&self.positions);
         let mut acc = vec![Vec3::ZERO; weld.positions.len()];
         for t in self.indices.chunks_exact(3) {
             let [a, b, c] = [0, 1, 2].map(|k| self.positions[t[k] as usize]);
@@ -348,6 +350,59 @@ impl Mesh {
             self.indices.extend([a, c, b]);
         }
     }
+}
+
+/// Result of welding: unique positions and, for every input vertex, its welded index.
+pub struct Weld {
+    pub positions: Vec<Vec3>,
+    pub remap: Vec<u32>,
+}
+
+/// Merges vertices closer than a tolerance relative to the mesh size (1e-6 of the bounding
+/// box diagonal: far below any modelled feature, far above float noise in exported seams).
+pub fn weld_by_position(positions: &[Vec3]) -> Weld {
+    let bounds = Aabb::from_points(positions.iter().copied());
+    let diag = if bounds.is_empty() {
+        1.0
+    } else {
+        bounds.extent().length().max(f32::MIN_POSITIVE)
+    };
+    let eps = diag * 1e-6;
+    let key = |p: Vec3| {
+        let q = (p / eps).floor();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
+    let mut out = Weld {
+        positions: Vec::new(),
+        remap: Vec::with_capacity(positions.len()),
+    };
+    for &p in positions {
+        let (kx, ky, kz) = key(p);
+        let mut found = None;
+        'search: for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(cands) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                        for &c in cands {
+                            if out.positions[c as usize].distance(p) <= eps {
+                                found = Some(c);
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let idx = found.unwrap_or_else(|| {
+            let i = out.positions.len() as u32;
+            out.positions.push(p);
+            grid.entry((kx, ky, kz)).or_default().push(i);
+            i
+        });
+        out.remap.push(idx);
+    }
+    out
 }
 
 #[cfg(test)]

@@ -11,19 +11,9 @@ use penumbra_metrics::score::{
 };
 use penumbra_render::{Reference, Scored, ViewSection};
 
+use super::fmt::{esc, num};
 use super::svg::{scatter_svg, tune_svg};
 use super::{RunSummary, SceneReport};
-
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-pub fn num(x: f64, digits: usize) -> String {
-    format!("{x:.digits$}")
-}
 
 fn opt(x: Option<f64>, d: usize) -> (String, String) {
     match x {

@@ -3,6 +3,7 @@
 //! on a camera path), as one offline HTML page with its images beside it. No technique is
 //! named here: the registry's declarations decide what is shown.
 
+mod fmt;
 mod html;
 mod svg;
 

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use super::RunSummary;
-use super::html::{esc, num};
+use super::fmt::{esc, num};
 use crate::tune::{TUNED, TuneResult};
 
 /// One line chart per tuned parameter: wrong_pct along it, the other two at their best.

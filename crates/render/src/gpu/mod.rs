@@ -14,7 +14,7 @@ use wgpu::util::DeviceExt;
 
 pub use readback::Readback;
 
-use crate::RenderError;
+use crate::error::RenderError;
 
 /// How many buffers, textures and bind groups a [`Gpu`] has created so far (never decreases).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

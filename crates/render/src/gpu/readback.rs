@@ -2,7 +2,7 @@
 //! is recorded into it, and once the work is submitted its rows come out tightly packed.
 
 use super::Gpu;
-use crate::RenderError;
+use crate::error::RenderError;
 
 /// A mappable buffer for one layer of a `width × height` texture of one format.
 pub struct Readback {

@@ -8,7 +8,7 @@ use std::cell::{Cell, OnceCell};
 use glam::Vec3;
 
 use super::{FrameOutput, NO_OBJECT, Read, layer_readbacks, surface_points_of};
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{COLOR_FORMAT, FrameLayouts, GBUFFER_FORMAT, VISIBILITY_FORMAT};
 use crate::gpu::{Gpu, Readback};
 use crate::pass::{colour_attachment, render_pass};

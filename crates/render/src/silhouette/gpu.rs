@@ -6,7 +6,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::{AdjacencyMesh, SilhouetteEdge};
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::gpu::Gpu;
 use crate::pass::{
     UniformRing, bind_group_layout, compute_pipeline, dynamic_uniform_entry, pipeline_layout,
@@ -137,7 +137,7 @@ pub struct SilhouetteParamsGpu {
     pub _pad: u32,
 }
 
-pub const SILHOUETTE_PARAMS_STRUCT: SharedStruct = crate::shared_struct!(SilhouetteParamsGpu as "SilhouetteParams" {
+pub const SILHOUETTE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(SilhouetteParamsGpu as "SilhouetteParams" {
     light, triangle_count, row_threads, capacity, _pad
 });
 

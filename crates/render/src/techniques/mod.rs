@@ -1,5 +1,5 @@
 //! The techniques, one module each (and the shadow-map family's shared machinery). The list
-//! of them is `crate::registry`.
+//! of them is the registry (`registry.rs`, above this folder).
 
 pub mod cascaded;
 pub mod cube_shadow_map;

@@ -1,6 +1,6 @@
 //! `none`: no shadows at all, visibility 1 everywhere. The baseline every technique beats.
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::Params;

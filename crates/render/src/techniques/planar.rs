@@ -22,7 +22,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Quat, Vec3, Vec4};
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
@@ -97,7 +97,7 @@ pub struct PlanarGpu {
     pub params: [f32; 4],
 }
 
-pub const PLANAR_STRUCT: SharedStruct = crate::shared_struct!(PlanarGpu as "Planar" {
+pub const PLANAR_STRUCT: SharedStruct = crate::shared::shared_struct!(PlanarGpu as "Planar" {
     projection, plane, params
 });
 

@@ -8,7 +8,7 @@ use glam::Vec4;
 use super::map_family::{
     BIAS_ARTIFACTS, COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source,
 };
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
 use crate::params::{ParamSpec, Params};

@@ -26,7 +26,7 @@ pub struct DebugViewGpu {
 }
 
 pub const DEBUG_VIEW_STRUCT: SharedStruct =
-    crate::shared_struct!(DebugViewGpu as "DebugView" { rect, grid, range });
+    crate::shared::shared_struct!(DebugViewGpu as "DebugView" { rect, grid, range });
 
 pub struct DebugOverlay {
     pipeline: wgpu::RenderPipeline,

@@ -26,7 +26,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
 use penumbra_scene::{Light, LightKind};
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::Params;
@@ -69,11 +69,11 @@ pub struct DepthFaceGpu {
 
 /// The structs every family member shares with its WGSL.
 pub const STRUCTS: &[SharedStruct] = &[
-    crate::shared_struct!(ShadowLightGpu as "ShadowLight" {
+    crate::shared::shared_struct!(ShadowLightGpu as "ShadowLight" {
         view_proj, params, texel, kernel, light_ws, faces, splits, cascade_texel, camera_ws,
         camera_fwd
     }),
-    crate::shared_struct!(DepthFaceGpu as "DepthFace" { index }),
+    crate::shared::shared_struct!(DepthFaceGpu as "DepthFace" { index }),
     DEBUG_VIEW_STRUCT,
 ];
 

@@ -27,7 +27,7 @@ mod pipelines;
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::RenderError;
+use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
@@ -113,7 +113,7 @@ pub struct ExtrudeParamsGpu {
     pub _pad: u32,
 }
 
-pub const EXTRUDE_PARAMS_STRUCT: SharedStruct = crate::shared_struct!(ExtrudeParamsGpu as "ExtrudeParams" {
+pub const EXTRUDE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(ExtrudeParamsGpu as "ExtrudeParams" {
     light, eye, nudge_per_dist2, triangle_count, row_threads, _pad
 });
 

@@ -1,0 +1,11 @@
+//! What can go wrong in the renderer, in two kinds: the GPU's and the user's.
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter, device lost, a GPU call failed.
+    #[error("{0}")]
+    Gpu(String),
+    /// A user-supplied value the GPU cannot take (sizes, limits, parameters).
+    #[error("{0}")]
+    Input(String),
+}
