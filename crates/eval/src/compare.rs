@@ -206,6 +206,9 @@ pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Re
             &t.values,
         )?;
         write_png_rgba8(&dir.join(format!("reference_{name}.png")), w, h, &t.image)?;
+        if r == Reference::Ao {
+            write_png_rgba8(&dir.join("reference_ao_map.png"), w, h, &grey(&t.values))?;
+        }
     }
     for r in runs {
         let sub = dir.join(r.info.name);
@@ -213,4 +216,19 @@ pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Re
         write_png_rgba8(&sub.join("heatmap.png"), w, h, &r.heat_map)?;
     }
     Ok(())
+}
+
+/// One value per pixel in [0, 1] as grey (1 white), pixels without a value (NaN) dark blue.
+pub fn grey(values: &[f32]) -> Vec<u8> {
+    values
+        .iter()
+        .flat_map(|v| {
+            if v.is_nan() {
+                [40, 50, 70, 255]
+            } else {
+                let g = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                [g, g, g, 255]
+            }
+        })
+        .collect()
 }

@@ -124,7 +124,8 @@ fn header(r: &SceneReport, html: &mut String) {
     ] {
         let _ = write!(
             html,
-            "<figure><img src=\"{d}/reference_{file}.png\" alt=\"{file} reference\"><figcaption>{caption}</figcaption></figure>",
+            "<figure><img src=\"{d}/reference_{file}.png\" alt=\"{file} reference\"><figcaption>{}</figcaption></figure>",
+            esc(&caption),
             d = esc(&r.dir)
         );
     }
