@@ -397,6 +397,12 @@ pub fn points_bounds_ls(
 ) -> Aabb {
     let rot = light_rotation(dir);
     let ls = Aabb::from_points(points.iter().map(|p| rot.transform_point3(*p)));
+    with_margin_ls(ls, bounds, map_size, margin_texels)
+}
+
+/// Light-space bounds `ls` (as [`points_bounds_ls`] finds them) grown by `margin_texels`
+/// texels of a `map_size` map over them, and 1e-4 of the scene's diagonal.
+pub fn with_margin_ls(ls: Aabb, bounds: &Aabb, map_size: u32, margin_texels: f32) -> Aabb {
     let e = ls.extent();
     let m = margin_texels * e.x.max(e.y) / map_size as f32 + 1e-4 * bounds.extent().length();
     Aabb {

@@ -133,7 +133,9 @@ pub fn sample_cascades(
     map_size: u32,
     prev: Option<&SampleFit>,
 ) -> (LightFaces, SampleFit) {
-    use crate::light_space::{cascade_from_rect, cascade_splits, fit_cascade, points_bounds_ls};
+    use crate::light_space::{
+        cascade_from_rect, cascade_splits, fit_cascade, light_rotation, with_margin_ls,
+    };
     let cam = fit.camera;
     let bounds = fit.bounds;
     let fwd = (cam.target_ws - cam.position_ws).normalize_or(Vec3::NEG_Z);
@@ -145,6 +147,13 @@ pub fn sample_cascades(
         .filter(|p| (p.near, p.far) == (near, far))
         .map(|p| &p.rects);
     let splits = cascade_splits(near, far, c.count, c.lambda);
+    // Each point's view depth and light-space position, once (a cascade's bounds are those of
+    // the points in its depth range, the previous cascade's fade zone included).
+    let rot = light_rotation(light.direction_ws);
+    let placed: Vec<(f32, Vec3)> = points
+        .iter()
+        .map(|p| (depth(p), rot.transform_point3(*p)))
+        .collect();
     let mut rects = Vec::new();
     let cascades: Vec<_> = splits
         .iter()
@@ -163,12 +172,13 @@ pub fn sample_cascades(
             } else {
                 z1
             };
-            let slice: Vec<Vec3> = points
-                .iter()
-                .copied()
-                .filter(|p| (from..=to).contains(&depth(p)))
-                .collect();
-            if slice.is_empty() {
+            let mut ls = Aabb::EMPTY;
+            for (z, q) in &placed {
+                if (from..=to).contains(z) {
+                    ls.grow(*q);
+                }
+            }
+            if ls.is_empty() {
                 let dir = light.direction_ws;
                 let cascade = fit_cascade(
                     dir,
@@ -184,7 +194,7 @@ pub fn sample_cascades(
                 rects.push(cascade.extent);
                 return cascade;
             }
-            let need = points_bounds_ls(light.direction_ws, &slice, bounds, map_size, 4.0);
+            let need = with_margin_ls(ls, bounds, map_size, 4.0);
             let rect = cascade_rect(
                 &need,
                 prev_rects.and_then(|r| r.get(i)),
