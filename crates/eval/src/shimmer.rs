@@ -8,7 +8,8 @@
 //!   grid crawling over the world), as the reference at fixed points never changes. Techniques
 //!   with shadow maps (`Technique::shares_maps`) are read at the still points in exactly the
 //!   maps the moving camera's frame drew; the others run a frame of their own, fitted to the
-//!   moving camera, over the still points;
+//!   moving camera, over the still points. Only still points the moving camera also sees
+//!   count (a point that leaves its view leaves the maps fitted to it, and reads lit);
 //! * `screen_flicker_pct`: the image itself moves too. It adds the flips of pixels sliding
 //!   across a technique's slightly misplaced shadow edges, which even a shadow map fixed in the
 //!   world shows, so it measures edge error as much as shimmer.
@@ -154,6 +155,30 @@ fn pair_mask(masks: &[Vec<bool>], pixels: usize) -> Vec<bool> {
         .collect()
 }
 
+/// The still points that `view`'s camera sees (inside its clip volume), pixel-major with one
+/// value per light like `mask`, and'ed with it.
+fn in_view(
+    mask: &[bool],
+    points: &[[f32; 3]],
+    view: &View,
+    bounds: &penumbra_scene::Aabb,
+) -> Vec<bool> {
+    let info = view.info(bounds);
+    let vp = info.proj * info.view;
+    let lights = mask.len() / points.len().max(1);
+    let seen: Vec<bool> = points
+        .iter()
+        .map(|p| {
+            let c = vp * Vec3::from_array(*p).extend(1.0);
+            c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w && (0.0..=c.w).contains(&c.z)
+        })
+        .collect();
+    mask.iter()
+        .enumerate()
+        .map(|(i, &m)| m && seen[i / lights.max(1)])
+        .collect()
+}
+
 /// A moved frame's facing mask and surface points.
 fn moved_points(lights: &[Light], frame: FrameOutput) -> (Vec<bool>, Points) {
     let masks: Vec<Vec<bool>> = lights
@@ -205,8 +230,10 @@ pub fn shimmer(
         scene_gpu,
         scene,
         tracer,
+        base,
         ..
     } = session;
+    let still_points = &base.position;
     let pb = bar(frames as u64, &format!("shimmer {}", info.name));
     let (mut fixed, mut screen) = (
         FlipCounter::new(tracer, &scene.lights),
@@ -219,8 +246,14 @@ pub fn shimmer(
     for k in 0..frames {
         let cam = camera_at(scene, k);
         // (1) The whole image moving with the camera.
-        let view = View::new(cam.clone(), w, h);
-        let moved = moving.submit(gpu, scene_gpu, &view, moved_t.as_mut(), &moving_request)?;
+        let moving_view = View::new(cam.clone(), w, h);
+        let moved = moving.submit(
+            gpu,
+            scene_gpu,
+            &moving_view,
+            moved_t.as_mut(),
+            &moving_request,
+        )?;
         // (2) The session's surface points held still, under maps following the camera:
         // submitted before (1) is read, so the GPU draws it while the CPU reads (1).
         let view = View::of_scene(scene, w, h).fitting(cam);
@@ -230,11 +263,17 @@ pub fn shimmer(
                 .ok_or_else(|| anyhow::anyhow!("{} shares no maps", info.name))?,
             Some(t) => renderer.submit(gpu, scene_gpu, &view, t.as_mut(), &still_request)?,
         };
-        let frame = moved.finish(gpu)?;
-        let vis = frame.visibility.clone();
-        let (mask, points) = moved_points(&scene.lights, frame);
+        let moved_frame = moved.finish(gpu)?;
+        let vis = moved_frame.visibility.clone();
+        let (mask, points) = moved_points(&scene.lights, moved_frame);
         screen.add(vis, mask, Some(points));
-        fixed.add(still.finish(gpu)?.visibility, fixed_mask.clone(), None);
+        let seen = in_view(
+            &fixed_mask,
+            still_points,
+            &moving_view,
+            &scene_gpu.bounds_ws,
+        );
+        fixed.add(still.finish(gpu)?.visibility, seen, None);
         pb.inc(1);
     }
     pb.finish_and_clear();

@@ -385,23 +385,10 @@ pub fn stable_rectangle(ls: &Aabb, map_size: u32) -> [f32; 4] {
 }
 
 /// The light-space box a cascade fitted to surface points must cover (sample distribution
-/// shadow maps, Lauritzen et al. 2011): the light-space bounds of `points` (world space, those
-/// of the cascade's depth slice) plus `margin_texels` of a `map_size` map on every side
-/// (lookups move along the normal).
-pub fn points_bounds_ls(
-    dir: Vec3,
-    points: &[Vec3],
-    bounds: &Aabb,
-    map_size: u32,
-    margin_texels: f32,
-) -> Aabb {
-    let rot = light_rotation(dir);
-    let ls = Aabb::from_points(points.iter().map(|p| rot.transform_point3(*p)));
-    with_margin_ls(ls, bounds, map_size, margin_texels)
-}
-
-/// Light-space bounds `ls` (as [`points_bounds_ls`] finds them) grown by `margin_texels`
-/// texels of a `map_size` map over them, and 1e-4 of the scene's diagonal.
+/// shadow maps, Lauritzen et al. 2011): `ls`, the light-space bounds (in the frame of
+/// [`light_rotation`]) of the points of the cascade's depth slice, plus `margin_texels` of a
+/// `map_size` map on every side (lookups move along the normal) and 1e-4 of the scene's
+/// diagonal.
 pub fn with_margin_ls(ls: Aabb, bounds: &Aabb, map_size: u32, margin_texels: f32) -> Aabb {
     let e = ls.extent();
     let m = margin_texels * e.x.max(e.y) / map_size as f32 + 1e-4 * bounds.extent().length();

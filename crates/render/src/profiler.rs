@@ -46,6 +46,8 @@ enum Entry {
 pub struct Profiler {
     stamps: Option<Stamps>,
     next: Cell<u32>,
+    /// Timed scopes begun and not yet ended: each has a stamp kept for its end.
+    open: Cell<u32>,
     entries: RefCell<Vec<Entry>>,
 }
 
@@ -74,6 +76,7 @@ impl Profiler {
         Profiler {
             stamps,
             next: Cell::new(0),
+            open: Cell::new(0),
             entries: RefCell::new(Vec::new()),
         }
     }
@@ -81,6 +84,7 @@ impl Profiler {
     /// Forgets the last frame's scopes (the renderer calls this as a frame starts).
     pub fn start_frame(&self) {
         self.next.set(0);
+        self.open.set(0);
         self.entries.borrow_mut().clear();
     }
 
@@ -95,12 +99,15 @@ impl Profiler {
         Some(i)
     }
 
-    /// Starts a GPU scope named `name` (a timestamp now, another at [`Profiler::end`]).
+    /// Starts a GPU scope named `name` (a timestamp now, another at [`Profiler::end`]). Past
+    /// the budget the scope is recorded without GPU time: a stamp is kept for the end of every
+    /// open timed scope (this one and those around it), so none is left without its end.
     pub fn begin(&self, enc: &mut wgpu::CommandEncoder, name: impl Into<String>) -> Scope {
-        // Keep a pair's second stamp: a scope begun at the last free stamp is not timed.
-        let first = (self.next.get() + 1 < MAX_TIMESTAMPS)
-            .then(|| self.stamp(enc))
-            .flatten();
+        let fits = self.next.get() + 2 + self.open.get() <= MAX_TIMESTAMPS;
+        let first = fits.then(|| self.stamp(enc)).flatten();
+        if first.is_some() {
+            self.open.set(self.open.get() + 1);
+        }
         let mut e = self.entries.borrow_mut();
         e.push(Entry::Gpu(name.into(), first.map(|b| (b, b))));
         Scope(e.len() - 1)
@@ -116,10 +123,12 @@ impl Profiler {
             return;
         }
         let end = self.stamp(enc);
-        if let Some(Entry::Gpu(_, Some(pair))) = self.entries.borrow_mut().get_mut(scope.0) {
-            match end {
-                Some(e) => pair.1 = e,
-                None => unreachable!("begin keeps a stamp for its end"),
+        self.open.set(self.open.get().saturating_sub(1));
+        if let Some(Entry::Gpu(_, timed)) = self.entries.borrow_mut().get_mut(scope.0) {
+            match (end, timed.as_mut()) {
+                (Some(e), Some(pair)) => pair.1 = e,
+                // Cannot happen (begin keeps the stamp); report the scope untimed if it did.
+                _ => *timed = None,
             }
         }
     }

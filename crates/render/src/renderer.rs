@@ -475,11 +475,13 @@ impl Renderer {
             size: (view.width, view.height),
         };
         if !(request.reuse_gbuffer && self.gbuffer_of.as_ref() == Some(&key)) {
+            // Claimed again only once this frame is submitted: a frame that fails on the way
+            // leaves no G-buffer for a later frame to take as this camera's.
+            self.gbuffer_of = None;
+            self.points = None;
             let s = profiler.begin(&mut enc, "gbuffer");
             t.gbuffer_pass(&mut enc, &self.gbuffer_pipeline, &b.frame, scene);
             profiler.end(&mut enc, s);
-            self.gbuffer_of = Some(key);
-            self.points = None;
         }
         // Techniques that fit themselves to what the camera sees (sample-distribution
         // cascades) get the G-buffer's surface points before they prepare.
@@ -531,6 +533,7 @@ impl Renderer {
         t.record_readback(gpu, &mut enc, request.read, lights);
         gpu.check("recording the frame")?;
         let submission = gpu.queue.submit([enc.finish()]);
+        self.gbuffer_of = Some(key);
         Ok(PendingFrame {
             submission,
             targets: t,
@@ -559,6 +562,8 @@ impl PendingFrame<'_> {
             .targets
             .read(gpu, &self.submission, self.request.read, self.lights)?;
         if self.request.timings {
+            // Timed: the frame ends when its GPU work does, timestamps or not.
+            gpu.wait_for(&self.submission)?;
             out.stages = self.profiler.read(gpu)?;
             let find = |name: &str| {
                 out.stages

@@ -374,6 +374,18 @@ impl Gpu {
         }
     }
 
+    /// Blocks until the work of one submission (and all before it) is done.
+    pub fn wait_for(&self, submission: &wgpu::SubmissionIndex) -> Result<(), RenderError> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(submission.clone()),
+                timeout: None,
+            })
+            .map(|_| ())
+            .map_err(|e| RenderError::Gpu(format!("device poll failed: {e}")))?;
+        self.check("GPU work")
+    }
+
     /// Blocks until all submitted work is done.
     pub fn wait(&self) -> Result<(), RenderError> {
         self.device

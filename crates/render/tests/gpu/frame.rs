@@ -208,3 +208,37 @@ fn the_ambient_layer_multiplies_the_ambient_term() {
     assert!((la - 0.8).abs() < 0.01, "albedo × ambient: {la}");
     assert!((lb / la - 0.25).abs() < 0.01, "{lb} / {la}");
 }
+
+/// Past its budget of timestamps the profiler times no more scopes but still lists them
+/// (without GPU time), however deeply nested: every scope begun inside the outer one is
+/// recorded, the outer and the first inner ones are timed, and nothing panics.
+#[test]
+fn the_profiler_lists_every_scope_past_its_timestamp_budget() {
+    use penumbra_render::profiler::{MAX_TIMESTAMPS, Profiler};
+    let gpu = gpu();
+    let p = Profiler::new(gpu);
+    p.start_frame();
+    let mut enc = gpu.device.create_command_encoder(&Default::default());
+    let outer = p.begin(&mut enc, "outer");
+    let n = MAX_TIMESTAMPS as usize + 44;
+    let scopes: Vec<_> = (0..n).map(|i| p.begin(&mut enc, format!("s{i}"))).collect();
+    for s in scopes.into_iter().rev() {
+        p.end(&mut enc, s);
+    }
+    p.end(&mut enc, outer);
+    p.resolve(&mut enc);
+    gpu.queue.submit([enc.finish()]);
+    let stages = p.read(gpu).expect("read");
+    assert_eq!(stages.len(), n + 1);
+    if gpu.timestamps {
+        assert!(stages[0].gpu_ms.is_some(), "the outer scope keeps its end");
+        assert!(stages[1].gpu_ms.is_some());
+        assert!(stages[n].gpu_ms.is_none(), "past the budget: untimed");
+        let timed = stages.iter().filter(|s| s.gpu_ms.is_some()).count();
+        assert_eq!(
+            timed,
+            MAX_TIMESTAMPS as usize / 2,
+            "every stamp used, in pairs"
+        );
+    }
+}

@@ -160,8 +160,9 @@ pub fn sample_cascades(
         .enumerate()
         .map(|(i, &z1)| {
             let z0 = if i == 0 { near } else { splits[i - 1] };
-            // The previous cascade fades into this one over its last `blend` of depth.
-            let zprev = if i <= 1 { near } else { splits[i - 2] };
+            // The previous cascade fades into this one over its last `blend` of depth, as the
+            // shader measures it (cascade 0's range from depth 0).
+            let zprev = if i <= 1 { 0.0 } else { splits[i - 2] };
             let from = if i == 0 {
                 f32::NEG_INFINITY
             } else {

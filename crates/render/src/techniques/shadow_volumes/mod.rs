@@ -129,9 +129,14 @@ enum Method {
     ZFail,
 }
 
-/// What the GPU path appends to, for one scene generation.
+/// The scene's adjacency for one scene generation, and what the GPU path appends to.
 struct Volumes {
     adjacency: AdjacencyGpu,
+    /// `extrusion=gpu` only: the CPU path uploads its own volumes.
+    gpu: Option<GpuVolumes>,
+}
+
+struct GpuVolumes {
     sides: wgpu::Buffer,
     caps: wgpu::Buffer,
     counts: wgpu::Buffer,
@@ -235,11 +240,21 @@ fn create(
 }
 
 impl ShadowVolumes {
-    /// The adjacency and the buffers the extrusion appends to, sized for the worst case.
+    /// The adjacency, and for the GPU path the buffers the extrusion appends to.
     fn build_volumes(&self, ctx: &FrameContext) -> Result<Volumes, RenderError> {
-        let gpu = ctx.gpu;
-        let adjacency = AdjacencyGpu::build(gpu, ctx.scene, &self.p.adjacency_layout)?;
-        let tris = adjacency.triangle_count().max(1) as u64;
+        let adjacency = AdjacencyGpu::build(ctx.gpu, ctx.scene, &self.p.adjacency_layout)?;
+        let gpu = if self.gpu_extrusion {
+            Some(self.gpu_volumes(ctx.gpu, adjacency.triangle_count())?)
+        } else {
+            None
+        };
+        Ok(Volumes { adjacency, gpu })
+    }
+
+    /// Side and cap buffers sized for the worst case (every edge a silhouette), and the draw
+    /// counts; an error naming the limit when they cannot be that large.
+    fn gpu_volumes(&self, gpu: &Gpu, triangles: u32) -> Result<GpuVolumes, RenderError> {
+        let tris = triangles.max(1) as u64;
         let limits = gpu.device.limits();
         let side_bytes = tris * MAX_SIDE_VERTICES * VEC4;
         for (what, limit) in [
@@ -251,8 +266,7 @@ impl ShadowVolumes {
         ] {
             if side_bytes > limit {
                 return Err(RenderError::Input(format!(
-                    "shadow-volumes: {} triangles need a {:.0} MB volume buffer, above this GPU's {what} ({:.0} MB)",
-                    adjacency.triangle_count(),
+                    "shadow-volumes: {triangles} triangles need a {:.0} MB volume buffer, above this GPU's {what} ({:.0} MB); extrusion=cpu needs none",
                     side_bytes as f64 / 1e6,
                     limit as f64 / 1e6
                 )));
@@ -275,8 +289,7 @@ impl ShadowVolumes {
         );
         let counts = out("volume draw counts", 32, wgpu::BufferUsages::INDIRECT);
         let bind_group = self.extrude_bind_group(gpu, &sides, &caps, &counts);
-        Ok(Volumes {
-            adjacency,
+        Ok(GpuVolumes {
             sides,
             caps,
             counts,
@@ -304,14 +317,17 @@ impl ShadowVolumes {
     }
 
     fn draw_volumes<'a>(&'a self, pass: &mut wgpu::RenderPass<'a>, l: usize) {
-        match (self.gpu_extrusion, &self.volumes, self.cpu.get(l)) {
-            (true, Some(v), _) => {
+        match (
+            self.volumes.as_ref().and_then(|v| v.gpu.as_ref()),
+            self.cpu.get(l),
+        ) {
+            (Some(v), _) => {
                 pass.set_vertex_buffer(0, v.sides.slice(..));
                 pass.draw_indirect(&v.counts, 0);
                 pass.set_vertex_buffer(0, v.caps.slice(..));
                 pass.draw_indirect(&v.counts, 16);
             }
-            (false, _, Some(c)) => {
+            (None, Some(c)) => {
                 if let (Some(s), Some(k)) = (&c.sides, &c.caps) {
                     pass.set_vertex_buffer(0, s.buffer.slice(..));
                     pass.draw(0..c.side_vertices, 0..1);
@@ -421,10 +437,10 @@ impl Technique for ShadowVolumes {
             });
         }
         if self.params.write(gpu, &uniforms)
-            && let Some(v) = &self.volumes
+            && let Some(v) = self.volumes.as_ref().and_then(|v| v.gpu.as_ref())
         {
             let bg = self.extrude_bind_group(gpu, &v.sides, &v.caps, &v.counts);
-            if let Some(v) = &mut self.volumes {
+            if let Some(v) = self.volumes.as_mut().and_then(|v| v.gpu.as_mut()) {
                 v.bind_group = bg;
             }
         }
@@ -438,13 +454,13 @@ impl Technique for ShadowVolumes {
         };
         let prof = ctx.profiler;
         for (l, plan) in self.plans.iter().enumerate() {
-            if self.gpu_extrusion {
+            if let Some(g) = &v.gpu {
                 let s = prof.begin(enc, format!("light {l}: extrusion (gpu compute)"));
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("shadow volume extrusion"),
                     timestamp_writes: None,
                 });
-                pass.set_bind_group(0, &v.bind_group, &[self.params.offset(l)]);
+                pass.set_bind_group(0, &g.bind_group, &[self.params.offset(l)]);
                 pass.set_bind_group(1, &v.adjacency.bind_group, &[]);
                 pass.set_pipeline(&self.p.reset);
                 pass.dispatch_workgroups(1, 1, 1);
