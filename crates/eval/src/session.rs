@@ -7,7 +7,9 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use anyhow::{Result, bail};
-use penumbra_metrics::score::{VisibilityScore, facing_mask, flip_mean, heat_map, score};
+use penumbra_metrics::score::{
+    VisibilityScore, facing_mask, flip_mean, heat_map, score, score_zones,
+};
 use penumbra_reference::{AmbientOcclusion, Area, Falloff, Hard, Surfaces, Tracer, trace_frame};
 use penumbra_render::{
     FrameOutput, FrameRequest, Gpu, Params, Reference, Renderer, SceneGpu, Scored, TechniqueInfo,
@@ -291,7 +293,8 @@ impl<'g> Session<'g> {
     }
 
     /// Scores of a frame against the technique's reference, on its scored pixels: one per
-    /// light, or one for the ambient layer.
+    /// light, or one for the ambient layer. Soft techniques get the penumbra zones too (the
+    /// hard reference splits the area reference's penumbra into inner and outer).
     pub fn scores(
         &mut self,
         info: &TechniqueInfo,
@@ -299,12 +302,18 @@ impl<'g> Session<'g> {
     ) -> Result<Vec<VisibilityScore>> {
         let masks = self.masks_for(info);
         let lights = self.scene.lights.len();
-        let reference = &self.reference(info.reference)?.values;
+        let zones = info.reference == Reference::Area;
+        if zones {
+            self.reference(Reference::Hard)?;
+        }
+        self.reference(info.reference)?;
+        let reference = &self.references[&info.reference].values;
+        let hard = zones.then(|| self.references[&Reference::Hard].values.as_slice());
         Ok(if info.reference.is_ambient() {
             vec![score(&frame.ambient, reference, &masks[0], 1, 0)]
         } else {
             (0..lights)
-                .map(|l| score(&frame.visibility, reference, &masks[l], lights, l))
+                .map(|l| score_zones(&frame.visibility, reference, hard, &masks[l], lights, l))
                 .collect()
         })
     }

@@ -22,6 +22,17 @@ pub struct VisibilityScore {
     /// Mean |V − V_ref| where 0 < V_ref < 1; None when the reference has no penumbra.
     pub penumbra_mae: Option<f64>,
     pub penumbra_pixels: usize,
+    /// Soft techniques (scored with the hard reference beside the area one): the penumbra
+    /// split by what a point light would give. Inner: the hard reference says shadow; outer:
+    /// it says lit. None without the hard reference or without such pixels.
+    pub inner_penumbra_mae: Option<f64>,
+    pub inner_penumbra_pixels: usize,
+    pub outer_penumbra_mae: Option<f64>,
+    pub outer_penumbra_pixels: usize,
+    /// % of the umbra (V_ref = 0) the technique lights above 0.5; None without an umbra or
+    /// without the hard reference.
+    pub umbra_false_light_pct: Option<f64>,
+    pub umbra_pixels: usize,
 }
 
 /// The mean of one score over a technique's lights (0 for a scene without lights).
@@ -52,14 +63,29 @@ pub fn score(
     lights: usize,
     l: usize,
 ) -> VisibilityScore {
+    score_zones(vis, reference, None, mask, lights, l)
+}
+
+/// [`score`], and with `hard` (the hard reference beside an area one) the penumbra zones:
+/// inner (hard shadow) and outer (hard lit) penumbra MAE, and the umbra's false light.
+pub fn score_zones(
+    vis: &[f32],
+    reference: &[f32],
+    hard: Option<&[f32]>,
+    mask: &[bool],
+    lights: usize,
+    l: usize,
+) -> VisibilityScore {
     let mut s = VisibilityScore::default();
     let (mut abs_sum, mut pen_sum) = (0.0f64, 0.0f64);
-    let (mut false_shadow, mut false_light) = (0usize, 0usize);
+    let (mut inner_sum, mut outer_sum) = (0.0f64, 0.0f64);
+    let (mut false_shadow, mut false_light, mut umbra_lit) = (0usize, 0usize, 0usize);
     for (i, &m) in mask.iter().enumerate() {
         if !m {
             continue;
         }
-        let (v, r) = (vis[i * lights + l], reference[i * lights + l]);
+        let k = i * lights + l;
+        let (v, r) = (vis[k], reference[k]);
         if r.is_nan() {
             continue;
         }
@@ -73,9 +99,24 @@ pub fn score(
                 false_light += 1;
             }
         }
+        let h = hard.map(|h| h[k]).filter(|h| !h.is_nan());
         if r > 0.0 && r < 1.0 {
             s.penumbra_pixels += 1;
             pen_sum += d as f64;
+            match h {
+                Some(h) if h < 0.5 => {
+                    s.inner_penumbra_pixels += 1;
+                    inner_sum += d as f64;
+                }
+                Some(_) => {
+                    s.outer_penumbra_pixels += 1;
+                    outer_sum += d as f64;
+                }
+                None => {}
+            }
+        } else if r == 0.0 && h.is_some() {
+            s.umbra_pixels += 1;
+            umbra_lit += (v > WRONG_THRESHOLD) as usize;
         }
     }
     if s.pixels > 0 {
@@ -85,7 +126,11 @@ pub fn score(
         s.wrong_pct = 100.0 * (false_shadow + false_light) as f64 / n;
         s.mae = abs_sum / n;
     }
-    s.penumbra_mae = (s.penumbra_pixels > 0).then(|| pen_sum / s.penumbra_pixels as f64);
+    let mean = |sum: f64, n: usize| (n > 0).then(|| sum / n as f64);
+    s.penumbra_mae = mean(pen_sum, s.penumbra_pixels);
+    s.inner_penumbra_mae = mean(inner_sum, s.inner_penumbra_pixels);
+    s.outer_penumbra_mae = mean(outer_sum, s.outer_penumbra_pixels);
+    s.umbra_false_light_pct = mean(100.0 * umbra_lit as f64, s.umbra_pixels);
     s
 }
 
@@ -174,6 +219,34 @@ mod tests {
         assert!((s.mae - (0.0 + 1.0 + 1.0 + 0.25 + 0.75) / 5.0).abs() < 1e-6);
         assert_eq!(s.penumbra_pixels, 2);
         assert!((s.penumbra_mae.expect("penumbra") - 0.5).abs() < 1e-6);
+    }
+
+    /// The penumbra split by the hard reference: inner where it says shadow, outer where it
+    /// says lit; the umbra's false light counts technique values above 0.5 where V_ref = 0.
+    #[test]
+    fn penumbra_zones_split_by_the_hard_reference() {
+        // area ref: umbra, umbra, inner pen, inner pen, outer pen, lit
+        let rf = [0.0, 0.0, 0.3, 0.4, 0.8, 1.0];
+        let hard = [0.0, 0.0, 0.0, 0.0, 1.0, 1.0];
+        let vis = [0.0, 0.9, 0.5, 0.4, 0.4, 1.0];
+        let mask = [true; 6];
+        let s = score_zones(&vis, &rf, Some(&hard), &mask, 1, 0);
+        assert_eq!(
+            (
+                s.inner_penumbra_pixels,
+                s.outer_penumbra_pixels,
+                s.umbra_pixels
+            ),
+            (2, 1, 2)
+        );
+        assert!((s.inner_penumbra_mae.expect("inner") - 0.1).abs() < 1e-6);
+        assert!((s.outer_penumbra_mae.expect("outer") - 0.4).abs() < 1e-6);
+        assert!((s.umbra_false_light_pct.expect("umbra") - 50.0).abs() < 1e-9);
+        assert_eq!(s.penumbra_pixels, 3);
+        // Without the hard reference there are no zones.
+        let plain = score(&vis, &rf, &mask, 1, 0);
+        assert!(plain.inner_penumbra_mae.is_none() && plain.umbra_false_light_pct.is_none());
+        assert_eq!(plain.penumbra_mae, s.penumbra_mae);
     }
 
     #[test]

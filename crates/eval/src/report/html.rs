@@ -138,15 +138,18 @@ fn header(r: &SceneReport, html: &mut String) {
 
 fn scores_table(r: &SceneReport, html: &mut String) {
     html.push_str(
-        "<table class=\"sortable\"><thead><tr><th class=\"name\">technique</th><th class=\"name\">kind</th><th>light</th><th>wrong %</th><th>false shadow %</th><th>false light %</th><th>MAE</th><th>penumbra MAE</th><th>FLIP</th><th>wall ms</th><th>GPU ms</th></tr></thead><tbody>",
+        "<table class=\"sortable\"><thead><tr><th class=\"name\">technique</th><th class=\"name\">kind</th><th>light</th><th>wrong %</th><th>false shadow %</th><th>false light %</th><th>MAE</th><th>penumbra MAE</th><th>inner</th><th>outer</th><th>umbra lit %</th><th>FLIP</th><th>wall ms</th><th>GPU ms</th></tr></thead><tbody>",
     );
     for run in &r.runs {
         for (l, s) in run.scores.iter().enumerate() {
             let (pm, pmv) = opt(s.penumbra_mae, 4);
+            let (im, imv) = opt(s.inner_penumbra_mae, 4);
+            let (om, omv) = opt(s.outer_penumbra_mae, 4);
+            let (ul, ulv) = opt(s.umbra_false_light_pct, 2);
             let (g, gv) = opt(run.gpu_ms, 2);
             let _ = write!(
                 html,
-                "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
+                "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td data-v=\"{imv}\">{im}</td><td data-v=\"{omv}\">{om}</td><td data-v=\"{ulv}\">{ul}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
                 esc(run.info.name),
                 run.info.kind(),
                 reference_label(run),
@@ -319,9 +322,22 @@ fn technique_sections(r: &SceneReport, html: &mut String) {
     }
 }
 
+fn profile(r: &SceneReport, html: &mut String) {
+    let Some(p) = &r.profile else { return };
+    let _ = write!(
+        html,
+        "<h3>A penumbra's shape</h3><p class=\"meta\">Visibility along one image row across the widest penumbra of light {}: \
+         the area reference, the hard one, and every soft technique. The inner penumbra lies where the hard reference is 0, the outer where it is 1.</p>\
+         <div class=\"row\">{}</div>",
+        p.light,
+        super::svg::profile_svg(p)
+    );
+}
+
 fn scene_section(r: &SceneReport, html: &mut String) {
     header(r, html);
     scores_table(r, html);
+    profile(r, html);
     tunes(r, html);
     views(r, html);
     shimmer(r, html);

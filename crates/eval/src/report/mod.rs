@@ -12,7 +12,9 @@ use std::path::Path;
 use anyhow::{Result, anyhow};
 use penumbra_metrics::score::{VisibilityScore, mean_over_lights};
 use penumbra_metrics::write_png_rgba8;
-use penumbra_render::{Params, REGISTRY, TeachingView, TechniqueInfo, ViewSection, ViewSet};
+use penumbra_render::{
+    Params, REGISTRY, Reference, TeachingView, TechniqueInfo, ViewSection, ViewSet,
+};
 use penumbra_scene::LightKind;
 use serde_json::{Value, json};
 
@@ -50,6 +52,84 @@ impl RunSummary {
     }
 }
 
+/// Visibility along one image row across a penumbra of light `light`: the area and hard
+/// references and every soft technique, pixel by pixel from `x0`.
+pub struct Profile {
+    pub light: usize,
+    pub row: usize,
+    pub x0: usize,
+    pub area: Vec<f32>,
+    pub hard: Vec<f32>,
+    pub techniques: Vec<(&'static str, Vec<f32>)>,
+}
+
+/// The row and span of the widest penumbra of light 0 in the area reference: the row with the
+/// most penumbra pixels, its longest run of them (gaps of up to 2 pixels bridged), widened by
+/// its own length on each side and capped at 240 pixels.
+fn profile_span(area: &[f32], lights: usize, width: usize) -> Option<(usize, usize, usize)> {
+    let pen = |i: usize| {
+        let v = area[i * lights];
+        v > 0.0 && v < 1.0
+    };
+    let height = area.len() / lights / width;
+    let row = (0..height).max_by_key(|&y| (0..width).filter(|&x| pen(y * width + x)).count())?;
+    let (mut best, mut start, mut gap) = ((0, 0), None::<usize>, 0);
+    for x in 0..=width {
+        let p = x < width && pen(row * width + x);
+        match (p, start) {
+            (true, None) => (start, gap) = (Some(x), 0),
+            (true, Some(_)) => gap = 0,
+            (false, Some(s)) => {
+                gap += 1;
+                if gap > 2 || x == width {
+                    let end = x - gap + 1;
+                    if end - s > best.1 - best.0 {
+                        best = (s, end);
+                    }
+                    start = None;
+                }
+            }
+            (false, None) => {}
+        }
+    }
+    let len = best.1 - best.0;
+    if len == 0 {
+        return None;
+    }
+    let x0 = best.0.saturating_sub(len);
+    let x1 = (best.1 + len).min(width).min(x0 + 240);
+    Some((row, x0, x1))
+}
+
+/// The teaching view of a penumbra's shape: the references and each soft technique along the
+/// widest penumbra of light 0.
+fn profile(session: &mut Session, runs: &[TechniqueRun]) -> Result<Option<Profile>> {
+    let lights = session.scene.lights.len();
+    if lights == 0 || !runs.iter().any(|r| r.info.reference == Reference::Area) {
+        return Ok(None);
+    }
+    let width = session.opts.width as usize;
+    let area = session.reference(Reference::Area)?.values.clone();
+    let hard = session.reference(Reference::Hard)?.values.clone();
+    let Some((row, x0, x1)) = profile_span(&area, lights, width) else {
+        return Ok(None);
+    };
+    let take =
+        |v: &[f32]| -> Vec<f32> { (x0..x1).map(|x| v[(row * width + x) * lights]).collect() };
+    Ok(Some(Profile {
+        light: 0,
+        row,
+        x0,
+        area: take(&area),
+        hard: take(&hard),
+        techniques: runs
+            .iter()
+            .filter(|r| r.info.reference == Reference::Area)
+            .map(|r| (r.info.name, take(&r.frame.visibility)))
+            .collect(),
+    }))
+}
+
 /// A teaching view as run.
 pub struct ViewRun {
     pub view: &'static TeachingView,
@@ -65,6 +145,8 @@ pub struct SceneReport {
     pub tunes: Vec<TuneResult>,
     pub views: Vec<ViewRun>,
     pub shimmer: Vec<(&'static TeachingView, ShimmerResult)>,
+    /// Soft techniques across one penumbra (None without a soft technique or a penumbra).
+    pub profile: Option<Profile>,
 }
 
 /// A folder name for a scene (its name, made safe for a path).
@@ -154,6 +236,7 @@ pub fn scene_report(
     write_dir(session, &runs, &scene_out)?;
     let cj = compare_json(session, &runs);
     let mut j = serde_json::to_value(&cj)?;
+    let profile = profile(session, &runs)?;
     let runs: Vec<RunSummary> = runs.iter().map(RunSummary::of).collect();
     let lit = !session.scene.lights.is_empty();
     let sun = session
@@ -213,6 +296,7 @@ pub fn scene_report(
         tunes,
         views,
         shimmer: shimmers,
+        profile,
     };
     Ok((report, j))
 }

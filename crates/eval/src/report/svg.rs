@@ -135,3 +135,72 @@ pub fn scatter_svg(runs: &[RunSummary]) -> String {
     s.push_str("</svg>");
     s
 }
+
+/// Visibility against position along the profile's row: the area reference (black), the hard
+/// reference (grey, dashed) and each soft technique in its own colour, with a legend.
+pub fn profile_svg(p: &super::Profile) -> String {
+    let (w, h, pad) = (560.0, 260.0, 40.0);
+    let n = p.area.len().max(2) as f64;
+    let sx = |i: usize| pad + i as f64 / (n - 1.0) * (w - pad - 130.0);
+    let sy = |v: f32| h - pad - v.clamp(0.0, 1.0) as f64 * (h - 1.6 * pad);
+    let line = |v: &[f32], colour: &str, width: f64, dash: &str| {
+        let pts: Vec<String> = v
+            .iter()
+            .enumerate()
+            .map(|(i, y)| format!("{:.1},{:.1}", sx(i), sy(*y)))
+            .collect();
+        format!(
+            r#"<polyline fill="none" stroke="{colour}" stroke-width="{width}" stroke-dasharray="{dash}" points="{}"/>"#,
+            pts.join(" ")
+        )
+    };
+    const COLOURS: [&str; 8] = [
+        "#c33", "#27a", "#1a7", "#a5c", "#e80", "#088", "#864", "#555",
+    ];
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-size="11"><rect width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##
+    );
+    for v in [0.0f32, 0.5, 1.0] {
+        let _ = write!(
+            s,
+            r##"<line x1="{pad}" y1="{y}" x2="{x2}" y2="{y}" stroke="#eee"/><text x="{tx}" y="{ty}" text-anchor="end">{v}</text>"##,
+            y = sy(v),
+            x2 = w - 130.0,
+            tx = pad - 4.0,
+            ty = sy(v) + 4.0
+        );
+    }
+    s.push_str(&line(&p.hard, "#999", 1.5, "4 3"));
+    s.push_str(&line(&p.area, "#000", 2.5, ""));
+    let mut legend = vec![("area reference", "#000"), ("hard reference", "#999")];
+    for (k, (name, v)) in p.techniques.iter().enumerate() {
+        let c = COLOURS[k % COLOURS.len()];
+        s.push_str(&line(v, c, 1.5, ""));
+        legend.push((name, c));
+    }
+    for (k, (name, c)) in legend.iter().enumerate() {
+        let y = pad + 16.0 * k as f64;
+        let _ = write!(
+            s,
+            r##"<line x1="{x}" y1="{y}" x2="{x2}" y2="{y}" stroke="{c}" stroke-width="2.5"/><text x="{tx}" y="{ty}">{}</text>"##,
+            esc(name),
+            x = w - 120.0,
+            x2 = w - 100.0,
+            tx = w - 95.0,
+            ty = y + 4.0
+        );
+    }
+    let _ = write!(
+        s,
+        r##"<text x="{}" y="{}" text-anchor="middle">pixels {}–{} of row {} (light {})</text><text x="6" y="14">visibility</text></svg>"##,
+        (w - 130.0) / 2.0,
+        h - 10.0,
+        p.x0,
+        p.x0 + p.area.len(),
+        p.row,
+        p.light
+    );
+    s
+}

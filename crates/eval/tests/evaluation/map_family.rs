@@ -278,4 +278,21 @@ fn pcss_beats_pcf_in_the_penumbra() {
     let pen = |r: &ResultRow| r.score.penumbra_mae.expect("a penumbra");
     assert!(pen(&pcss) < pen(&pcf), "pcss {pcss:?} vs pcf {pcf:?}");
     assert!(pcss.score.mae <= 0.05, "{pcss:?}");
+    // Soft rows carry the penumbra's zones: inner and outer both present on this scene (the
+    // point-light edge runs through every penumbra), their pixels adding up to the penumbra's.
+    for r in [&pcf, &pcss] {
+        let s = r.score;
+        assert!(
+            s.inner_penumbra_mae.is_some() && s.outer_penumbra_mae.is_some(),
+            "{r:?}"
+        );
+        assert_eq!(
+            s.inner_penumbra_pixels + s.outer_penumbra_pixels,
+            s.penumbra_pixels
+        );
+        assert!(s.umbra_pixels > 0 && s.umbra_false_light_pct.is_some());
+    }
+    // Hard rows have none.
+    let sm = &score("default", "shadow-map", &[])[0];
+    assert!(sm.score.inner_penumbra_mae.is_none() && sm.score.umbra_false_light_pct.is_none());
 }

@@ -37,6 +37,8 @@ fn report_writes_an_offline_page_with_all_its_images() {
     assert!(html.contains("peter-panning") && html.contains("Bias tuning"));
     assert!(html.contains("double-blending") && html.contains("volume-overdraw"));
     assert!(html.contains("<svg") && html.contains("sortable"));
+    // The soft techniques' profile across a penumbra, and the zones in the table.
+    assert!(html.contains("A penumbra's shape") && html.contains("umbra lit %"));
     assert!(
         j["tune"]["best_wrong_pct"].is_number()
             && j["artifacts"].as_array().is_some_and(|a| a.len() == 3)
