@@ -11,7 +11,7 @@
 //! [`FrameContext::visibility_storage`] as a write-only `texture_storage_2d_array`.
 
 use glam::{Mat4, Vec3};
-use penumbra_scene::{Aabb, Camera, Scene};
+use penumbra_scene::{Aabb, Camera, Light, Scene};
 
 use crate::gpu::Gpu;
 use crate::profiler::Profiler;
@@ -106,6 +106,15 @@ pub struct FrameLayouts {
 pub struct FrameContext<'a> {
     pub gpu: &'a Gpu,
     pub scene: &'a SceneGpu,
+    /// The lights to shadow: normally the scene's; a technique built on another (`multipass`)
+    /// hands its base technique lights of its own (points sampled on the emitters).
+    pub lights: &'a [Light],
+    /// The layer each light's result goes to (None: light i to layer i).
+    pub light_layers: Option<&'a [u32]>,
+    /// Add each light's visibility into its layer (additive blending; the layer starts at 0)
+    /// instead of writing it: several lights then count into one layer. Only techniques whose
+    /// `TechniqueInfo` says so (`accumulates`) honour it.
+    pub accumulate: bool,
     pub view: ViewInfo,
     /// The camera the image is seen from.
     pub camera: &'a Camera,
@@ -131,6 +140,14 @@ pub struct FrameContext<'a> {
     pub surface_points: Option<&'a [Vec3]>,
     /// Named scopes for the technique's passes.
     pub profiler: &'a Profiler,
+}
+
+impl FrameContext<'_> {
+    /// The layer light `l`'s result goes to.
+    pub fn layer(&self, l: usize) -> &wgpu::TextureView {
+        let k = self.light_layers.map_or(l, |m| m[l] as usize);
+        &self.visibility_layers[k]
+    }
 }
 
 /// Matches `Probe` in `shaders/frame_probe.wgsl`.

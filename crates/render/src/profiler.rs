@@ -44,6 +44,8 @@ enum Entry {
 }
 
 pub struct Profiler {
+    /// Records nothing ([`Profiler::silent`]).
+    silent: bool,
     stamps: Option<Stamps>,
     next: Cell<u32>,
     /// Timed scopes begun and not yet ended: each has a stamp kept for its end.
@@ -74,7 +76,20 @@ impl Profiler {
             }
         });
         Profiler {
+            silent: false,
             stamps,
+            next: Cell::new(0),
+            open: Cell::new(0),
+            entries: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// A profiler that times and lists nothing: for a technique's base technique run many
+    /// times inside one of the technique's own scopes (`multipass`).
+    pub fn silent() -> Profiler {
+        Profiler {
+            silent: true,
+            stamps: None,
             next: Cell::new(0),
             open: Cell::new(0),
             entries: RefCell::new(Vec::new()),
@@ -103,6 +118,9 @@ impl Profiler {
     /// the budget the scope is recorded without GPU time: a stamp is kept for the end of every
     /// open timed scope (this one and those around it), so none is left without its end.
     pub fn begin(&self, enc: &mut wgpu::CommandEncoder, name: impl Into<String>) -> Scope {
+        if self.silent {
+            return Scope(usize::MAX);
+        }
         let fits = self.next.get() + 2 + self.open.get() <= MAX_TIMESTAMPS;
         let first = fits.then(|| self.stamp(enc)).flatten();
         if first.is_some() {
@@ -135,6 +153,9 @@ impl Profiler {
 
     /// Records a CPU stage that took `ms`.
     pub fn cpu(&self, name: impl Into<String>, ms: f64) {
+        if self.silent {
+            return;
+        }
         self.entries.borrow_mut().push(Entry::Cpu(name.into(), ms));
     }
 

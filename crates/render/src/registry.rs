@@ -7,7 +7,7 @@ use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
-    cascaded, cube_shadow_map, none, pcf, pcss, planar, shadow_map, shadow_volumes,
+    cascaded, cube_shadow_map, multipass, none, pcf, pcss, planar, shadow_map, shadow_volumes,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -19,6 +19,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     cascaded::INFO,
     shadow_volumes::INFO,
     planar::INFO,
+    multipass::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

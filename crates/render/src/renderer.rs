@@ -501,6 +501,9 @@ impl Renderer {
         let ctx = FrameContext {
             gpu,
             scene,
+            lights: &scene.scene.lights,
+            light_layers: None,
+            accumulate: false,
             view: info,
             camera: &view.camera,
             shadow_camera: view.fit_camera.as_ref().unwrap_or(&view.camera),

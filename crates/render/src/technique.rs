@@ -166,6 +166,11 @@ pub trait Technique {
     /// Records the GPU passes that write the visibility (or ambient) layers, timing them
     /// through `ctx.profiler`.
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder);
+    /// Whether the technique honours `FrameContext::accumulate` (adds each light's visibility
+    /// into its layer): a base a multi-sample technique can count into. False by default.
+    fn accumulates(&self) -> bool {
+        false
+    }
     /// Whether [`Technique::record_visibility`] can read what this frame's `record` drew
     /// (its shadow maps) at the surfaces of another view: `shimmer` holds surface points
     /// still under the maps a moving camera's frame made. False by default (the results

@@ -6,4 +6,5 @@ mod common;
 mod map_family;
 mod references;
 mod report;
+mod soft;
 mod stencil;

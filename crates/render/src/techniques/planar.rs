@@ -302,7 +302,7 @@ impl Technique for Planar {
             .collect();
         let mut uniforms = Vec::new();
         self.passes.clear();
-        for (l, light) in scene.lights.iter().enumerate() {
+        for (l, light) in ctx.lights.iter().enumerate() {
             let lv = light.homogeneous_ws();
             for &(r, plane) in &receivers {
                 let Some((plane, height)) = orient_to_light(plane, lv) else {
@@ -337,7 +337,7 @@ impl Technique for Planar {
                 let mut pass = stencil_pass(
                     enc,
                     "planar shadow",
-                    &ctx.visibility_layers[p.light],
+                    ctx.layer(p.light),
                     ctx.depth_stencil,
                     0,
                 );

@@ -22,7 +22,13 @@ fn a_steady_frame_loop_allocates_nothing_after_its_first_frame() {
     let sg = SceneGpu::new(&gpu, &scene);
     let mut renderer = Renderer::new(&gpu);
     for info in REGISTRY {
-        let params = info.params_from(&[]).expect("defaults");
+        // Defaults, but few samples where a technique draws many hard shadows per frame.
+        let sets: Vec<String> = if info.has_param("samples") && info.name == "multipass" {
+            vec!["samples=4".into()]
+        } else {
+            Vec::new()
+        };
+        let params = info.params_from(&sets).expect("defaults");
         let mut t = info.build(&gpu, &renderer.layouts, &params).expect("build");
         let mut view = View::of_scene(&scene, 640, 360);
         renderer

@@ -39,6 +39,7 @@ use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_
 use pipelines::Pipelines;
 
 pub use params::COMMON_PARAMS;
+pub use pipelines::ADDITIVE;
 
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Format of the depth-bits copy (see `shaders/shadow_map/pcss.wgsl`).
@@ -153,8 +154,12 @@ pub struct MapTechnique {
     projection: Projection,
     debug: Option<DebugOverlay>,
     maps: Vec<LightMap>,
-    /// Per light: a number that changes whenever its map is made again.
+    /// Per map: a number that changes whenever it is made again.
     map_generation: Vec<u64>,
+    /// Per light: its map (its own; accumulating, its layer's).
+    map_of: Vec<usize>,
+    /// The last prepare's context accumulated.
+    accumulating: bool,
     made: u64,
     faces: Vec<Faces>,
     /// Per light: what sample-fitted cascades chose last frame.
@@ -198,6 +203,8 @@ impl MapTechnique {
             debug,
             maps: Vec::new(),
             map_generation: Vec::new(),
+            map_of: Vec::new(),
+            accumulating: false,
             made: 0,
             faces: Vec::new(),
             sample_fits: Vec::new(),
@@ -292,8 +299,8 @@ impl MapTechnique {
         l * MAX_FACES + f
     }
 
-    /// Every light's depth passes, one per face or cascade.
-    fn record_maps(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+    /// Light `l`'s depth passes, one per face or cascade, into its map.
+    fn record_depth(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, l: usize) {
         // Far depth, as f32 bits, where nothing was drawn.
         let far_bits = wgpu::Color {
             r: 1.0f32.to_bits() as f64,
@@ -301,27 +308,42 @@ impl MapTechnique {
             b: 0.0,
             a: 0.0,
         };
-        for (l, (m, faces)) in self.maps.iter().zip(&self.faces).enumerate() {
-            let light_off = self.lights.offset(l);
-            let s = ctx.profiler.begin(enc, format!("light {l}: depth"));
-            for (f, depth_view) in m.depth_views.iter().enumerate() {
-                let bits = m
-                    .bits_views
-                    .as_ref()
-                    .map(|v| colour_attachment(&v[f], Some(far_bits)));
-                let colour: &[Option<wgpu::RenderPassColorAttachment>] = match &bits {
-                    Some(b) => std::slice::from_ref(b),
-                    None => &[],
-                };
-                let mut pass = depth_pass(enc, "shadow depth", depth_view, colour);
-                pass.set_pipeline(&self.p.depth);
-                let face_off = self.face_slots.offset(Self::face_slot(l, f));
-                pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
-                // Per-face culling: a cube face draws only the objects in its frustum.
-                ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
-            }
-            ctx.profiler.end(enc, s);
+        let (m, faces) = (&self.maps[self.map_of[l]], &self.faces[l]);
+        let light_off = self.lights.offset(l);
+        for (f, depth_view) in m.depth_views.iter().enumerate() {
+            let bits = m
+                .bits_views
+                .as_ref()
+                .map(|v| colour_attachment(&v[f], Some(far_bits)));
+            let colour: &[Option<wgpu::RenderPassColorAttachment>] = match &bits {
+                Some(b) => std::slice::from_ref(b),
+                None => &[],
+            };
+            let mut pass = depth_pass(enc, "shadow depth", depth_view, colour);
+            pass.set_pipeline(&self.p.depth);
+            let face_off = self.face_slots.offset(Self::face_slot(l, f));
+            pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
+            // Per-face culling: a cube face draws only the objects in its frustum.
+            ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
         }
+    }
+
+    /// Light `l`'s visibility pass from its map into its layer: written, or added.
+    fn record_vis(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, l: usize, add: bool) {
+        let mut pass = colour_pass(enc, "shadow visibility", ctx.layer(l), None);
+        pass.set_pipeline(if add {
+            &self.p.visibility_add
+        } else {
+            &self.p.visibility
+        });
+        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        let offsets = [
+            self.lights.offset(l),
+            self.face_slots.offset(Self::face_slot(l, 0)),
+        ];
+        pass.set_bind_group(2, &self.light_bg, &offsets);
+        pass.set_bind_group(3, &self.maps[self.map_of[l]].bind_group, &[]);
+        pass.draw(0..3, 0..1);
     }
 }
 
@@ -345,10 +367,19 @@ impl Technique for MapTechnique {
 
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         let gpu = ctx.gpu;
-        let lights = &ctx.scene.scene.lights;
+        let lights = ctx.lights;
         self.sample_fits.resize(lights.len(), None);
-        self.maps.truncate(lights.len());
-        self.map_generation.truncate(lights.len());
+        // Accumulating, the lights of one layer draw one after the other through one map.
+        self.accumulating = ctx.accumulate;
+        self.map_of = (0..lights.len())
+            .map(|l| match (ctx.accumulate, ctx.light_layers) {
+                (true, Some(m)) => m[l] as usize,
+                _ => l,
+            })
+            .collect();
+        let n_maps = self.map_of.iter().map(|&m| m + 1).max().unwrap_or(0);
+        self.maps.truncate(n_maps);
+        self.map_generation.truncate(n_maps);
         let mut uniforms = Vec::with_capacity(lights.len());
         let mut slots = Vec::with_capacity(lights.len() * MAX_FACES);
         self.faces.clear();
@@ -363,7 +394,7 @@ impl Technique for MapTechnique {
                 faces: faces.view_proj.len() as u32,
                 access: self.access,
             };
-            self.ensure_map(gpu, l, shape);
+            self.ensure_map(gpu, self.map_of[l], shape);
             self.faces.push(Faces {
                 view_proj: faces.view_proj,
                 perspective: faces.perspective,
@@ -392,8 +423,29 @@ impl Technique for MapTechnique {
     }
 
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        self.record_maps(ctx, enc);
+        let n = self.faces.len();
+        if self.accumulating {
+            // One map per layer, reused light after light: depth, then its visibility added.
+            let s = ctx
+                .profiler
+                .begin(enc, format!("{n} lights: depth + visibility (added)"));
+            for l in 0..n {
+                self.record_depth(ctx, enc, l);
+                self.record_vis(ctx, enc, l, true);
+            }
+            ctx.profiler.end(enc, s);
+            return;
+        }
+        for l in 0..n {
+            let s = ctx.profiler.begin(enc, format!("light {l}: depth"));
+            self.record_depth(ctx, enc, l);
+            ctx.profiler.end(enc, s);
+        }
         self.record_visibility(ctx, enc);
+    }
+
+    fn accumulates(&self) -> bool {
+        true
     }
 
     fn shares_maps(&self) -> bool {
@@ -401,21 +453,9 @@ impl Technique for MapTechnique {
     }
 
     fn record_visibility(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        for (l, m) in self.maps.iter().enumerate() {
+        for l in 0..self.faces.len() {
             let s = ctx.profiler.begin(enc, format!("light {l}: visibility"));
-            {
-                let mut pass =
-                    colour_pass(enc, "shadow visibility", &ctx.visibility_layers[l], None);
-                pass.set_pipeline(&self.p.visibility);
-                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-                let offsets = [
-                    self.lights.offset(l),
-                    self.face_slots.offset(Self::face_slot(l, 0)),
-                ];
-                pass.set_bind_group(2, &self.light_bg, &offsets);
-                pass.set_bind_group(3, &m.bind_group, &[]);
-                pass.draw(0..3, 0..1);
-            }
+            self.record_vis(ctx, enc, l, false);
             ctx.profiler.end(enc, s);
         }
     }

@@ -12,6 +12,16 @@ use crate::pass::{
 };
 use crate::scene_gpu::VERTEX_LAYOUT;
 
+/// Adding into the target: accumulated visibility.
+pub const ADDITIVE: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent::REPLACE,
+};
+
 pub struct Pipelines {
     /// Group 2: the light's uniform and the face being drawn, both by dynamic offset.
     pub light_layout: wgpu::BindGroupLayout,
@@ -19,6 +29,8 @@ pub struct Pipelines {
     pub map_layout: wgpu::BindGroupLayout,
     pub depth: wgpu::RenderPipeline,
     pub visibility: wgpu::RenderPipeline,
+    /// The same, adding into the layer (`FrameContext::accumulate`).
+    pub visibility_add: wgpu::RenderPipeline,
     /// One comparison sampler per map (GL cannot pair one texture with two samplers):
     /// nearest, or bilinear for the hardware 2×2 filter.
     pub cmp: wgpu::Sampler,
@@ -105,18 +117,28 @@ impl Pipelines {
                 Some(&map_layout),
             ],
         );
-        let visibility = PipelineDesc {
-            label: "fs_visibility",
-            layout: &vis_layout,
-            module: &module,
-            vertex: "vs_fullscreen",
-            buffers: &[],
-            primitive: Default::default(),
-            depth_stencil: None,
-            fragment: Some("fs_visibility"),
-            targets: &[target(VISIBILITY_FORMAT)],
-        }
-        .build(gpu);
+        let vis = |blend: Option<wgpu::BlendState>, write_mask: wgpu::ColorWrites| {
+            PipelineDesc {
+                label: "fs_visibility",
+                layout: &vis_layout,
+                module: &module,
+                vertex: "vs_fullscreen",
+                buffers: &[],
+                primitive: Default::default(),
+                depth_stencil: None,
+                fragment: Some("fs_visibility"),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: VISIBILITY_FORMAT,
+                    blend,
+                    write_mask,
+                })],
+            }
+            .build(gpu)
+        };
+        // Written: visibility in red, the debug tint in green, blue and alpha. Added: red only
+        // (the tint of an accumulating layer stays as it was cleared).
+        let visibility = vis(None, wgpu::ColorWrites::ALL);
+        let visibility_add = vis(Some(ADDITIVE), wgpu::ColorWrites::RED);
         let mode = if access == MapAccess::CompareBilinear {
             wgpu::FilterMode::Linear
         } else {
@@ -134,6 +156,7 @@ impl Pipelines {
             map_layout,
             depth,
             visibility,
+            visibility_add,
             cmp,
         }
     }

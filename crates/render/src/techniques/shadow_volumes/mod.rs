@@ -206,6 +206,8 @@ pub struct ShadowVolumes {
     cpu: Vec<CpuVolumes>,
     plans: Vec<LightPlan>,
     overdraw: Option<Overdraw>,
+    /// The last prepare's context accumulated (count lit, add).
+    accumulating: bool,
 }
 
 fn create(
@@ -236,6 +238,7 @@ fn create(
         cpu: Vec::new(),
         plans: Vec::new(),
         overdraw: None,
+        accumulating: false,
     }))
 }
 
@@ -393,7 +396,8 @@ impl Technique for ShadowVolumes {
             ctx.camera.clip_planes(bounds).0,
             bounds.extent().length(),
         );
-        let lights = &ctx.scene.scene.lights;
+        let lights = ctx.lights;
+        self.accumulating = ctx.accumulate;
         let mesh = &v.adjacency.mesh;
         let mut uniforms = Vec::with_capacity(lights.len());
         self.plans.clear();
@@ -477,7 +481,7 @@ impl Technique for ShadowVolumes {
                 let mut pass = stencil_pass(
                     enc,
                     "shadow volume stencil",
-                    &ctx.visibility_layers[l],
+                    ctx.layer(l),
                     ctx.depth_stencil,
                     plan.stencil_start,
                 );
@@ -489,7 +493,11 @@ impl Technique for ShadowVolumes {
                 });
                 pass.set_stencil_reference(0);
                 self.draw_volumes(&mut pass, l);
-                pass.set_pipeline(&self.p.apply);
+                pass.set_pipeline(if self.accumulating {
+                    &self.p.apply_add
+                } else {
+                    &self.p.apply
+                });
                 pass.set_stencil_reference(0);
                 pass.draw(0..3, 0..1);
             }
@@ -504,6 +512,10 @@ impl Technique for ShadowVolumes {
                 self.draw_volumes(&mut pass, l);
             }
         }
+    }
+
+    fn accumulates(&self) -> bool {
+        true
     }
 
     fn overlay(

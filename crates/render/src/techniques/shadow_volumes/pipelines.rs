@@ -31,6 +31,8 @@ pub struct Pipelines {
     pub zpass: wgpu::RenderPipeline,
     pub zfail: wgpu::RenderPipeline,
     pub apply: wgpu::RenderPipeline,
+    /// Accumulating: one added into the layer where the stencil is 0 (lit).
+    pub apply_add: wgpu::RenderPipeline,
     pub overdraw: wgpu::RenderPipeline,
     pub heat: wgpu::RenderPipeline,
     pub heat_layout: wgpu::BindGroupLayout,
@@ -141,6 +143,57 @@ fn debug_pipelines(
     (overdraw, heat)
 }
 
+/// The full-screen passes after the volumes: visibility 0 where the stencil is not 0
+/// (`apply`), or one added where it is 0 (`apply_add`, accumulating lit samples).
+fn apply_pipelines(
+    gpu: &Gpu,
+    module: &wgpu::ShaderModule,
+    frame_only: &wgpu::PipelineLayout,
+) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
+    let keep = wgpu::StencilOperation::Keep;
+    let not_zero = wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::NotEqual,
+        fail_op: keep,
+        depth_fail_op: keep,
+        pass_op: keep,
+    };
+    let apply = PipelineDesc {
+        label: "shadow volumes apply",
+        layout: frame_only,
+        module,
+        vertex: "vs_fullscreen",
+        buffers: &[],
+        primitive: Default::default(),
+        depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Always, not_zero, not_zero, 0),
+        fragment: Some("fs_shadowed"),
+        targets: &[crate::pass::target(VISIBILITY_FORMAT)],
+    }
+    .build(gpu);
+    let zero = wgpu::StencilFaceState {
+        compare: wgpu::CompareFunction::Equal,
+        fail_op: keep,
+        depth_fail_op: keep,
+        pass_op: keep,
+    };
+    let apply_add = PipelineDesc {
+        label: "shadow volumes count lit",
+        layout: frame_only,
+        module,
+        vertex: "vs_fullscreen",
+        buffers: &[],
+        primitive: Default::default(),
+        depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Always, zero, zero, 0),
+        fragment: Some("fs_lit_count"),
+        targets: &[Some(wgpu::ColorTargetState {
+            format: VISIBILITY_FORMAT,
+            blend: Some(crate::techniques::map_family::ADDITIVE),
+            write_mask: wgpu::ColorWrites::RED,
+        })],
+    }
+    .build(gpu);
+    (apply, apply_add)
+}
+
 impl Pipelines {
     pub fn new(gpu: &Gpu, layouts: &FrameLayouts) -> Pipelines {
         let (extrude_layout, adjacency_layout, [reset, extrude]) = compute(gpu);
@@ -199,24 +252,7 @@ impl Pipelines {
         // Front faces (counter-clockwise on screen) enter a volume, back faces leave it.
         let zpass = volume("shadow volumes z-pass", face(inc, keep), face(dec, keep));
         let zfail = volume("shadow volumes z-fail", face(keep, dec), face(keep, inc));
-        let not_zero = wgpu::StencilFaceState {
-            compare: wgpu::CompareFunction::NotEqual,
-            fail_op: keep,
-            depth_fail_op: keep,
-            pass_op: keep,
-        };
-        let apply = PipelineDesc {
-            label: "shadow volumes apply",
-            layout: &frame_only,
-            module: &module,
-            vertex: "vs_fullscreen",
-            buffers: &[],
-            primitive: Default::default(),
-            depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Always, not_zero, not_zero, 0),
-            fragment: Some("fs_shadowed"),
-            targets: &[crate::pass::target(VISIBILITY_FORMAT)],
-        }
-        .build(gpu);
+        let (apply, apply_add) = apply_pipelines(gpu, &module, &frame_only);
         let (overdraw, heat) = debug_pipelines(gpu, &module, &frame_only, &with_heat);
         Pipelines {
             extrude_layout,
@@ -226,6 +262,7 @@ impl Pipelines {
             zpass,
             zfail,
             apply,
+            apply_add,
             overdraw,
             heat,
             heat_layout,
