@@ -338,11 +338,24 @@ impl<'g> Session<'g> {
         info: &TechniqueInfo,
         params: &Params,
     ) -> Result<FrameOutput> {
+        self.visibility_frame_timed(info, params, false)
+    }
+
+    /// [`Session::visibility_frame`], with the GPU's timings (`gpu_ms`, `stages`) when `timed`.
+    pub fn visibility_frame_timed(
+        &mut self,
+        info: &TechniqueInfo,
+        params: &Params,
+        timed: bool,
+    ) -> Result<FrameOutput> {
         if info.reference.is_ambient() {
             return self.frame(info, params);
         }
         let mut t = info.build(self.gpu, &self.renderer.layouts, params)?;
-        let request = FrameRequest::reading(penumbra_render::Read::Visibility);
+        let request = FrameRequest {
+            timings: timed,
+            ..FrameRequest::reading(penumbra_render::Read::Visibility)
+        };
         Ok(self
             .renderer
             .render(self.gpu, &self.scene_gpu, &self.view, t.as_mut(), &request)?)

@@ -81,6 +81,12 @@ pub enum ViewSection {
     Inside,
     /// "Shimmer": flicker over a camera path (scenes with a directional light only).
     Shimmer,
+    /// "Convergence": the soft error and the cost as the integer parameter `param` takes each
+    /// of `values` (plotted on log axes).
+    Convergence {
+        param: &'static str,
+        values: &'static [u32],
+    },
 }
 
 /// One parameter of a teaching view.

@@ -334,10 +334,24 @@ fn profile(r: &SceneReport, html: &mut String) {
     );
 }
 
+fn convergence(r: &SceneReport, html: &mut String) {
+    for c in &r.convergence {
+        let _ = write!(
+            html,
+            "<h3>Convergence: <code>{}</code></h3><p class=\"meta\">{}; the area reference at {} samples (its own noise is the floor). One frame per value; the cost is the technique's passes on the GPU.</p><div class=\"row\">{}</div>",
+            esc(c.technique),
+            esc(c.view.caption),
+            r.json.samples,
+            super::svg::convergence_svg(c)
+        );
+    }
+}
+
 fn scene_section(r: &SceneReport, html: &mut String) {
     header(r, html);
     scores_table(r, html);
     profile(r, html);
+    convergence(r, html);
     tunes(r, html);
     views(r, html);
     shimmer(r, html);

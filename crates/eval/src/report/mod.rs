@@ -3,6 +3,7 @@
 //! on a camera path), as one offline HTML page with its images beside it. No technique is
 //! named here: the registry's declarations decide what is shown.
 
+mod convergence;
 mod fmt;
 mod html;
 mod svg;
@@ -24,6 +25,7 @@ use crate::session::{Session, TechniqueRun};
 use crate::shimmer::{ShimmerResult, shimmer};
 use crate::tune::{TuneResult, tune};
 
+pub use convergence::{ConvergencePoint, ConvergenceRun};
 pub use html::write_index;
 
 /// Frames of the camera path of the shimmer views.
@@ -147,6 +149,8 @@ pub struct SceneReport {
     pub shimmer: Vec<(&'static TeachingView, ShimmerResult)>,
     /// Soft techniques across one penumbra (None without a soft technique or a penumbra).
     pub profile: Option<Profile>,
+    /// Error and cost against a swept parameter (lit scenes only).
+    pub convergence: Vec<ConvergenceRun>,
 }
 
 /// A folder name for a scene (its name, made safe for a path).
@@ -202,7 +206,7 @@ fn run_views(
         let folder = match view.section {
             ViewSection::Artifact => "artifacts",
             ViewSection::Inside => "views",
-            ViewSection::Shimmer => continue,
+            ViewSection::Shimmer | ViewSection::Convergence { .. } => continue,
         };
         if view.from_tuned && tuned.is_none() {
             continue;
@@ -245,6 +249,7 @@ pub fn scene_report(
         .iter()
         .any(|l| l.kind == LightKind::Directional);
     let (mut tunes, mut views, mut shimmers) = (Vec::new(), Vec::new(), Vec::new());
+    let mut convergence = Vec::new();
     for info in REGISTRY {
         let tuned = if lit && info.views.iter().any(|v| v.from_tuned) {
             Some(tune(session, info, &[])?)
@@ -253,6 +258,9 @@ pub fn scene_report(
         };
         if lit {
             views.extend(run_views(session, info, tuned.as_ref(), &scene_out)?);
+            for view in info.views {
+                convergence.extend(convergence::run_convergence(session, info, view)?);
+            }
         }
         for view in info
             .views
@@ -285,6 +293,9 @@ pub fn scene_report(
             })
             .collect(),
     );
+    if !convergence.is_empty() {
+        j["convergence"] = Value::Array(convergence.iter().map(|c| c.to_json()).collect());
+    }
     if !shimmers.is_empty() {
         j["shimmer"] = Value::Array(shimmers.iter().map(|(_, r)| r.to_json()).collect());
     }
@@ -297,6 +308,7 @@ pub fn scene_report(
         views,
         shimmer: shimmers,
         profile,
+        convergence,
     };
     Ok((report, j))
 }

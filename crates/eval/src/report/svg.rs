@@ -204,3 +204,160 @@ pub fn profile_svg(p: &super::Profile) -> String {
     );
     s
 }
+
+/// Log–log bounds of positive values, widened to whole decades.
+fn decades(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite() && *x > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    (hi > 0.0).then(|| {
+        (
+            lo.log10().floor(),
+            hi.log10().ceil().max(lo.log10().floor() + 1.0),
+        )
+    })
+}
+
+/// A chart whose x axis is log₂ of the points' values and whose y axes are decades.
+struct LogChart {
+    w: f64,
+    h: f64,
+    pad: f64,
+    /// log₂ of each point's value.
+    xs: Vec<f64>,
+}
+
+impl LogChart {
+    fn sx(&self, i: usize) -> f64 {
+        let x0 = self.xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let x1 = self.xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        self.pad + (self.xs[i] - x0) / (x1 - x0).max(1.0) * (self.w - 2.0 * self.pad)
+    }
+
+    fn sy(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
+        self.h - self.pad - (v.log10() - lo) / (hi - lo) * (self.h - 2.0 * self.pad)
+    }
+
+    /// Decade labels on the left or right axis, in the series' colour.
+    fn axis(&self, s: &mut String, r: (f64, f64), colour: &str, left: bool) {
+        for d in (r.0 as i32)..=(r.1 as i32) {
+            let v = 10f64.powi(d);
+            let (x, anchor) = if left {
+                (self.pad - 4.0, "end")
+            } else {
+                (self.w - self.pad + 4.0, "start")
+            };
+            let _ = write!(
+                s,
+                r##"<text x="{x}" y="{y}" text-anchor="{anchor}" fill="{colour}">{}</text>"##,
+                num(v, if d < 0 { (-d) as usize } else { 0 }),
+                y = self.sy(v, r) + 4.0
+            );
+        }
+    }
+
+    /// The points of a series (missing or non-positive values left out).
+    fn points(&self, vals: &[Option<f64>], r: (f64, f64)) -> Vec<(f64, f64)> {
+        vals.iter()
+            .enumerate()
+            .filter_map(|(i, v)| {
+                v.filter(|v| *v > 0.0)
+                    .map(|v| (self.sx(i), self.sy(v.max(10f64.powf(r.0)), r)))
+            })
+            .collect()
+    }
+}
+
+fn polyline(s: &mut String, pts: &[(f64, f64)], style: &str) {
+    let p: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+    let _ = write!(
+        s,
+        r##"<polyline fill="none" {style} points="{}"/>"##,
+        p.join(" ")
+    );
+}
+
+/// A convergence view: penumbra MAE (left axis, red) and GPU time per frame (right axis,
+/// blue; wall time where the adapter has no timestamps) against the swept parameter, all
+/// three axes logarithmic, with the Monte Carlo rate 1/√N from the first point (dashed).
+pub fn convergence_svg(c: &super::convergence::ConvergenceRun) -> String {
+    let pts = &c.points;
+    let chart = LogChart {
+        w: 520.0,
+        h: 260.0,
+        pad: 50.0,
+        xs: pts.iter().map(|p| (p.value.max(1) as f64).log2()).collect(),
+    };
+    let (w, h, pad) = (chart.w, chart.h, chart.pad);
+    let timed = pts.iter().all(|p| p.gpu_ms.is_some());
+    let errs: Vec<Option<f64>> = pts.iter().map(|p| p.penumbra_mae).collect();
+    let costs: Vec<Option<f64>> = pts
+        .iter()
+        .map(|p| Some(p.gpu_ms.unwrap_or(p.wall_ms)))
+        .collect();
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-size="11"><rect width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##
+    );
+    for (i, p) in pts.iter().enumerate() {
+        let _ = write!(
+            s,
+            r##"<line x1="{x}" y1="{pad}" x2="{x}" y2="{y1}" stroke="#eee"/><text x="{x}" y="{ty}" text-anchor="middle">{}</text>"##,
+            p.value,
+            x = chart.sx(i),
+            y1 = h - pad,
+            ty = h - pad + 14.0
+        );
+    }
+    for (vals, colour, left) in [(&errs, "#c33", true), (&costs, "#27a", false)] {
+        let Some(r) = decades(vals.iter().flatten().copied()) else {
+            continue;
+        };
+        chart.axis(&mut s, r, colour, left);
+        let line = chart.points(vals, r);
+        polyline(
+            &mut s,
+            &line,
+            &format!(r#"stroke="{colour}" stroke-width="2""#),
+        );
+        for (x, y) in &line {
+            let _ = write!(
+                s,
+                r##"<circle cx="{x:.1}" cy="{y:.1}" r="3" fill="{colour}"/>"##
+            );
+        }
+        if left && let Some(first) = errs.first().copied().flatten() {
+            let v0 = pts[0].value.max(1) as f64;
+            let rate: Vec<Option<f64>> = pts
+                .iter()
+                .map(|p| Some(first / (p.value.max(1) as f64 / v0).sqrt()))
+                .collect();
+            let line = chart.points(&rate, r);
+            polyline(
+                &mut s,
+                &line,
+                r##"stroke="#c33" stroke-opacity="0.5" stroke-dasharray="4 3""##,
+            );
+            if let Some((x, y)) = line.last() {
+                let _ = write!(
+                    s,
+                    r##"<text x="{:.1}" y="{:.1}" fill="#c33" fill-opacity="0.7">1/√N</text>"##,
+                    x - 30.0,
+                    y - 6.0
+                );
+            }
+        }
+    }
+    let _ = write!(
+        s,
+        r##"<text x="6" y="16" fill="#c33">penumbra MAE</text><text x="{rx}" y="16" text-anchor="end" fill="#27a">{cost} ms per frame</text><text x="{cx}" y="{by}" text-anchor="middle">{} of {} (log scale)</text></svg>"##,
+        esc(c.param),
+        esc(c.technique),
+        rx = w - 6.0,
+        cost = if timed { "GPU" } else { "wall" },
+        cx = w / 2.0,
+        by = h - 12.0
+    );
+    s
+}

@@ -31,7 +31,7 @@ fn report_writes_an_offline_page_with_all_its_images() {
     let views = REGISTRY
         .iter()
         .flat_map(|t| t.views)
-        .filter(|v| v.section != ViewSection::Shimmer)
+        .filter(|v| matches!(v.section, ViewSection::Artifact | ViewSection::Inside))
         .count();
     assert_eq!(images, 3 + 2 * REGISTRY.len() + views, "{images} images");
     assert!(html.contains("peter-panning") && html.contains("Bias tuning"));
@@ -39,6 +39,11 @@ fn report_writes_an_offline_page_with_all_its_images() {
     assert!(html.contains("<svg") && html.contains("sortable"));
     // The soft techniques' profile across a penumbra, and the zones in the table.
     assert!(html.contains("A penumbra's shape") && html.contains("umbra lit %"));
+    // Multipass's convergence: one scored point per N, its cost beside it.
+    let points = &j["convergence"][0]["points"];
+    assert!(html.contains("Convergence: <code>multipass</code>"));
+    assert_eq!(points.as_array().map(|a| a.len()), Some(5), "{points}");
+    assert!(points[4]["penumbra_mae"].as_f64() < points[0]["penumbra_mae"].as_f64());
     assert!(
         j["tune"]["best_wrong_pct"].is_number()
             && j["artifacts"].as_array().is_some_and(|a| a.len() == 3)

@@ -24,7 +24,9 @@ use crate::pass::{
 };
 use crate::profiler::Profiler;
 use crate::shared::SharedStruct;
-use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+use crate::technique::{
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
+};
 use crate::techniques::{shadow_map, shadow_volumes};
 
 pub const PARAMS: &[ParamSpec] = &[
@@ -60,7 +62,16 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     create,
     shaders,
     structs: &[RESOLVE_STRUCT],
-    views: &[],
+    views: &[TeachingView {
+        slug: "convergence",
+        caption: "multipass (base shadow-volumes) with N = 1, 4, 16, 64, 256 samples per light: penumbra MAE against the area reference, and the cost",
+        section: ViewSection::Convergence {
+            param: "samples",
+            values: &[1, 4, 16, 64, 256],
+        },
+        from_tuned: false,
+        sets: &[ViewSet::Value("base=shadow-volumes")],
+    }],
 };
 
 fn source() -> String {
