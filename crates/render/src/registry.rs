@@ -8,6 +8,7 @@ use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
     cascaded, cube_shadow_map, multipass, none, pcf, pcss, planar, shadow_map, shadow_volumes,
+    single_sample,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -20,6 +21,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     shadow_volumes::INFO,
     planar::INFO,
     multipass::INFO,
+    single_sample::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

@@ -60,3 +60,54 @@ fn multipass_converges_to_the_area_reference() {
         });
     }
 }
+
+/// The fraction of a zone's scored pixels (light 0) where `vis` is partial (0.02 < V < 0.98).
+fn partial_in(vis: &[f32], zone: impl Fn(usize) -> bool, n: usize) -> f64 {
+    let (mut partial, mut total) = (0usize, 0usize);
+    for i in (0..n).filter(|&i| zone(i)) {
+        total += 1;
+        partial += usize::from(vis[i] > 0.02 && vis[i] < 0.98);
+    }
+    partial as f64 / total.max(1) as f64
+}
+
+/// Brabec & Seidel's single sample soft shadows on the default scene (640×360, the area
+/// reference at 256 samples): penumbra MAE within 0.15 (measured 0.073; pcf 0.115, pcss
+/// 0.103), and it models both zones: in the inner penumbra (area reference partial, hard one
+/// dark) and in the outer one (hard lit) more than a quarter of the pixels get a partial value
+/// (measured 78 % and 67 %; a technique that leaves a zone out, such as a hard shadow map in
+/// both or smoothies in the inner one, gives none there).
+#[test]
+fn single_sample_models_inner_and_outer_penumbra() {
+    with_session_at("default", (640, 360), 256, |s| {
+        let info = find_technique("single-sample").expect("single-sample");
+        let params = info.params_from(&[]).expect("defaults");
+        let frame = s.visibility_frame(info, &params).expect("frame");
+        let r = s.scores(info, &frame).expect("scores")[0];
+        eprintln!("single-sample default: {r:?}");
+        let pen = r.penumbra_mae.expect("a penumbra");
+        assert!(pen <= 0.15, "{r:?}");
+        let lights = s.scene.lights.len();
+        let area = s
+            .reference(penumbra_render::Reference::Area)
+            .expect("area")
+            .values
+            .clone();
+        let hard = s
+            .reference(penumbra_render::Reference::Hard)
+            .expect("hard")
+            .values
+            .clone();
+        let mask = s.masks[0].clone();
+        let n = mask.len();
+        let at = |v: &[f32], i: usize| v[i * lights];
+        let vis: Vec<f32> = (0..n).map(|i| at(&frame.visibility, i)).collect();
+        let pen_at = |i: usize| mask[i] && at(&area, i) > 0.0 && at(&area, i) < 1.0;
+        let inner = partial_in(&vis, |i| pen_at(i) && at(&hard, i) < 0.5, n);
+        let outer = partial_in(&vis, |i| pen_at(i) && at(&hard, i) >= 0.5, n);
+        eprintln!(
+            "single-sample: partial in {inner:.3} of the inner, {outer:.3} of the outer penumbra"
+        );
+        assert!(inner > 0.25 && outer > 0.25, "inner {inner}, outer {outer}");
+    });
+}

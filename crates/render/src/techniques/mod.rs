@@ -11,3 +11,4 @@ pub mod pcss;
 pub mod planar;
 pub mod shadow_map;
 pub mod shadow_volumes;
+pub mod single_sample;

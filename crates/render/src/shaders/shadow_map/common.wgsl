@@ -85,6 +85,29 @@ fn fs_depth_bits(@builtin(position) p: vec4<f32>) -> @location(0) u32 {
     return bitcast<u32>(p.z);
 }
 
+// Techniques that also read which object is nearest the light (single-sample's object-ID
+// map): depth bits in red, the object's id (index + 1; 0 where nothing was drawn) in green.
+struct DepthIdVarying {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) object_id: u32,
+};
+
+@vertex
+fn vs_depth_id(v: SceneVertex) -> DepthIdVarying {
+    var out: DepthIdVarying;
+    out.clip = shadow_light.view_proj[depth_face.index.x] * vec4<f32>(v.position_ws, 1.0);
+    out.object_id = v.object_id + 1u;
+    return out;
+}
+
+@fragment
+fn fs_depth_ids(in: DepthIdVarying) -> @location(0) vec2<u32> {
+    return vec2<u32>(bitcast<u32>(in.clip.z), in.object_id);
+}
+
+// A filter may tint its pixel for a debug view (shown where `faces.w` is 2).
+var<private> filter_tint: vec3<f32> = vec3<f32>(1.0);
+
 // Depth pass: only the light's clip position.
 @vertex
 fn vs_depth(v: SceneVertex) -> @builtin(position) vec4<f32> {
@@ -170,6 +193,8 @@ struct Lookup {
     tan_theta: f32,
     // world size of a texel at d
     texel_ws: f32,
+    // the receiver's object (index + 1), as the G-buffer and the object-ID map hold it
+    object_id: u32,
 };
 
 // Where a surface point reads the map: moved along its normal by `normal_offset` texels
@@ -183,6 +208,7 @@ fn shadow_lookup(s: Surface) -> Lookup {
 // neighbour when the normal offset crosses the edge).
 fn shadow_lookup_layer(s: Surface, layer0: u32) -> Lookup {
     var out: Lookup;
+    out.object_id = s.object_id;
     let l = to_light(s.position_ws);
     let cos_t = clamp(dot(s.normal_ws, l), 0.0, 1.0);
     let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
@@ -223,6 +249,30 @@ fn reference_depth(lk: Lookup, offset_texels: f32) -> f32 {
         + shadow_light.texel.y * lk.texel_ws * lk.tan_theta
         + offset_texels * lk.texel_ws * min(lk.tan_theta, RECEIVER_PLANE_MAX_TAN);
     return depth_of(lk.d - bias);
+}
+
+// Members whose `kernel` holds the light's size in z and the widest search in texels in w
+// (pcss, single-sample). Lateral world distance, on the receiver at depth d, that a blocker
+// at depth db shifts across the light's extent: R (d - db) / db for a sphere of radius R
+// (similar triangles), (d - db) tan α for a sun of angular radius α.
+fn penumbra_world(d: f32, db: f32) -> f32 {
+    if is_perspective() {
+        return shadow_light.kernel.z * (d - db) / max(db, 1e-4);
+    }
+    return shadow_light.kernel.z * (d - db);
+}
+
+// The blocker search radius in texels: the part of the map through which the receiver sees
+// the light. For a perspective map a blocker at depth db covers R (d - db) / (d db) in map
+// units, largest for the nearest possible blocker (the near plane); for a sun, the blocker
+// at the near plane shifts (d - n) tan α. Capped at kernel.w.
+fn blocker_search_texels(lk: Lookup) -> f32 {
+    let n = shadow_light.params.y;
+    var search = penumbra_world(lk.d, n) / lk.texel_ws;
+    if is_perspective() {
+        search = shadow_light.kernel.z * (lk.d - n) / (n * lk.texel_ws);
+    }
+    return clamp(search, 1.0, shadow_light.kernel.w);
 }
 
 // One comparison, nearest texel: 1 lit, 0 shadowed.
@@ -299,7 +349,9 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     }
     // Green, blue and alpha tint the lit image (1 = no tint): the debug view of the layers.
     var tint = vec3<f32>(1.0);
-    if shadow_light.faces.w > 0.5 {
+    if shadow_light.faces.w > 1.5 {
+        tint = filter_tint;
+    } else if shadow_light.faces.w > 0.5 {
         tint = LAYER_TINTS[lk.layer % 8u];
     }
     return vec4<f32>(v, tint);

@@ -5,29 +5,12 @@
 // perspective map, tan of the angular radius for a directional one; filter.w: the largest
 // kernel radius in texels (the search window caps the widest penumbra).
 
-// Lateral world distance, on the receiver at depth d, that a blocker at depth db shifts
-// across the light's extent: R (d - db) / db for a sphere of radius R (similar triangles),
-// (d - db) tan α for a sun of angular radius α.
-fn penumbra_world(d: f32, db: f32) -> f32 {
-    if is_perspective() {
-        return shadow_light.kernel.z * (d - db) / max(db, 1e-4);
-    }
-    return shadow_light.kernel.z * (d - db);
-}
-
 fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     let texel_uv = 1.0 / shadow_light.texel.x;
     let max_texels = shadow_light.kernel.w;
     let angle = 6.2831853 * interleaved_gradient_noise(pixel);
-    // (1) Search the region through which the receiver sees the light: for a perspective map
-    // a blocker at depth db covers R (d - db) / (d db) in map units; the nearest possible
-    // blocker (the near plane) bounds it.
-    let n = shadow_light.params.y;
-    var search = penumbra_world(lk.d, n) / lk.texel_ws;
-    if is_perspective() {
-        search = shadow_light.kernel.z * (lk.d - n) / (n * lk.texel_ws);
-    }
-    search = clamp(search, 1.0, max_texels);
+    // (1) Search the region through which the receiver sees the light.
+    let search = blocker_search_texels(lk);
     let blocker_taps = u32(shadow_light.kernel.x);
     var sum = 0.0;
     var count = 0.0;

@@ -3,7 +3,7 @@
 //! group the visibility pass reads it through. A light's map is made again only when its
 //! size, its number of layers or what the technique reads of it changes.
 
-use super::{DEPTH_BITS_FORMAT, DEPTH_FORMAT, MapAccess};
+use super::{DEPTH_FORMAT, MapAccess};
 use crate::gpu::Gpu;
 
 /// What a light's map is made for.
@@ -18,7 +18,8 @@ pub struct LightMap {
     pub shape: MapShape,
     /// One render view per face (a layer of the map array).
     pub depth_views: Vec<wgpu::TextureView>,
-    /// The map's depths as f32 bits (R32Uint), for techniques that read depths themselves.
+    /// The map's depths as f32 bits (R32Uint; Rg32Uint with object ids), for techniques that
+    /// read depths themselves.
     pub bits_views: Option<Vec<wgpu::TextureView>>,
     /// All layers of the depth bits, for the debug view.
     pub bits_array: Option<wgpu::TextureView>,
@@ -68,10 +69,10 @@ impl LightMap {
             })
         };
         let map = gpu.create_texture(&desc);
-        let bits = (shape.access == MapAccess::CompareAndDepths).then(|| {
+        let bits = shape.access.bits_format().map(|format| {
             gpu.create_texture(&wgpu::TextureDescriptor {
                 label: Some("shadow map depth bits"),
-                format: DEPTH_BITS_FORMAT,
+                format,
                 ..desc
             })
         });

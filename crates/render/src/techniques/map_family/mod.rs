@@ -44,6 +44,8 @@ pub use pipelines::ADDITIVE;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Format of the depth-bits copy (see `shaders/shadow_map/pcss.wgsl`).
 pub const DEPTH_BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// Format of the depth-bits copy with object ids (single-sample's object-ID map).
+pub const DEPTH_IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 
 /// Matches `ShadowLight` in `shaders/shadow_map/common.wgsl`.
 #[repr(C)]
@@ -133,6 +135,19 @@ pub enum MapAccess {
     CompareBilinear,
     /// Comparisons plus the depths themselves (the depth pass also writes R32Uint bits).
     CompareAndDepths,
+    /// Comparisons, the depths and the nearest object's id (Rg32Uint: bits, id + 1).
+    DepthsAndIds,
+}
+
+impl MapAccess {
+    /// The format of the depth pass's colour target, where it has one.
+    pub fn bits_format(self) -> Option<wgpu::TextureFormat> {
+        match self {
+            MapAccess::CompareAndDepths => Some(DEPTH_BITS_FORMAT),
+            MapAccess::DepthsAndIds => Some(DEPTH_IDS_FORMAT),
+            _ => None,
+        }
+    }
 }
 
 /// Per-technique filter settings for the `kernel` slot of `ShadowLight`.
@@ -241,10 +256,13 @@ impl MapTechnique {
         let cam = ctx.shadow_camera;
         let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
         view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
-        // The debug tint of the layers (cascaded's debug=cascades).
-        let tint =
-            p.0.get("debug")
-                .is_some_and(|v| v.to_string() == "cascades");
+        // The debug tint: of the layers (cascaded's debug=cascades, 1), or the filter's own
+        // (single-sample's debug=blockers, 2).
+        let tint = match p.0.get("debug").map(|v| v.to_string()).as_deref() {
+            Some("cascades") => 1.0,
+            Some("blockers") => 2.0,
+            _ => 0.0,
+        };
         ShadowLightGpu {
             view_proj,
             params: Vec4::new(
@@ -268,7 +286,7 @@ impl MapTechnique {
                 faces.view_proj.len() as f32,
                 faces.mode as u32 as f32,
                 self.projection.blend(),
-                if tint { 1.0 } else { 0.0 },
+                tint,
             ),
             splits: pack8(&faces.splits),
             cascade_texel: pack8(&faces.cascade_texel),

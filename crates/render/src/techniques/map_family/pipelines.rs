@@ -2,7 +2,7 @@
 //! slope bias from the parameters; a depth-bits colour target for techniques that read depths)
 //! and the full-screen visibility pass whose filter is the technique's own WGSL.
 
-use super::{DEPTH_BITS_FORMAT, DEPTH_FORMAT, DepthFaceGpu, MapAccess, ShadowLightGpu};
+use super::{DEPTH_FORMAT, DepthFaceGpu, MapAccess, ShadowLightGpu};
 use crate::frame::{FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
 use crate::params::Params;
@@ -51,12 +51,13 @@ fn depth_pipeline(
         "front" => Some(wgpu::Face::Front),
         _ => None,
     };
-    let bits = access == MapAccess::CompareAndDepths;
+    let bits = access.bits_format();
+    let ids = access == MapAccess::DepthsAndIds;
     PipelineDesc {
         label: "shadow depth",
         layout: &layout,
         module,
-        vertex: "vs_depth",
+        vertex: if ids { "vs_depth_id" } else { "vs_depth" },
         buffers: &[Some(VERTEX_LAYOUT)],
         primitive: wgpu::PrimitiveState {
             cull_mode,
@@ -73,8 +74,8 @@ fn depth_pipeline(
                 clamp: 0.0,
             },
         }),
-        fragment: bits.then_some("fs_depth_bits"),
-        targets: &[target(DEPTH_BITS_FORMAT)],
+        fragment: bits.map(|_| if ids { "fs_depth_ids" } else { "fs_depth_bits" }),
+        targets: &[bits.and_then(target)],
     }
     .build(gpu)
 }
@@ -101,7 +102,7 @@ impl Pipelines {
             texture_entry(0, wgpu::TextureSampleType::Depth, d2a),
             comparison_sampler_entry(1),
         ];
-        if access == MapAccess::CompareAndDepths {
+        if access.bits_format().is_some() {
             entries.push(texture_entry(2, wgpu::TextureSampleType::Uint, d2a));
         }
         let map_layout = bind_group_layout(gpu, "shadow map", &entries);
