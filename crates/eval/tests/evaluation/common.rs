@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Mutex, MutexGuard, OnceLock};
 
 use penumbra_eval::compare::{ResultRow, rows};
 use penumbra_eval::{Session, SessionOptions, TechniqueRun};
@@ -31,6 +31,17 @@ pub fn spec(scene: &str) -> String {
 
 type Key = (String, u32, u32, u32);
 
+/// On GL, the turn of one test at the GPU (None on Vulkan). wgpu's GL backend holds the one
+/// GL context while it waits for a submission and panics when another thread waits more than
+/// 6 s for it ("Could not lock adapter context"): a frame of 256 shadow volumes (multipass)
+/// takes about that long here. So on GL the tests that render take turns; on Vulkan they run
+/// side by side.
+pub fn gpu_turn() -> Option<MutexGuard<'static, ()>> {
+    static GL_TURN: Mutex<()> = Mutex::new(());
+    (gpu().adapter.get_info().backend == wgpu::Backend::Gl)
+        .then(|| GL_TURN.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
 /// Runs `f` on the shared session of `scene` at `width × height` with `samples` area samples
 /// (made the first time it is asked for; tests of one scene take turns).
 pub fn with_session_at<R>(
@@ -54,6 +65,7 @@ pub fn with_session_at<R>(
             Box::leak(Box::new(Mutex::new(session)))
         })
     };
+    let _turn = gpu_turn();
     let mut guard = cell.lock().unwrap_or_else(|e| e.into_inner());
     f(&mut guard)
 }

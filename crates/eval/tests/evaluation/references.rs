@@ -10,7 +10,7 @@ use penumbra_eval::given::GivenVisibility;
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_render::{Reference, Scored, TechniqueInfo};
 
-use crate::common::{gpu, with_session};
+use crate::common::{gpu, gpu_turn, with_session};
 
 /// 400 random surface pixels of the default scene: the BVH's hard reference agrees with a
 /// brute-force ray cast against every triangle from the same offset origin.
@@ -78,6 +78,7 @@ fn ao_of_an_open_plane_is_one_everywhere() {
         let mut opts = SessionOptions::new(160, 90, 1);
         opts.ao.falloff = falloff.into();
         opts.ao.samples = 16;
+        let _turn = gpu_turn();
         let mut s = Session::new(gpu(), &scene, opts).expect("session");
         let ao = s.reference(Reference::Ao).expect("ao").values.clone();
         let surface: Vec<f32> = ao.iter().copied().filter(|v| !v.is_nan()).collect();

@@ -7,7 +7,7 @@ use penumbra_reference::Tracer;
 use penumbra_render::{FrameOutput, Reference, find_technique};
 use penumbra_scene::{Light, LightKind, Scene};
 
-use crate::common::{H, W, gpu, models_example, run, score, spec, with_session};
+use crate::common::{H, W, gpu, gpu_turn, models_example, run, score, spec, with_session};
 
 /// Wrong pixels (scored: surface, facing light `l`) that are *not* on a shadow boundary.
 /// A pixel is on one when, within 2 pixels, a neighbour's reference visibility differs by
@@ -408,6 +408,7 @@ translate = [0.3, 4.0, 0.2]
             dir: std::path::Path::new("."),
         };
         let scene = penumbra_scene::load::parse_scene_toml(src, &source).expect("scene");
+        let _turn = gpu_turn();
         let mut s = Session::new(gpu(), &scene, SessionOptions::new(320, 180, 1)).expect("session");
         let info = find_technique("planar").expect("planar");
         let f = s
