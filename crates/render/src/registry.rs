@@ -7,8 +7,8 @@ use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
-    cascaded, cube_shadow_map, multipass, none, pcf, pcss, planar, shadow_map, shadow_volumes,
-    single_sample,
+    cascaded, cube_shadow_map, filterable, multipass, none, pcf, pcss, planar, shadow_map,
+    shadow_volumes, single_sample,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -22,6 +22,9 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     planar::INFO,
     multipass::INFO,
     single_sample::INFO,
+    filterable::VSM,
+    filterable::EVSM,
+    filterable::MSM,
 ];
 
 /// The technique `render` and `tune` use when none is named.

@@ -34,6 +34,11 @@ fn report_writes_an_offline_page_with_all_its_images() {
         .filter(|v| matches!(v.section, ViewSection::Artifact | ViewSection::Inside))
         .count();
     assert_eq!(images, 3 + 2 * REGISTRY.len() + views, "{images} images");
+    let artifacts = REGISTRY
+        .iter()
+        .flat_map(|t| t.views)
+        .filter(|v| v.section == ViewSection::Artifact)
+        .count();
     assert!(html.contains("peter-panning") && html.contains("Bias tuning"));
     assert!(html.contains("double-blending") && html.contains("volume-overdraw"));
     assert!(html.contains("<svg") && html.contains("sortable"));
@@ -46,7 +51,7 @@ fn report_writes_an_offline_page_with_all_its_images() {
     assert!(points[4]["penumbra_mae"].as_f64() < points[0]["penumbra_mae"].as_f64());
     assert!(
         j["tune"]["best_wrong_pct"].is_number()
-            && j["artifacts"].as_array().is_some_and(|a| a.len() == 3)
+            && j["artifacts"].as_array().map(|a| a.len()) == Some(artifacts)
     );
     std::fs::remove_dir_all(&out).ok();
 }

@@ -111,3 +111,55 @@ fn single_sample_models_inner_and_outer_penumbra() {
         assert!(inner > 0.25 && outer > 0.25, "inner {inner}, outer {outer}");
     });
 }
+
+/// One frame of `name` with `sets`, scored (light 0).
+fn soft_score(
+    s: &mut penumbra_eval::Session<'static>,
+    name: &str,
+    sets: &[String],
+) -> VisibilityScore {
+    let info = find_technique(name).expect("technique");
+    let params = info.params_from(sets).expect("params");
+    let frame = s.visibility_frame(info, &params).expect("frame");
+    s.scores(info, &frame).expect("scores")[0]
+}
+
+/// The sets of a technique's teaching view, as the report applies them.
+fn view_sets(name: &str, slug: &str) -> Vec<String> {
+    let info = find_technique(name).expect("technique");
+    let view = info.views.iter().find(|v| v.slug == slug).expect("view");
+    view.sets
+        .iter()
+        .map(|s| match s {
+            penumbra_render::ViewSet::Value(kv) => kv.to_string(),
+            other => panic!("{other:?} needs tuning"),
+        })
+        .collect()
+}
+
+/// The filterable maps on the default scene (640×360, area reference at 256 samples). Their
+/// `light-bleeding` view (blur 4, no reduction) lets more light into the shadows with vsm than
+/// with evsm or msm (false light measured 0.62 %, 0.40 %, 0.42 %: Chebyshev's two-moment
+/// bound is the loosest where a filter region holds two occluders far apart in depth), and
+/// its cure (`bleeding-reduced`) takes vsm's down (0.44 %). At their defaults msm's penumbra
+/// error is at most vsm's (measured 0.116 and 0.136).
+#[test]
+fn filterable_maps_bleed_in_order() {
+    with_session_at("default", (640, 360), 256, |s| {
+        let bleeding: Vec<f64> = ["vsm", "evsm", "msm"]
+            .iter()
+            .map(|t| soft_score(s, t, &view_sets(t, "light-bleeding")).false_light_pct)
+            .collect();
+        eprintln!("light-bleeding view, false light % (vsm, evsm, msm): {bleeding:?}");
+        assert!(
+            bleeding[0] > bleeding[1] && bleeding[0] > bleeding[2],
+            "{bleeding:?}"
+        );
+        let cured = soft_score(s, "vsm", &view_sets("vsm", "bleeding-reduced")).false_light_pct;
+        assert!(cured < bleeding[0], "reduced {cured} vs {}", bleeding[0]);
+        let vsm = soft_score(s, "vsm", &[]).penumbra_mae.expect("penumbra");
+        let msm = soft_score(s, "msm", &[]).penumbra_mae.expect("penumbra");
+        eprintln!("defaults: penumbra MAE vsm {vsm:.4}, msm {msm:.4}");
+        assert!(msm <= vsm, "msm {msm} vs vsm {vsm}");
+    });
+}

@@ -3,6 +3,8 @@
 //! group the visibility pass reads it through. A light's map is made again only when its
 //! size, its number of layers or what the technique reads of it changes.
 
+use super::moments::MomentTargets;
+use super::pipelines::Pipelines;
 use super::{DEPTH_FORMAT, MapAccess};
 use crate::gpu::Gpu;
 
@@ -23,16 +25,13 @@ pub struct LightMap {
     pub bits_views: Option<Vec<wgpu::TextureView>>,
     /// All layers of the depth bits, for the debug view.
     pub bits_array: Option<wgpu::TextureView>,
+    /// The filterable maps' moments (`MapAccess::Moments`).
+    pub moments: Option<MomentTargets>,
     pub bind_group: wgpu::BindGroup,
 }
 
 impl LightMap {
-    pub fn new(
-        gpu: &Gpu,
-        shape: MapShape,
-        layout: &wgpu::BindGroupLayout,
-        cmp: &wgpu::Sampler,
-    ) -> LightMap {
+    pub fn new(gpu: &Gpu, shape: MapShape, p: &Pipelines) -> LightMap {
         // One spare layer: wgpu's GL backend takes a 1-layer array texture for a plain 2-D
         // texture and a 6-layer one for a cube map, and neither binds as a 2-D array.
         let layers = shape.faces + 1;
@@ -78,19 +77,29 @@ impl LightMap {
         });
         let map_array = array_view(&map);
         let bits_binding = bits.as_ref().map(array_view);
+        let moments = p
+            .moments
+            .as_ref()
+            .map(|mp| MomentTargets::new(gpu, &desc, &mp.blur_layout, layer_views, array_view));
+        let moments_binding = moments.as_ref().map(|m| array_view(&m.texture));
         let mut resources = vec![
             wgpu::BindingResource::TextureView(&map_array),
-            wgpu::BindingResource::Sampler(cmp),
+            wgpu::BindingResource::Sampler(&p.cmp),
         ];
         if let Some(v) = &bits_binding {
             resources.push(wgpu::BindingResource::TextureView(v));
         }
-        let bind_group = gpu.bind_group("shadow map", layout, &resources);
+        if let (Some(v), Some(mp)) = (&moments_binding, &p.moments) {
+            resources.push(wgpu::BindingResource::TextureView(v));
+            resources.push(wgpu::BindingResource::Sampler(&mp.sampler));
+        }
+        let bind_group = gpu.bind_group("shadow map", &p.map_layout, &resources);
         LightMap {
             shape,
             depth_views: layer_views(&map),
             bits_views: bits.as_ref().map(layer_views),
             bits_array: bits.as_ref().map(array_view),
+            moments,
             bind_group,
         }
     }

@@ -19,6 +19,7 @@
 pub mod atlas;
 mod debug;
 pub mod fit;
+pub mod moments;
 mod params;
 mod pipelines;
 
@@ -137,13 +138,15 @@ pub enum MapAccess {
     CompareAndDepths,
     /// Comparisons, the depths and the nearest object's id (Rg32Uint: bits, id + 1).
     DepthsAndIds,
+    /// The depths, and from them the technique's blurred moments (`moments`).
+    Moments,
 }
 
 impl MapAccess {
     /// The format of the depth pass's colour target, where it has one.
     pub fn bits_format(self) -> Option<wgpu::TextureFormat> {
         match self {
-            MapAccess::CompareAndDepths => Some(DEPTH_BITS_FORMAT),
+            MapAccess::CompareAndDepths | MapAccess::Moments => Some(DEPTH_BITS_FORMAT),
             MapAccess::DepthsAndIds => Some(DEPTH_IDS_FORMAT),
             _ => None,
         }
@@ -302,7 +305,7 @@ impl MapTechnique {
         if self.maps.get(l).is_some_and(|m| m.shape == shape) {
             return;
         }
-        let map = LightMap::new(gpu, shape, &self.p.map_layout, &self.p.cmp);
+        let map = LightMap::new(gpu, shape, &self.p);
         self.made += 1;
         if l < self.maps.len() {
             self.maps[l] = map;
@@ -343,6 +346,32 @@ impl MapTechnique {
             pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
             // Per-face culling: a cube face draws only the objects in its frustum.
             ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
+        }
+    }
+
+    /// The filterable maps' light `l`: each face's depths into moments blurred along x, then
+    /// along y (`moments`).
+    fn record_moments(&self, enc: &mut wgpu::CommandEncoder, l: usize) {
+        let m = &self.maps[self.map_of[l]];
+        let (Some(mp), Some(mt)) = (&self.p.moments, &m.moments) else {
+            return;
+        };
+        for f in 0..mt.views.len() {
+            let offsets = [
+                self.lights.offset(l),
+                self.face_slots.offset(Self::face_slot(l, f)),
+            ];
+            let mut h = colour_pass(enc, "moments, blurred along x", &mt.spare_views[f], None);
+            h.set_pipeline(&mp.horizontal);
+            h.set_bind_group(2, &self.light_bg, &offsets);
+            h.set_bind_group(3, &m.bind_group, &[]);
+            h.draw(0..3, 0..1);
+            drop(h);
+            let mut v = colour_pass(enc, "moments, blurred along y", &mt.views[f], None);
+            v.set_pipeline(&mp.vertical);
+            v.set_bind_group(1, &mt.blur_bind_group, &[]);
+            v.set_bind_group(2, &self.light_bg, &offsets);
+            v.draw(0..3, 0..1);
         }
     }
 
@@ -449,6 +478,7 @@ impl Technique for MapTechnique {
                 .begin(enc, format!("{n} lights: depth + visibility (added)"));
             for l in 0..n {
                 self.record_depth(ctx, enc, l);
+                self.record_moments(enc, l);
                 self.record_vis(ctx, enc, l, true);
             }
             ctx.profiler.end(enc, s);
@@ -458,6 +488,13 @@ impl Technique for MapTechnique {
             let s = ctx.profiler.begin(enc, format!("light {l}: depth"));
             self.record_depth(ctx, enc, l);
             ctx.profiler.end(enc, s);
+            if self.p.moments.is_some() {
+                let s = ctx
+                    .profiler
+                    .begin(enc, format!("light {l}: moments + blur"));
+                self.record_moments(enc, l);
+                ctx.profiler.end(enc, s);
+            }
         }
         self.record_visibility(ctx, enc);
     }

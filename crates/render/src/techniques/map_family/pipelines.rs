@@ -2,6 +2,7 @@
 //! slope bias from the parameters; a depth-bits colour target for techniques that read depths)
 //! and the full-screen visibility pass whose filter is the technique's own WGSL.
 
+use super::moments::{MomentPipelines, map_entries};
 use super::{DEPTH_FORMAT, DepthFaceGpu, MapAccess, ShadowLightGpu};
 use crate::frame::{FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
@@ -34,6 +35,8 @@ pub struct Pipelines {
     /// One comparison sampler per map (GL cannot pair one texture with two samplers):
     /// nearest, or bilinear for the hardware 2×2 filter.
     pub cmp: wgpu::Sampler,
+    /// The filterable maps' moment passes (`MapAccess::Moments`).
+    pub moments: Option<MomentPipelines>,
 }
 
 /// The depth pass from the light: the parameters' cull mode and rasteriser slope bias, and a
@@ -105,8 +108,13 @@ impl Pipelines {
         if access.bits_format().is_some() {
             entries.push(texture_entry(2, wgpu::TextureSampleType::Uint, d2a));
         }
+        if access == MapAccess::Moments {
+            entries.extend(map_entries());
+        }
         let map_layout = bind_group_layout(gpu, "shadow map", &entries);
         let module = gpu.shader("shadow map family", module_src);
+        let moments = (access == MapAccess::Moments)
+            .then(|| MomentPipelines::new(gpu, &module, &light_layout, &map_layout));
         let depth = depth_pipeline(gpu, &module, &light_layout, params, access);
         let vis_layout = pipeline_layout(
             gpu,
@@ -159,6 +167,7 @@ impl Pipelines {
             visibility,
             visibility_add,
             cmp,
+            moments,
         }
     }
 }

@@ -1,0 +1,13 @@
+// Variance shadow maps (Donnelly & Lauritzen 2006): two moments (z, z²), Chebyshev's bound.
+
+// The smallest variance: 16-bit moments of z² hold about 11 bits, so a texel's own rounding
+// is a variance of ~(2⁻¹¹)² · z²; below it the bound would be acne.
+const VSM_MIN_VARIANCE: f32 = 2e-6;
+
+fn moments_of(z: f32) -> vec4<f32> {
+    return vec4<f32>(z, z * z, 0.0, 0.0);
+}
+
+fn moment_visibility(m: vec4<f32>, z: f32) -> f32 {
+    return chebyshev(m.xy, z, VSM_MIN_VARIANCE);
+}
