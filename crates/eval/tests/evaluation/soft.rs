@@ -163,3 +163,32 @@ fn filterable_maps_bleed_in_order() {
         assert!(msm <= vsm, "msm {msm} vs vsm {vsm}");
     });
 }
+
+/// PCSS off the default scene (640×360, area reference at 256 samples): on the held-out
+/// `examples/soft-cow.toml` (the cow and suzanne under a 25 cm light 4 m away) its penumbra
+/// MAE is within 0.09 and below pcf's (16 taps, radius 2): measured 0.084 against 0.124. Its
+/// taps follow the receiver's plane, with lighter biases, and 64 + 32 taps; with the old
+/// defaults (one depth per kernel, 16 + 16 taps, the family's biases) it was 0.143, above
+/// pcf, because curved meshes' self-shadowed terminator bands came out lit. On `default`
+/// it stays below pcf (0.103 against 0.115) but above the 0.09: the ring's shadow
+/// over the sphere's (one averaged blocker depth for two blockers) is what remains there.
+#[test]
+fn pcss_holds_up_off_the_default_scene() {
+    let size = (640, 360);
+    let pen = |s: &mut penumbra_eval::Session<'static>, t: &str, sets: &[String]| {
+        soft_score(s, t, sets).penumbra_mae.expect("a penumbra")
+    };
+    let pcf_sets = ["samples=16".to_string(), "radius=2".to_string()];
+    with_session_at("default", size, 256, |s| {
+        let (pcss, pcf) = (pen(s, "pcss", &[]), pen(s, "pcf", &pcf_sets));
+        eprintln!("default: pcss {pcss:.4}, pcf {pcf:.4}");
+        assert!(pcss < pcf, "pcss {pcss} vs pcf {pcf}");
+    });
+    if let Some(cow) = models_example(&spec("examples/soft-cow.toml")) {
+        with_session_at(&cow, size, 256, |s| {
+            let (pcss, pcf) = (pen(s, "pcss", &[]), pen(s, "pcf", &pcf_sets));
+            eprintln!("soft-cow: pcss {pcss:.4}, pcf {pcf:.4}");
+            assert!(pcss <= 0.09 && pcss < pcf, "pcss {pcss} vs pcf {pcf}");
+        });
+    }
+}

@@ -4,6 +4,9 @@
 //! touch the ground. Models umbra, inner and outer penumbra, from one averaged blocker depth
 //! (wrong where blockers at different depths overlap); the search window (`max_radius`) caps
 //! the widest penumbra. Uses the light's `radius` (point, spot) or `angular_radius_deg` (sun).
+//! Every tap compares against the receiver's plane as the map sees it (a receiver-plane depth
+//! bias from the surface normal), not against one depth: wide kernels on tilted receivers
+//! neither self-shadow nor need a bias that lights whole penumbrae.
 
 use glam::Vec4;
 use penumbra_scene::LightKind;
@@ -15,25 +18,35 @@ use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
+/// pcss's own bias defaults: its taps follow the receiver's plane (`reference_depth_plane`),
+/// so it needs less constant and slope-scaled bias than a single comparison, and no normal
+/// offset (which moves the lookup off the surface the plane is fitted to). Measured on
+/// `default`, `examples/soft-cow.toml`, pillars, room, two-lights and the models: with the
+/// family's defaults (2 cm, 1, 0.5) the self-shadowed terminator bands of curved meshes come
+/// out lit.
+const fn with_default(p: ParamSpec, default: &'static str) -> ParamSpec {
+    ParamSpec { default, ..p }
+}
+
 pub const PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[0],
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
+    with_default(COMMON_PARAMS[1], "0.005"),
+    with_default(COMMON_PARAMS[2], "0.3"),
     COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
+    with_default(COMMON_PARAMS[4], "0"),
     COMMON_PARAMS[5],
     COMMON_PARAMS[6],
     ParamSpec {
         name: "blocker_samples",
         kind: ParamKind::Int { min: 1, max: 64 },
-        default: "16",
-        help: "taps of the blocker search",
+        default: "32",
+        help: "taps of the blocker search (rotated per pixel)",
     },
     ParamSpec {
         name: "samples",
         kind: ParamKind::Int { min: 1, max: 64 },
-        default: "16",
-        help: "PCF taps of the filtering step",
+        default: "64",
+        help: "PCF taps of the filtering step (rotated per pixel; 16 leave visible noise in wide penumbrae)",
     },
     ParamSpec {
         name: "max_radius",

@@ -195,7 +195,41 @@ struct Lookup {
     texel_ws: f32,
     // the receiver's object (index + 1), as the G-buffer and the object-ID map hold it
     object_id: u32,
+    // the receiver plane's rise in view depth per map texel of offset (x, y), from its normal
+    plane_grad: vec2<f32>,
 };
+
+// Where a world point lands in layer `layer`: map uv and view depth along the light's axis.
+fn map_point(p_ws: vec3<f32>, layer: u32) -> vec3<f32> {
+    let c = shadow_light.view_proj[layer] * vec4<f32>(p_ws, 1.0);
+    let ndc = c.xyz / c.w;
+    let uv = ndc.xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5);
+    let n = shadow_light.params.y;
+    let f = shadow_light.params.z;
+    return vec3<f32>(uv, select(n + ndc.z * (f - n), c.w, is_perspective()));
+}
+
+// The receiver plane through p with normal nrm, as the map sees it: how much its view depth
+// rises per texel of map offset (Isidoro's receiver-plane depth bias, from the normal rather
+// than screen derivatives). Two tangent steps of one texel's size are projected; the 2 × 2
+// system from map offsets to depth is solved for the gradient.
+fn receiver_plane_gradient(p: vec3<f32>, nrm: vec3<f32>, layer: u32, step: f32) -> vec2<f32> {
+    let a = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(nrm.x) > 0.9);
+    let t1 = normalize(cross(nrm, a));
+    let t2 = cross(nrm, t1);
+    let m0 = map_point(p, layer);
+    let m1 = map_point(p + t1 * step, layer) - m0;
+    let m2 = map_point(p + t2 * step, layer) - m0;
+    let texels = shadow_light.texel.x;
+    let u1 = m1.xy * texels;
+    let u2 = m2.xy * texels;
+    let det = u1.x * u2.y - u1.y * u2.x;
+    if abs(det) < 1e-8 {
+        return vec2<f32>(0.0);
+    }
+    // g · u1 = m1.z, g · u2 = m2.z
+    return vec2<f32>(m1.z * u2.y - m2.z * u1.y, m2.z * u1.x - m1.z * u2.x) / det;
+}
 
 // Where a surface point reads the map: moved along its normal by `normal_offset` texels
 // (scaled by sin θ, so surfaces facing the light move least: Holbein's normal offset),
@@ -235,6 +269,7 @@ fn shadow_lookup_layer(s: Surface, layer0: u32) -> Lookup {
     let f = shadow_light.params.z;
     out.d = select(n + ndc.z * (f - n), p_cs.w, is_perspective());
     out.texel_ws = texel_world(out.d, out.layer);
+    out.plane_grad = receiver_plane_gradient(p, s.normal_ws, out.layer, out.texel_ws);
     return out;
 }
 
@@ -273,6 +308,19 @@ fn blocker_search_texels(lk: Lookup) -> f32 {
         search = shadow_light.kernel.z * (lk.d - n) / (n * lk.texel_ws);
     }
     return clamp(search, 1.0, shadow_light.kernel.w);
+}
+
+// The biased reference depth for a tap `o` texels away that follows the receiver's plane
+// (signed: taps where the plane recedes from the light compare deeper), with the constant and
+// slope-scaled biases. The rise is capped at RECEIVER_PLANE_MAX_SLOPE texel widths per texel:
+// near grazing the plane's gradient explodes.
+const RECEIVER_PLANE_MAX_SLOPE: f32 = 4.0;
+
+fn reference_depth_plane(lk: Lookup, o: vec2<f32>) -> f32 {
+    let cap = length(o) * lk.texel_ws * RECEIVER_PLANE_MAX_SLOPE;
+    let rise = clamp(dot(lk.plane_grad, o), -cap, cap);
+    let bias = shadow_light.params.w + shadow_light.texel.y * lk.texel_ws * lk.tan_theta;
+    return depth_of(lk.d + rise - bias);
 }
 
 // One comparison, nearest texel: 1 lit, 0 shadowed.

@@ -25,7 +25,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
         let uv = lk.uv + o * texel_uv;
         let texel = vec2<i32>(clamp(uv * dims, vec2<f32>(0.0), dims - 1.0));
         let z = bitcast<f32>(textureLoad(shadow_depth_bits, texel, lk.layer, 0).r);
-        if z < reference_depth(lk, length(o)) {
+        if z < reference_depth_plane(lk, o) {
             sum += linear_depth(z);
             count += 1.0;
         }
@@ -41,7 +41,7 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     var lit = 0.0;
     for (var i = 0u; i < taps; i++) {
         let o = poisson_tap(i, taps, -angle) * radius;
-        lit += compare_tap(lk.uv + o * texel_uv, lk.layer, reference_depth(lk, length(o)));
+        lit += compare_tap(lk.uv + o * texel_uv, lk.layer, reference_depth_plane(lk, o));
     }
     return lit / f32(max(taps, 1u));
 }
