@@ -73,7 +73,7 @@ fn partial_in(vis: &[f32], zone: impl Fn(usize) -> bool, n: usize) -> f64 {
 
 /// Brabec & Seidel's single sample soft shadows on the default scene (640×360, the area
 /// reference at 256 samples): penumbra MAE within 0.15 (measured 0.073; pcf 0.115, pcss
-/// 0.103), and it models both zones: in the inner penumbra (area reference partial, hard one
+/// 0.065), and it models both zones: in the inner penumbra (area reference partial, hard one
 /// dark) and in the outer one (hard lit) more than a quarter of the pixels get a partial value
 /// (measured 78 % and 67 %; a technique that leaves a zone out, such as a hard shadow map in
 /// both or smoothies in the inner one, gives none there).
@@ -164,14 +164,15 @@ fn filterable_maps_bleed_in_order() {
     });
 }
 
-/// PCSS off the default scene (640×360, area reference at 256 samples): on the held-out
-/// `examples/soft-cow.toml` (the cow and suzanne under a 25 cm light 4 m away) its penumbra
-/// MAE is within 0.09 and below pcf's (16 taps, radius 2): measured 0.084 against 0.124. Its
-/// taps follow the receiver's plane, with lighter biases, and 64 + 32 taps; with the old
-/// defaults (one depth per kernel, 16 + 16 taps, the family's biases) it was 0.143, above
-/// pcf, because curved meshes' self-shadowed terminator bands came out lit. On `default`
-/// it stays below pcf (0.103 against 0.115) but above the 0.09: the ring's shadow
-/// over the sphere's (one averaged blocker depth for two blockers) is what remains there.
+/// PCSS on and off the default scene (640×360, area reference at 256 samples): penumbra MAE
+/// within 0.09 and below pcf's (16 taps, radius 2) on `default` (measured 0.065 against
+/// 0.115), on the held-out `examples/soft-cow.toml` (the cow and suzanne under a 25 cm light
+/// 4 m away: 0.088 against 0.124) and under the 2° sun of `examples/soft-sun.toml` (0.090
+/// against 0.138; 0.1 there: 816 penumbra pixels only). What got it there, each measured on
+/// all of them: blocker taps are counted only inside the cone from the receiver to the light at
+/// their own depth, and spread evenly in depth rather than area (before: 0.103 on default,
+/// blockers a metre away found by a search window sized for the near plane); taps compare
+/// against the receiver's plane at the centre of the texel they read; 32 + 64 taps.
 #[test]
 fn pcss_holds_up_off_the_default_scene() {
     let size = (640, 360);
@@ -182,13 +183,19 @@ fn pcss_holds_up_off_the_default_scene() {
     with_session_at("default", size, 256, |s| {
         let (pcss, pcf) = (pen(s, "pcss", &[]), pen(s, "pcf", &pcf_sets));
         eprintln!("default: pcss {pcss:.4}, pcf {pcf:.4}");
-        assert!(pcss < pcf, "pcss {pcss} vs pcf {pcf}");
+        assert!(pcss <= 0.09 && pcss < pcf, "pcss {pcss} vs pcf {pcf}");
     });
-    if let Some(cow) = models_example(&spec("examples/soft-cow.toml")) {
-        with_session_at(&cow, size, 256, |s| {
+    for (example, limit) in [("soft-cow", 0.09), ("soft-sun", 0.1)] {
+        let Some(scene) = models_example(&spec(&format!("examples/{example}.toml"))) else {
+            continue;
+        };
+        with_session_at(&scene, size, 256, |s| {
             let (pcss, pcf) = (pen(s, "pcss", &[]), pen(s, "pcf", &pcf_sets));
-            eprintln!("soft-cow: pcss {pcss:.4}, pcf {pcf:.4}");
-            assert!(pcss <= 0.09 && pcss < pcf, "pcss {pcss} vs pcf {pcf}");
+            eprintln!("{example}: pcss {pcss:.4}, pcf {pcf:.4}");
+            assert!(
+                pcss <= limit && pcss < pcf,
+                "{example}: pcss {pcss} vs pcf {pcf}"
+            );
         });
     }
 }

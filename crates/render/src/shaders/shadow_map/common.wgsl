@@ -195,31 +195,23 @@ struct Lookup {
     texel_ws: f32,
     // the receiver's object (index + 1), as the G-buffer and the object-ID map hold it
     object_id: u32,
-    // the receiver plane's rise in view depth per map texel of offset (x, y), from its normal
+    // the receiver plane's rise in stored depth per map texel of offset (x, y), from its normal
     plane_grad: vec2<f32>,
 };
 
-// Where a world point lands in layer `layer`: map uv and view depth along the light's axis.
-fn map_point(p_ws: vec3<f32>, layer: u32) -> vec3<f32> {
-    let c = shadow_light.view_proj[layer] * vec4<f32>(p_ws, 1.0);
-    let ndc = c.xyz / c.w;
-    let uv = ndc.xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5);
-    let n = shadow_light.params.y;
-    let f = shadow_light.params.z;
-    return vec3<f32>(uv, select(n + ndc.z * (f - n), c.w, is_perspective()));
-}
-
-// The receiver plane through p with normal nrm, as the map sees it: how much its view depth
+// The receiver plane through p with normal nrm, as the map sees it: how much its stored depth
 // rises per texel of map offset (Isidoro's receiver-plane depth bias, from the normal rather
 // than screen derivatives). Two tangent steps of one texel's size are projected; the 2 × 2
-// system from map offsets to depth is solved for the gradient.
+// system from map offsets to depth is solved for the gradient. The stored depth (ndc z) of a
+// plane is affine in map uv, for perspective maps too (1/d is affine in uv, z affine in 1/d),
+// so the gradient of z, unlike that of view depth, holds across a wide kernel.
 fn receiver_plane_gradient(p: vec3<f32>, nrm: vec3<f32>, layer: u32, step: f32) -> vec2<f32> {
     let a = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(nrm.x) > 0.9);
     let t1 = normalize(cross(nrm, a));
     let t2 = cross(nrm, t1);
-    let m0 = map_point(p, layer);
-    let m1 = map_point(p + t1 * step, layer) - m0;
-    let m2 = map_point(p + t2 * step, layer) - m0;
+    let m0 = map_point_z(p, layer);
+    let m1 = map_point_z(p + t1 * step, layer) - m0;
+    let m2 = map_point_z(p + t2 * step, layer) - m0;
     let texels = shadow_light.texel.x;
     let u1 = m1.xy * texels;
     let u2 = m2.xy * texels;
@@ -229,6 +221,30 @@ fn receiver_plane_gradient(p: vec3<f32>, nrm: vec3<f32>, layer: u32, step: f32) 
     }
     // g · u1 = m1.z, g · u2 = m2.z
     return vec2<f32>(m1.z * u2.y - m2.z * u1.y, m2.z * u1.x - m1.z * u2.x) / det;
+}
+
+// Where a world point lands in layer `layer`: map uv and the depth the map stores there.
+fn map_point_z(p_ws: vec3<f32>, layer: u32) -> vec3<f32> {
+    let c = shadow_light.view_proj[layer] * vec4<f32>(p_ws, 1.0);
+    let ndc = c.xyz / c.w;
+    return vec3<f32>(ndc.xy * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5), ndc.z);
+}
+
+// A tap `o` texels from the lookup, snapped to the centre of the texel it reads, where the
+// stored depth was rasterised: `o` is moved there, so the receiver plane is evaluated at the
+// same place as the depth it is compared with (nearest-texel reads otherwise differ from the
+// plane by up to half a texel's slope, which is what acne is made of).
+struct Tap {
+    texel: vec2<i32>,
+    uv: vec2<f32>,
+    o: vec2<f32>,
+};
+
+fn snap_tap(lk: Lookup, o: vec2<f32>) -> Tap {
+    let dims = shadow_light.texel.x;
+    let t = clamp(floor(lk.uv * dims + o), vec2<f32>(0.0), vec2<f32>(dims - 1.0));
+    let uv = (t + 0.5) / dims;
+    return Tap(vec2<i32>(t), uv, (uv - lk.uv) * dims);
 }
 
 // Where a surface point reads the map: moved along its normal by `normal_offset` texels
@@ -318,7 +334,8 @@ const RECEIVER_PLANE_MAX_SLOPE: f32 = 4.0;
 
 fn reference_depth_plane(lk: Lookup, o: vec2<f32>) -> f32 {
     let cap = length(o) * lk.texel_ws * RECEIVER_PLANE_MAX_SLOPE;
-    let rise = clamp(dot(lk.plane_grad, o), -cap, cap);
+    let z = clamp(depth_of(lk.d) + dot(lk.plane_grad, o), 0.0, 1.0);
+    let rise = clamp(linear_depth(z) - lk.d, -cap, cap);
     let bias = shadow_light.params.w + shadow_light.texel.y * lk.texel_ws * lk.tan_theta;
     return depth_of(lk.d + rise - bias);
 }
