@@ -72,10 +72,10 @@ fn partial_in(vis: &[f32], zone: impl Fn(usize) -> bool, n: usize) -> f64 {
 }
 
 /// Brabec & Seidel's single sample soft shadows on the default scene (640×360, the area
-/// reference at 256 samples): penumbra MAE within 0.15 (measured 0.073; pcf 0.115, pcss
+/// reference at 256 samples): penumbra MAE within 0.15 (measured 0.108; pcf 0.096, pcss
 /// 0.065), and it models both zones: in the inner penumbra (area reference partial, hard one
 /// dark) and in the outer one (hard lit) more than a quarter of the pixels get a partial value
-/// (measured 78 % and 67 %; a technique that leaves a zone out, such as a hard shadow map in
+/// (measured 73 % and 61 %; a technique that leaves a zone out, such as a hard shadow map in
 /// both or smoothies in the inner one, gives none there).
 #[test]
 fn single_sample_models_inner_and_outer_penumbra() {
@@ -139,10 +139,10 @@ fn view_sets(name: &str, slug: &str) -> Vec<String> {
 
 /// The filterable maps on the default scene (640×360, area reference at 256 samples). Their
 /// `light-bleeding` view (blur 4, no reduction) lets more light into the shadows with vsm than
-/// with evsm or msm (false light measured 0.62 %, 0.40 %, 0.42 %: Chebyshev's two-moment
+/// with evsm or msm (false light measured 0.82 %, 0.54 %, 0.56 %: Chebyshev's two-moment
 /// bound is the loosest where a filter region holds two occluders far apart in depth), and
-/// its cure (`bleeding-reduced`) takes vsm's down (0.44 %). At their defaults msm's penumbra
-/// error is at most vsm's (measured 0.116 and 0.136).
+/// its cure (`bleeding-reduced`) takes vsm's down (0.53 %). At their defaults msm's penumbra
+/// error is at most vsm's (measured 0.129 and 0.137).
 #[test]
 fn filterable_maps_bleed_in_order() {
     with_session_at("default", (640, 360), 256, |s| {
@@ -166,13 +166,14 @@ fn filterable_maps_bleed_in_order() {
 
 /// PCSS on and off the default scene (640×360, area reference at 256 samples): penumbra MAE
 /// within 0.09 and below pcf's (16 taps, radius 2) on `default` (measured 0.065 against
-/// 0.115), on the held-out `examples/soft-cow.toml` (the cow and suzanne under a 25 cm light
+/// 0.096), on the held-out `examples/soft-cow.toml` (the cow and suzanne under a 25 cm light
 /// 4 m away: 0.088 against 0.124) and under the 2° sun of `examples/soft-sun.toml` (0.090
 /// against 0.138; 0.1 there: 816 penumbra pixels only). What got it there, each measured on
 /// all of them: blocker taps are counted only inside the cone from the receiver to the light at
-/// their own depth, and spread evenly in depth rather than area (before: 0.103 on default,
-/// blockers a metre away found by a search window sized for the near plane); taps compare
-/// against the receiver's plane at the centre of the texel they read; 32 + 64 taps.
+/// their own depth, and spread evenly in depth rather than area (before: 0.103 on default
+/// under its former 0.3 m emitter, blockers a metre away found by a search window sized for
+/// the near plane); taps compare against the receiver's plane at the centre of the texel
+/// they read; 32 + 64 taps.
 #[test]
 fn pcss_holds_up_off_the_default_scene() {
     let size = (640, 360);
