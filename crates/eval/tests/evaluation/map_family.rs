@@ -296,3 +296,48 @@ fn pcss_beats_pcf_in_the_penumbra() {
     let sm = &score("default", "shadow-map", &[])[0];
     assert!(sm.score.inner_penumbra_mae.is_none() && sm.score.umbra_false_light_pct.is_none());
 }
+
+/// `debug=moments` (vsm, evsm, msm) draws the first light's blurred moments in a 120 px tile
+/// in the bottom-left corner: nothing outside it changes (the visibility neither), it shows
+/// the same map as `debug=shadow-map` (black exactly where nothing was drawn, but for the
+/// outline, where bilinear moments and nearest depths differ: within 1 % of the tile), and
+/// its red marks the spread of depths somewhere (the occluders' outlines against the ground).
+#[test]
+fn moments_debug_view_shows_the_map_in_the_corner_only() {
+    with_session("default", |s| {
+        for t in ["vsm", "evsm", "msm"] {
+            let plain = run(s, t, &[]).0.frame;
+            let moments = run(s, t, &["debug=moments"]).0.frame;
+            let depths = run(s, t, &["debug=shadow-map"]).0.frame.color;
+            assert_eq!(plain.visibility, moments.visibility, "{t}: visibility");
+            let tile =
+                |x: usize, y: usize| (8..8 + 120).contains(&x) && (H - 8 - 120..H - 8).contains(&y);
+            // The depth view's tile has a border: compare inside it.
+            let inner = |x: usize, y: usize| {
+                (11..8 + 117).contains(&x) && (H - 8 - 117..H - 11).contains(&y)
+            };
+            let (mut changed_out, mut mismatched, mut n_inner, mut red) = (0, 0, 0, 0);
+            for y in 0..H {
+                for x in 0..W {
+                    let i = 4 * (y * W + x);
+                    let px = &moments.color[i..i + 3];
+                    if !tile(x, y) {
+                        changed_out += (plain.color[i..i + 3] != *px) as usize;
+                    } else if inner(x, y) {
+                        n_inner += 1;
+                        let black = |p: &[u8]| p.iter().all(|&c| c == 0);
+                        mismatched += (black(px) != black(&depths[i..i + 3])) as usize;
+                        red += (px[0] as i32 - px[1] as i32 > 80) as usize;
+                    }
+                }
+            }
+            eprintln!("{t}: {mismatched} of {n_inner} mismatched, {red} red");
+            assert_eq!(changed_out, 0, "{t}: the moments view stays in its corner");
+            assert!(
+                mismatched * 100 <= n_inner,
+                "{t}: {mismatched} of {n_inner} tile pixels disagree with the depth view"
+            );
+            assert!(red > 0, "{t}: no spread shown");
+        }
+    });
+}

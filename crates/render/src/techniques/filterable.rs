@@ -54,6 +54,14 @@ const fn bleeding(default: &'static str) -> ParamSpec {
     }
 }
 
+/// The family's `debug`, and the moments' own view.
+const MOMENTS_DEBUG: ParamSpec = ParamSpec {
+    name: "debug",
+    kind: ParamKind::Choice(&["none", "shadow-map", "moments"]),
+    default: "none",
+    help: "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)",
+};
+
 pub const VSM_PARAMS: &[ParamSpec] = &[
     MAP_SIZE,
     COMMON_PARAMS[1],
@@ -61,7 +69,7 @@ pub const VSM_PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[3],
     COMMON_PARAMS[4],
     COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
+    MOMENTS_DEBUG,
     BLUR,
     bleeding("0.2"),
 ];
@@ -73,7 +81,7 @@ pub const EVSM_PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[3],
     COMMON_PARAMS[4],
     COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
+    MOMENTS_DEBUG,
     BLUR,
     bleeding("0"),
     ParamSpec {
@@ -94,7 +102,7 @@ pub const MSM_PARAMS: &[ParamSpec] = &[
     COMMON_PARAMS[3],
     COMMON_PARAMS[4],
     COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
+    MOMENTS_DEBUG,
     BLUR,
     bleeding("0"),
 ];
@@ -119,6 +127,13 @@ const BLEEDING_VIEWS: &[TeachingView] = &[
             ViewSet::Value("blur=4"),
             ViewSet::Value("light_bleeding=0.3"),
         ],
+    },
+    TeachingView {
+        slug: "moments",
+        caption: "debug=moments: the light's blurred moments in the corner, grey the mean depth of each filter region (near white), red its spread: the occluders' outlines, where a region holds several depths and the bound can let light through. The default point light's map spends most of its texels on nothing (black): its cone is fitted to the scene box's corners",
+        section: ViewSection::Inside,
+        from_tuned: false,
+        sets: &[ViewSet::Value("debug=moments")],
     },
 ];
 

@@ -25,3 +25,12 @@ fn moment_visibility(m: vec4<f32>, z: f32) -> f32 {
     let neg = chebyshev(m.zw, w.y, (e * 2.0 * c * w.y) * (e * 2.0 * c * w.y));
     return min(pos, neg);
 }
+
+// Mean and standard deviation of the filtered depths (the `debug=moments` view), from the
+// positive warp: its mean unwarped, its deviation divided by the warp's slope 2c p.
+fn moments_mean_spread(m: vec4<f32>) -> vec2<f32> {
+    let c = min(shadow_light.kernel.z, EVSM_MAX_EXPONENT);
+    let p = max(m.x, 1e-6);
+    let z = 0.5 * (log(p) / c + 1.0);
+    return vec2<f32>(z, sqrt(max(m.y - m.x * m.x, 0.0)) / (2.0 * c * p));
+}

@@ -88,3 +88,36 @@ fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     let m = textureSampleLevel(shadow_moments, moments_sampler, lk.uv, lk.layer, 0.0);
     return reduce_bleeding(moment_visibility(m, z));
 }
+
+// `debug=moments`: the first light's filtered moments (its first layer) in a tile at the
+// image's bottom-left corner (the viewport): grey the mean depth of each filter region (near
+// white, as the depth view shows depths), red its spread (the standard deviation, full red at
+// a tenth of the depth range). Where a region spans several depths the bounds let light through:
+// the red is where light bleeding can happen. Each technique's `moments_mean_spread` decodes
+// its own moments. At 16 bits the spread has a floor: vsm's z² - z·z cancels (the bands on
+// slanted receivers), msm's quantisation is undone through large coefficients.
+struct MomentsDebugVarying {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+};
+
+@vertex
+fn vs_moments_debug(@builtin(vertex_index) i: u32) -> MomentsDebugVarying {
+    let t = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    var out: MomentsDebugVarying;
+    out.clip = vec4<f32>(t * 2.0 - 1.0, 0.0, 1.0);
+    out.uv = vec2<f32>(t.x, 1.0 - t.y); // clip y up, map v down
+    return out;
+}
+
+@fragment
+fn fs_moments_debug(in: MomentsDebugVarying) -> @location(0) vec4<f32> {
+    let m = textureSampleLevel(shadow_moments, moments_sampler, in.uv, 0, 0.0);
+    let ms = moments_mean_spread(m);
+    if ms.x >= 0.999 {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0); // nothing drawn there
+    }
+    let g = 1.0 - clamp(ms.x, 0.0, 1.0);
+    let red = clamp(ms.y * 10.0, 0.0, 1.0);
+    return vec4<f32>(mix(vec3<f32>(g * g), vec3<f32>(1.0, 0.15, 0.05), red), 1.0);
+}

@@ -62,3 +62,10 @@ fn moment_visibility(m: vec4<f32>, z: f32) -> f32 {
     let shadow = clamp(sw.z + sw.w * quotient, 0.0, 1.0);
     return 1.0 - shadow;
 }
+
+// Mean and standard deviation of the filtered depths (the `debug=moments` view), from the
+// moments taken back through the quantisation.
+fn moments_mean_spread(m: vec4<f32>) -> vec2<f32> {
+    let b = MSM_Q_INV * (m - vec4<f32>(MSM_Q_OFFSET, 0.0, 0.0, 0.0));
+    return vec2<f32>(b.x, sqrt(max(b.y - b.x * b.x, 0.0)));
+}

@@ -11,3 +11,8 @@ fn moments_of(z: f32) -> vec4<f32> {
 fn moment_visibility(m: vec4<f32>, z: f32) -> f32 {
     return chebyshev(m.xy, z, VSM_MIN_VARIANCE);
 }
+
+// Mean and standard deviation of the filtered depths (the `debug=moments` view).
+fn moments_mean_spread(m: vec4<f32>) -> vec2<f32> {
+    return vec2<f32>(m.x, sqrt(max(m.y - m.x * m.x, 0.0)));
+}

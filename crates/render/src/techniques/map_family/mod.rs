@@ -171,6 +171,8 @@ pub struct MapTechnique {
     access: MapAccess,
     projection: Projection,
     debug: Option<DebugOverlay>,
+    /// `debug=moments` (the filterable maps): their first light's moments in a corner.
+    moments_debug: bool,
     maps: Vec<LightMap>,
     /// Per map: a number that changes whenever it is made again.
     map_generation: Vec<u64>,
@@ -219,6 +221,8 @@ impl MapTechnique {
             access,
             projection,
             debug,
+            moments_debug: params.0.get("debug").map(|v| v.to_string()).as_deref()
+                == Some("moments"),
             maps: Vec::new(),
             map_generation: Vec::new(),
             map_of: Vec::new(),
@@ -525,6 +529,21 @@ impl Technique for MapTechnique {
             && !self.maps.is_empty()
         {
             d.draw(enc, color, (ctx.view.width, ctx.view.height));
+        }
+        if self.moments_debug
+            && let (Some(mp), Some(&map)) = (&self.p.moments, self.map_of.first())
+        {
+            let r = moments::debug_rect((ctx.view.width, ctx.view.height));
+            let offsets = [
+                self.lights.offset(0),
+                self.face_slots.offset(Self::face_slot(0, 0)),
+            ];
+            let mut pass = colour_pass(enc, "moments debug view", color, None);
+            pass.set_viewport(r[0], r[1], r[2], r[3], 0.0, 1.0);
+            pass.set_pipeline(&mp.debug);
+            pass.set_bind_group(2, &self.light_bg, &offsets);
+            pass.set_bind_group(3, &self.maps[map].bind_group, &[]);
+            pass.draw(0..3, 0..1);
         }
     }
 }

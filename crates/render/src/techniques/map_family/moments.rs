@@ -9,6 +9,7 @@
 //! bits after each pass; each technique's moments are shaped for it (msm's quantisation
 //! transform, evsm's exponent capped where 16-bit floats overflow).
 
+use crate::frame::COLOR_FORMAT;
 use crate::gpu::Gpu;
 use crate::pass::{PipelineDesc, bind_group_layout, pipeline_layout, target, texture_entry};
 
@@ -41,6 +42,8 @@ pub struct MomentPipelines {
     pub blur_layout: wgpu::BindGroupLayout,
     pub horizontal: wgpu::RenderPipeline,
     pub vertical: wgpu::RenderPipeline,
+    /// `debug=moments`: the first light's moments drawn into the image (`fs_moments_debug`).
+    pub debug: wgpu::RenderPipeline,
     pub sampler: wgpu::Sampler,
 }
 
@@ -84,7 +87,20 @@ impl MomentPipelines {
             "moments vertical",
             &[None, Some(&blur_layout), Some(light_layout)],
         );
+        let debug = PipelineDesc {
+            label: "moments debug view",
+            layout: &h_layout,
+            module,
+            vertex: "vs_moments_debug",
+            buffers: &[],
+            primitive: Default::default(),
+            depth_stencil: None,
+            fragment: Some("fs_moments_debug"),
+            targets: &[target(COLOR_FORMAT)],
+        }
+        .build(gpu);
         MomentPipelines {
+            debug,
             horizontal: pass("moments horizontal", "fs_moments_h", &h_layout),
             vertical: pass("moments vertical", "fs_moments_v", &v_layout),
             blur_layout,
@@ -96,6 +112,19 @@ impl MomentPipelines {
             }),
         }
     }
+}
+
+/// Where the `debug=moments` tile goes in an image of `size`: a square a third of the image's
+/// height, 8 pixels from its bottom-left corner (x, y, width, height).
+pub fn debug_rect((w, h): (u32, u32)) -> [f32; 4] {
+    let (w, h) = (w as f32, h as f32);
+    let tile = (h / 3.0).min(w - 16.0).max(1.0).floor();
+    [
+        8.0_f32.min(w - 1.0),
+        (h - 8.0 - tile).max(0.0),
+        tile.min(w),
+        tile.min(h),
+    ]
 }
 
 /// A light's moments: the array the visibility pass samples and the spare the horizontal
