@@ -173,7 +173,8 @@ fn filterable_maps_bleed_in_order() {
 /// their own depth, and spread evenly in depth rather than area (before: 0.103 on default
 /// under its former 0.3 m emitter, blockers a metre away found by a search window sized for
 /// the near plane); taps compare against the receiver's plane at the centre of the texel
-/// they read; 32 + 64 taps.
+/// they read; 32 + 64 taps. `denoise=1` (off by default) lowers it further on `default`
+/// (0.059) and `soft-cow` (0.076), not under the sun (0.093: penumbrae a few pixels wide).
 #[test]
 fn pcss_holds_up_off_the_default_scene() {
     let size = (640, 360);
@@ -185,6 +186,9 @@ fn pcss_holds_up_off_the_default_scene() {
         let (pcss, pcf) = (pen(s, "pcss", &[]), pen(s, "pcf", &pcf_sets));
         eprintln!("default: pcss {pcss:.4}, pcf {pcf:.4}");
         assert!(pcss <= 0.09 && pcss < pcf, "pcss {pcss} vs pcf {pcf}");
+        // The optional edge-aware blur takes tap noise out of the penumbra (0.059).
+        let denoised = pen(s, "pcss", &["denoise=1".to_string()]);
+        assert!(denoised < pcss, "denoise=1: {denoised} vs {pcss}");
     });
     for (example, limit) in [("soft-cow", 0.09), ("soft-sun", 0.1)] {
         let Some(scene) = models_example(&spec(&format!("examples/{example}.toml"))) else {

@@ -57,6 +57,12 @@ pub const PARAMS: &[ParamSpec] = &[
         default: "48",
         help: "largest search and filter radius, texels",
     },
+    ParamSpec {
+        name: "denoise",
+        kind: ParamKind::Int { min: 0, max: 4 },
+        default: "0",
+        help: "edge-aware blur of the visibility over (2r+1)² pixels of the same surface, against tap noise (0: off)",
+    },
 ];
 
 pub const INFO: TechniqueInfo = TechniqueInfo {

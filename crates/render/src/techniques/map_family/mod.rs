@@ -18,6 +18,7 @@
 
 pub mod atlas;
 mod debug;
+mod denoise;
 pub mod fit;
 pub mod moments;
 mod params;
@@ -79,6 +80,7 @@ pub const STRUCTS: &[SharedStruct] = &[
     }),
     crate::shared::shared_struct!(DepthFaceGpu as "DepthFace" { index }),
     DEBUG_VIEW_STRUCT,
+    denoise::DENOISE_STRUCT,
 ];
 
 /// The artifacts of the family's biases provoked on purpose, from the tuned biases (the
@@ -124,6 +126,7 @@ pub fn shaders_of(name: &'static str, own: &str) -> Vec<(&'static str, String)> 
     vec![
         (name, source(own)),
         ("shadow_map/debug", DEBUG_WGSL.to_string()),
+        ("shadow_map/denoise", denoise::denoise_source()),
     ]
 }
 
@@ -173,6 +176,8 @@ pub struct MapTechnique {
     debug: Option<DebugOverlay>,
     /// `debug=moments` (the filterable maps): their first light's moments in a corner.
     moments_debug: bool,
+    /// pcss's `denoise` (radius > 0): each light's visibility blurred edge-aware.
+    denoise: Option<denoise::Denoise>,
     maps: Vec<LightMap>,
     /// Per map: a number that changes whenever it is made again.
     map_generation: Vec<u64>,
@@ -223,6 +228,12 @@ impl MapTechnique {
             debug,
             moments_debug: params.0.get("debug").map(|v| v.to_string()).as_deref()
                 == Some("moments"),
+            denoise: match params.0.get("denoise") {
+                Some(crate::params::ParamValue::Int(r)) if *r > 0 => {
+                    Some(denoise::Denoise::new(gpu, layouts, *r))
+                }
+                _ => None,
+            },
             maps: Vec::new(),
             map_generation: Vec::new(),
             map_of: Vec::new(),
@@ -381,7 +392,18 @@ impl MapTechnique {
 
     /// Light `l`'s visibility pass from its map into its layer: written, or added.
     fn record_vis(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, l: usize, add: bool) {
-        let mut pass = colour_pass(enc, "shadow visibility", ctx.layer(l), None);
+        // Denoising, the pass renders into the spare and the blur writes the layer.
+        let spare = self
+            .denoise
+            .as_ref()
+            .filter(|_| !add)
+            .and_then(|d| d.spare());
+        let mut pass = colour_pass(
+            enc,
+            "shadow visibility",
+            spare.unwrap_or_else(|| ctx.layer(l)),
+            None,
+        );
         pass.set_pipeline(if add {
             &self.p.visibility_add
         } else {
@@ -395,6 +417,10 @@ impl MapTechnique {
         pass.set_bind_group(2, &self.light_bg, &offsets);
         pass.set_bind_group(3, &self.maps[self.map_of[l]].bind_group, &[]);
         pass.draw(0..3, 0..1);
+        drop(pass);
+        if let (Some(d), Some(_)) = (&self.denoise, spare) {
+            d.record(ctx, enc, l);
+        }
     }
 }
 
@@ -452,6 +478,10 @@ impl Technique for MapTechnique {
                 near: faces.near,
                 far: faces.far,
             });
+        }
+        if let Some(d) = &mut self.denoise {
+            let diagonal = ctx.scene.bounds_ws.extent().length();
+            d.ensure(gpu, (ctx.view.width, ctx.view.height), diagonal);
         }
         let grew_lights = self.lights.write(gpu, &uniforms);
         let grew_faces = self.face_slots.write(gpu, &slots);
