@@ -20,7 +20,7 @@ use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::pass::{
     PipelineDesc, UniformRing, bind_group_layout, colour_pass, dynamic_uniform_entry,
-    pipeline_layout, target, texture_entry,
+    pipeline_layout, read_back_target, target, texture_entry,
 };
 use crate::profiler::Profiler;
 use crate::shared::SharedStruct;
@@ -196,20 +196,14 @@ struct Counts {
 
 impl Counts {
     fn new(gpu: &Gpu, width: u32, height: u32, lights: usize) -> Counts {
-        let texture = gpu.create_texture(&wgpu::TextureDescriptor {
-            label: Some("multipass counts"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: (lights as u32 + 1).max(2),
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: VISIBILITY_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
+        let layers = (lights as u32 + 1).max(2);
+        let texture = read_back_target(
+            gpu,
+            "multipass counts",
+            (width, height),
+            layers,
+            VISIBILITY_FORMAT,
+        );
         let views = (0..=lights as u32)
             .map(|i| {
                 texture.create_view(&wgpu::TextureViewDescriptor {

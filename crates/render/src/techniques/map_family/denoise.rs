@@ -8,8 +8,8 @@ use bytemuck::{Pod, Zeroable};
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
 use crate::pass::{
-    PipelineDesc, bind_group_layout, colour_pass, pipeline_layout, target, texture_entry,
-    uniform_entry,
+    PipelineDesc, bind_group_layout, colour_pass, pipeline_layout, read_back_target, target,
+    texture_entry, uniform_entry,
 };
 use crate::shared::SharedStruct;
 
@@ -108,20 +108,8 @@ impl Denoise {
         if self.spare.as_ref().is_some_and(|(s, _, _)| *s == size) {
             return;
         }
-        let texture = gpu.create_texture(&wgpu::TextureDescriptor {
-            label: Some("visibility before denoise"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: VISIBILITY_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
+        let texture =
+            read_back_target(gpu, "visibility before denoise", size, 1, VISIBILITY_FORMAT);
         let view = texture.create_view(&Default::default());
         let bg = gpu.bind_group(
             "denoise",

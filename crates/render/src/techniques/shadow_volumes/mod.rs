@@ -31,7 +31,7 @@ use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::pass::{UniformRing, colour_pass, stencil_pass};
+use crate::pass::{UniformRing, colour_pass, read_back_target, stencil_pass};
 use crate::shared::SharedStruct;
 use crate::silhouette::LightSource;
 use crate::silhouette::gpu::{AdjacencyGpu, WORKGROUP, adjacency_source};
@@ -347,20 +347,7 @@ impl ShadowVolumes {
         if !self.debug || self.overdraw.as_ref().is_some_and(|o| o.size == size) {
             return;
         }
-        let tex = gpu.create_texture(&wgpu::TextureDescriptor {
-            label: Some("volume overdraw"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: OVERDRAW_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
+        let tex = read_back_target(gpu, "volume overdraw", size, 1, OVERDRAW_FORMAT);
         let view = tex.create_view(&Default::default());
         let bind_group = gpu.bind_group(
             "volume overdraw",
