@@ -27,6 +27,7 @@ pub mod silhouette;
 pub mod technique;
 pub mod techniques;
 pub mod uniforms;
+pub mod wedges;
 
 pub use error::RenderError;
 pub use frame::{FrameContext, FrameLayouts, View, ViewInfo};

@@ -1,0 +1,339 @@
+//! Soft shadow volumes' geometry and coverage on the CPU (Assarsson & Akenine-Möller 2003;
+//! issue 11 builds the technique on it, and its CPU path is this module): the penumbra wedge of
+//! a silhouette edge under a spherical light, and the part of the light's disc that an edge
+//! takes away, seen from a point.
+//!
+//! Coverage: project the occluder's silhouette from the point onto the light's disc (radius R,
+//! centre at the origin of the disc's plane). For any closed polygon P, the area of P ∩ disc
+//! is πR² · w (w: the polygon's winding number about the disc's centre, the hard shadow from
+//! the centre) plus, per edge ab, the signed difference between (triangle 0ab ∩ disc) and the
+//! disc's sector between the rays through a and b. That difference is zero unless segment ab
+//! crosses the disc, which is what a point inside the edge's wedge sees. In polar angle φ about
+//! the foot of the perpendicular from the centre to the edge's line (distance h), the edge lies at
+//! ρ(φ) = h / cos φ and is inside the disc for |φ| ≤ φc = acos(h / R), so the difference is
+//! ∫ ½(ρ² − R²) dφ = ½[h² tan φ − R² φ] over [φa, φb] clamped to [−φc, φc]. It is signed by
+//! the direction of travel, with no table and no sampling.
+
+use glam::{Vec2, Vec3};
+
+/// The signed change to the covered area of a disc of radius `r` (centred at the origin) that
+/// edge `a → b` makes beyond the sector it spans: ≤ 0 for a counter-clockwise edge, zero
+/// where the segment misses the disc.
+pub fn edge_term(a: Vec2, b: Vec2, r: f32) -> f32 {
+    let d = b - a;
+    let len2 = d.length_squared();
+    if len2 <= f32::EPSILON * f32::EPSILON || r <= 0.0 {
+        return 0.0;
+    }
+    // The foot of the perpendicular from the centre to the line, and its distance h.
+    let foot = a - d * (a.dot(d) / len2);
+    let h = foot.length();
+    if h >= r || h <= 1e-9 * r {
+        // The line misses the disc, or passes through its centre (the triangle 0ab is flat).
+        return 0.0;
+    }
+    let theta0 = foot.y.atan2(foot.x);
+    let angle = |p: Vec2| {
+        let mut phi = p.y.atan2(p.x) - theta0;
+        while phi > std::f32::consts::PI {
+            phi -= std::f32::consts::TAU;
+        }
+        while phi < -std::f32::consts::PI {
+            phi += std::f32::consts::TAU;
+        }
+        phi
+    };
+    let phi_c = (h / r).acos();
+    let f = |phi: f32| {
+        let p = phi.clamp(-phi_c, phi_c);
+        0.5 * (h * h * p.tan() - r * r * p)
+    };
+    f(angle(b)) - f(angle(a))
+}
+
+/// The fraction of a disc of radius `r` that polygon `poly` (closed, any orientation, simple)
+/// covers: the winding number about the centre times the disc, plus every edge's term.
+pub fn disc_covered_fraction(poly: &[Vec2], r: f32) -> f32 {
+    let n = poly.len();
+    if n < 3 || r <= 0.0 {
+        return 0.0;
+    }
+    let (mut winding, mut terms, mut signed_area) = (0.0f32, 0.0f32, 0.0f32);
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        winding += a.perp_dot(b).atan2(a.dot(b));
+        terms += edge_term(a, b, r);
+        signed_area += a.perp_dot(b);
+    }
+    let w = (winding / std::f32::consts::TAU).round();
+    let area = std::f32::consts::PI * r * r * w + terms;
+    // Clockwise polygons give the negated area.
+    (area * signed_area.signum()).clamp(0.0, std::f32::consts::PI * r * r)
+        / (std::f32::consts::PI * r * r)
+}
+
+/// A flat light of radius `radius` at `centre`, facing along `normal` (the reference's disc:
+/// a sphere light's disc facing the scene centre).
+#[derive(Clone, Copy, Debug)]
+pub struct DiscLight {
+    pub centre: Vec3,
+    pub normal: Vec3,
+    pub radius: f32,
+}
+
+impl DiscLight {
+    /// Where the ray from `p` through `x` meets the disc's plane, in the plane's coordinates
+    /// (origin at the centre). None when `x` is not between `p` and the plane's side of the light.
+    pub fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2> {
+        let n = self.normal.normalize_or(Vec3::Y);
+        let to_plane = n.dot(self.centre - p);
+        let along = n.dot(x - p);
+        if along.abs() <= 1e-12 || to_plane / along <= 0.0 {
+            return None;
+        }
+        let y = p + (x - p) * (to_plane / along) - self.centre;
+        let u = n.any_orthonormal_vector();
+        let v = n.cross(u);
+        Some(Vec2::new(y.dot(u), y.dot(v)))
+    }
+
+    /// The fraction of the disc that a planar occluder (polygon `poly` in world space) hides
+    /// from `p`; None where a vertex does not project (it lies behind `p`).
+    pub fn covered_by(&self, p: Vec3, poly: &[Vec3]) -> Option<f32> {
+        let proj: Option<Vec<Vec2>> = poly.iter().map(|x| self.project(p, *x)).collect();
+        Some(disc_covered_fraction(&proj?, self.radius))
+    }
+}
+
+/// A plane n · x + d = 0; the wedge lies where every plane of it is ≤ 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    pub n: Vec3,
+    pub d: f32,
+}
+
+impl Plane {
+    fn through(n: Vec3, p: Vec3) -> Plane {
+        Plane { n, d: -n.dot(p) }
+    }
+
+    pub fn distance(&self, q: Vec3) -> f32 {
+        self.n.dot(q) + self.d
+    }
+}
+
+/// The penumbra wedge of silhouette edge e0 e1 under a sphere (centre c, radius R): the two
+/// planes through the edge tangent to the sphere (the wedge lies behind both, away from the
+/// light), and at each end a plane through the endpoint tangent to the sphere. Every point
+/// from which the edge crosses the light lies inside.
+#[derive(Clone, Copy, Debug)]
+pub struct Wedge {
+    pub planes: [Plane; 4],
+}
+
+impl Wedge {
+    /// None when the edge is degenerate or its line passes through the light.
+    pub fn new(e0: Vec3, e1: Vec3, centre: Vec3, radius: f32) -> Option<Wedge> {
+        let u = (e1 - e0).try_normalize()?;
+        let foot = e0 + u * u.dot(centre - e0);
+        let w = centre - foot;
+        let h = w.length();
+        if h <= radius {
+            return None;
+        }
+        let a = w / h;
+        let b = u.cross(a);
+        let (sa, sb) = (radius / h, (1.0 - (radius / h).powi(2)).max(0.0).sqrt());
+        // Both normals put the centre at distance +R: tangent, light on the positive side.
+        let (n_front, n_back) = (a * sa + b * sb, a * sa - b * sb);
+        // At an end e, the light's rays past e fill a cone from the sphere through e; the
+        // plane through e tangent to the sphere, leaning outwards as far as it can (in the
+        // plane of the edge and the centre), has all of that cone behind it.
+        let side = |e: Vec3, along: Vec3| -> Option<Plane> {
+            let to_c = centre - e;
+            let dist = to_c.length();
+            if dist <= radius {
+                return None;
+            }
+            let g = to_c / dist;
+            let out = (along - g * along.dot(g)).try_normalize()?;
+            let s = radius / dist;
+            let n = -out * (1.0 - s * s).max(0.0).sqrt() + g * s;
+            Some(Plane::through(n, e))
+        };
+        Some(Wedge {
+            planes: [
+                Plane::through(n_front, e0),
+                Plane::through(n_back, e0),
+                side(e0, u)?,
+                side(e1, -u)?,
+            ],
+        })
+    }
+
+    pub fn contains(&self, q: Vec3) -> bool {
+        self.planes.iter().all(|p| p.distance(q) <= 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The covered fraction of the disc by quadrature: an n × n grid of cell centres.
+    fn grid_fraction(inside: impl Fn(Vec2) -> bool, r: f32, n: usize) -> f32 {
+        let (mut hit, mut all) = (0usize, 0usize);
+        for i in 0..n {
+            for j in 0..n {
+                let q = Vec2::new(
+                    (i as f32 + 0.5) / n as f32 * 2.0 - 1.0,
+                    (j as f32 + 0.5) / n as f32 * 2.0 - 1.0,
+                ) * r;
+                if q.length() <= r {
+                    all += 1;
+                    hit += inside(q) as usize;
+                }
+            }
+        }
+        hit as f32 / all as f32
+    }
+
+    /// Even-odd point-in-polygon.
+    fn in_poly(poly: &[Vec2], q: Vec2) -> bool {
+        let mut inside = false;
+        for i in 0..poly.len() {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            if (a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
+    fn v(x: f32, y: f32) -> Vec2 {
+        Vec2::new(x, y)
+    }
+
+    #[test]
+    fn closed_form_coverage_matches_quadrature() {
+        // Convex and concave, centre inside and outside, edges across the rim, clockwise too.
+        let polys: Vec<Vec<Vec2>> = vec![
+            vec![v(-0.3, -2.0), v(2.0, -2.0), v(2.0, 2.0), v(-0.3, 2.0)], // half-plane-ish
+            vec![v(0.2, 0.1), v(1.5, 0.3), v(0.4, 1.4)],                  // centre outside
+            vec![v(-0.5, -0.4), v(0.6, -0.5), v(0.1, 0.7)],               // inside the disc
+            vec![v(-2.0, -0.2), v(2.0, -0.6), v(0.0, 0.3), v(-0.1, 2.0)], // concave
+            vec![v(-0.3, 2.0), v(2.0, 2.0), v(2.0, -2.0), v(-0.3, -2.0)], // clockwise
+            vec![v(3.0, 3.0), v(4.0, 3.0), v(4.0, 4.0)],                  // misses
+            vec![v(-3.0, -3.0), v(3.0, -3.0), v(3.0, 3.0), v(-3.0, 3.0)], // covers it
+        ];
+        for (k, p) in polys.iter().enumerate() {
+            let exact = disc_covered_fraction(p, 1.0);
+            let grid = grid_fraction(|q| in_poly(p, q), 1.0, 1200);
+            // The grid's own error is about its perimeter cells: ~4/1200 of the disc.
+            assert!(
+                (exact - grid).abs() < 3e-3,
+                "polygon {k}: {exact} vs {grid}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_edge_term_is_zero_unless_the_segment_crosses_the_disc() {
+        assert_eq!(edge_term(v(2.0, -1.0), v(2.0, 1.0), 1.0), 0.0); // the line misses
+        assert_eq!(edge_term(v(0.5, 2.0), v(0.5, 3.0), 1.0), 0.0); // the segment misses
+        // Across the disc at x = 0.5, counter-clockwise: minus the circular segment beyond it.
+        let h: f32 = 0.5;
+        let segment = h.acos() - h * (1.0 - h * h).sqrt();
+        let t = edge_term(v(0.5, -5.0), v(0.5, 5.0), 1.0);
+        assert!((t + segment).abs() < 1e-4, "{t} vs -{segment}");
+        assert!((edge_term(v(0.5, 5.0), v(0.5, -5.0), 1.0) - segment).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_plate_hides_the_part_of_the_light_its_rays_say() {
+        let light = DiscLight {
+            centre: Vec3::new(0.3, 4.0, 0.2),
+            normal: Vec3::new(0.1, -1.0, 0.05),
+            radius: 0.5,
+        };
+        // A square plate 1 m above the ground, off to one side: a point under its edge.
+        let plate = [
+            Vec3::new(-1.0, 1.0, -1.0),
+            Vec3::new(0.15, 1.0, -1.0),
+            Vec3::new(0.15, 1.0, 1.0),
+            Vec3::new(-1.0, 1.0, 1.0),
+        ];
+        for p in [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.13, 0.0, 0.3),
+            Vec3::new(-2.0, 0.0, 0.0),
+        ] {
+            let exact = light.covered_by(p, &plate).expect("projects");
+            // Quadrature over the disc: a ray from p to each grid point, tested on the plate.
+            let n = light.normal.normalize();
+            let (u, w) = (
+                n.any_orthonormal_vector(),
+                n.cross(n.any_orthonormal_vector()),
+            );
+            let grid = grid_fraction(
+                |q| {
+                    let x = light.centre + u * q.x + w * q.y;
+                    let t = (1.0 - p.y) / (x.y - p.y);
+                    let h = p + (x - p) * t;
+                    (-1.0..=0.15).contains(&h.x) && (-1.0..=1.0).contains(&h.z)
+                },
+                light.radius,
+                800,
+            );
+            assert!((exact - grid).abs() < 5e-3, "at {p}: {exact} vs {grid}");
+        }
+    }
+
+    #[test]
+    fn every_point_whose_view_the_edge_cuts_is_inside_its_wedge() {
+        let (centre, radius) = (Vec3::new(0.0, 5.0, 0.0), 0.4);
+        let (e0, e1) = (Vec3::new(-0.5, 1.0, 0.0), Vec3::new(0.5, 1.0, 0.1));
+        let wedge = Wedge::new(e0, e1, centre, radius).expect("a wedge");
+        let sphere_cut = |q: Vec3| {
+            // The plane through q and the edge's line cuts the sphere, and the segment's
+            // projection from q reaches the sphere's outline: tested by sampling the segment.
+            (0..=200).any(|i| {
+                let x = e0 + (e1 - e0) * (i as f32 / 200.0);
+                let dir = (x - q).normalize();
+                let to_c = centre - q;
+                let along = to_c.dot(dir);
+                along > 0.0 && (to_c - dir * along).length() < radius
+            })
+        };
+        let (mut cut, mut inside) = (0, 0);
+        for i in 0..40 {
+            for j in 0..40 {
+                let q = Vec3::new(
+                    -1.5 + 3.0 * i as f32 / 39.0,
+                    0.0,
+                    -1.5 + 3.0 * j as f32 / 39.0,
+                );
+                if sphere_cut(q) {
+                    cut += 1;
+                    let d = wedge.planes.map(|p| p.distance(q));
+                    assert!(
+                        wedge.contains(q),
+                        "{q} sees the edge cross the light: {d:?}"
+                    );
+                }
+                inside += wedge.contains(q) as usize;
+            }
+        }
+        // The penumbra is a strip 2R/4 = 0.2 m wide along the 1 m edge's shadow: ~45 of the
+        // 1600 points. The wedge is tight: it holds few more than the sampled segment finds
+        // (the sphere's outline against the flat cut near the ends).
+        assert!(
+            cut > 30 && inside <= cut + cut / 5,
+            "cut {cut}, inside {inside}"
+        );
+        assert!(
+            !wedge.contains(Vec3::new(0.0, 3.0, 0.0)),
+            "between the edge and the light"
+        );
+    }
+}
