@@ -14,37 +14,44 @@
 //! ∫ ½(ρ² − R²) dφ = ½[h² tan φ − R² φ] over [φa, φb] clamped to [−φc, φc]. It is signed by
 //! the direction of travel, with no table and no sampling.
 
-use glam::{Vec2, Vec3};
+use glam::{DVec2, Vec2, Vec3};
 
 /// The signed change to the covered area of a disc of radius `r` (centred at the origin) that
 /// edge `a → b` makes beyond the sector it spans: ≤ 0 for a counter-clockwise edge, zero
 /// where the segment misses the disc.
 pub fn edge_term(a: Vec2, b: Vec2, r: f32) -> f32 {
+    edge_term_f64(a.as_dvec2(), b.as_dvec2(), r as f64) as f32
+}
+
+// In double precision: an occluder's far corners project metres away from a disc of a few
+// centimetres, and the angles between them must still resolve it.
+fn edge_term_f64(a: DVec2, b: DVec2, r: f64) -> f64 {
     let d = b - a;
     let len2 = d.length_squared();
-    if len2 <= f32::EPSILON * f32::EPSILON || r <= 0.0 {
+    if len2 <= 1e-300 || r <= 0.0 {
         return 0.0;
     }
     // The foot of the perpendicular from the centre to the line, and its distance h.
     let foot = a - d * (a.dot(d) / len2);
     let h = foot.length();
-    if h >= r || h <= 1e-9 * r {
-        // The line misses the disc, or passes through its centre (the triangle 0ab is flat).
+    if h >= r || h <= 1e-12 * r {
+        // The line misses the disc, or passes through its centre (`disc_covered_fraction`
+        // looks from beside it).
         return 0.0;
     }
     let theta0 = foot.y.atan2(foot.x);
-    let angle = |p: Vec2| {
+    let angle = |p: DVec2| {
         let mut phi = p.y.atan2(p.x) - theta0;
-        while phi > std::f32::consts::PI {
-            phi -= std::f32::consts::TAU;
+        while phi > std::f64::consts::PI {
+            phi -= std::f64::consts::TAU;
         }
-        while phi < -std::f32::consts::PI {
-            phi += std::f32::consts::TAU;
+        while phi < -std::f64::consts::PI {
+            phi += std::f64::consts::TAU;
         }
         phi
     };
     let phi_c = (h / r).acos();
-    let f = |phi: f32| {
+    let f = |phi: f64| {
         let p = phi.clamp(-phi_c, phi_c);
         0.5 * (h * h * p.tan() - r * r * p)
     };
@@ -54,22 +61,61 @@ pub fn edge_term(a: Vec2, b: Vec2, r: f32) -> f32 {
 /// The fraction of a disc of radius `r` that polygon `poly` (closed, any orientation, simple)
 /// covers: the winding number about the centre times the disc, plus every edge's term.
 pub fn disc_covered_fraction(poly: &[Vec2], r: f32) -> f32 {
+    let poly: Vec<DVec2> = poly.iter().map(|p| p.as_dvec2()).collect();
+    covered_f64(&poly, r as f64) as f32
+}
+
+fn covered_f64(poly: &[DVec2], r: f64) -> f64 {
     let n = poly.len();
     if n < 3 || r <= 0.0 {
         return 0.0;
     }
-    let (mut winding, mut terms, mut signed_area) = (0.0f32, 0.0f32, 0.0f32);
+    // An edge through the centre leaves the winding number undefined there; the covered area
+    // is continuous in the disc's position, so look from a hair beside it (1e-9 R).
+    let through_centre = (0..n).any(|i| {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        let d = b - a;
+        a.perp_dot(d).abs() <= 1e-10 * r * d.length() && a.dot(d) <= 0.0 && b.dot(d) >= 0.0
+    });
+    if through_centre {
+        let nudge = DVec2::new(0.6, 0.8) * (1e-9 * r);
+        let moved: Vec<DVec2> = poly.iter().map(|p| *p + nudge).collect();
+        return covered_f64(&moved, r);
+    }
+    let (mut winding, mut terms, mut signed_area) = (0.0f64, 0.0f64, 0.0f64);
     for i in 0..n {
         let (a, b) = (poly[i], poly[(i + 1) % n]);
         winding += a.perp_dot(b).atan2(a.dot(b));
-        terms += edge_term(a, b, r);
+        terms += edge_term_f64(a, b, r);
         signed_area += a.perp_dot(b);
     }
-    let w = (winding / std::f32::consts::TAU).round();
-    let area = std::f32::consts::PI * r * r * w + terms;
+    let disc = std::f64::consts::PI * r * r;
+    let w = (winding / std::f64::consts::TAU).round();
     // Clockwise polygons give the negated area.
-    (area * signed_area.signum()).clamp(0.0, std::f32::consts::PI * r * r)
-        / (std::f32::consts::PI * r * r)
+    ((disc * w + terms) * signed_area.signum()).clamp(0.0, disc) / disc
+}
+
+/// What an occluder is projected onto from a point: a disc of `radius()` about the origin of
+/// a plane.
+pub trait Emitter {
+    fn radius(&self) -> f32;
+
+    /// Where the ray from `p` through `x` meets the emitter's plane, in the plane's
+    /// coordinates; None when `x` does not lie towards the light from `p`.
+    fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2>;
+
+    /// The fraction of the emitter that a planar occluder (polygon `poly` in world space) hides
+    /// from `p`; None where a vertex does not project.
+    fn covered_by(&self, p: Vec3, poly: &[Vec3]) -> Option<f32> {
+        let proj: Option<Vec<Vec2>> = poly.iter().map(|x| self.project(p, *x)).collect();
+        Some(disc_covered_fraction(&proj?, self.radius()))
+    }
+}
+
+/// The coordinates of `y` in the plane orthogonal to unit `n`.
+fn in_plane(n: Vec3, y: Vec3) -> Vec2 {
+    let u = n.any_orthonormal_vector();
+    Vec2::new(y.dot(u), y.dot(n.cross(u)))
 }
 
 /// A flat light of radius `radius` at `centre`, facing along `normal` (the reference's disc:
@@ -81,27 +127,43 @@ pub struct DiscLight {
     pub radius: f32,
 }
 
-impl DiscLight {
-    /// Where the ray from `p` through `x` meets the disc's plane, in the plane's coordinates
-    /// (origin at the centre). None when `x` is not between `p` and the plane's side of the light.
-    pub fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2> {
+impl Emitter for DiscLight {
+    fn radius(&self) -> f32 {
+        self.radius
+    }
+
+    fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2> {
         let n = self.normal.normalize_or(Vec3::Y);
         let to_plane = n.dot(self.centre - p);
         let along = n.dot(x - p);
         if along.abs() <= 1e-12 || to_plane / along <= 0.0 {
             return None;
         }
-        let y = p + (x - p) * (to_plane / along) - self.centre;
-        let u = n.any_orthonormal_vector();
-        let v = n.cross(u);
-        Some(Vec2::new(y.dot(u), y.dot(v)))
+        Some(in_plane(n, p + (x - p) * (to_plane / along) - self.centre))
+    }
+}
+
+/// The sun's disc: directions within `angular_radius` of `to_sun`, projected on the plane at
+/// unit distance along it (a disc of radius tan α).
+#[derive(Clone, Copy, Debug)]
+pub struct SunDisc {
+    pub to_sun: Vec3,
+    pub angular_radius: f32,
+}
+
+impl Emitter for SunDisc {
+    fn radius(&self) -> f32 {
+        self.angular_radius.tan()
     }
 
-    /// The fraction of the disc that a planar occluder (polygon `poly` in world space) hides
-    /// from `p`; None where a vertex does not project (it lies behind `p`).
-    pub fn covered_by(&self, p: Vec3, poly: &[Vec3]) -> Option<f32> {
-        let proj: Option<Vec<Vec2>> = poly.iter().map(|x| self.project(p, *x)).collect();
-        Some(disc_covered_fraction(&proj?, self.radius))
+    fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2> {
+        let s = self.to_sun.normalize_or(Vec3::Y);
+        let d = x - p;
+        let along = d.dot(s);
+        if along <= 1e-12 {
+            return None;
+        }
+        Some(in_plane(s, d / along - s))
     }
 }
 
@@ -283,6 +345,41 @@ mod tests {
                     (-1.0..=0.15).contains(&h.x) && (-1.0..=1.0).contains(&h.z)
                 },
                 light.radius,
+                800,
+            );
+            assert!((exact - grid).abs() < 5e-3, "at {p}: {exact} vs {grid}");
+        }
+    }
+
+    #[test]
+    fn a_plate_hides_the_part_of_the_sun_its_rays_say() {
+        let sun = SunDisc {
+            to_sun: Vec3::new(0.3, 1.0, -0.2),
+            angular_radius: 2f32.to_radians(),
+        };
+        // A plate edge along z at x = 0, 1 m up: the sun's 2° disc spans ±3.5 cm at the ground.
+        let plate = [
+            Vec3::new(-2.0, 1.0, -2.0),
+            Vec3::new(0.0, 1.0, -2.0),
+            Vec3::new(0.0, 1.0, 2.0),
+            Vec3::new(-2.0, 1.0, 2.0),
+        ];
+        let s = sun.to_sun.normalize();
+        let (u, w) = (
+            s.any_orthonormal_vector(),
+            s.cross(s.any_orthonormal_vector()),
+        );
+        // -0.3 is right under the edge (the centre of the sun on it: half covered).
+        for x in [-0.32, -0.3, -0.29, -0.28] {
+            let p = Vec3::new(x, 0.0, 0.1);
+            let exact = sun.covered_by(p, &plate).expect("projects");
+            let grid = grid_fraction(
+                |q| {
+                    let d = s + u * q.x + w * q.y; // a direction within the sun's disc
+                    let h = p + d * ((1.0 - p.y) / d.y);
+                    (-2.0..=0.0).contains(&h.x) && (-2.0..=2.0).contains(&h.z)
+                },
+                sun.radius(),
                 800,
             );
             assert!((exact - grid).abs() < 5e-3, "at {p}: {exact} vs {grid}");
