@@ -100,6 +100,11 @@ fn covered_f64(poly: &[DVec2], r: f64) -> f64 {
 pub trait Emitter {
     fn radius(&self) -> f32;
 
+    /// The sign of a loop counter-clockwise as seen from the light, in the plane's
+    /// coordinates: +1 where the plane's normal points towards the light's side (the sun),
+    /// −1 where it faces the receivers (a sphere light's disc).
+    fn loop_sign(&self) -> f32;
+
     /// Where the ray from `p` through `x` meets the emitter's plane, in the plane's
     /// coordinates; None when `x` does not lie towards the light from `p`.
     fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2>;
@@ -132,6 +137,10 @@ impl Emitter for DiscLight {
         self.radius
     }
 
+    fn loop_sign(&self) -> f32 {
+        -1.0
+    }
+
     fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2> {
         let n = self.normal.normalize_or(Vec3::Y);
         let to_plane = n.dot(self.centre - p);
@@ -156,6 +165,10 @@ impl Emitter for SunDisc {
         self.angular_radius.tan()
     }
 
+    fn loop_sign(&self) -> f32 {
+        1.0
+    }
+
     fn project(&self, p: Vec3, x: Vec3) -> Option<Vec2> {
         let s = self.to_sun.normalize_or(Vec3::Y);
         let d = x - p;
@@ -165,6 +178,27 @@ impl Emitter for SunDisc {
         }
         Some(in_plane(s, d / along - s))
     }
+}
+
+/// Soft shadow volumes' visibility of a light at `p`, on the CPU: the hard shadow from the
+/// light's centre (`hard`: how many silhouette loops hide the centre from `p`, as the hard
+/// volumes count) plus, per silhouette edge `a → b` (counter-clockwise as seen from the
+/// light's centre: the lit triangle's winding), the signed part of the light it adds or takes
+/// away. Penumbrae of several loops are summed, not united (the method's own error), and the
+/// silhouette is the centre's (the other).
+pub fn soft_visibility<E: Emitter>(light: &E, p: Vec3, edges: &[(Vec3, Vec3)], hard: u32) -> f32 {
+    let r = light.radius() as f64;
+    if r <= 0.0 {
+        return if hard > 0 { 0.0 } else { 1.0 };
+    }
+    let mut covered = hard as f64;
+    for (a, b) in edges {
+        if let (Some(pa), Some(pb)) = (light.project(p, *a), light.project(p, *b)) {
+            let t = edge_term_f64(pa.as_dvec2(), pb.as_dvec2(), r);
+            covered += light.loop_sign() as f64 * t / (std::f64::consts::PI * r * r);
+        }
+    }
+    (1.0 - covered.clamp(0.0, 1.0)) as f32
 }
 
 /// A plane n · x + d = 0; the wedge lies where every plane of it is ≤ 0.
@@ -383,6 +417,67 @@ mod tests {
                 800,
             );
             assert!((exact - grid).abs() < 5e-3, "at {p}: {exact} vs {grid}");
+        }
+    }
+
+    /// A thin plate (1 cm) as a closed mesh: its silhouette from the light's centre, the hard
+    /// count from the centre and the edge terms give the plate's covered part of the light, as
+    /// the polygon coverage (checked against quadrature above) does, for the sphere light's
+    /// disc and the sun.
+    #[test]
+    fn silhouette_edges_give_a_plates_soft_shadow() {
+        use crate::silhouette::{AdjacencyMesh, LightSource, silhouette_edges};
+        use penumbra_scene::{Mesh, Object};
+        let mut scene = penumbra_scene::load_scene("default").expect("default");
+        scene.objects = vec![Object {
+            name: "plate".into(),
+            mesh: std::sync::Arc::new(Mesh::cuboid(Vec3::new(1.0, 0.01, 1.0), 1)),
+            transform: glam::Mat4::from_translation(Vec3::new(-0.35, 1.0, 0.0)),
+            color: Vec3::ONE,
+        }];
+        let mesh = AdjacencyMesh::build(&scene);
+        let top = [
+            Vec3::new(-0.85, 1.005, -0.5),
+            Vec3::new(0.15, 1.005, -0.5),
+            Vec3::new(0.15, 1.005, 0.5),
+            Vec3::new(-0.85, 1.005, 0.5),
+        ];
+        let hides = |p: Vec3, towards: Vec3| {
+            let t = (1.0 - p.y) / towards.y;
+            let h = p + towards * t;
+            t > 0.0 && (-0.85..=0.15).contains(&h.x) && (-0.5..=0.5).contains(&h.z)
+        };
+        let edges_for = |source: LightSource| -> Vec<(Vec3, Vec3)> {
+            let at = |i: u32| Vec3::from_slice(&mesh.positions[i as usize][..3]);
+            silhouette_edges(&mesh, source)
+                .iter()
+                .map(|e| (at(e.a), at(e.b)))
+                .collect()
+        };
+        let disc = DiscLight {
+            centre: Vec3::new(0.3, 4.0, 0.2),
+            normal: Vec3::new(-0.1, -1.0, -0.05),
+            radius: 0.5,
+        };
+        let disc_edges = edges_for(LightSource::Point(disc.centre));
+        let sun = SunDisc {
+            to_sun: Vec3::new(0.3, 1.0, -0.2),
+            angular_radius: 2f32.to_radians(),
+        };
+        let sun_edges = edges_for(LightSource::Directional(-sun.to_sun));
+        for x in [-0.9, -0.3, 0.0, 0.05, 0.1, 0.2, 0.6] {
+            let p = Vec3::new(x, 0.0, 0.3);
+            let hard = hides(p, disc.centre - p) as u32;
+            let soft = soft_visibility(&disc, p, &disc_edges, hard);
+            let truth = 1.0 - disc.covered_by(p, &top).expect("projects");
+            assert!(
+                (soft - truth).abs() < 0.01,
+                "disc at {p}: {soft} vs {truth}"
+            );
+            let hard = hides(p, sun.to_sun) as u32;
+            let soft = soft_visibility(&sun, p, &sun_edges, hard);
+            let truth = 1.0 - sun.covered_by(p, &top).expect("projects");
+            assert!((soft - truth).abs() < 0.01, "sun at {p}: {soft} vs {truth}");
         }
     }
 
