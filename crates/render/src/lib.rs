@@ -24,6 +24,7 @@ pub mod scene_gpu;
 pub mod shaders;
 pub mod shared;
 pub mod silhouette;
+pub mod smoothies;
 pub mod technique;
 pub mod techniques;
 pub mod uniforms;
