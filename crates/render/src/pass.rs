@@ -136,7 +136,6 @@ impl PipelineDesc<'_> {
     }
 }
 
-/// One colour target without blending.
 /// A target a later pass reads: `layers` layers of `size`, rendered to and sampled (the
 /// visibility before a blur, counts before their resolve, an overdraw heat map).
 pub fn read_back_target(
@@ -162,6 +161,7 @@ pub fn read_back_target(
     })
 }
 
+/// One colour target without blending.
 pub fn target(format: wgpu::TextureFormat) -> Option<wgpu::ColorTargetState> {
     Some(wgpu::ColorTargetState {
         format,

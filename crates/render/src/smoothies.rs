@@ -6,6 +6,8 @@
 //! they give a receiver at depth r behind a smoothie at depth b the visibility
 //! α' = clamp(α / (1 − b/r), 0, 1): the outer penumbra, widening with the receiver's distance.
 
+use std::collections::HashMap;
+
 use glam::Vec3;
 
 use crate::silhouette::LightSource;
@@ -42,12 +44,15 @@ pub fn smoothies(light: LightSource, edges: &[(Vec3, Vec3)], width: f32) -> Vec<
         };
         quad([a, b, b + ob * width, a + oa * width], [0.0, 0.0, 1.0, 1.0]);
     }
-    // Corners: where an edge ends at a vertex another starts from.
+    // Corners: where an edge ends at a vertex another starts from (edges by their start).
+    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    let mut starting: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
+    for (i, &(a, _)) in edges.iter().enumerate() {
+        starting.entry(key(a)).or_default().push(i);
+    }
     for &(a0, b0) in edges {
-        for &(a1, b1) in edges {
-            if b0 != a1 {
-                continue;
-            }
+        for &j in starting.get(&key(b0)).map_or(&[][..], Vec::as_slice) {
+            let (a1, b1) = edges[j];
             let v = b0;
             let (Some(o0), Some(o1)) = (outward(light, v, a0, b0), outward(light, v, a1, b1))
             else {

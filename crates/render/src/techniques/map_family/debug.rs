@@ -28,6 +28,26 @@ pub struct DebugViewGpu {
 pub const DEBUG_VIEW_STRUCT: SharedStruct =
     crate::shared::shared_struct!(DebugViewGpu as "DebugView" { rect, grid, range });
 
+/// Where the debug views' tiles go in an image of `size`: `cols` × `rows` square tiles, each
+/// at most a third of the image's height, 8 pixels from its bottom-left corner (x, y, width,
+/// height). The moments view uses one tile.
+pub fn corner_rect((w, h): (u32, u32), cols: u32, rows: u32) -> [f32; 4] {
+    let (w, h) = (w as f32, h as f32);
+    let tile = (h / 3.0).min((w - 16.0) / cols as f32).max(1.0).floor();
+    [
+        8.0,
+        (h - 8.0 - rows as f32 * tile).max(0.0),
+        cols as f32 * tile,
+        rows as f32 * tile,
+    ]
+}
+
+/// The pass draws into `rect` (from `corner_rect`), cut to the image.
+pub fn set_corner_viewport(pass: &mut wgpu::RenderPass, r: [f32; 4], (w, h): (u32, u32)) {
+    let (w, h) = (w as f32, h as f32);
+    pass.set_viewport(r[0], r[1], r[2].min(w - r[0]), r[3].min(h - r[1]), 0.0, 1.0);
+}
+
 pub struct DebugOverlay {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
@@ -97,15 +117,7 @@ impl DebugOverlay {
             2..=6 => 3,
             _ => 4,
         };
-        let rows = layers.div_ceil(cols);
-        let (w, h) = (size.0 as f32, size.1 as f32);
-        let tile = (h / 3.0).min((w - 16.0) / cols as f32).max(1.0).floor();
-        self.rect = [
-            8.0,
-            (h - 8.0 - rows as f32 * tile).max(0.0),
-            cols as f32 * tile,
-            rows as f32 * tile,
-        ];
+        self.rect = corner_rect(size, cols, layers.div_ceil(cols));
         let u = DebugViewGpu {
             rect: self.rect,
             grid: [
@@ -138,10 +150,8 @@ impl DebugOverlay {
         size: (u32, u32),
     ) {
         let Some((_, bg)) = &self.bound else { return };
-        let (w, h) = (size.0 as f32, size.1 as f32);
-        let r = self.rect;
         let mut pass = colour_pass(enc, "debug view", color, None);
-        pass.set_viewport(r[0], r[1], r[2].min(w - r[0]), r[3].min(h - r[1]), 0.0, 1.0);
+        set_corner_viewport(&mut pass, self.rect, size);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, bg, &[]);
         pass.draw(0..3, 0..1);

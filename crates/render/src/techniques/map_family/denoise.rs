@@ -43,6 +43,8 @@ pub struct Denoise {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
+    /// The deviation the uniform holds (None before the first frame).
+    sigma: Option<f32>,
     /// The spare target: its size, view and the blur's bind group over it.
     spare: Option<((u32, u32), wgpu::TextureView, wgpu::BindGroup)>,
 }
@@ -90,6 +92,7 @@ impl Denoise {
             pipeline,
             layout,
             uniform,
+            sigma: None,
             spare: None,
         }
     }
@@ -97,14 +100,18 @@ impl Denoise {
     /// Makes the spare target for an image of `size` (again only when the size changes) and
     /// sets the blur's deviation for a scene of bounding-box diagonal `diagonal`.
     pub fn ensure(&mut self, gpu: &Gpu, size: (u32, u32), diagonal: f32) {
-        let u = DenoiseGpu {
-            radius: self.radius as i32,
-            sigma: (diagonal * SIGMA_OF_DIAGONAL).max(1e-6),
-            _pad1: 0,
-            _pad2: 0,
-        };
-        gpu.queue
-            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        let sigma = (diagonal * SIGMA_OF_DIAGONAL).max(1e-6);
+        if self.sigma != Some(sigma) {
+            let u = DenoiseGpu {
+                radius: self.radius as i32,
+                sigma,
+                _pad1: 0,
+                _pad2: 0,
+            };
+            gpu.queue
+                .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+            self.sigma = Some(sigma);
+        }
         if self.spare.as_ref().is_some_and(|(s, _, _)| *s == size) {
             return;
         }

@@ -36,7 +36,7 @@ use crate::pass::{UniformRing, colour_attachment, colour_pass, depth_pass};
 use crate::shared::SharedStruct;
 use crate::technique::{TeachingView, Technique, ViewSection, ViewSet};
 use atlas::{LightMap, MapShape};
-use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay};
+use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay, corner_rect, set_corner_viewport};
 use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_cascades};
 use pipelines::Pipelines;
 
@@ -207,8 +207,7 @@ impl MapTechnique {
     ) -> Result<Box<dyn Technique>, RenderError> {
         let map_size = params.int("map_size");
         gpu.check_texture_size("map_size", map_size, map_size)?;
-        let debug = (params.0.get("debug").map(|v| v.to_string()).as_deref() == Some("shadow-map"))
-            .then(|| DebugOverlay::new(gpu));
+        let debug = (debug_view(params) == "shadow-map").then(|| DebugOverlay::new(gpu));
         // The debug view reads depths too.
         let access = if debug.is_some() && access == MapAccess::Compare {
             MapAccess::CompareAndDepths
@@ -226,8 +225,7 @@ impl MapTechnique {
             access,
             projection,
             debug,
-            moments_debug: params.0.get("debug").map(|v| v.to_string()).as_deref()
-                == Some("moments"),
+            moments_debug: debug_view(params) == "moments",
             denoise: match params.0.get("denoise") {
                 Some(crate::params::ParamValue::Int(r)) if *r > 0 => {
                     Some(denoise::Denoise::new(gpu, layouts, *r))
@@ -276,9 +274,9 @@ impl MapTechnique {
         view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
         // The debug tint: of the layers (cascaded's debug=cascades, 1), or the filter's own
         // (single-sample's debug=blockers, 2).
-        let tint = match p.0.get("debug").map(|v| v.to_string()).as_deref() {
-            Some("cascades") => 1.0,
-            Some("blockers") => 2.0,
+        let tint = match debug_view(p) {
+            "cascades" => 1.0,
+            "blockers" => 2.0,
             _ => 0.0,
         };
         ShadowLightGpu {
@@ -424,6 +422,14 @@ impl MapTechnique {
     }
 }
 
+/// The member's `debug` choice ("none" where it has none): its views and tints.
+fn debug_view(p: &Params) -> &str {
+    match p.0.get("debug") {
+        Some(crate::params::ParamValue::Choice(s)) => s,
+        _ => "none",
+    }
+}
+
 fn light_bind_group(
     gpu: &Gpu,
     p: &Pipelines,
@@ -563,13 +569,13 @@ impl Technique for MapTechnique {
         if self.moments_debug
             && let (Some(mp), Some(&map)) = (&self.p.moments, self.map_of.first())
         {
-            let r = moments::debug_rect((ctx.view.width, ctx.view.height));
+            let size = (ctx.view.width, ctx.view.height);
             let offsets = [
                 self.lights.offset(0),
                 self.face_slots.offset(Self::face_slot(0, 0)),
             ];
             let mut pass = colour_pass(enc, "moments debug view", color, None);
-            pass.set_viewport(r[0], r[1], r[2], r[3], 0.0, 1.0);
+            set_corner_viewport(&mut pass, corner_rect(size, 1, 1), size);
             pass.set_pipeline(&mp.debug);
             pass.set_bind_group(2, &self.light_bg, &offsets);
             pass.set_bind_group(3, &self.maps[map].bind_group, &[]);

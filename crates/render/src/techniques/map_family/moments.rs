@@ -114,19 +114,6 @@ impl MomentPipelines {
     }
 }
 
-/// Where the `debug=moments` tile goes in an image of `size`: a square a third of the image's
-/// height, 8 pixels from its bottom-left corner (x, y, width, height).
-pub fn debug_rect((w, h): (u32, u32)) -> [f32; 4] {
-    let (w, h) = (w as f32, h as f32);
-    let tile = (h / 3.0).min(w - 16.0).max(1.0).floor();
-    [
-        8.0_f32.min(w - 1.0),
-        (h - 8.0 - tile).max(0.0),
-        tile.min(w),
-        tile.min(h),
-    ]
-}
-
 /// A light's moments: the array the visibility pass samples and the spare the horizontal
 /// pass writes, a render view per face of each, and the spare's bind group.
 pub struct MomentTargets {
