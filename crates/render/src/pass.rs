@@ -384,3 +384,44 @@ impl<T: Pod> UniformRing<T> {
         })
     }
 }
+
+/// A buffer kept between frames and grown (a new allocation, a power of two) only when the
+/// data outgrows it. [`GrowBuffer::write`] says when it grew: bind groups over it must then be
+/// made again.
+pub struct GrowBuffer {
+    pub buffer: wgpu::Buffer,
+    capacity: u64,
+}
+
+impl GrowBuffer {
+    pub fn write<T: Pod>(
+        slot: &mut Option<GrowBuffer>,
+        gpu: &Gpu,
+        label: &str,
+        usage: wgpu::BufferUsages,
+        data: &[T],
+    ) -> bool {
+        // Never empty (storage bindings may not be), and room for a triangle of vec4s.
+        let bytes = (std::mem::size_of_val(data) as u64).max(48);
+        let grew = slot.as_ref().is_none_or(|b| b.capacity < bytes);
+        if grew {
+            let capacity = bytes.next_power_of_two();
+            *slot = Some(GrowBuffer {
+                buffer: gpu.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: capacity,
+                    usage: usage | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+                capacity,
+            });
+        }
+        if let Some(b) = slot
+            && !data.is_empty()
+        {
+            gpu.queue
+                .write_buffer(&b.buffer, 0, bytemuck::cast_slice(data));
+        }
+        grew
+    }
+}

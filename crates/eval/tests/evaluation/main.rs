@@ -6,5 +6,6 @@ mod common;
 mod map_family;
 mod references;
 mod report;
+mod silhouettes;
 mod soft;
 mod stencil;

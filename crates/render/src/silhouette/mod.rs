@@ -22,6 +22,14 @@ use penumbra_scene::{Aabb, HalfEdgeMesh, Light, Scene};
 
 /// Flag in a triangle's fourth word: the object is open, every triangle casts.
 pub const TWO_SIDED: u32 = 1;
+/// The triangle's object index sits in a triangle's fourth word above this bit.
+pub const OBJECT_SHIFT: u32 = 8;
+
+/// Which of an object's triangles cast, per light (one byte per object, bits below): the hard
+/// volumes' rule ([`AdjacencyMesh::volume_cast`]) or one side only
+/// ([`AdjacencyMesh::one_sided_cast`]).
+pub const CAST_LIT: u8 = 1;
+pub const CAST_UNLIT: u8 = 2;
 
 /// One object of an [`AdjacencyMesh`].
 #[derive(Clone, Debug)]
@@ -57,7 +65,8 @@ impl AdjacencyMesh {
                     .iter()
                     .map(|p| o.transform.transform_point3(*p).extend(1.0).to_array()),
             );
-            let flags = if closed { 0 } else { TWO_SIDED };
+            let object = (m.objects.len() as u32) << OBJECT_SHIFT;
+            let flags = object | if closed { 0 } else { TWO_SIDED };
             m.triangles.extend(
                 he.triangles
                     .iter()
@@ -79,6 +88,61 @@ impl AdjacencyMesh {
 
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
+    }
+
+    /// The object triangle `t` belongs to.
+    pub fn object_of(&self, t: usize) -> usize {
+        (self.triangles[t][3] >> OBJECT_SHIFT) as usize
+    }
+
+    /// Does triangle `t` cast under `cast` (per object), given whether it faces the light?
+    pub fn casts(&self, cast: &[u8], t: usize, lit: bool) -> bool {
+        let side = if lit { CAST_LIT } else { CAST_UNLIT };
+        cast.get(self.object_of(t)).is_some_and(|c| c & side != 0)
+    }
+
+    /// The hard volumes' rule: a closed object casts from the triangles facing away from the
+    /// light, an open (two-sided) one from every triangle.
+    pub fn volume_cast(&self) -> Vec<u8> {
+        self.objects
+            .iter()
+            .map(|o| {
+                if o.closed {
+                    CAST_UNLIT
+                } else {
+                    CAST_LIT | CAST_UNLIT
+                }
+            })
+            .collect()
+    }
+
+    /// One side of every object: a closed object's unlit triangles, and for an open one
+    /// whichever of its lit and unlit triangles has fewer boundary edges among them (a sheet:
+    /// the side it has). Soft shadow volumes sum the coverage of every silhouette loop, so an
+    /// open object casting from both sides (the hard volumes' rule) would count its outline
+    /// twice; one side gives one loop where the object is closed but for holes on the other
+    /// side.
+    pub fn one_sided_cast(&self, light: LightSource) -> Vec<u8> {
+        self.objects
+            .iter()
+            .map(|o| {
+                if o.closed {
+                    return CAST_UNLIT;
+                }
+                // Per side: triangles and boundary edges.
+                let (mut tris, mut open) = ([0usize; 2], [0usize; 2]);
+                for t in o.triangles.clone() {
+                    let side = light.faces(self.corners(t as usize)) as usize;
+                    tris[side] += 1;
+                    open[side] += self.adjacency[t as usize][..3]
+                        .iter()
+                        .filter(|&&n| n == NONE)
+                        .count();
+                }
+                let lit_side = tris[0] == 0 || (tris[1] > 0 && open[1] < open[0]);
+                if lit_side { CAST_LIT } else { CAST_UNLIT }
+            })
+            .collect()
     }
 
     /// The world-space corners of triangle `t`.
@@ -140,16 +204,21 @@ pub struct Casting {
     pub silhouettes: u8,
 }
 
-/// The silhouette search on its own: which triangles cast, and which of their edges have a
+/// The silhouette search on its own, under the hard volumes' rule
+/// ([`AdjacencyMesh::volume_cast`]): which triangles cast, and which of their edges have a
 /// neighbour facing the other way, or none.
 pub fn silhouettes(mesh: &AdjacencyMesh, light: LightSource) -> Vec<Casting> {
+    silhouettes_cast(mesh, light, &mesh.volume_cast())
+}
+
+/// [`silhouettes`] with the casting triangles chosen per object by `cast`.
+pub fn silhouettes_cast(mesh: &AdjacencyMesh, light: LightSource, cast: &[u8]) -> Vec<Casting> {
     let lit: Vec<bool> = (0..mesh.triangle_count())
         .map(|t| light.faces(mesh.corners(t)))
         .collect();
     let mut out = Vec::new();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let two_sided = tri[3] & TWO_SIDED != 0;
-        if lit[t] && !two_sided {
+    for t in 0..mesh.triangles.len() {
+        if !mesh.casts(cast, t, lit[t]) {
             continue;
         }
         let adj = mesh.adjacency[t];

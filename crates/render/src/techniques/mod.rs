@@ -13,3 +13,4 @@ pub mod planar;
 pub mod shadow_map;
 pub mod shadow_volumes;
 pub mod single_sample;
+pub mod soft_shadow_volumes;

@@ -12,7 +12,8 @@ struct ExtrudeParams {
     triangle_count: u32,
     // invocations per row of the dispatch grid (x groups × 64)
     row_threads: u32,
-    _pad: u32,
+    // where this light's per-object `cast` bits start
+    cast_offset: u32,
 };
 
 // Two `draw_indirect` argument blocks, filled by appending.
@@ -32,13 +33,11 @@ struct DrawCounts {
 @group(0) @binding(1) var<storage, read_write> sides: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> caps: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> counts: DrawCounts;
+// Per light and object: which triangles cast (CAST_LIT, CAST_UNLIT).
+@group(0) @binding(4) var<storage, read> cast_bits: array<u32>;
 
 fn is_directional() -> bool {
     return params.light.w < 0.5;
-}
-
-fn faces_light(t: u32) -> bool {
-    return triangle_faces(t, params.light);
 }
 
 fn away(p: vec3<f32>) -> vec3<f32> {
@@ -81,31 +80,13 @@ fn extrude(@builtin(global_invocation_id) gid: vec3<u32>) {
     if t >= params.triangle_count {
         return;
     }
-    let tri = triangles[t];
-    let lit = faces_light(t);
-    if lit && (tri.w & TWO_SIDED) == 0u {
+    let c = casting(t, params.light, cast_bits[params.cast_offset + triangle_object(t)]);
+    if !c.casts {
         return;
     }
-    let adj = adjacency[t];
-    // Oriented to face the light (a back-facing triangle of a two-sided object is flipped).
-    var v = array<u32, 3>(tri.x, tri.y, tri.z);
-    var nb = array<u32, 3>(adj.x, adj.y, adj.z);
-    if !lit {
-        v = array<u32, 3>(tri.x, tri.z, tri.y);
-        nb = array<u32, 3>(adj.z, adj.y, adj.x);
-    }
-    var p = array<vec3<f32>, 3>(positions[v[0]].xyz, positions[v[1]].xyz, positions[v[2]].xyz);
-
-    // Silhouette edges: no neighbour, or a neighbour facing the other way.
-    var emit = array<bool, 3>(false, false, false);
-    var n_edges = 0u;
-    for (var k = 0u; k < 3u; k++) {
-        let m = nb[k];
-        if m == NONE || faces_light(m) != lit {
-            emit[k] = true;
-            n_edges += 1u;
-        }
-    }
+    let p = c.p;
+    let emit = c.emit;
+    let n_edges = c.edges;
     let per_side = select(6u, 3u, is_directional());
     var s = atomicAdd(&counts.side_vertices, n_edges * per_side);
     for (var k = 0u; k < 3u; k++) {
@@ -128,13 +109,13 @@ fn extrude(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 
     let per_cap = select(6u, 3u, is_directional());
-    let c = atomicAdd(&counts.cap_vertices, per_cap);
-    caps[c] = near_vertex(p[0]);
-    caps[c + 1u] = near_vertex(p[1]);
-    caps[c + 2u] = near_vertex(p[2]);
+    let q = atomicAdd(&counts.cap_vertices, per_cap);
+    caps[q] = near_vertex(p[0]);
+    caps[q + 1u] = near_vertex(p[1]);
+    caps[q + 2u] = near_vertex(p[2]);
     if !is_directional() {
-        caps[c + 3u] = far_vertex(p[0]);
-        caps[c + 4u] = far_vertex(p[2]);
-        caps[c + 5u] = far_vertex(p[1]);
+        caps[q + 3u] = far_vertex(p[0]);
+        caps[q + 4u] = far_vertex(p[2]);
+        caps[q + 5u] = far_vertex(p[1]);
     }
 }

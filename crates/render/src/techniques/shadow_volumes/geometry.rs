@@ -36,7 +36,7 @@
 use glam::{Mat4, Vec3, Vec4};
 use penumbra_scene::mesh::ray_triangle;
 
-use crate::silhouette::{AdjacencyMesh, LightSource, TWO_SIDED, silhouettes};
+use crate::silhouette::{AdjacencyMesh, LightSource, silhouettes_cast};
 
 /// How far a near vertex moves away from the light: `max(min, per_dist2 · |p − eye|²)`.
 /// Depth resolution of a perspective depth buffer at distance z is about
@@ -80,8 +80,19 @@ pub struct Extrusion {
 /// The CPU reference extrusion. `shaders/shadow_volumes/extrude.wgsl` does the same per
 /// triangle on the GPU.
 pub fn extrude_cpu(mesh: &AdjacencyMesh, light: LightSource, nudge: &Nudge) -> Extrusion {
+    extrude_cpu_cast(mesh, light, nudge, &mesh.volume_cast())
+}
+
+/// [`extrude_cpu`] with the casting triangles chosen per object by `cast`
+/// (`crate::silhouette::CAST_LIT`, `CAST_UNLIT`).
+pub fn extrude_cpu_cast(
+    mesh: &AdjacencyMesh,
+    light: LightSource,
+    nudge: &Nudge,
+    cast: &[u8],
+) -> Extrusion {
     let mut out = Extrusion::default();
-    for c in silhouettes(mesh, light) {
+    for c in silhouettes_cast(mesh, light, cast) {
         let tri = mesh.triangles[c.triangle as usize];
         let v = if c.flipped {
             [tri[0], tri[2], tri[1]]
@@ -117,14 +128,19 @@ pub fn extrude_cpu(mesh: &AdjacencyMesh, light: LightSource, nudge: &Nudge) -> E
 /// How many volumes contain `eye`: the casting triangles (see the module notes) crossed on the
 /// way from the eye to the light (z-pass starts its stencil there).
 pub fn camera_count(mesh: &AdjacencyMesh, light: LightSource, eye: Vec3) -> u32 {
+    camera_count_cast(mesh, light, eye, &mesh.volume_cast())
+}
+
+/// [`camera_count`] with the casting triangles chosen per object by `cast`.
+pub fn camera_count_cast(mesh: &AdjacencyMesh, light: LightSource, eye: Vec3, cast: &[u8]) -> u32 {
     let (dir, tmax) = match light {
         LightSource::Point(l) => (l - eye, 1.0),
         LightSource::Directional(d) => (-d, f32::INFINITY),
     };
     let mut count = 0;
-    for (t, tri) in mesh.triangles.iter().enumerate() {
+    for t in 0..mesh.triangles.len() {
         let c = mesh.corners(t);
-        if tri[3] & TWO_SIDED == 0 && light.faces(c) {
+        if !mesh.casts(cast, t, light.faces(c)) {
             continue;
         }
         if ray_triangle(eye, dir, c).is_some_and(|s| s < tmax) {

@@ -54,6 +54,7 @@ fn compute(
             storage_entry::<[f32; 4]>(1, cs, false),
             storage_entry::<[f32; 4]>(2, cs, false),
             storage_entry::<[u32; 8]>(3, cs, false),
+            storage_entry::<u32>(4, cs, true),
         ],
     );
     let adjacency_layout = adjacency_layout(gpu);

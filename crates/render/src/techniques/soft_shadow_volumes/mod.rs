@@ -1,0 +1,565 @@
+//! `soft-shadow-volumes`: penumbra wedges (TECHNIQUES.md §5; Assarsson & Akenine-Möller 2003,
+//! and the analytic coverage of their Graphics Hardware 2003 paper).
+//!
+//! Per light:
+//! 1. the hard shadow volume from the light's centre (`shadow-volumes`' code,
+//!    [`HardVolumes`]) counts into the camera's stencil how many silhouette loops hide the
+//!    centre, H;
+//! 2. one **wedge** per silhouette edge of the same volumes (front and back planes through the
+//!    edge tangent to the emitter, a plane at each end; `crate::wedges`), built on the GPU from
+//!    the adjacency (a compute pass, `extrusion=gpu`) or on the CPU (`extrusion=cpu`, the
+//!    reference, [`crate::wedges::build_wedges`]);
+//! 3. each wedge's hull is rasterised (front faces against the scene's depth; a wedge holding
+//!    the camera as a full-screen triangle) and, for the G-buffer point p of every covered pixel,
+//!    the edge is projected from p onto the emitter (a disc seen from p: the sphere's, or the
+//!    sun's) and its signed part of the disc, in closed form, is added to a per-pixel sum in
+//!    **fixed-point integer atomics** (2⁻²⁰ of the emitter). Why not float blending: the only
+//!    float target both backends blend is Rgba16Float (11 bits, and GL renders no R32Float),
+//!    and integer sums are exact and independent of the order fragments arrive in;
+//! 4. a full-screen resolve writes V = 1 − clamp(H + Σ, 0, 1), H the stencil count (the loops
+//!    hiding the centre, told apart up to 4 by stencil tests): every loop's coverage summed.
+//!
+//! Umbra, inner and outer penumbra. The method's own errors: one silhouette, the centre's;
+//! overlapping penumbrae of different loops are summed rather than united (too dark). Open
+//! objects cast from one side only ([`AdjacencyMesh::one_sided_cast`]): the hard volumes' rule
+//! (every triangle of an open object casts) would count such an outline twice. Lights without
+//! extent get the hard shadow.
+
+mod pipelines;
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::error::RenderError;
+use crate::frame::{FrameContext, FrameLayouts};
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::pass::{GrowBuffer, UniformRing, colour_pass, read_back_target, render_pass};
+use crate::shared::SharedStruct;
+use crate::silhouette::gpu::{WORKGROUP, adjacency_source};
+use crate::silhouette::{AdjacencyMesh, LightSource};
+use crate::technique::{
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
+};
+use crate::techniques::shadow_volumes::geometry::{near_clip_may_be_shadowed, near_rectangle};
+use crate::techniques::shadow_volumes::pipelines::OVERDRAW_FORMAT;
+use crate::techniques::shadow_volumes::volumes::{HardVolumes, LightVolume, check_storage_size};
+use crate::wedges::{WEDGE_STRUCT, WedgeGpu, WedgeLight, build_wedges};
+use pipelines::Pipelines;
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "extrusion",
+        kind: ParamKind::Choice(&["gpu", "cpu"]),
+        default: "gpu",
+        help: "where the hard volumes and the wedges are built: compute shaders over triangle adjacency, or the CPU reference",
+    },
+    ParamSpec {
+        name: "debug",
+        kind: ParamKind::Choice(&["none", "wedges"]),
+        default: "none",
+        help: "wedges: the wedges' overdraw over the image as a heat map (blue 1 layer ... red 16 and more)",
+    },
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "soft-shadow-volumes",
+    description: "penumbra wedges on the silhouette edges of the hard volumes, each adding or taking its closed-form part of the emitter in fixed-point atomics: umbra, inner and outer penumbra",
+    reference: Reference::Area,
+    scored: Scored::Surfaces,
+    params: PARAMS,
+    create,
+    shaders,
+    structs: &[WEDGE_PARAMS_STRUCT, WEDGE_STRUCT],
+    views: &[TeachingView {
+        slug: "wedge-overdraw",
+        caption: "soft-shadow-volumes with debug=wedges: how many wedge faces cover each pixel (blue 1, red 16 and more); every covered surface point computes its edge's coverage",
+        section: ViewSection::Inside,
+        from_tuned: false,
+        sets: &[ViewSet::Value("debug=wedges")],
+    }],
+};
+
+const WEDGE: &str = include_str!("../../shaders/soft_shadow_volumes/wedge.wgsl");
+const BUILD: &str = include_str!("../../shaders/soft_shadow_volumes/build.wgsl");
+const COVERAGE: &str = include_str!("../../shaders/soft_shadow_volumes/coverage.wgsl");
+
+fn build_source() -> String {
+    crate::shaders::compose(&[&adjacency_source(1), WEDGE, BUILD])
+}
+
+fn coverage_source() -> String {
+    crate::shaders::compose(&[
+        crate::shaders::VIEW,
+        crate::shaders::GBUFFER_READ,
+        WEDGE,
+        COVERAGE,
+    ])
+}
+
+fn shaders() -> Vec<(&'static str, String)> {
+    vec![
+        ("wedge build", build_source()),
+        ("wedge coverage", coverage_source()),
+    ]
+}
+
+/// Matches `WedgeParams` in `wedge.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct WedgeParamsGpu {
+    pub light: [f32; 4],
+    pub eye: [f32; 4],
+    pub triangle_count: u32,
+    pub row_threads: u32,
+    pub cast_offset: u32,
+    pub _pad: u32,
+}
+
+pub const WEDGE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(WedgeParamsGpu as "WedgeParams" {
+    light, eye, triangle_count, row_threads, cast_offset, _pad
+});
+
+/// Stencil counts the resolve tells apart (0 ... 3); 4 and more resolve as 4.
+const RESOLVED_COUNTS: u32 = 4;
+
+const WEDGE_BYTES: u64 = size_of::<WedgeGpu>() as u64;
+
+/// One set of wedge buffers: the GPU path's (shared by the lights, rebuilt per light in order)
+/// or one light's on the CPU path.
+#[derive(Default)]
+struct WedgeSet {
+    wedges: Option<GrowBuffer>,
+    counts: Option<GrowBuffer>,
+    inside: Option<GrowBuffer>,
+    /// Wedges built on the CPU (the CPU path).
+    built: u32,
+}
+
+/// The per-frame bind groups, made again only when a buffer under them is new.
+struct Groups {
+    build: Option<wgpu::BindGroup>,
+    coverage: Vec<wgpu::BindGroup>,
+}
+
+struct Overdraw {
+    size: (u32, u32),
+    view: wgpu::TextureView,
+    bind_group: wgpu::BindGroup,
+}
+
+struct LightPlan {
+    zfail: bool,
+    /// Has an extent: wedges to build.
+    soft: bool,
+}
+
+pub struct SoftShadowVolumes {
+    debug: bool,
+    volumes: HardVolumes,
+    p: Pipelines,
+    params: UniformRing<WedgeParamsGpu>,
+    cast: Option<GrowBuffer>,
+    sets: Vec<WedgeSet>,
+    /// The scene generation the GPU path's set was sized for.
+    sized_for: Option<u64>,
+    coverage: Option<GrowBuffer>,
+    groups: Option<Groups>,
+    plans: Vec<LightPlan>,
+    overdraw: Option<Overdraw>,
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    if !gpu.unclipped_depth {
+        return Err(RenderError::Gpu(format!(
+            "soft-shadow-volumes needs the DEPTH_CLIP_CONTROL feature (unclipped depth, for volumes and wedges reaching infinity), which {} does not offer",
+            gpu.summary.name
+        )));
+    }
+    let volumes = HardVolumes::new(gpu, layouts, params.choice("extrusion") == "gpu");
+    let p = Pipelines::new(gpu, layouts, &volumes.p.adjacency_layout);
+    Ok(Box::new(SoftShadowVolumes {
+        debug: params.choice("debug") == "wedges",
+        volumes,
+        p,
+        params: UniformRing::new(gpu, "wedge params", 1),
+        cast: None,
+        sets: Vec::new(),
+        sized_for: None,
+        coverage: None,
+        groups: None,
+        plans: Vec::new(),
+        overdraw: None,
+    }))
+}
+
+impl SoftShadowVolumes {
+    /// The GPU path's buffers, sized for the worst case (every edge of every triangle a
+    /// silhouette) once per scene generation. Returns whether they are new.
+    fn size_gpu_set(
+        &mut self,
+        gpu: &Gpu,
+        generation: u64,
+        triangles: u32,
+    ) -> Result<bool, RenderError> {
+        if self.sized_for == Some(generation) {
+            return Ok(false);
+        }
+        let edges = 3 * triangles.max(1) as u64;
+        check_storage_size(
+            gpu,
+            "soft-shadow-volumes",
+            "wedge",
+            triangles,
+            edges * WEDGE_BYTES,
+        )?;
+        let st = wgpu::BufferUsages::STORAGE;
+        let mut set = WedgeSet::default();
+        let none = vec![0u8; (edges * WEDGE_BYTES) as usize];
+        GrowBuffer::write(&mut set.wedges, gpu, "wedges", st, &none);
+        GrowBuffer::write(
+            &mut set.inside,
+            gpu,
+            "wedges holding the camera",
+            st,
+            &none[..(edges * 4) as usize],
+        );
+        GrowBuffer::write(
+            &mut set.counts,
+            gpu,
+            "wedge draw counts",
+            st | wgpu::BufferUsages::INDIRECT,
+            &[0u32; 8],
+        );
+        self.sets = vec![set];
+        self.sized_for = Some(generation);
+        Ok(true)
+    }
+
+    /// The CPU path: light `l`'s wedges built and uploaded into its own set.
+    fn upload_cpu_wedges(
+        &mut self,
+        ctx: &FrameContext,
+        l: usize,
+        mesh: &AdjacencyMesh,
+        light: Option<WedgeLight>,
+        cast: &[u8],
+    ) -> bool {
+        let (wedges, inside) = match light {
+            Some(wl) => ctx
+                .profiler
+                .time_cpu(format!("light {l}: silhouettes + wedges (cpu)"), || {
+                    build_wedges(mesh, wl, cast, ctx.camera.position_ws)
+                }),
+            None => (Vec::new(), Vec::new()),
+        };
+        self.sets
+            .resize_with(self.sets.len().max(l + 1), Default::default);
+        let set = &mut self.sets[l];
+        let st = wgpu::BufferUsages::STORAGE;
+        let counts = [
+            18 * wedges.len() as u32,
+            1,
+            0,
+            0,
+            3,
+            inside.len() as u32,
+            0,
+            0,
+        ];
+        let mut grew = GrowBuffer::write(&mut set.wedges, ctx.gpu, "cpu wedges", st, &wedges);
+        grew |= GrowBuffer::write(
+            &mut set.inside,
+            ctx.gpu,
+            "cpu wedges holding the camera",
+            st,
+            &inside,
+        );
+        grew |= GrowBuffer::write(
+            &mut set.counts,
+            ctx.gpu,
+            "cpu wedge draw counts",
+            st | wgpu::BufferUsages::INDIRECT,
+            &counts,
+        );
+        set.built = wedges.len() as u32;
+        grew
+    }
+
+    fn make_groups(&self, gpu: &Gpu) -> Option<Groups> {
+        let (cast, coverage) = (self.cast.as_ref()?, self.coverage.as_ref()?);
+        let mut coverage_groups = Vec::new();
+        for set in &self.sets {
+            let (w, i) = (set.wedges.as_ref()?, set.inside.as_ref()?);
+            coverage_groups.push(gpu.bind_group(
+                "wedge coverage",
+                &self.p.coverage_layout,
+                &[
+                    self.params.binding(),
+                    w.buffer.as_entire_binding(),
+                    i.buffer.as_entire_binding(),
+                    coverage.buffer.as_entire_binding(),
+                ],
+            ));
+        }
+        let build = match (self.volumes.gpu_extrusion, self.sets.first()) {
+            (true, Some(set)) => Some(gpu.bind_group(
+                "wedge build",
+                &self.p.build_layout,
+                &[
+                    self.params.binding(),
+                    set.wedges.as_ref()?.buffer.as_entire_binding(),
+                    set.counts.as_ref()?.buffer.as_entire_binding(),
+                    set.inside.as_ref()?.buffer.as_entire_binding(),
+                    cast.buffer.as_entire_binding(),
+                ],
+            )),
+            _ => None,
+        };
+        Some(Groups {
+            build,
+            coverage: coverage_groups,
+        })
+    }
+
+    /// `debug=wedges`: the overdraw target, kept while the image size stays.
+    fn prepare_overdraw(&mut self, gpu: &Gpu, size: (u32, u32)) {
+        if !self.debug || self.overdraw.as_ref().is_some_and(|o| o.size == size) {
+            return;
+        }
+        let tex = read_back_target(gpu, "wedge overdraw", size, 1, OVERDRAW_FORMAT);
+        let view = tex.create_view(&Default::default());
+        let bind_group = gpu.bind_group(
+            "wedge overdraw",
+            &self.volumes.p.heat_layout,
+            &[wgpu::BindingResource::TextureView(&view)],
+        );
+        self.overdraw = Some(Overdraw {
+            size,
+            view,
+            bind_group,
+        });
+    }
+
+    /// The set light `l` draws from.
+    fn set_of(&self, l: usize) -> usize {
+        if self.volumes.gpu_extrusion { 0 } else { l }
+    }
+}
+
+impl Technique for SoftShadowVolumes {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let gpu = ctx.gpu;
+        self.volumes.prepare_scene(ctx)?;
+        let Some(adj) = self.volumes.adjacency() else {
+            return Ok(());
+        };
+        let mesh = adj.mesh.clone();
+        let (triangles, groups, generation) = (adj.triangle_count(), adj.groups, adj.generation);
+        let eye = ctx.camera.position_ws;
+        let near = near_rectangle((ctx.view.proj * ctx.view.view).inverse());
+        let objects = mesh.objects.len().max(1);
+        let mut dirty = self.groups.is_none();
+        if self.volumes.gpu_extrusion {
+            dirty |= self.size_gpu_set(gpu, generation, triangles)?;
+        }
+        self.plans.clear();
+        let (mut lights, mut uniforms) = (Vec::new(), Vec::new());
+        let mut bits = vec![0u32; objects * ctx.lights.len().max(1)];
+        for (l, light) in ctx.lights.iter().enumerate() {
+            let source = LightSource::of(light);
+            let wl = WedgeLight::of(light);
+            let cast = mesh.one_sided_cast(source);
+            for (o, c) in cast.iter().enumerate() {
+                bits[l * objects + o] = *c as u32;
+            }
+            uniforms.push(WedgeParamsGpu {
+                light: source.to_vec4().to_array(),
+                eye: eye.extend(wl.map_or(0.0, |w| w.size())).to_array(),
+                triangle_count: triangles,
+                row_threads: groups.0 * WORKGROUP,
+                cast_offset: (l * objects) as u32,
+                _pad: 0,
+            });
+            if !self.volumes.gpu_extrusion {
+                dirty |= self.upload_cpu_wedges(ctx, l, &mesh, wl, &cast);
+            }
+            self.plans.push(LightPlan {
+                zfail: near_clip_may_be_shadowed(&mesh, source, eye, near),
+                soft: wl.is_some(),
+            });
+            lights.push(LightVolume { source, cast });
+        }
+        self.volumes.prepare(ctx, &lights);
+        dirty |= self.params.write(gpu, &uniforms);
+        let st = wgpu::BufferUsages::STORAGE;
+        dirty |= GrowBuffer::write(&mut self.cast, gpu, "wedge cast bits", st, &bits);
+        let pixels = (ctx.view.width * ctx.view.height) as usize;
+        if self
+            .coverage
+            .as_ref()
+            .is_none_or(|c| c.buffer.size() < (pixels * 4) as u64)
+        {
+            dirty |= GrowBuffer::write(
+                &mut self.coverage,
+                gpu,
+                "wedge coverage sums",
+                st,
+                &vec![0i32; pixels],
+            );
+        }
+        if dirty {
+            self.groups = self.make_groups(gpu);
+        }
+        self.prepare_overdraw(gpu, (ctx.view.width, ctx.view.height));
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        let (Some(adj), Some(g), Some(cov)) =
+            (self.volumes.adjacency(), &self.groups, &self.coverage)
+        else {
+            return;
+        };
+        let prof = ctx.profiler;
+        let hard = &self.volumes.p;
+        for (l, plan) in self.plans.iter().enumerate() {
+            let set = &self.sets[self.set_of(l)];
+            let (Some(counts), Some(coverage_bg)) = (&set.counts, g.coverage.get(self.set_of(l)))
+            else {
+                continue;
+            };
+            self.volumes.record_extrusion(ctx, enc, l);
+            if let Some(build) = &g.build
+                && plan.soft
+            {
+                let s = prof.begin(
+                    enc,
+                    format!("light {l}: silhouettes + wedges (gpu compute)"),
+                );
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("wedge build"),
+                    timestamp_writes: None,
+                });
+                pass.set_bind_group(0, build, &[self.params.offset(l)]);
+                pass.set_bind_group(1, &adj.bind_group, &[]);
+                pass.set_pipeline(&self.p.reset);
+                pass.dispatch_workgroups(1, 1, 1);
+                if adj.triangle_count() > 0 {
+                    pass.set_pipeline(&self.p.build);
+                    pass.dispatch_workgroups(adj.groups.0, adj.groups.1, 1);
+                }
+                drop(pass);
+                prof.end(enc, s);
+            }
+            enc.clear_buffer(&cov.buffer, 0, None);
+            let method = if plan.zfail { "z-fail" } else { "z-pass" };
+            let s = prof.begin(enc, format!("light {l}: hard volume stencil ({method})"));
+            {
+                let mut pass = crate::pass::stencil_pass(
+                    enc,
+                    "soft shadow volumes: hard volume",
+                    ctx.layer(l),
+                    ctx.depth_stencil,
+                    0,
+                );
+                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_pipeline(if plan.zfail { &hard.zfail } else { &hard.zpass });
+                pass.set_stencil_reference(0);
+                self.volumes.draw(&mut pass, l);
+            }
+            prof.end(enc, s);
+            if plan.soft {
+                let s = prof.begin(enc, format!("light {l}: wedge coverage"));
+                {
+                    let mut pass = render_pass(
+                        enc,
+                        "wedge coverage",
+                        &[],
+                        Some(keep_depth_stencil(ctx.depth_stencil)),
+                    );
+                    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                    pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                    pass.set_bind_group(2, coverage_bg, &[self.params.offset(l)]);
+                    pass.set_pipeline(&self.p.hull);
+                    pass.draw_indirect(&counts.buffer, 0);
+                    pass.set_pipeline(&self.p.inside);
+                    pass.draw_indirect(&counts.buffer, 16);
+                }
+                prof.end(enc, s);
+            }
+            let s = prof.begin(enc, format!("light {l}: resolve"));
+            {
+                let colour = [crate::pass::colour_attachment(ctx.layer(l), None)];
+                let mut pass = render_pass(
+                    enc,
+                    "soft shadow volumes resolve",
+                    &colour,
+                    Some(keep_depth_stencil(ctx.depth_stencil)),
+                );
+                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                pass.set_bind_group(2, coverage_bg, &[self.params.offset(l)]);
+                pass.set_pipeline(&self.p.resolve_equal);
+                for k in 0..RESOLVED_COUNTS {
+                    pass.set_stencil_reference(k);
+                    pass.draw(0..3, k..k + 1);
+                }
+                pass.set_pipeline(&self.p.resolve_more);
+                pass.set_stencil_reference(RESOLVED_COUNTS);
+                pass.draw(0..3, RESOLVED_COUNTS..RESOLVED_COUNTS + 1);
+            }
+            prof.end(enc, s);
+            if let Some(o) = &self.overdraw
+                && self.debug
+            {
+                let clear = (l == 0).then_some(wgpu::Color::TRANSPARENT);
+                let mut pass = colour_pass(enc, "wedge overdraw", &o.view, clear);
+                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                pass.set_bind_group(2, coverage_bg, &[self.params.offset(l)]);
+                pass.set_pipeline(&self.p.overdraw);
+                if plan.soft {
+                    pass.draw_indirect(&counts.buffer, 0);
+                }
+            }
+        }
+    }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        let Some(o) = &self.overdraw else {
+            return;
+        };
+        if !self.debug || self.plans.is_empty() {
+            return;
+        }
+        let mut pass = colour_pass(enc, "wedge heat map", color, None);
+        pass.set_pipeline(&self.volumes.p.heat);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_bind_group(1, &o.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
+
+/// The camera's depth-stencil as it is (the scene's depth, the hard volume's stencil).
+fn keep_depth_stencil(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: Some(wgpu::Operations {
+            load: wgpu::LoadOp::Load,
+            store: wgpu::StoreOp::Store,
+        }),
+        stencil_ops: Some(wgpu::Operations {
+            load: wgpu::LoadOp::Load,
+            store: wgpu::StoreOp::Store,
+        }),
+    }
+}
