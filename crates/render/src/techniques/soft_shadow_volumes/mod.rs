@@ -147,6 +147,13 @@ struct Overdraw {
     bind_group: wgpu::BindGroup,
 }
 
+/// What a light's camera passes draw from.
+struct Draw<'a> {
+    l: usize,
+    counts: &'a wgpu::Buffer,
+    group: &'a wgpu::BindGroup,
+}
+
 struct LightPlan {
     zfail: bool,
     /// Has an extent: wedges to build.
@@ -344,6 +351,94 @@ impl SoftShadowVolumes {
         });
     }
 
+    /// The GPU path's wedge build for light `l` (the silhouette search is part of it).
+    fn record_build(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        l: usize,
+        build: &wgpu::BindGroup,
+    ) {
+        let Some(adj) = self.volumes.adjacency() else {
+            return;
+        };
+        let s = ctx.profiler.begin(
+            enc,
+            format!("light {l}: silhouettes + wedges (gpu compute)"),
+        );
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("wedge build"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, build, &[self.params.offset(l)]);
+            pass.set_bind_group(1, &adj.bind_group, &[]);
+            pass.set_pipeline(&self.p.reset);
+            pass.dispatch_workgroups(1, 1, 1);
+            if adj.triangle_count() > 0 {
+                pass.set_pipeline(&self.p.build);
+                pass.dispatch_workgroups(adj.groups.0, adj.groups.1, 1);
+            }
+        }
+        ctx.profiler.end(enc, s);
+    }
+
+    /// The wedges' hulls (and the full-screen triangles of those holding the camera) against
+    /// the scene's depth, summing each edge's coverage.
+    fn record_coverage(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, d: &Draw) {
+        let s = ctx
+            .profiler
+            .begin(enc, format!("light {}: wedge coverage", d.l));
+        {
+            let ds = Some(keep_depth_stencil(ctx.depth_stencil));
+            let mut pass = render_pass(enc, "wedge coverage", &[], ds);
+            self.bind_camera(ctx, &mut pass, d);
+            pass.set_pipeline(&self.p.hull);
+            pass.draw_indirect(d.counts, 0);
+            pass.set_pipeline(&self.p.inside);
+            pass.draw_indirect(d.counts, 16);
+        }
+        ctx.profiler.end(enc, s);
+    }
+
+    /// V = 1 − clamp(H + Σ, 0, 1) into the light's layer, once per stencil count H.
+    fn record_resolve(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, d: &Draw) {
+        let s = ctx.profiler.begin(enc, format!("light {}: resolve", d.l));
+        {
+            let colour = [crate::pass::colour_attachment(ctx.layer(d.l), None)];
+            let ds = Some(keep_depth_stencil(ctx.depth_stencil));
+            let mut pass = render_pass(enc, "soft shadow volumes resolve", &colour, ds);
+            self.bind_camera(ctx, &mut pass, d);
+            pass.set_pipeline(&self.p.resolve_equal);
+            for k in 0..RESOLVED_COUNTS {
+                pass.set_stencil_reference(k);
+                pass.draw(0..3, k..k + 1);
+            }
+            pass.set_pipeline(&self.p.resolve_more);
+            pass.set_stencil_reference(RESOLVED_COUNTS);
+            pass.draw(0..3, RESOLVED_COUNTS..RESOLVED_COUNTS + 1);
+        }
+        ctx.profiler.end(enc, s);
+    }
+
+    /// `debug=wedges`: every hull face counted into the overdraw target.
+    fn record_overdraw(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, d: &Draw) {
+        let Some(o) = self.overdraw.as_ref().filter(|_| self.debug) else {
+            return;
+        };
+        let clear = (d.l == 0).then_some(wgpu::Color::TRANSPARENT);
+        let mut pass = colour_pass(enc, "wedge overdraw", &o.view, clear);
+        self.bind_camera(ctx, &mut pass, d);
+        pass.set_pipeline(&self.p.overdraw);
+        pass.draw_indirect(d.counts, 0);
+    }
+
+    fn bind_camera(&self, ctx: &FrameContext, pass: &mut wgpu::RenderPass, d: &Draw) {
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        pass.set_bind_group(2, d.group, &[self.params.offset(d.l)]);
+    }
+
     /// The set light `l` draws from.
     fn set_of(&self, l: usize) -> usize {
         if self.volumes.gpu_extrusion { 0 } else { l }
@@ -419,9 +514,7 @@ impl Technique for SoftShadowVolumes {
     }
 
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        let (Some(adj), Some(g), Some(cov)) =
-            (self.volumes.adjacency(), &self.groups, &self.coverage)
-        else {
+        let (Some(g), Some(cov)) = (&self.groups, &self.coverage) else {
             return;
         };
         let prof = ctx.profiler;
@@ -436,24 +529,7 @@ impl Technique for SoftShadowVolumes {
             if let Some(build) = &g.build
                 && plan.soft
             {
-                let s = prof.begin(
-                    enc,
-                    format!("light {l}: silhouettes + wedges (gpu compute)"),
-                );
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("wedge build"),
-                    timestamp_writes: None,
-                });
-                pass.set_bind_group(0, build, &[self.params.offset(l)]);
-                pass.set_bind_group(1, &adj.bind_group, &[]);
-                pass.set_pipeline(&self.p.reset);
-                pass.dispatch_workgroups(1, 1, 1);
-                if adj.triangle_count() > 0 {
-                    pass.set_pipeline(&self.p.build);
-                    pass.dispatch_workgroups(adj.groups.0, adj.groups.1, 1);
-                }
-                drop(pass);
-                prof.end(enc, s);
+                self.record_build(ctx, enc, l, build);
             }
             enc.clear_buffer(&cov.buffer, 0, None);
             let method = if plan.zfail { "z-fail" } else { "z-pass" };
@@ -472,59 +548,17 @@ impl Technique for SoftShadowVolumes {
                 self.volumes.draw(&mut pass, l);
             }
             prof.end(enc, s);
+            let draw = Draw {
+                l,
+                counts: &counts.buffer,
+                group: coverage_bg,
+            };
             if plan.soft {
-                let s = prof.begin(enc, format!("light {l}: wedge coverage"));
-                {
-                    let mut pass = render_pass(
-                        enc,
-                        "wedge coverage",
-                        &[],
-                        Some(keep_depth_stencil(ctx.depth_stencil)),
-                    );
-                    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-                    pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-                    pass.set_bind_group(2, coverage_bg, &[self.params.offset(l)]);
-                    pass.set_pipeline(&self.p.hull);
-                    pass.draw_indirect(&counts.buffer, 0);
-                    pass.set_pipeline(&self.p.inside);
-                    pass.draw_indirect(&counts.buffer, 16);
-                }
-                prof.end(enc, s);
+                self.record_coverage(ctx, enc, &draw);
             }
-            let s = prof.begin(enc, format!("light {l}: resolve"));
-            {
-                let colour = [crate::pass::colour_attachment(ctx.layer(l), None)];
-                let mut pass = render_pass(
-                    enc,
-                    "soft shadow volumes resolve",
-                    &colour,
-                    Some(keep_depth_stencil(ctx.depth_stencil)),
-                );
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-                pass.set_bind_group(2, coverage_bg, &[self.params.offset(l)]);
-                pass.set_pipeline(&self.p.resolve_equal);
-                for k in 0..RESOLVED_COUNTS {
-                    pass.set_stencil_reference(k);
-                    pass.draw(0..3, k..k + 1);
-                }
-                pass.set_pipeline(&self.p.resolve_more);
-                pass.set_stencil_reference(RESOLVED_COUNTS);
-                pass.draw(0..3, RESOLVED_COUNTS..RESOLVED_COUNTS + 1);
-            }
-            prof.end(enc, s);
-            if let Some(o) = &self.overdraw
-                && self.debug
-            {
-                let clear = (l == 0).then_some(wgpu::Color::TRANSPARENT);
-                let mut pass = colour_pass(enc, "wedge overdraw", &o.view, clear);
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-                pass.set_bind_group(2, coverage_bg, &[self.params.offset(l)]);
-                pass.set_pipeline(&self.p.overdraw);
-                if plan.soft {
-                    pass.draw_indirect(&counts.buffer, 0);
-                }
+            self.record_resolve(ctx, enc, &draw);
+            if plan.soft {
+                self.record_overdraw(ctx, enc, &draw);
             }
         }
     }

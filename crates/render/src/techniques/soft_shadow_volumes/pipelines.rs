@@ -89,6 +89,33 @@ impl Pipelines {
         );
         let [reset, build] = ["reset", "build"].map(|e| compute_pipeline(gpu, &layout, &module, e));
 
+        let camera = Camera::new(gpu, layouts);
+        Pipelines {
+            build_layout,
+            reset,
+            build,
+            coverage_layout: camera.coverage_layout,
+            hull: camera.hull,
+            inside: camera.inside,
+            resolve_equal: camera.resolve_equal,
+            resolve_more: camera.resolve_more,
+            overdraw: camera.overdraw,
+        }
+    }
+}
+
+/// The camera passes' pipelines.
+struct Camera {
+    coverage_layout: wgpu::BindGroupLayout,
+    hull: wgpu::RenderPipeline,
+    inside: wgpu::RenderPipeline,
+    resolve_equal: wgpu::RenderPipeline,
+    resolve_more: wgpu::RenderPipeline,
+    overdraw: wgpu::RenderPipeline,
+}
+
+impl Camera {
+    fn new(gpu: &Gpu, layouts: &FrameLayouts) -> Camera {
         let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
         let coverage_layout = bind_group_layout(
             gpu,
@@ -169,30 +196,8 @@ impl Pipelines {
             wgpu::CompareFunction::LessEqual,
             "fs_resolve",
         );
-        let overdraw = PipelineDesc {
-            label: "wedge overdraw",
-            layout: &layout,
-            module: &module,
-            vertex: "vs_hull",
-            buffers: &[],
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                unclipped_depth: true,
-                ..Default::default()
-            },
-            depth_stencil: None,
-            fragment: Some("fs_wedge_overdraw"),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: OVERDRAW_FORMAT,
-                blend: Some(ADDITIVE),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }
-        .build(gpu);
-        Pipelines {
-            build_layout,
-            reset,
-            build,
+        let overdraw = overdraw(gpu, &layout, &module);
+        Camera {
             coverage_layout,
             hull,
             inside,
@@ -201,4 +206,32 @@ impl Pipelines {
             overdraw,
         }
     }
+}
+
+/// `debug=wedges`: both sides of every hull face, no depth test, counted additively.
+fn overdraw(
+    gpu: &Gpu,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+) -> wgpu::RenderPipeline {
+    PipelineDesc {
+        label: "wedge overdraw",
+        layout,
+        module,
+        vertex: "vs_hull",
+        buffers: &[],
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            unclipped_depth: true,
+            ..Default::default()
+        },
+        depth_stencil: None,
+        fragment: Some("fs_wedge_overdraw"),
+        targets: &[Some(wgpu::ColorTargetState {
+            format: OVERDRAW_FORMAT,
+            blend: Some(ADDITIVE),
+            write_mask: wgpu::ColorWrites::ALL,
+        })],
+    }
+    .build(gpu)
 }
