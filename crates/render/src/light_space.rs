@@ -107,6 +107,71 @@ pub fn fit_light_frustum(light: &Light, bounds: &Aabb) -> LightFrustum {
     }
 }
 
+/// The objects that can cast a shadow on another: all but a flat one (a ground plane) that
+/// every other object stands on the light's side of, which can hide nothing from the light.
+/// `bounds`: each object's world box.
+pub fn casters(light: &Light, bounds: &[Aabb]) -> Vec<usize> {
+    let diagonal = Aabb::from_points(bounds.iter().flat_map(|b| b.corners()))
+        .extent()
+        .length()
+        .max(1e-6);
+    let towards_light = |p: Vec3| match light.kind {
+        LightKind::Directional => -light.direction_ws,
+        _ => light.position_ws - p,
+    };
+    (0..bounds.len())
+        .filter(|&i| {
+            let b = &bounds[i];
+            let e = b.extent();
+            let Some(axis) = (0..3).find(|&k| e[k] <= 1e-4 * diagonal) else {
+                return true;
+            };
+            let plane = b.center()[axis];
+            let side = towards_light(b.center())[axis].signum();
+            // Casts unless every other object lies wholly on the light's side of its plane.
+            !(0..bounds.len()).filter(|&j| j != i).all(|j| {
+                let o = &bounds[j];
+                let (lo, hi) = (o.min[axis] - plane, o.max[axis] - plane);
+                side != 0.0 && lo * side >= -1e-4 * diagonal && hi * side >= -1e-4 * diagonal
+            })
+        })
+        .collect()
+}
+
+/// [`fit_light_frustum`] aimed at the casters only (`casters`: their union box), reaching as
+/// far as the whole scene (`bounds`): a point outside it is lit, since nothing that can
+/// shadow it lies between it and the light. Fewer, smaller texels are wasted on a ground plane
+/// that casts nothing.
+pub fn fit_to_casters(light: &Light, casters: &Aabb, bounds: &Aabb) -> LightFrustum {
+    if casters.is_empty() {
+        return fit_light_frustum(light, bounds);
+    }
+    let mut f = fit_light_frustum(light, casters);
+    let whole = fit_light_frustum(light, bounds);
+    if f.perspective {
+        let half = (1.0 / f.proj.y_axis.y).atan();
+        f.far = whole.far;
+        f.near = f.near.min(whole.near.max(f.far * 1e-4));
+        f.proj = Mat4::perspective_rh(2.0 * half, 1.0, f.near, f.far);
+    } else {
+        // Same axis and rectangle; the depths of the whole scene, the eye moved back along
+        // the axis until all of it lies in front.
+        let m = 0.01 * bounds.extent().length().max(1e-3);
+        let ls = Aabb::from_points(bounds.corners().map(|p| f.view.transform_point3(p)));
+        let shift = (1e-3 + m + ls.max.z).max(0.0);
+        f.view = Mat4::from_translation(Vec3::new(0.0, 0.0, -shift)) * f.view;
+        let (near, far) = (-ls.max.z + shift - m, -ls.min.z + shift + m);
+        let x = f.proj.x_axis.x;
+        let y = f.proj.y_axis.y;
+        let (cx, cy) = (-f.proj.w_axis.x / x, -f.proj.w_axis.y / y);
+        let (hx, hy) = (1.0 / x, 1.0 / y);
+        f.proj = Mat4::orthographic_rh(cx - hx, cx + hx, cy - hy, cy + hy, near, far);
+        f.near = near;
+        f.far = far;
+    }
+    f
+}
+
 /// The far view depth of each of `count` cascades over [near, far]: the practical split
 /// scheme (Zhang et al. 2006), λ between uniform (0) and logarithmic (1).
 pub fn cascade_splits(near: f32, far: f32, count: u32, lambda: f32) -> Vec<f32> {
@@ -638,5 +703,42 @@ mod tests {
         assert!(inside(&f, Vec3::new(0.0, 0.0, 0.0)));
         assert!(inside(&f, Vec3::new(3.9, 0.0, 3.9)));
         assert!(!inside(&f, Vec3::new(3.9, 3.0, 3.9)));
+    }
+
+    /// The default scene's ground plane holds everything up and casts on nothing: the fit
+    /// leaves it out, aims at the rest (every caster's corner inside the frustum), still
+    /// reaches the ground's far corners in depth, and sees it with texels at least 3 times
+    /// smaller than the whole-scene fit's (its cone is far narrower).
+    #[test]
+    fn the_casters_fit_leaves_out_a_ground_that_casts_nothing() {
+        let scene = penumbra_scene::load_scene("default").expect("default");
+        let boxes: Vec<Aabb> = scene.objects.iter().map(|o| o.bounds_ws()).collect();
+        let light = &scene.lights[0];
+        let c = casters(light, &boxes);
+        let ground = scene
+            .objects
+            .iter()
+            .position(|o| o.name == "ground")
+            .expect("ground");
+        assert!(!c.contains(&ground));
+        assert_eq!(c.len(), boxes.len() - 1);
+        let caster_box = Aabb::from_points(c.iter().flat_map(|&i| boxes[i].corners()));
+        let bounds = Aabb::from_points(boxes.iter().flat_map(|b| b.corners()));
+        let f = fit_to_casters(light, &caster_box, &bounds);
+        let whole = fit_light_frustum(light, &bounds);
+        for p in caster_box.corners() {
+            let q = f.view_proj().project_point3(p);
+            assert!(q.x.abs() <= 1.0 && q.y.abs() <= 1.0 && (0.0..=1.0).contains(&q.z));
+        }
+        for p in bounds.corners() {
+            let d = -f.view.transform_point3(p).z;
+            assert!(d <= f.far, "{p}: {d} beyond {}", f.far);
+        }
+        assert!(f.near > 0.0);
+        assert!(f.proj.y_axis.y > 3.0 * whole.proj.y_axis.y);
+        // Lit from below, the ground would hide everything: it casts.
+        let mut under = light.clone();
+        under.position_ws.y = -4.0;
+        assert!(casters(&under, &boxes).contains(&ground));
     }
 }

@@ -82,3 +82,38 @@ fn gpu_and_cpu_wedges_give_the_same_visibility() {
         });
     }
 }
+
+/// Smoothies (640×360, the area reference at 256 samples) model the outer penumbra only: on
+/// `default` its error there is within 0.10 (measured 0.021), and its inner-penumbra error is
+/// larger than the outer one (measured 0.21), because the method never lightens the hard
+/// shadow: the inner penumbra, lit by part of the light, stays as dark as the umbra. The same
+/// holds off the default scene, on the cow and suzanne under a point light and a 2° sun
+/// (outer 0.040 and 0.047). The paper's linear ramp (`falloff=linear`, from 0 at the hard
+/// edge where the truth is 1/2) is worse in the outer penumbra than the default disc falloff.
+#[test]
+fn smoothies_model_the_outer_penumbra_only() {
+    let mut scenes = vec!["default".to_string()];
+    for example in ["soft-cow", "soft-sun"] {
+        scenes.extend(models_example(&spec(&format!("examples/{example}.toml"))));
+    }
+    for (k, scene) in scenes.iter().enumerate() {
+        with_session_at(scene, (640, 360), 256, |s| {
+            let (_, r) = frame_of(s, "smoothies", &[]);
+            eprintln!("{scene}: smoothies {r:?}");
+            let (inner, outer) = (
+                r.inner_penumbra_mae.expect("inner"),
+                r.outer_penumbra_mae.expect("outer"),
+            );
+            assert!(
+                outer <= 0.10 && inner > outer,
+                "{scene}: inner {inner}, outer {outer}"
+            );
+            if k == 0 {
+                let (_, linear) = frame_of(s, "smoothies", &["falloff=linear"]);
+                let lin = linear.outer_penumbra_mae.expect("outer");
+                eprintln!("{scene}: falloff=linear outer {lin:.4}");
+                assert!(lin > outer, "linear {lin} vs disc {outer}");
+            }
+        });
+    }
+}

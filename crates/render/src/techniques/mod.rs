@@ -13,4 +13,5 @@ pub mod planar;
 pub mod shadow_map;
 pub mod shadow_volumes;
 pub mod single_sample;
+pub mod smoothies;
 pub mod soft_shadow_volumes;

@@ -17,7 +17,7 @@
 //! in two uniform rings bound once with dynamic offsets.
 
 pub mod atlas;
-mod debug;
+pub mod debug;
 mod denoise;
 pub mod fit;
 pub mod moments;
