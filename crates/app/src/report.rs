@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use penumbra_eval::output::write_json;
-use penumbra_eval::report::{SceneReport, scene_dir, scene_report, write_index};
+use penumbra_eval::report::{
+    SceneReport, Teach, scene_dir, scene_report, view_scenes, write_index,
+};
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_scene::Scene;
 
@@ -13,7 +15,9 @@ use crate::common::{AoArgs, check_dims, check_samples, load_scene_verbose, open_
 
 #[derive(clap::Args)]
 pub struct ReportArgs {
-    /// Scenes to report on (repeatable; built-in names or files). Default: default.
+    /// Scenes to report on (repeatable; built-in names or files). Default: default. The
+    /// built-in scenes some teaching views are about (wide-light, overlap: soft shadow
+    /// volumes' known errors) are added after them, scored, with those views only.
     #[arg(long)]
     pub scene: Vec<String>,
     /// Output directory (index.html, results.json and one folder per scene).
@@ -39,16 +43,21 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
     } else {
         a.scene.clone()
     };
-    let scenes: Vec<Scene> = specs
+    let mut scenes: Vec<(Scene, Teach)> = specs
         .iter()
-        .map(|s| load_scene_verbose(s, verbose))
+        .map(|s| Ok((load_scene_verbose(s, verbose)?, Teach::All)))
         .collect::<Result<_>>()?;
+    for name in view_scenes() {
+        if !scenes.iter().any(|(s, _)| s.name == name) {
+            scenes.push((load_scene_verbose(name, verbose)?, Teach::AboutOnly));
+        }
+    }
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create directory", a.out.display()))?;
     let gpu = open_gpu(verbose)?;
     let mut done: Vec<SceneReport> = Vec::new();
     let mut all_json = Vec::new();
-    for scene in &scenes {
+    for (scene, teach) in &scenes {
         eprintln!("report: scene {}", scene.name);
         let mut opts = SessionOptions::new(a.width, a.height, a.samples);
         opts.ao = ao.clone();
@@ -58,7 +67,7 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
         while done.iter().any(|r| r.dir == dir) {
             dir.push('_');
         }
-        let (r, j) = scene_report(&mut session, &a.out, dir.clone())?;
+        let (r, j) = scene_report(&mut session, &a.out, dir.clone(), *teach)?;
         write_json(&a.out.join(&dir).join("results.json"), &j)?;
         all_json.push(j);
         done.push(r);

@@ -108,6 +108,9 @@ pub struct TeachingView {
     /// Start from the biases `penumbra tune` finds (the report tunes the technique first),
     /// not from the defaults.
     pub from_tuned: bool,
+    /// The built-in scene the view is about (the report adds it to the scenes it reports
+    /// and shows the view there only); None: every scene of the report.
+    pub scene: Option<&'static str>,
     pub sets: &'static [ViewSet],
 }
 
@@ -121,6 +124,9 @@ pub struct TechniqueInfo {
     /// What it is scored against (and so whether it is hard, soft or ambient).
     pub reference: Reference,
     pub scored: Scored,
+    /// What the report says beside the technique's penumbra zone scores, where a zone's error
+    /// is the method's by design (smoothies never model the inner penumbra).
+    pub zone_note: Option<&'static str>,
     pub params: &'static [ParamSpec],
     pub create: CreateFn,
     /// Every WGSL module the technique compiles (validated by a unit test).

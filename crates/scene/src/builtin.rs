@@ -15,7 +15,7 @@ pub struct BuiltinScene {
 pub const BUILTIN_SCENES: &[BuiltinScene] = &[
     BuiltinScene {
         name: "default",
-        description: "ground, sphere, box, floating ring, thin low pole, grazing panel; a point light of radius 0.3",
+        description: "ground, sphere, box, floating ring, thin low pole, grazing panel; a point light of radius 0.15",
         toml: include_str!("../scenes/default.toml"),
     },
     BuiltinScene {
@@ -27,6 +27,16 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
         name: "room",
         description: "a closed room, point light and camera inside, occluders all around (cube maps)",
         toml: include_str!("../scenes/room.toml"),
+    },
+    BuiltinScene {
+        name: "wide-light",
+        description: "a tall pillar and a raised ball close under a wide light (soft shadow volumes' one silhouette)",
+        toml: include_str!("../scenes/wide-light.toml"),
+    },
+    BuiltinScene {
+        name: "overlap",
+        description: "two slats whose penumbrae overlap under a wide light (soft shadow volumes sum them)",
+        toml: include_str!("../scenes/overlap.toml"),
     },
 ];
 

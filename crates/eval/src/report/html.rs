@@ -143,7 +143,10 @@ fn scores_table(r: &SceneReport, html: &mut String) {
     for run in &r.runs {
         for (l, s) in run.scores.iter().enumerate() {
             let (pm, pmv) = opt(s.penumbra_mae, 4);
-            let (im, imv) = opt(s.inner_penumbra_mae, 4);
+            let (mut im, imv) = opt(s.inner_penumbra_mae, 4);
+            if run.info.zone_note.is_some() && s.inner_penumbra_mae.is_some() {
+                im.push_str(" †");
+            }
             let (om, omv) = opt(s.outer_penumbra_mae, 4);
             let (ul, ulv) = opt(s.umbra_false_light_pct, 2);
             let (g, gv) = opt(run.gpu_ms, 2);
@@ -164,6 +167,20 @@ fn scores_table(r: &SceneReport, html: &mut String) {
         }
     }
     html.push_str("</tbody></table>");
+    let mut noted: Vec<&str> = Vec::new();
+    for run in &r.runs {
+        if let Some(note) = run.info.zone_note
+            && !noted.contains(&run.info.name)
+        {
+            noted.push(run.info.name);
+            let _ = write!(
+                html,
+                "<p class=\"meta\">† <code>{}</code>: {}</p>",
+                esc(run.info.name),
+                esc(note)
+            );
+        }
+    }
 }
 
 fn tunes(r: &SceneReport, html: &mut String) {

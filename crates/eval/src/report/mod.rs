@@ -193,6 +193,40 @@ fn view_params(
     Ok(info.params_from(&sets)?)
 }
 
+/// Which teaching views a scene's report runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Teach {
+    /// Everything: tuning, the views meant for every scene and those about this one,
+    /// convergence, shimmer.
+    All,
+    /// Only the views about this scene (`TeachingView::scene`): a scene the report added
+    /// for them.
+    AboutOnly,
+}
+
+/// The built-in scenes that teaching views are about (`TeachingView::scene`), each once.
+pub fn view_scenes() -> Vec<&'static str> {
+    let mut out: Vec<&'static str> = Vec::new();
+    for s in REGISTRY
+        .iter()
+        .flat_map(|i| i.views)
+        .filter_map(|v| v.scene)
+    {
+        if !out.contains(&s) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// Does `view` belong on the report of `scene` (its name)?
+fn shows_on(view: &TeachingView, scene: &str, teach: Teach) -> bool {
+    match view.scene {
+        Some(s) => s == scene,
+        None => teach == Teach::All,
+    }
+}
+
 /// The artifact and inside views of one technique: run, dumped (and heat-mapped) into
 /// `dir/artifacts/<slug>` or `dir/views/<slug>`.
 fn run_views(
@@ -200,9 +234,11 @@ fn run_views(
     info: &'static TechniqueInfo,
     tuned: Option<&TuneResult>,
     dir: &Path,
+    teach: Teach,
 ) -> Result<Vec<ViewRun>> {
     let mut out = Vec::new();
-    for view in info.views {
+    let scene = session.scene.name.clone();
+    for view in info.views.iter().filter(|v| shows_on(v, &scene, teach)) {
         let folder = match view.section {
             ViewSection::Artifact => "artifacts",
             ViewSection::Inside => "views",
@@ -234,6 +270,7 @@ pub fn scene_report(
     session: &mut Session,
     out: &Path,
     dir: String,
+    teach: Teach,
 ) -> Result<(SceneReport, Value)> {
     let runs = run_all(session, &REGISTRY.iter().collect::<Vec<_>>(), &[])?;
     let scene_out = out.join(&dir);
@@ -250,15 +287,16 @@ pub fn scene_report(
         .any(|l| l.kind == LightKind::Directional);
     let (mut tunes, mut views, mut shimmers) = (Vec::new(), Vec::new(), Vec::new());
     let mut convergence = Vec::new();
+    let all = teach == Teach::All;
     for info in REGISTRY {
-        let tuned = if lit && info.views.iter().any(|v| v.from_tuned) {
+        let tuned = if all && lit && info.views.iter().any(|v| v.from_tuned) {
             Some(tune(session, info, &[])?)
         } else {
             None
         };
         if lit {
-            views.extend(run_views(session, info, tuned.as_ref(), &scene_out)?);
-            for view in info.views {
+            views.extend(run_views(session, info, tuned.as_ref(), &scene_out, teach)?);
+            for view in info.views.iter().filter(|_| all) {
                 convergence.extend(convergence::run_convergence(session, info, view)?);
             }
         }
@@ -267,7 +305,7 @@ pub fn scene_report(
             .iter()
             .filter(|v| v.section == ViewSection::Shimmer)
         {
-            if sun {
+            if sun && all {
                 let params = view_params(info, view, tuned.as_ref())?;
                 shimmers.push((view, shimmer(session, info, &params, SHIMMER_FRAMES)?));
             }

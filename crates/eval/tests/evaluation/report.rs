@@ -1,6 +1,6 @@
 //! The report's page: every technique and every teaching view the registry declares, offline.
 
-use penumbra_eval::report::{scene_report, write_index};
+use penumbra_eval::report::{Teach, scene_report, write_index};
 use penumbra_render::{REGISTRY, ViewSection};
 
 use crate::common::with_session_at;
@@ -14,7 +14,7 @@ fn report_writes_an_offline_page_with_all_its_images() {
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(&out).expect("dir");
     let (r, j) = with_session_at("default", (320, 180), 4, |s| {
-        scene_report(s, &out, "default".into()).expect("report")
+        scene_report(s, &out, "default".into(), Teach::All).expect("report")
     });
     write_index(&out, &[r]).expect("index");
     let html = std::fs::read_to_string(out.join("index.html")).expect("index.html");
@@ -32,12 +32,13 @@ fn report_writes_an_offline_page_with_all_its_images() {
         .iter()
         .flat_map(|t| t.views)
         .filter(|v| matches!(v.section, ViewSection::Artifact | ViewSection::Inside))
+        .filter(|v| v.scene.is_none())
         .count();
     assert_eq!(images, 3 + 2 * REGISTRY.len() + views, "{images} images");
     let artifacts = REGISTRY
         .iter()
         .flat_map(|t| t.views)
-        .filter(|v| v.section == ViewSection::Artifact)
+        .filter(|v| v.section == ViewSection::Artifact && v.scene.is_none())
         .count();
     assert!(html.contains("peter-panning") && html.contains("Bias tuning"));
     assert!(html.contains("double-blending") && html.contains("volume-overdraw"));
@@ -53,5 +54,22 @@ fn report_writes_an_offline_page_with_all_its_images() {
         j["tune"]["best_wrong_pct"].is_number()
             && j["artifacts"].as_array().map(|a| a.len()) == Some(artifacts)
     );
+    // Smoothies' inner-penumbra score is the method's: the page says so beside the zones.
+    assert!(html.contains("the inner score is the method"));
+    // A scene a view is about gets that view only (its scores, not the others' views).
+    let (_, j) = with_session_at("overlap", (320, 180), 4, |s| {
+        scene_report(s, &out, "overlap".into(), Teach::AboutOnly).expect("report")
+    });
+    let about: Vec<&str> = REGISTRY
+        .iter()
+        .flat_map(|t| t.views)
+        .filter(|v| v.scene == Some("overlap") && v.section == ViewSection::Artifact)
+        .map(|v| v.slug)
+        .collect();
+    let ran: Vec<&str> = j["artifacts"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|v| v["artifact"].as_str()).collect())
+        .unwrap_or_default();
+    assert_eq!(ran, about);
     std::fs::remove_dir_all(&out).ok();
 }

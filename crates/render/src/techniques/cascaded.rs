@@ -83,6 +83,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "cascaded shadow maps: view-depth slices with their own maps, stabilised (hard, directional lights)",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    zone_note: None,
     params: PARAMS,
     create,
     shaders,
@@ -93,6 +94,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "stabilised cascades: sizes held still and snapped to whole texels",
             section: ViewSection::Shimmer,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("stabilize=true")],
         },
         TeachingView {
@@ -100,6 +102,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "unstabilised cascades: refitted to every camera move",
             section: ViewSection::Shimmer,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("stabilize=false")],
         },
     ],

@@ -116,6 +116,7 @@ const BLEEDING_VIEWS: &[TeachingView] = &[
         caption: "blur=4 light_bleeding=0: where a filter region holds two occluders far apart in depth (the torus's shadow over the sphere's), the bound lets light through (false light)",
         section: ViewSection::Artifact,
         from_tuned: false,
+        scene: None,
         sets: &[ViewSet::Value("blur=4"), ViewSet::Value("light_bleeding=0")],
     },
     TeachingView {
@@ -123,6 +124,7 @@ const BLEEDING_VIEWS: &[TeachingView] = &[
         caption: "blur=4 light_bleeding=0.3: the cure, visibilities below 0.3 cut to 0 (less false light, harder and darker penumbrae)",
         section: ViewSection::Artifact,
         from_tuned: false,
+        scene: None,
         sets: &[
             ViewSet::Value("blur=4"),
             ViewSet::Value("light_bleeding=0.3"),
@@ -133,6 +135,7 @@ const BLEEDING_VIEWS: &[TeachingView] = &[
         caption: "debug=moments: the light's blurred moments in the corner, grey the mean depth of each filter region (near white), red its spread: the occluders' outlines, where a region holds several depths and the bound can let light through. The default point light's map spends most of its texels on nothing (black): its cone is fitted to the scene box's corners",
         section: ViewSection::Inside,
         from_tuned: false,
+        scene: None,
         sets: &[ViewSet::Value("debug=moments")],
     },
 ];
@@ -149,6 +152,7 @@ const fn info(
         description,
         reference: Reference::Area,
         scored: Scored::Surfaces,
+        zone_note: None,
         params,
         create,
         shaders,

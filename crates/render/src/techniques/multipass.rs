@@ -58,6 +58,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "multi-pass area light: the average of N hard shadows from points on the emitter (soft, converges to the truth)",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    zone_note: None,
     params: PARAMS,
     create,
     shaders,
@@ -70,6 +71,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             values: &[1, 4, 16, 64, 256],
         },
         from_tuned: false,
+        scene: None,
         sets: &[ViewSet::Value("base=shadow-volumes")],
     }],
 };

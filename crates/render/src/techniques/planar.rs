@@ -56,6 +56,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (defined on plane receivers only: visibility 1 elsewhere, scored on plane pixels)",
     reference: Reference::Hard,
     scored: Scored::PlaneReceivers,
+    zone_note: None,
     params: PARAMS,
     create,
     shaders,
@@ -66,6 +67,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "planar with stencil=off at opacity 0.5: overlapping projected triangles darken again and again",
             section: ViewSection::Inside,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("stencil=off"), ViewSet::Value("opacity=0.5")],
         },
         TeachingView {
@@ -73,6 +75,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "planar with the stencil (equal, then increment) at opacity 0.5: every shadowed pixel darkened exactly once",
             section: ViewSection::Inside,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("opacity=0.5")],
         },
     ],

@@ -62,6 +62,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "single-sample soft shadows: one depth and object-ID map, the distance to the nearest shadow edge sets the penumbra (soft, plausible)",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    zone_note: None,
     params: PARAMS,
     create,
     shaders,
@@ -71,6 +72,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
         caption: "debug=blockers: each pixel tinted by the object whose shadow edge the search found. Where a high occluder's wide penumbra meets a low one's shadow (the torus's ring around the sphere's), the colour switches at once: the nearest edge wins and cuts the wide penumbra short, whichever edge really covers the light",
         section: ViewSection::Inside,
         from_tuned: false,
+        scene: None,
         sets: &[ViewSet::Value("debug=blockers")],
     }],
 };

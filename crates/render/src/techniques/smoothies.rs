@@ -95,6 +95,9 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "a shadow map plus quads on the silhouette edges drawn from the light into a smoothie buffer (alpha over depth ratio): umbra and outer penumbra only",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    zone_note: Some(
+        "smoothies model the umbra and the outer penumbra only: the inner penumbra (lit by part of the light, dark for its centre) stays as dark as the umbra, so the inner score is the method's error by design",
+    ),
     params: PARAMS,
     create,
     shaders,
@@ -105,6 +108,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "smoothies with debug=smoothies: the smoothie buffer's α' from the light (black 0 to white 1 across each smoothie, blue where there is none)",
             section: ViewSection::Inside,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("debug=smoothies")],
         },
         TeachingView {
@@ -112,6 +116,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "smoothies with width=4, faking a light four times as large: the shadow grows outwards, but its umbra is still the point light's hard shadow, where a larger light would shrink it (the inner penumbra is never modelled)",
             section: ViewSection::Artifact,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("width=4")],
         },
         TeachingView {
@@ -119,6 +124,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
             caption: "smoothies with falloff=linear, the paper's ramp: visibility rises from 0 at the hard shadow's edge, where the truth is already 1/2",
             section: ViewSection::Artifact,
             from_tuned: false,
+            scene: None,
             sets: &[ViewSet::Value("falloff=linear")],
         },
     ],

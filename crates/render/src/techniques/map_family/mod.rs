@@ -91,6 +91,7 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
         caption: "every cure zeroed: bias=0 slope_bias=0 normal_offset=0",
         section: ViewSection::Artifact,
         from_tuned: true,
+        scene: None,
         sets: &[
             ViewSet::Value("bias=0"),
             ViewSet::Value("slope_bias=0"),
@@ -102,6 +103,7 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
         caption: "ten times the tuned bias",
         section: ViewSection::Artifact,
         from_tuned: true,
+        scene: None,
         sets: &[ViewSet::TunedTimes("bias", 10.0)],
     },
     TeachingView {
@@ -109,6 +111,7 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
         caption: "cull=front: the depth pass stores back faces",
         section: ViewSection::Artifact,
         from_tuned: true,
+        scene: None,
         sets: &[ViewSet::Value("cull=front")],
     },
 ];

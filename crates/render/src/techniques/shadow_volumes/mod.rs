@@ -75,6 +75,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "exact hard shadows by stencil counting: silhouettes from half-edge adjacency extruded to infinity on the GPU (compute) or CPU; z-pass, z-fail, auto",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    zone_note: None,
     params: PARAMS,
     create,
     shaders,
@@ -84,6 +85,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
         caption: "shadow-volumes with debug=volumes: how many volume faces cover each pixel (blue 1, red 16 and more)",
         section: ViewSection::Inside,
         from_tuned: false,
+        scene: None,
         sets: &[ViewSet::Value("debug=volumes")],
     }],
 };

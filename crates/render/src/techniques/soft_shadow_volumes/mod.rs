@@ -66,17 +66,37 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "penumbra wedges on the silhouette edges of the hard volumes, each adding or taking its closed-form part of the emitter in fixed-point atomics: umbra, inner and outer penumbra",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    zone_note: None,
     params: PARAMS,
     create,
     shaders,
     structs: &[WEDGE_PARAMS_STRUCT, WEDGE_STRUCT],
-    views: &[TeachingView {
-        slug: "wedge-overdraw",
-        caption: "soft-shadow-volumes with debug=wedges: how many wedge faces cover each pixel (blue 1, red 16 and more); every covered surface point computes its edge's coverage",
-        section: ViewSection::Inside,
-        from_tuned: false,
-        sets: &[ViewSet::Value("debug=wedges")],
-    }],
+    views: &[
+        TeachingView {
+            slug: "wedge-overdraw",
+            caption: "soft-shadow-volumes with debug=wedges: how many wedge faces cover each pixel (blue 1, red 16 and more); every covered surface point computes its edge's coverage",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            scene: None,
+            sets: &[ViewSet::Value("debug=wedges")],
+        },
+        TeachingView {
+            slug: "one-silhouette",
+            caption: "one silhouette for the whole light, the centre's: a wide light right over a tall pillar sees only its top from the centre, so the long shadows its sides cast round the pillar's foot from the rest of the light are missing (too light there)",
+            section: ViewSection::Artifact,
+            from_tuned: false,
+            scene: Some("wide-light"),
+            sets: &[],
+        },
+        TeachingView {
+            slug: "summed-penumbrae",
+            caption: "penumbrae summed, not united: two slats half over each other hide the same part of the light from the ground beside their shadows, and the method counts it twice (too dark there)",
+            section: ViewSection::Artifact,
+            from_tuned: false,
+            scene: Some("overlap"),
+            sets: &[],
+        },
+    ],
 };
 
 const WEDGE: &str = include_str!("../../shaders/soft_shadow_volumes/wedge.wgsl");
