@@ -30,6 +30,19 @@ pub fn outward(light: LightSource, v: Vec3, a: Vec3, b: Vec3) -> Option<Vec3> {
 /// them): a quad per edge and, where two edges meet, a corner quad between their outward
 /// directions. `width`: the smoothie's width at the occluder, world units.
 pub fn smoothies(light: LightSource, edges: &[(Vec3, Vec3)], width: f32) -> Vec<SmoothieVertex> {
+    smoothies_cut(light, edges, width, |_| 1.0)
+}
+
+/// [`smoothies`] cut short: at silhouette vertex v the smoothie reaches only `cut(v)` ∈ [0, 1]
+/// of its width, with α `cut(v)` at its outer edge (the same ramp, stopped early). Where no
+/// receiver lies deep enough behind v to see α' below 1 past that point, the cut changes nothing
+/// but the fill.
+pub fn smoothies_cut(
+    light: LightSource,
+    edges: &[(Vec3, Vec3)],
+    width: f32,
+    cut: impl Fn(Vec3) -> f32,
+) -> Vec<SmoothieVertex> {
     let vert = |p: Vec3, alpha: f32| SmoothieVertex { position: p, alpha };
     let mut out = Vec::new();
     let mut quad = |p: [Vec3; 4], alpha: [f32; 4]| {
@@ -42,7 +55,11 @@ pub fn smoothies(light: LightSource, edges: &[(Vec3, Vec3)], width: f32) -> Vec<
         let (Some(oa), Some(ob)) = (outward(light, a, a, b), outward(light, b, a, b)) else {
             continue;
         };
-        quad([a, b, b + ob * width, a + oa * width], [0.0, 0.0, 1.0, 1.0]);
+        let (ca, cb) = (cut(a).clamp(0.0, 1.0), cut(b).clamp(0.0, 1.0));
+        quad(
+            [a, b, b + ob * (width * cb), a + oa * (width * ca)],
+            [0.0, 0.0, cb, ca],
+        );
     }
     // Corners: where an edge ends at a vertex another starts from (edges by their start).
     let key = |p: Vec3| p.to_array().map(f32::to_bits);
@@ -64,15 +81,10 @@ pub fn smoothies(light: LightSource, edges: &[(Vec3, Vec3)], width: f32) -> Vec<
             }
             let mid = (o0 + o1).normalize_or(o0);
             // The mid point lies on the outer edge of a square corner: 1 / cos of half the turn.
-            let reach = width / mid.dot(o0).max(0.5);
-            quad(
-                [v, v, v + o1 * width, v + mid * reach],
-                [0.0, 0.0, 1.0, 1.0],
-            );
-            quad(
-                [v, v, v + mid * reach, v + o0 * width],
-                [0.0, 0.0, 1.0, 1.0],
-            );
+            let c = cut(v).clamp(0.0, 1.0);
+            let (w, reach) = (width * c, width * c / mid.dot(o0).max(0.5));
+            quad([v, v, v + o1 * w, v + mid * reach], [0.0, 0.0, c, c]);
+            quad([v, v, v + mid * reach, v + o0 * w], [0.0, 0.0, c, c]);
         }
     }
     out
@@ -166,6 +178,26 @@ mod tests {
         for v in &tris {
             let p = v.position;
             assert!(p.x.abs().max(p.z.abs()) >= 0.5 - 1e-5, "{p} over the cube");
+        }
+    }
+
+    /// A cut smoothie keeps the ramp: at half its reach its outer edge has α 1/2, so a point
+    /// the full smoothie gives α there gets the same α from the cut one.
+    #[test]
+    fn a_cut_smoothie_keeps_its_ramp() {
+        let light = LightSource::Directional(Vec3::NEG_Y);
+        let full = smoothies(light, &square(), 0.1);
+        let cut = smoothies_cut(light, &square(), 0.1, |_| 0.5);
+        assert_eq!(full.len(), cut.len());
+        for (f, c) in full.iter().zip(&cut) {
+            if f.alpha == 0.0 {
+                assert_eq!(f.position, c.position);
+                continue;
+            }
+            assert!((c.alpha - 0.5).abs() < 1e-6);
+            // Outer points lie half as far from the outline, on the same ray from it.
+            let out = |p: Vec3| (p.x.abs() - 1.0).max(0.0).hypot((p.z.abs() - 1.0).max(0.0));
+            assert!((out(c.position) - 0.5 * out(f.position)).abs() < 1e-5);
         }
     }
 }

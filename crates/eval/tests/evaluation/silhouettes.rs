@@ -84,11 +84,11 @@ fn gpu_and_cpu_wedges_give_the_same_visibility() {
 }
 
 /// Smoothies (640×360, the area reference at 256 samples) model the outer penumbra only: on
-/// `default` its error there is within 0.10 (measured 0.021), and its inner-penumbra error is
-/// larger than the outer one (measured 0.21), because the method never lightens the hard
+/// `default` its error there is within 0.10 (measured 0.032), and its inner-penumbra error is
+/// larger than the outer one (measured 0.20), because the method never lightens the hard
 /// shadow: the inner penumbra, lit by part of the light, stays as dark as the umbra. The same
 /// holds off the default scene, on the cow and suzanne under a point light and a 2° sun
-/// (outer 0.040 and 0.047). The paper's linear ramp (`falloff=linear`, from 0 at the hard
+/// (outer 0.040 and 0.045). The paper's linear ramp (`falloff=linear`, from 0 at the hard
 /// edge where the truth is 1/2) is worse in the outer penumbra than the default disc falloff.
 #[test]
 fn smoothies_model_the_outer_penumbra_only() {
@@ -116,4 +116,26 @@ fn smoothies_model_the_outer_penumbra_only() {
             }
         });
     }
+}
+
+/// Several lights, one layer each (`examples/two-lights.toml`: a 10 cm point light and a 0.5°
+/// sun): soft shadow volumes keep every layer's penumbra MAE within 0.06 (measured
+/// 0.019 and 0.046) and smoothies every layer's outer penumbra within 0.10 (0.084, 0.040); the
+/// wedge and smoothie buffers are shared by the lights in turn, so a light that reused another's
+/// would fail here.
+#[test]
+fn silhouette_techniques_shade_every_light() {
+    with_session_at(&spec("examples/two-lights.toml"), (640, 360), 256, |s| {
+        assert!(s.scene.lights.len() >= 2);
+        for (name, zone, limit) in [("soft-shadow-volumes", 0, 0.06), ("smoothies", 2, 0.10)] {
+            let info = find_technique(name).expect("technique");
+            let params = info.params_from(&[]).expect("params");
+            let frame = s.visibility_frame(info, &params).expect("frame");
+            for (l, r) in s.scores(info, &frame).expect("scores").iter().enumerate() {
+                let e = [r.penumbra_mae, r.inner_penumbra_mae, r.outer_penumbra_mae][zone];
+                eprintln!("two-lights, {name}, light {l}: {r:?}");
+                assert!(e.is_some_and(|e| e <= limit), "{name} light {l}: {e:?}");
+            }
+        }
+    });
 }

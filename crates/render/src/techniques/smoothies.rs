@@ -36,7 +36,7 @@ use crate::pass::{
 use crate::scene_gpu::VERTEX_LAYOUT;
 use crate::shared::SharedStruct;
 use crate::silhouette::{AdjacencyMesh, LightSource, silhouettes_cast};
-use crate::smoothies::smoothies;
+use crate::smoothies::smoothies_cut;
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
@@ -64,7 +64,7 @@ pub const PARAMS: &[ParamSpec] = &[
             min: 16,
             max: 16384,
         },
-        default: "4096",
+        default: "2048",
         help: "depth map and smoothie buffer width and height in texels",
     },
     ParamSpec {
@@ -424,8 +424,15 @@ fn caster_box(light: &penumbra_scene::Light, mesh: &AdjacencyMesh) -> penumbra_s
 }
 
 /// The smoothies of one light: its silhouette edges (counter-clockwise as its centre sees
-/// them) as quads `width` wide at the occluder, as (xyz, α) vertices.
-pub fn smoothie_vertices(mesh: &AdjacencyMesh, source: LightSource, width: f32) -> Vec<[f32; 4]> {
+/// them) as quads `width` wide at the occluder, as (xyz, α) vertices, each cut where no
+/// receiver up to the frustum's `far` depth could see its α' below 1 (α' ≥ α / (1 − b/far) for a
+/// point light; α t / (tan θ (far − b)) for the sun, `tan_sun`): the same image for less fill.
+pub fn smoothie_vertices(
+    mesh: &AdjacencyMesh,
+    source: LightSource,
+    width: f32,
+    (view, far, tan_sun): (glam::Mat4, f32, f32),
+) -> Vec<[f32; 4]> {
     let cast = mesh.one_sided_cast(source);
     let mut edges = Vec::new();
     for c in silhouettes_cast(mesh, source, &cast) {
@@ -437,7 +444,15 @@ pub fn smoothie_vertices(mesh: &AdjacencyMesh, source: LightSource, width: f32) 
             }
         }
     }
-    smoothies(source, &edges, width)
+    let cut = |v: glam::Vec3| {
+        let b = -view.transform_point3(v).z;
+        if tan_sun > 0.0 {
+            tan_sun * (far - b) / width
+        } else {
+            1.0 - b / far
+        }
+    };
+    smoothies_cut(source, &edges, width, cut)
         .iter()
         .map(|v| v.position.extend(v.alpha).to_array())
         .collect()
@@ -480,7 +495,7 @@ impl Technique for Smoothies {
             let verts = if width > 0.0 {
                 ctx.profiler
                     .time_cpu(format!("light {l}: silhouettes + smoothies (cpu)"), || {
-                        smoothie_vertices(mesh, source, width)
+                        smoothie_vertices(mesh, source, width, (f.view, f.far, tan_sun))
                     })
             } else {
                 Vec::new()
