@@ -120,7 +120,7 @@ fn smoothies_model_the_outer_penumbra_only() {
 
 /// Several lights, one layer each (`examples/two-lights.toml`: a 10 cm point light and a 0.5°
 /// sun): soft shadow volumes keep every layer's penumbra MAE within 0.06 (measured
-/// 0.019 and 0.046) and smoothies every layer's outer penumbra within 0.10 (0.084, 0.040); the
+/// 0.019 and 0.046) and smoothies every layer's outer penumbra within 0.10 (0.032, 0.038); the
 /// wedge and smoothie buffers are shared by the lights in turn, so a light that reused another's
 /// would fail here.
 #[test]

@@ -124,6 +124,30 @@ impl AdjacencyGpu {
     pub fn triangle_count(&self) -> u32 {
         self.mesh.triangle_count() as u32
     }
+
+    /// One compute pass over the triangles: `reset` once (a single invocation clearing the
+    /// append counters), then `per_triangle` over the dispatch grid, with `group0` (and its
+    /// dynamic offset) at group 0 and the adjacency at group 1.
+    pub fn dispatch(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        label: &str,
+        group0: (&wgpu::BindGroup, u32),
+        (reset, per_triangle): (&wgpu::ComputePipeline, &wgpu::ComputePipeline),
+    ) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(label),
+            timestamp_writes: None,
+        });
+        pass.set_bind_group(0, group0.0, &[group0.1]);
+        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.set_pipeline(reset);
+        pass.dispatch_workgroups(1, 1, 1);
+        if self.triangle_count() > 0 {
+            pass.set_pipeline(per_triangle);
+            pass.dispatch_workgroups(self.groups.0, self.groups.1, 1);
+        }
+    }
 }
 
 /// Matches `SilhouetteParams` in `shaders/silhouette.wgsl`.

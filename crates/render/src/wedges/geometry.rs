@@ -293,22 +293,8 @@ mod tests {
     /// inside its wedge; and a camera is inside exactly the wedges whose planes hold it.
     #[test]
     fn wedge_records_give_a_plates_soft_shadow() {
-        use crate::silhouette::{AdjacencyMesh, LightSource};
-        use penumbra_scene::{Mesh, Object};
-        let mut scene = penumbra_scene::load_scene("default").expect("default");
-        scene.objects = vec![Object {
-            name: "plate".into(),
-            mesh: std::sync::Arc::new(Mesh::cuboid(Vec3::new(1.0, 0.01, 1.0), 1)),
-            transform: glam::Mat4::from_translation(Vec3::new(-0.35, 1.0, 0.0)),
-            color: Vec3::ONE,
-        }];
-        let mesh = AdjacencyMesh::build(&scene);
-        let top = [
-            Vec3::new(-0.85, 1.005, -0.5),
-            Vec3::new(0.15, 1.005, -0.5),
-            Vec3::new(0.15, 1.005, 0.5),
-            Vec3::new(-0.85, 1.005, 0.5),
-        ];
+        use crate::silhouette::LightSource;
+        let (mesh, top) = crate::wedges::plate();
         let (centre, radius) = (Vec3::new(0.3, 4.0, 0.2), 0.5);
         let light = WedgeLight::Sphere { centre, radius };
         let cast = mesh.one_sided_cast(LightSource::Point(centre));

@@ -207,6 +207,27 @@ pub fn soft_visibility<E: Emitter>(light: &E, p: Vec3, edges: &[(Vec3, Vec3)], h
     (1.0 - covered.clamp(0.0, 1.0)) as f32
 }
 
+/// A thin plate (1 m × 1 cm × 1 m, closed, its top at y = 1.005) as the silhouettes see it,
+/// and its top face's corners: the wedge tests' occluder.
+#[cfg(test)]
+pub(crate) fn plate() -> (crate::silhouette::AdjacencyMesh, [Vec3; 4]) {
+    use penumbra_scene::{Mesh, Object};
+    let mut scene = penumbra_scene::load_scene("default").expect("default");
+    scene.objects = vec![Object {
+        name: "plate".into(),
+        mesh: std::sync::Arc::new(Mesh::cuboid(Vec3::new(1.0, 0.01, 1.0), 1)),
+        transform: glam::Mat4::from_translation(Vec3::new(-0.35, 1.0, 0.0)),
+        color: Vec3::ONE,
+    }];
+    let top = [
+        Vec3::new(-0.85, 1.005, -0.5),
+        Vec3::new(0.15, 1.005, -0.5),
+        Vec3::new(0.15, 1.005, 0.5),
+        Vec3::new(-0.85, 1.005, 0.5),
+    ];
+    (crate::silhouette::AdjacencyMesh::build(&scene), top)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -361,22 +382,8 @@ mod tests {
     /// disc and the sun.
     #[test]
     fn silhouette_edges_give_a_plates_soft_shadow() {
-        use crate::silhouette::{AdjacencyMesh, LightSource, silhouette_edges};
-        use penumbra_scene::{Mesh, Object};
-        let mut scene = penumbra_scene::load_scene("default").expect("default");
-        scene.objects = vec![Object {
-            name: "plate".into(),
-            mesh: std::sync::Arc::new(Mesh::cuboid(Vec3::new(1.0, 0.01, 1.0), 1)),
-            transform: glam::Mat4::from_translation(Vec3::new(-0.35, 1.0, 0.0)),
-            color: Vec3::ONE,
-        }];
-        let mesh = AdjacencyMesh::build(&scene);
-        let top = [
-            Vec3::new(-0.85, 1.005, -0.5),
-            Vec3::new(0.15, 1.005, -0.5),
-            Vec3::new(0.15, 1.005, 0.5),
-            Vec3::new(-0.85, 1.005, 0.5),
-        ];
+        use crate::silhouette::{LightSource, silhouette_edges};
+        let (mesh, top) = plate();
         let hides = |p: Vec3, towards: Vec3| {
             let t = (1.0 - p.y) / towards.y;
             let h = p + towards * t;

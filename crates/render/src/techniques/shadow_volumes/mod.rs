@@ -32,7 +32,7 @@ use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::pass::{colour_pass, read_back_target, stencil_pass};
+use crate::pass::{colour_pass, stencil_pass};
 use crate::shared::SharedStruct;
 use crate::silhouette::LightSource;
 use crate::silhouette::gpu::adjacency_source;
@@ -40,8 +40,7 @@ use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 use geometry::{camera_count_cast, near_clip_may_be_shadowed, near_rectangle};
-use pipelines::OVERDRAW_FORMAT;
-use volumes::{HardVolumes, LightVolume};
+use volumes::{HardVolumes, LightVolume, Overdraw};
 
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec {
@@ -134,12 +133,6 @@ struct LightPlan {
     stencil_start: u32,
 }
 
-struct Overdraw {
-    size: (u32, u32),
-    view: wgpu::TextureView,
-    bind_group: wgpu::BindGroup,
-}
-
 pub struct ShadowVolumes {
     method: Method,
     use_camera_count: bool,
@@ -156,13 +149,7 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    if !gpu.unclipped_depth {
-        return Err(RenderError::Gpu(format!(
-            "shadow-volumes needs the DEPTH_CLIP_CONTROL feature (unclipped depth, for volumes \
-             reaching infinity), which {} does not offer",
-            gpu.summary.name
-        )));
-    }
+    HardVolumes::check_gpu(gpu, INFO.name)?;
     let method = match params.choice("method") {
         "zpass" => Method::ZPass,
         "zfail" => Method::ZFail,
@@ -177,27 +164,6 @@ fn create(
         overdraw: None,
         accumulating: false,
     }))
-}
-
-impl ShadowVolumes {
-    /// `debug=volumes`: the overdraw target, kept while the image size stays.
-    fn prepare_overdraw(&mut self, gpu: &Gpu, size: (u32, u32)) {
-        if !self.debug || self.overdraw.as_ref().is_some_and(|o| o.size == size) {
-            return;
-        }
-        let tex = read_back_target(gpu, "volume overdraw", size, 1, OVERDRAW_FORMAT);
-        let view = tex.create_view(&Default::default());
-        let bind_group = gpu.bind_group(
-            "volume overdraw",
-            &self.volumes.p.heat_layout,
-            &[wgpu::BindingResource::TextureView(&view)],
-        );
-        self.overdraw = Some(Overdraw {
-            size,
-            view,
-            bind_group,
-        });
-    }
 }
 
 impl Technique for ShadowVolumes {
@@ -234,7 +200,10 @@ impl Technique for ShadowVolumes {
             lights.push(LightVolume { source, cast });
         }
         self.volumes.prepare(ctx, &lights);
-        self.prepare_overdraw(ctx.gpu, (ctx.view.width, ctx.view.height));
+        if self.debug {
+            let size = (ctx.view.width, ctx.view.height);
+            Overdraw::ensure(&mut self.overdraw, ctx.gpu, &self.volumes.p, size);
+        }
         Ok(())
     }
 
@@ -294,10 +263,6 @@ impl Technique for ShadowVolumes {
         if !self.debug || self.plans.is_empty() {
             return;
         }
-        let mut pass = colour_pass(enc, "volume heat map", color, None);
-        pass.set_pipeline(&self.volumes.p.heat);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, &o.bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        o.draw_heat(ctx, enc, color, &self.volumes.p);
     }
 }

@@ -6,11 +6,11 @@
 
 use super::ExtrudeParamsGpu;
 use super::geometry::{Nudge, extrude_cpu_cast};
-use super::pipelines::Pipelines;
+use super::pipelines::{OVERDRAW_FORMAT, Pipelines};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
-use crate::pass::{GrowBuffer, UniformRing};
+use crate::pass::{GrowBuffer, UniformRing, colour_pass, read_back_target};
 use crate::silhouette::LightSource;
 use crate::silhouette::gpu::{AdjacencyGpu, WORKGROUP};
 
@@ -67,6 +67,17 @@ impl HardVolumes {
             bind_group: None,
             cpu: Vec::new(),
         }
+    }
+
+    /// An error naming the feature when the adapter cannot draw volumes reaching infinity.
+    pub fn check_gpu(gpu: &Gpu, technique: &str) -> Result<(), RenderError> {
+        if gpu.unclipped_depth {
+            return Ok(());
+        }
+        Err(RenderError::Gpu(format!(
+            "{technique} needs the DEPTH_CLIP_CONTROL feature (unclipped depth, for volumes reaching infinity), which {} does not offer",
+            gpu.summary.name
+        )))
     }
 
     /// The scene's adjacency, once [`HardVolumes::prepare_scene`] built it.
@@ -172,20 +183,13 @@ impl HardVolumes {
         let s = ctx
             .profiler
             .begin(enc, format!("light {l}: extrusion (gpu compute)"));
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("shadow volume extrusion"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, bg, &[self.params.offset(l)]);
-            pass.set_bind_group(1, &adj.bind_group, &[]);
-            pass.set_pipeline(&self.p.reset);
-            pass.dispatch_workgroups(1, 1, 1);
-            if adj.triangle_count() > 0 {
-                pass.set_pipeline(&self.p.extrude);
-                pass.dispatch_workgroups(adj.groups.0, adj.groups.1, 1);
-            }
-        }
+        let pipelines = (&self.p.reset, &self.p.extrude);
+        adj.dispatch(
+            enc,
+            "shadow volume extrusion",
+            (bg, self.params.offset(l)),
+            pipelines,
+        );
         ctx.profiler.end(enc, s);
     }
 
@@ -262,4 +266,48 @@ pub fn check_storage_size(
         }
     }
     Ok(())
+}
+
+/// The overdraw debug views' target (`debug=volumes`, `debug=wedges`): faces counted into it
+/// additively, then shown over the image as a heat map. Kept while the image size stays.
+pub struct Overdraw {
+    size: (u32, u32),
+    pub view: wgpu::TextureView,
+    bind_group: wgpu::BindGroup,
+}
+
+impl Overdraw {
+    /// Makes the target when there is none of this size.
+    pub fn ensure(slot: &mut Option<Overdraw>, gpu: &Gpu, p: &Pipelines, size: (u32, u32)) {
+        if slot.as_ref().is_some_and(|o| o.size == size) {
+            return;
+        }
+        let tex = read_back_target(gpu, "overdraw", size, 1, OVERDRAW_FORMAT);
+        let view = tex.create_view(&Default::default());
+        let bind_group = gpu.bind_group(
+            "overdraw",
+            &p.heat_layout,
+            &[wgpu::BindingResource::TextureView(&view)],
+        );
+        *slot = Some(Overdraw {
+            size,
+            view,
+            bind_group,
+        });
+    }
+
+    /// The counts as a heat map over the lit image.
+    pub fn draw_heat(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        p: &Pipelines,
+    ) {
+        let mut pass = colour_pass(enc, "overdraw heat map", color, None);
+        pass.set_pipeline(&p.heat);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
 }

@@ -33,7 +33,7 @@ use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
-use crate::pass::{GrowBuffer, UniformRing, colour_pass, read_back_target, render_pass};
+use crate::pass::{GrowBuffer, UniformRing, colour_pass, render_pass};
 use crate::shared::SharedStruct;
 use crate::silhouette::gpu::{WORKGROUP, adjacency_source};
 use crate::silhouette::{AdjacencyMesh, LightSource};
@@ -41,8 +41,9 @@ use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 use crate::techniques::shadow_volumes::geometry::{near_clip_may_be_shadowed, near_rectangle};
-use crate::techniques::shadow_volumes::pipelines::OVERDRAW_FORMAT;
-use crate::techniques::shadow_volumes::volumes::{HardVolumes, LightVolume, check_storage_size};
+use crate::techniques::shadow_volumes::volumes::{
+    HardVolumes, LightVolume, Overdraw, check_storage_size,
+};
 use crate::wedges::{WEDGE_STRUCT, WedgeGpu, WedgeLight, build_wedges};
 use pipelines::Pipelines;
 
@@ -161,12 +162,6 @@ struct Groups {
     coverage: Vec<wgpu::BindGroup>,
 }
 
-struct Overdraw {
-    size: (u32, u32),
-    view: wgpu::TextureView,
-    bind_group: wgpu::BindGroup,
-}
-
 /// What a light's camera passes draw from.
 struct Draw<'a> {
     l: usize,
@@ -200,12 +195,7 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    if !gpu.unclipped_depth {
-        return Err(RenderError::Gpu(format!(
-            "soft-shadow-volumes needs the DEPTH_CLIP_CONTROL feature (unclipped depth, for volumes and wedges reaching infinity), which {} does not offer",
-            gpu.summary.name
-        )));
-    }
+    HardVolumes::check_gpu(gpu, INFO.name)?;
     let volumes = HardVolumes::new(gpu, layouts, params.choice("extrusion") == "gpu");
     let p = Pipelines::new(gpu, layouts, &volumes.p.adjacency_layout);
     Ok(Box::new(SoftShadowVolumes {
@@ -350,25 +340,6 @@ impl SoftShadowVolumes {
             build,
             coverage: coverage_groups,
         })
-    }
-
-    /// `debug=wedges`: the overdraw target, kept while the image size stays.
-    fn prepare_overdraw(&mut self, gpu: &Gpu, size: (u32, u32)) {
-        if !self.debug || self.overdraw.as_ref().is_some_and(|o| o.size == size) {
-            return;
-        }
-        let tex = read_back_target(gpu, "wedge overdraw", size, 1, OVERDRAW_FORMAT);
-        let view = tex.create_view(&Default::default());
-        let bind_group = gpu.bind_group(
-            "wedge overdraw",
-            &self.volumes.p.heat_layout,
-            &[wgpu::BindingResource::TextureView(&view)],
-        );
-        self.overdraw = Some(Overdraw {
-            size,
-            view,
-            bind_group,
-        });
     }
 
     /// The GPU path's wedge build for light `l` (the silhouette search is part of it).
@@ -529,7 +500,10 @@ impl Technique for SoftShadowVolumes {
         if dirty {
             self.groups = self.make_groups(gpu);
         }
-        self.prepare_overdraw(gpu, (ctx.view.width, ctx.view.height));
+        if self.debug {
+            let size = (ctx.view.width, ctx.view.height);
+            Overdraw::ensure(&mut self.overdraw, gpu, &self.volumes.p, size);
+        }
         Ok(())
     }
 
@@ -595,11 +569,7 @@ impl Technique for SoftShadowVolumes {
         if !self.debug || self.plans.is_empty() {
             return;
         }
-        let mut pass = colour_pass(enc, "wedge heat map", color, None);
-        pass.set_pipeline(&self.volumes.p.heat);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, &o.bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        o.draw_heat(ctx, enc, color, &self.volumes.p);
     }
 }
 
