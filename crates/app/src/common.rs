@@ -52,12 +52,14 @@ pub fn check_frames(frames: u32, lo: u32) -> Result<()> {
 /// The ambient-occlusion reference's definition (`compare`, `report`).
 #[derive(clap::Args, Clone, Debug)]
 pub struct AoArgs {
-    /// AO radius L_max in world units (default: 5% of the scene's bounding-box diagonal).
+    /// AO radius L_max in world units (default: the scene's `[ambient_occlusion] radius`, else
+    /// 5% of its bounding-box diagonal).
     #[arg(long, value_name = "DISTANCE", allow_negative_numbers = true)]
     pub ao_radius: Option<f32>,
-    /// Obscurance falloff ρ(L): step, linear, sqrt or exp (1 − e^(−3L/L_max)).
-    #[arg(long, default_value = "linear")]
-    pub ao_falloff: String,
+    /// Obscurance falloff ρ(L): step, linear, sqrt or exp (1 − e^(−3L/L_max)) (default: the
+    /// scene's `[ambient_occlusion] falloff`, else linear).
+    #[arg(long)]
+    pub ao_falloff: Option<String>,
     /// Cosine-weighted rays per pixel for the AO reference.
     #[arg(long, default_value_t = 64)]
     pub ao_samples: u32,
@@ -72,10 +74,11 @@ impl AoArgs {
         {
             bail!("--ao-radius {r}: must be a positive, finite distance");
         }
-        if !penumbra_reference::Falloff::NAMES.contains(&self.ao_falloff.as_str()) {
+        if let Some(f) = &self.ao_falloff
+            && !penumbra_reference::Falloff::NAMES.contains(&f.as_str())
+        {
             bail!(
-                "--ao-falloff {}: valid falloffs are {}",
-                self.ao_falloff,
+                "--ao-falloff {f}: valid falloffs are {}",
                 penumbra_reference::Falloff::NAMES.join(", ")
             );
         }

@@ -89,6 +89,12 @@ pub struct ResultRow {
     pub params: Value,
     #[serde(flatten)]
     pub score: VisibilityScore,
+    /// The ambient layer's row only: its MAE and mean signed error against `reference_ao`
+    /// (positive: too bright, too little occlusion).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ao_mae: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ao_bias: Option<f64>,
     pub flip_mean: f64,
     pub wall_ms: f64,
     pub gpu_ms: Option<f64>,
@@ -111,6 +117,8 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
             scored_pixels: run.info.scored.describe(),
             params: params_json(&run.params),
             score: *s,
+            ao_mae: ambient.then_some(s.mae),
+            ao_bias: ambient.then_some(s.mean_signed_error),
             flip_mean: run.flip_mean,
             wall_ms: run.wall_ms,
             gpu_ms: run.gpu_ms,

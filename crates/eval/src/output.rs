@@ -26,6 +26,9 @@ pub fn write_dump(dir: &Path, frame: &FrameOutput) -> Result<()> {
     )?;
     write_npy_f32(&dir.join("normal.npy"), &[h, w, 3], &flat(&frame.normal))?;
     write_npy_f32(&dir.join("visibility.npy"), &[h, w, l], &frame.visibility)?;
+    if !frame.ambient.is_empty() {
+        write_npy_f32(&dir.join("ambient.npy"), &[h, w], &frame.ambient)?;
+    }
     write_png_rgba8(
         &dir.join("image.png"),
         frame.width,

@@ -23,18 +23,17 @@ use crate::progress::bar;
 /// Seed of the reference's sample patterns (fixed: the same command gives the same numbers).
 pub const SEED: u64 = 0x5EED_5EED_0F5A_D0D0;
 
-/// The AO radius, where none is given: this fraction of the scene's bounding-box diagonal
-/// (0.7 m in the 14 m default scene).
-pub const AO_RADIUS_FRACTION: f32 = 0.05;
+pub use penumbra_scene::AO_RADIUS_FRACTION;
 
 /// How ambient occlusion is defined for a session (TECHNIQUES.md §6): the reference and every
-/// AO technique use the same radius and falloff.
+/// AO technique use the same radius and falloff. What the command line gives wins over the
+/// scene's `[ambient_occlusion]`; what neither gives is the default.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AoSettings {
-    /// World units; None: [`AO_RADIUS_FRACTION`] of the scene's diagonal.
+    /// World units; None: the scene's, else [`AO_RADIUS_FRACTION`] of its diagonal.
     pub radius: Option<f32>,
-    /// `step`, `linear`, `sqrt` or `exp` ([`Falloff::NAMES`]).
-    pub falloff: String,
+    /// `step`, `linear`, `sqrt` or `exp` ([`Falloff::NAMES`]); None: the scene's, else linear.
+    pub falloff: Option<String>,
     /// Cosine-weighted rays per pixel.
     pub samples: u32,
 }
@@ -43,25 +42,32 @@ impl Default for AoSettings {
     fn default() -> AoSettings {
         AoSettings {
             radius: None,
-            falloff: "linear".into(),
+            falloff: None,
             samples: 64,
         }
     }
 }
 
 impl AoSettings {
+    /// The scene's AO definition with these settings over it, every part resolved.
+    pub fn resolve(&self, scene: &Scene) -> (f32, String) {
+        let radius = self.radius.unwrap_or_else(|| scene.ao_radius());
+        let falloff = self
+            .falloff
+            .clone()
+            .unwrap_or_else(|| scene.ao_falloff().to_string());
+        (radius, falloff)
+    }
+
     /// The falloff for a scene: the radius resolved, the name checked.
     pub fn falloff_for(&self, scene: &Scene) -> Result<Falloff> {
-        let radius = self
-            .radius
-            .unwrap_or_else(|| AO_RADIUS_FRACTION * scene.bounds_ws().extent().length());
+        let (radius, name) = self.resolve(scene);
         if !(radius.is_finite() && radius > 0.0) {
             bail!("--ao-radius {radius}: must be a positive, finite distance");
         }
-        Falloff::named(&self.falloff, radius).ok_or_else(|| {
+        Falloff::named(&name, radius).ok_or_else(|| {
             anyhow::anyhow!(
-                "--ao-falloff {}: valid falloffs are {}",
-                self.falloff,
+                "--ao-falloff {name}: valid falloffs are {}",
                 Falloff::NAMES.join(", ")
             )
         })
@@ -135,6 +141,14 @@ impl<'g> Session<'g> {
             bail!("--samples 0: need at least 1 sample per light");
         }
         let falloff = opts.ao.falloff_for(scene)?;
+        // The techniques read the definition from the scene: resolved, as the reference uses it.
+        let mut scene = scene.clone();
+        let (radius, name) = opts.ao.resolve(&scene);
+        scene.ambient_occlusion = penumbra_scene::AmbientOcclusion {
+            radius: Some(radius),
+            falloff: Some(name),
+        };
+        let scene = &scene;
         gpu.check_texture_size("--width/--height", opts.width, opts.height)?;
         let mut renderer = Renderer::new(gpu);
         gpu.check("creating the renderer")?;

@@ -19,6 +19,8 @@ pub struct VisibilityScore {
     pub false_light_pct: f64,
     /// Mean |V − V_ref|.
     pub mae: f64,
+    /// Mean V − V_ref: positive is too bright (too much light, too little occlusion).
+    pub mean_signed_error: f64,
     /// Mean |V − V_ref| where 0 < V_ref < 1; None when the reference has no penumbra.
     pub penumbra_mae: Option<f64>,
     pub penumbra_pixels: usize,
@@ -77,7 +79,7 @@ pub fn score_zones(
     l: usize,
 ) -> VisibilityScore {
     let mut s = VisibilityScore::default();
-    let (mut abs_sum, mut pen_sum) = (0.0f64, 0.0f64);
+    let (mut abs_sum, mut pen_sum, mut signed_sum) = (0.0f64, 0.0f64, 0.0f64);
     let (mut inner_sum, mut outer_sum) = (0.0f64, 0.0f64);
     let (mut false_shadow, mut false_light, mut umbra_lit) = (0usize, 0usize, 0usize);
     for (i, &m) in mask.iter().enumerate() {
@@ -92,6 +94,7 @@ pub fn score_zones(
         s.pixels += 1;
         let d = (v - r).abs();
         abs_sum += d as f64;
+        signed_sum += (v - r) as f64;
         if d > WRONG_THRESHOLD {
             if v < r {
                 false_shadow += 1;
@@ -125,6 +128,7 @@ pub fn score_zones(
         s.false_light_pct = 100.0 * false_light as f64 / n;
         s.wrong_pct = 100.0 * (false_shadow + false_light) as f64 / n;
         s.mae = abs_sum / n;
+        s.mean_signed_error = signed_sum / n;
     }
     let mean = |sum: f64, n: usize| (n > 0).then(|| sum / n as f64);
     s.penumbra_mae = mean(pen_sum, s.penumbra_pixels);

@@ -94,6 +94,9 @@ pub struct FrameLayouts {
     pub frame: wgpu::BindGroupLayout,
     /// Group 1 of full-screen passes: the G-buffer (position and normal, Rgba32Uint).
     pub gbuffer: wgpu::BindGroupLayout,
+    /// The camera's depth alone (an unfilterable `texture_2d<f32>`), for passes that read the
+    /// depth buffer.
+    pub depth: wgpu::BindGroupLayout,
     /// The visibility layers as a write-only storage texture array, for compute passes
     /// (None where the adapter cannot store to `Rgba16Float`).
     pub visibility_storage: Option<wgpu::BindGroupLayout>,
@@ -125,6 +128,10 @@ pub struct FrameContext<'a> {
     pub gbuffer_bind_group: &'a wgpu::BindGroup,
     /// The camera's depth-stencil buffer, holding the scene's depth (stencil cleared to 0).
     pub depth_stencil: &'a wgpu::TextureView,
+    /// The same buffer's depth alone as an unfilterable `texture_2d<f32>` (layout `depth`; naga's
+    /// GLSL has no plain read of a `texture_depth_2d`), to read with `textureLoad(...).x` in a
+    /// pass that does not attach it: the depth exactly as the camera's projection made it.
+    pub depth_bind_group: &'a wgpu::BindGroup,
     /// One render-target view per light: Rgba16Float, visibility in red, cleared to 1.
     pub visibility_layers: &'a [wgpu::TextureView],
     /// The ambient layer (after the lights' layers), cleared to 1.

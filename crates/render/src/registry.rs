@@ -8,7 +8,7 @@ use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
     cascaded, cube_shadow_map, filterable, multipass, none, pcf, pcss, planar, shadow_map,
-    shadow_volumes, single_sample, smoothies, soft_shadow_volumes,
+    shadow_volumes, single_sample, smoothies, soft_shadow_volumes, ssao,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -27,6 +27,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     filterable::MSM,
     smoothies::INFO,
     soft_shadow_volumes::INFO,
+    ssao::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

@@ -232,6 +232,17 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
         "gbuffer",
         &[texture_entry(0, uint, d2), texture_entry(1, uint, d2)],
     );
+    // Bound as an unfilterable float texture (WebGPU allows it for depth formats): naga's
+    // GLSL turns a `texture_depth_2d` into a shadow sampler, which has no plain read.
+    let depth = bind_group_layout(
+        gpu,
+        "scene depth",
+        &[texture_entry(
+            0,
+            wgpu::TextureSampleType::Float { filterable: false },
+            d2,
+        )],
+    );
     let visibility_storage = gpu.storage_visibility.then(|| {
         bind_group_layout(
             gpu,
@@ -255,6 +266,7 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
     FrameLayouts {
         frame,
         gbuffer,
+        depth,
         visibility_storage,
         scene_geometry,
     }
@@ -511,6 +523,7 @@ impl Renderer {
             frame_bind_group: &b.frame,
             gbuffer_bind_group: &t.gbuffer_bg,
             depth_stencil: &t.depth_view,
+            depth_bind_group: &t.depth_bg,
             visibility_layers: &t.layer_views[..lights],
             ambient_layer: &t.layer_views[lights],
             visibility_texture: &t.visibility,

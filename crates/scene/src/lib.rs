@@ -12,4 +12,6 @@ pub use builtin::{BUILTIN_SCENES, load_scene};
 pub use halfedge::{HalfEdgeMesh, MeshReport};
 pub use load::SceneError;
 pub use mesh::{Aabb, Mesh};
-pub use scene::{Camera, Light, LightKind, Object, Scene};
+pub use scene::{
+    AO_FALLOFFS, AO_RADIUS_FRACTION, AmbientOcclusion, Camera, Light, LightKind, Object, Scene,
+};

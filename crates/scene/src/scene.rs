@@ -170,9 +170,45 @@ pub struct Scene {
     pub camera: Camera,
     /// Ambient light level (added to albedo × ambient, unshadowed).
     pub ambient: f32,
+    /// How ambient occlusion is defined for the scene (`[ambient_occlusion]`): the reference
+    /// and every AO technique use the same radius and falloff.
+    pub ambient_occlusion: AmbientOcclusion,
 }
 
+/// The obscurance falloffs a scene may name (TECHNIQUES.md §6): ρ(L) rising from 0 at L = 0 to
+/// 1 at the radius.
+pub const AO_FALLOFFS: &[&str] = &["step", "linear", "sqrt", "exp"];
+
+/// The scene's own AO definition; what is not given is chosen where it is used (the radius
+/// from the scene's size, the falloff `linear`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AmbientOcclusion {
+    /// L_max, world units.
+    pub radius: Option<f32>,
+    /// One of [`AO_FALLOFFS`].
+    pub falloff: Option<String>,
+}
+
+/// The AO radius where neither the scene nor the user gives one: this fraction of the
+/// scene's bounding-box diagonal (0.7 m in the 14 m default scene).
+pub const AO_RADIUS_FRACTION: f32 = 0.05;
+
 impl Scene {
+    /// The scene's AO radius: its own, else [`AO_RADIUS_FRACTION`] of its diagonal.
+    pub fn ao_radius(&self) -> f32 {
+        self.ambient_occlusion
+            .radius
+            .unwrap_or_else(|| AO_RADIUS_FRACTION * self.bounds_ws().extent().length())
+    }
+
+    /// The scene's AO falloff: its own, else `linear`.
+    pub fn ao_falloff(&self) -> &str {
+        self.ambient_occlusion
+            .falloff
+            .as_deref()
+            .unwrap_or("linear")
+    }
+
     pub fn bounds_ws(&self) -> Aabb {
         self.objects
             .iter()

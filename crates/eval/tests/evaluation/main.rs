@@ -2,6 +2,7 @@
 //! session per scene (its G-buffer drawn once, its references traced once) shared by every
 //! test of this binary.
 
+mod ambient;
 mod common;
 mod map_family;
 mod references;

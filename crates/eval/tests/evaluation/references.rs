@@ -76,7 +76,7 @@ fn ao_of_an_open_plane_is_one_everywhere() {
     let scene = penumbra_scene::load::parse_scene_toml(OPEN_PLANE, &source).expect("scene");
     for falloff in ["step", "linear", "sqrt", "exp"] {
         let mut opts = SessionOptions::new(160, 90, 1);
-        opts.ao.falloff = falloff.into();
+        opts.ao.falloff = Some(falloff.into());
         opts.ao.samples = 16;
         let _turn = gpu_turn();
         let mut s = Session::new(gpu(), &scene, opts).expect("session");
@@ -199,6 +199,13 @@ fn the_ambient_layer_is_scored_against_the_ao_reference() {
         assert!(r.score.mae < 5e-4, "{:?}", r.score);
         let (open, open_frame) = score_with(lit);
         assert!(open[0].score.mae > 0.01, "{:?}", open[0].score);
+        // The ambient row's own names: no occlusion at all is too bright by exactly its error.
+        assert_eq!(open[0].ao_mae, Some(open[0].score.mae));
+        let bias = open[0].ao_bias.expect("ao_bias");
+        assert!(
+            (bias - open[0].score.mae).abs() < 1e-9 && bias > 0.01,
+            "{bias}"
+        );
         // Occluded ambient is darker: summed over the image, the lit image loses light.
         let sum = |c: &[u8]| c.iter().map(|&x| x as u64).sum::<u64>();
         assert!(sum(&exact_frame.color) < sum(&open_frame.color));

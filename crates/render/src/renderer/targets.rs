@@ -26,6 +26,8 @@ pub(super) struct Targets {
     height: u32,
     lights: usize,
     pub depth_view: wgpu::TextureView,
+    /// The depth aspect alone, for sampling (`FrameContext::depth_bind_group`).
+    pub depth_bg: wgpu::BindGroup,
     position: wgpu::Texture,
     position_view: wgpu::TextureView,
     normal: wgpu::Texture,
@@ -55,6 +57,19 @@ fn layer_count(width: u32, height: u32, lights: usize) -> u32 {
     } else {
         n
     }
+}
+
+/// The camera's depth alone, for passes that read it (`FrameContext::depth_bind_group`).
+fn depth_group(gpu: &Gpu, layouts: &FrameLayouts, depth: &wgpu::Texture) -> wgpu::BindGroup {
+    let depth_only = depth.create_view(&wgpu::TextureViewDescriptor {
+        aspect: wgpu::TextureAspect::DepthOnly,
+        ..Default::default()
+    });
+    gpu.bind_group(
+        "scene depth",
+        &layouts.depth,
+        &[wgpu::BindingResource::TextureView(&depth_only)],
+    )
 }
 
 impl Targets {
@@ -129,6 +144,7 @@ impl Targets {
             &layouts.gbuffer,
             &[Tv(&position_view), Tv(&normal_view)],
         );
+        let depth_bg = depth_group(gpu, layouts, &depth);
         let (sampled, stored) = (array_view(), array_view());
         let vis_bg = gpu.bind_group("visibility", vis_layout, &[Tv(&sampled)]);
         let storage_bg = layouts
@@ -140,6 +156,7 @@ impl Targets {
             height,
             lights,
             depth_view: view_of(&depth),
+            depth_bg,
             position,
             position_view,
             normal,

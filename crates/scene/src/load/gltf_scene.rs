@@ -193,6 +193,7 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
         lights,
         camera: auto_camera(&crate::mesh::Aabb::EMPTY),
         ambient: 0.15,
+        ambient_occlusion: Default::default(),
     };
     if scene.lights.is_empty() {
         scene.lights.push(Light {

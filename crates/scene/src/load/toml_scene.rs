@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{SceneError, Source, auto_camera, err, extension, load_mesh_file, stem, v3};
 use crate::mesh::Mesh;
-use crate::scene::{Camera, Light, LightKind, Object, Scene};
+use crate::scene::{AO_FALLOFFS, AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
 
 /// Built-in mesh names usable as `mesh = "..."` in a scene file.
 pub const BUILTIN_MESHES: &[&str] = &["plane", "box", "sphere", "torus", "cylinder"];
@@ -28,6 +28,15 @@ pub struct SceneFile {
     pub lights: Vec<LightDef>,
     #[serde(default, rename = "object")]
     pub objects: Vec<ObjectDef>,
+    pub ambient_occlusion: Option<AmbientOcclusionDef>,
+}
+
+/// `[ambient_occlusion]`: the scene's AO radius (world units) and falloff.
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AmbientOcclusionDef {
+    pub radius: Option<f32>,
+    pub falloff: Option<String>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -148,18 +157,45 @@ fn build_scene(file: SceneFile, source: &Source) -> Result<Scene, SceneError> {
     if ambient < 0.0 {
         return err(format!("{label}: ambient must be >= 0, got {ambient}"));
     }
+    let ambient_occlusion = build_ao(file.ambient_occlusion.as_ref(), label)?;
     let mut scene = Scene {
         name: file.name.clone().unwrap_or_else(|| stem(label)),
         objects,
         lights,
         camera: auto_camera(&crate::mesh::Aabb::EMPTY),
         ambient,
+        ambient_occlusion,
     };
     scene.camera = match &file.camera {
         Some(c) => build_camera(c, &format!("{label}: camera"))?,
         None => auto_camera(&scene.bounds_ws()),
     };
     Ok(scene)
+}
+
+fn build_ao(d: Option<&AmbientOcclusionDef>, label: &str) -> Result<AmbientOcclusion, SceneError> {
+    let Some(d) = d else {
+        return Ok(AmbientOcclusion::default());
+    };
+    if let Some(r) = d.radius
+        && !(r.is_finite() && r > 0.0)
+    {
+        return err(format!(
+            "{label}: [ambient_occlusion] radius must be a positive distance, got {r}"
+        ));
+    }
+    if let Some(f) = &d.falloff
+        && !AO_FALLOFFS.contains(&f.as_str())
+    {
+        return err(format!(
+            "{label}: [ambient_occlusion] falloff \"{f}\": valid falloffs are {}",
+            AO_FALLOFFS.join(", ")
+        ));
+    }
+    Ok(AmbientOcclusion {
+        radius: d.radius,
+        falloff: d.falloff.clone(),
+    })
 }
 
 fn build_camera(c: &CameraDef, what: &str) -> Result<Camera, SceneError> {
@@ -474,5 +510,29 @@ rotate_y_deg = 90.0
         assert!(e.contains("missing.obj") && e.contains("not found"), "{e}");
         let e = parse("").unwrap_err().0;
         assert!(e.contains("no [[object]]"), "{e}");
+        let ao = |table: &str| parse(&format!("[ambient_occlusion]\n{table}\n{BRIEF_EXAMPLE}"));
+        let e = ao("falloff = \"cubic\"").unwrap_err().0;
+        assert!(
+            e.contains("[ambient_occlusion] falloff") && e.contains("sqrt"),
+            "{e}"
+        );
+        let e = ao("radius = -1.0").unwrap_err().0;
+        assert!(e.contains("[ambient_occlusion] radius"), "{e}");
+        let e = ao("radius = 0.5\nextent = 2").unwrap_err().0;
+        assert!(e.contains("extent"), "{e}");
+    }
+
+    /// A scene's `[ambient_occlusion]` is its AO definition; a scene without one leaves both
+    /// parts to the user of it.
+    #[test]
+    fn a_scene_defines_its_ambient_occlusion() {
+        let s = parse(&format!(
+            "[ambient_occlusion]\nradius = 0.4\nfalloff = \"sqrt\"\n{BRIEF_EXAMPLE}"
+        ))
+        .expect("scene");
+        assert_eq!(s.ambient_occlusion.radius, Some(0.4));
+        assert_eq!(s.ambient_occlusion.falloff.as_deref(), Some("sqrt"));
+        let plain = parse(BRIEF_EXAMPLE).expect("scene");
+        assert_eq!(plain.ambient_occlusion, AmbientOcclusion::default());
     }
 }

@@ -1,0 +1,80 @@
+//! Ambient-occlusion techniques against the ray-traced obscurance (`reference_ao`), every
+//! technique whose reference is `ao` at once: the tests hold for each AO technique the
+//! registry lists.
+
+use penumbra_render::{REGISTRY, Reference, TechniqueInfo};
+
+use crate::common::{spec, with_session};
+
+fn ao_techniques() -> Vec<&'static TechniqueInfo> {
+    REGISTRY
+        .iter()
+        .filter(|t| t.reference == Reference::Ao)
+        .collect()
+}
+
+/// One frame's ambient layer of `info` at its defaults.
+fn ambient_of(s: &mut penumbra_eval::Session<'static>, info: &'static TechniqueInfo) -> Vec<f32> {
+    let params = info.params_from(&[]).expect("defaults");
+    s.run(info, params).expect("run").frame.ambient
+}
+
+/// An open plane with nothing above it has nothing to occlude its ambient light: every AO
+/// technique gives 1 within 0.02 on every surface pixel of it.
+#[test]
+fn an_open_plane_is_unoccluded() {
+    let techniques = ao_techniques();
+    assert!(!techniques.is_empty());
+    with_session(
+        &spec("crates/eval/tests/evaluation/scenes/open-plane.toml"),
+        |s| {
+            let reference = s.reference(Reference::Ao).expect("ao").values.clone();
+            for info in techniques {
+                let ao = ambient_of(s, info);
+                let (mut worst, mut n) = (0.0f32, 0usize);
+                for (a, r) in ao.iter().zip(&reference) {
+                    if !r.is_nan() {
+                        worst = worst.max((a - 1.0).abs());
+                        n += 1;
+                    }
+                }
+                eprintln!(
+                    "{}: open plane, worst |AO − 1| {worst:.4} over {n} pixels",
+                    info.name
+                );
+                assert!(n > 10_000 && worst <= 0.02, "{}: {worst}", info.name);
+            }
+        },
+    );
+}
+
+/// In the room's corners (where the reference's obscurance is below 0.6) every AO technique
+/// darkens: its mean AO there is below 0.95 and at least 0.05 below its mean on the open
+/// surfaces (reference above 0.95).
+#[test]
+fn the_rooms_corners_darken() {
+    with_session("room", |s| {
+        let reference = s.reference(Reference::Ao).expect("ao").values.clone();
+        for info in ao_techniques() {
+            let ao = ambient_of(s, info);
+            let mean_where = |pick: &dyn Fn(f32) -> bool| {
+                let (mut sum, mut n) = (0.0f64, 0usize);
+                for (a, r) in ao.iter().zip(&reference) {
+                    if !r.is_nan() && pick(*r) {
+                        sum += *a as f64;
+                        n += 1;
+                    }
+                }
+                (sum / n.max(1) as f64, n)
+            };
+            let (corners, nc) = mean_where(&|r| r < 0.6);
+            let (open, no) = mean_where(&|r| r > 0.95);
+            eprintln!(
+                "{}: room corners {corners:.3} ({nc} px), open {open:.3} ({no} px)",
+                info.name
+            );
+            assert!(nc > 500 && no > 10_000);
+            assert!(corners < 0.95 && corners < open - 0.05, "{}", info.name);
+        }
+    });
+}

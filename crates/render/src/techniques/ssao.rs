@@ -1,0 +1,305 @@
+//! `ssao`: screen-space ambient occlusion, the normal-oriented hemisphere form (TECHNIQUES.md
+//! §6; LearnOpenGL's, after Crytek's), into the ambient layer.
+//!
+//! Per pixel: `samples` kernel points in the hemisphere about the G-buffer's normal, scaled
+//! towards the centre (lerp(0.1, 1, (i/N)²)) and `radius_scale` × the scene's AO radius long,
+//! turned by a 4 × 4 tile of rotation vectors; each is projected into the camera's **depth
+//! buffer**, whose depth is linearised with the camera's own projection matrix (view z =
+//! −P₃₂ / (d + P₂₂) for wgpu's [0, 1] depth), and counts as occluded where the scene there lies in
+//! front of it by more than `bias` × the radius — and the scene's point there lies that far above
+//! the tangent plane, so that a flat receiver at a grazing angle, whose depth changes a lot
+//! across a pixel, does not occlude itself (LearnOpenGL's form does) —, weighted by the range check
+//! smoothstep(0, 1, radius / |Δz|). AO = 1 − `intensity` × the occluded share, then a 4 × 4 box
+//! blur matching the tile. Hidden geometry cannot occlude (the method's limit), and the range
+//! check, not the scene's falloff, shapes how distance counts.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use crate::error::RenderError;
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::pass::{
+    PipelineDesc, bind_group_layout, colour_pass, pipeline_layout, read_back_target, target,
+    texture_entry, uniform_entry,
+};
+use crate::shared::SharedStruct;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "samples",
+        kind: ParamKind::Int { min: 1, max: 64 },
+        default: "32",
+        help: "kernel points per pixel in the normal's hemisphere",
+    },
+    ParamSpec {
+        name: "radius_scale",
+        kind: ParamKind::Float {
+            min: 0.05,
+            max: 8.0,
+        },
+        default: "1",
+        help: "the kernel's radius as a multiple of the scene's AO radius",
+    },
+    ParamSpec {
+        name: "bias",
+        kind: ParamKind::Float { min: 0.0, max: 0.5 },
+        default: "0.025",
+        help: "depth a surface must lie in front of a kernel point to occlude it, as a fraction of the radius",
+    },
+    ParamSpec {
+        name: "intensity",
+        kind: ParamKind::Float { min: 0.0, max: 4.0 },
+        default: "1",
+        help: "the occluded share's weight: AO = 1 − intensity × share",
+    },
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "ssao",
+    description: "screen-space AO, normal-oriented hemisphere kernel against the depth buffer, 4x4 rotation tile, range check, 4x4 blur",
+    reference: Reference::Ao,
+    scored: Scored::Surfaces,
+    zone_note: None,
+    params: PARAMS,
+    create,
+    shaders,
+    structs: &[SSAO_STRUCT],
+    views: &[],
+};
+
+const SOURCE: &str = include_str!("../shaders/ssao/ssao.wgsl");
+const MAX_KERNEL: usize = 64;
+
+fn source() -> String {
+    crate::shaders::compose(&[crate::shaders::VIEW, crate::shaders::GBUFFER_READ, SOURCE])
+}
+
+fn shaders() -> Vec<(&'static str, String)> {
+    vec![("ssao", source())]
+}
+
+/// Matches `Ssao` in `ssao.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct SsaoGpu {
+    pub view: [[f32; 4]; 4],
+    pub proj: [[f32; 4]; 4],
+    pub kernel: [[f32; 4]; MAX_KERNEL],
+    pub shape: [f32; 4],
+}
+
+pub const SSAO_STRUCT: SharedStruct =
+    crate::shared::shared_struct!(SsaoGpu as "Ssao" { view, proj, kernel, shape });
+
+/// The kernel: `n` points in the unit hemisphere (z ≥ 0), from a fixed seed, the i-th scaled
+/// by lerp(0.1, 1, (i/n)²) so that they crowd the centre.
+pub fn kernel(n: usize) -> Vec<Vec3> {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    (0..n)
+        .map(|i| {
+            let v = loop {
+                let v = Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, next());
+                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            let t = i as f32 / n as f32;
+            v * next() * (0.1 + 0.9 * t * t)
+        })
+        .collect()
+}
+
+struct Pipelines {
+    uniform_layout: wgpu::BindGroupLayout,
+    blur_layout: wgpu::BindGroupLayout,
+    ssao: wgpu::RenderPipeline,
+    blur: wgpu::RenderPipeline,
+}
+
+impl Pipelines {
+    fn new(gpu: &Gpu, layouts: &FrameLayouts) -> Pipelines {
+        let fs = wgpu::ShaderStages::FRAGMENT;
+        let uniform = uniform_entry::<SsaoGpu>(0, fs);
+        let raw = texture_entry(
+            1,
+            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureViewDimension::D2,
+        );
+        let uniform_layout = bind_group_layout(gpu, "ssao", &[uniform]);
+        let blur_layout = bind_group_layout(gpu, "ssao blur", &[uniform, raw]);
+        let module = gpu.shader("ssao", &source());
+        let targets = [target(VISIBILITY_FORMAT)];
+        let build = |label, group2: &wgpu::BindGroupLayout, fragment| {
+            let layout = pipeline_layout(
+                gpu,
+                label,
+                &[
+                    Some(&layouts.frame),
+                    Some(&layouts.gbuffer),
+                    Some(group2),
+                    Some(&layouts.depth),
+                ],
+            );
+            PipelineDesc {
+                label,
+                layout: &layout,
+                module: &module,
+                vertex: "vs_fullscreen",
+                buffers: &[],
+                primitive: Default::default(),
+                depth_stencil: None,
+                fragment: Some(fragment),
+                targets: &targets,
+            }
+            .build(gpu)
+        };
+        Pipelines {
+            ssao: build("ssao", &uniform_layout, "fs_ssao"),
+            blur: build("ssao blur", &blur_layout, "fs_blur"),
+            uniform_layout,
+            blur_layout,
+        }
+    }
+}
+
+/// The raw AO target and the bind groups over it, kept while the image size stays.
+struct Raw {
+    size: (u32, u32),
+    view: wgpu::TextureView,
+    blur_group: wgpu::BindGroup,
+}
+
+pub struct Ssao {
+    samples: u32,
+    radius_scale: f32,
+    bias: f32,
+    intensity: f32,
+    kernel: Vec<Vec3>,
+    p: Pipelines,
+    uniform: wgpu::Buffer,
+    group: wgpu::BindGroup,
+    raw: Option<Raw>,
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    let p = Pipelines::new(gpu, layouts);
+    let uniform = gpu.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("ssao"),
+        size: size_of::<SsaoGpu>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let group = gpu.bind_group("ssao", &p.uniform_layout, &[uniform.as_entire_binding()]);
+    let samples = params.int("samples");
+    Ok(Box::new(Ssao {
+        samples,
+        radius_scale: params.float("radius_scale"),
+        bias: params.float("bias"),
+        intensity: params.float("intensity"),
+        kernel: kernel(samples as usize),
+        p,
+        uniform,
+        group,
+        raw: None,
+    }))
+}
+
+impl Technique for Ssao {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let gpu = ctx.gpu;
+        let size = (ctx.view.width, ctx.view.height);
+        if self.raw.as_ref().is_none_or(|r| r.size != size) {
+            let tex = read_back_target(gpu, "raw ssao", size, 1, VISIBILITY_FORMAT);
+            let view = tex.create_view(&Default::default());
+            let blur_group = gpu.bind_group(
+                "ssao blur",
+                &self.p.blur_layout,
+                &[
+                    self.uniform.as_entire_binding(),
+                    wgpu::BindingResource::TextureView(&view),
+                ],
+            );
+            self.raw = Some(Raw {
+                size,
+                view,
+                blur_group,
+            });
+        }
+        let radius = self.radius_scale * ctx.scene.scene.ao_radius();
+        let mut kernel = [[0.0f32; 4]; MAX_KERNEL];
+        for (k, v) in kernel.iter_mut().zip(&self.kernel) {
+            *k = v.extend(0.0).to_array();
+        }
+        let u = SsaoGpu {
+            view: ctx.view.view.to_cols_array_2d(),
+            proj: ctx.view.proj.to_cols_array_2d(),
+            kernel,
+            shape: [
+                self.samples as f32,
+                radius,
+                self.bias * radius,
+                self.intensity,
+            ],
+        };
+        gpu.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        let Some(raw) = &self.raw else {
+            return;
+        };
+        let prof = ctx.profiler;
+        let s = prof.begin(enc, "ssao: hemisphere samples");
+        {
+            let mut pass = colour_pass(enc, "ssao", &raw.view, None);
+            pass.set_pipeline(&self.p.ssao);
+            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(2, &self.group, &[]);
+            pass.set_bind_group(3, ctx.depth_bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        prof.end(enc, s);
+        let s = prof.begin(enc, "ssao: 4x4 blur");
+        {
+            let mut pass = colour_pass(enc, "ssao blur", ctx.ambient_layer, None);
+            pass.set_pipeline(&self.p.blur);
+            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(2, &raw.blur_group, &[]);
+            pass.set_bind_group(3, ctx.depth_bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        prof.end(enc, s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The kernel lies in the unit hemisphere above the tangent plane, crowds the centre (the
+    /// first quarter of it within 0.2 of it), and is the same on every call.
+    #[test]
+    fn the_kernel_fills_the_hemisphere_towards_its_centre() {
+        let k = kernel(32);
+        assert!(k.iter().all(|v| v.z >= 0.0 && v.length() <= 1.0 + 1e-6));
+        assert!(k[..8].iter().all(|v| v.length() <= 0.2), "{:?}", &k[..8]);
+        assert_eq!(k, kernel(32));
+    }
+}
