@@ -83,13 +83,19 @@ fn tune_finds_biases_and_their_artifacts_show_when_pushed() {
 }
 
 /// Light is additive: a point light and a sun give one result each per technique, each scored
-/// on its own visibility, and the lit image matches the image lit by the reference.
+/// on its own visibility, and the lit image matches the image lit by the reference. An
+/// ambient-occlusion technique gives its one ambient row whatever the lights.
 #[test]
 fn two_lights_give_two_results_and_a_correct_image() {
     let scene = spec("examples/two-lights.toml");
     with_session(&scene, |s| {
         for info in REGISTRY {
             let (_, rows) = run(s, info.name, &[]);
+            if info.reference.is_ambient() {
+                assert_eq!(rows.len(), 1, "{}", info.name);
+                assert_eq!(rows[0].layer, "ambient");
+                continue;
+            }
             assert_eq!(rows.len(), 2, "{}", info.name);
             if matches!(info.name, "shadow-map" | "cube-shadow-map") {
                 for r in &rows {
