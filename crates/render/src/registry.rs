@@ -7,8 +7,8 @@ use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
-    cascaded, cube_shadow_map, filterable, multipass, none, pcf, pcss, planar, shadow_map,
-    shadow_volumes, single_sample, smoothies, soft_shadow_volumes, ssao,
+    cascaded, cube_shadow_map, filterable, multipass, none, pcf, pcss, planar, screen_ao,
+    shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -27,7 +27,8 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     filterable::MSM,
     smoothies::INFO,
     soft_shadow_volumes::INFO,
-    ssao::INFO,
+    screen_ao::SSAO,
+    screen_ao::SSAO_HEIGHT,
 ];
 
 /// The technique `render` and `tune` use when none is named.

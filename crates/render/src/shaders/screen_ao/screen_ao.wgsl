@@ -1,3 +1,6 @@
+// Screen-space ambient occlusion from the camera's depth buffer: `fs_ssao` and `fs_height`, one
+// per technique, then the blur both share.
+//
 // SSAO, the normal-oriented hemisphere form (LearnOpenGL's, after Crytek's full sphere): per
 // pixel, `samples` kernel points in the hemisphere around the normal (scaled towards the
 // centre), turned by a 4 × 4 tile of rotation vectors, each projected into the depth buffer;
@@ -16,8 +19,11 @@ struct Ssao {
     proj: mat4x4<f32>,
     // xyz: kernel point in tangent space (z along the normal), scaled towards the centre
     kernel: array<vec4<f32>, 64>,
-    // x: kernel points used, y: radius (world units), z: bias (world units), w: intensity
+    // x: kernel points (ssao) or sample pairs (height) used, y: radius (world units),
+    // z: bias (world units), w: intensity
     shape: vec4<f32>,
+    // height: x: the separation (world units) beyond which a difference is another object
+    extra: vec4<f32>,
 };
 
 @group(2) @binding(0) var<uniform> ssao: Ssao;
@@ -83,6 +89,43 @@ fn fs_ssao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         occlusion += select(0.0, 1.0, z >= q.z + ssao.shape.z && above) * range;
     }
     let ao = clamp(1.0 - ssao.shape.w * occlusion / f32(max(count, 1u)), 0.0, 1.0);
+    return vec4<f32>(ao, 1.0, 1.0, 1.0);
+}
+
+// The lecture's height method: pairs of samples on opposite sides of the centre, in screen
+// space within the radius projected at the centre's depth; per pair the centre's height h (its
+// distance from the camera less the pair's mean) says: h ≤ 0, the centre is on a ridge or a
+// plane (1/z, not z, is linear across a plane, so a plane gives h < 0): no obscurance; h beyond
+// the separation: the pair lies on another object in front: none either; between, the
+// quadratic weight 4 (h/s)(1 − h/s), greatest at half the separation.
+@fragment
+fn fs_height(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let pixel = vec2<i32>(frag.xy);
+    if !load_surface(pixel).valid {
+        return vec4<f32>(1.0);
+    }
+    let size = vec2<f32>(view.viewport.xy);
+    let centre = -view_z(pixel);
+    // The radius in pixels at the centre's depth.
+    let reach = ssao.shape.y * ssao.proj[1][1] * 0.5 * size.y / max(centre, 1e-6);
+    let pairs = max(u32(ssao.shape.x), 1u);
+    let sep = ssao.extra.x;
+    let turn = tile_rotation(pixel);
+    var obscurance = 0.0;
+    for (var i = 0u; i < pairs; i++) {
+        // A golden-angle spiral, turned by the tile.
+        let a = f32(i) * 2.39996323 + atan2(turn.y, turn.x);
+        let r = reach * sqrt((f32(i) + 0.5) / f32(pairs));
+        let o = vec2<f32>(cos(a), sin(a)) * max(r, 1.0);
+        let q1 = clamp(vec2<i32>(frag.xy + o), vec2<i32>(0), vec2<i32>(size) - 1);
+        let q2 = clamp(vec2<i32>(frag.xy - o), vec2<i32>(0), vec2<i32>(size) - 1);
+        let h = centre - 0.5 * (-view_z(q1) - view_z(q2));
+        if h > ssao.shape.z && h < sep {
+            let x = h / sep;
+            obscurance += 4.0 * x * (1.0 - x);
+        }
+    }
+    let ao = clamp(1.0 - ssao.shape.w * obscurance / f32(pairs), 0.0, 1.0);
     return vec4<f32>(ao, 1.0, 1.0, 1.0);
 }
 

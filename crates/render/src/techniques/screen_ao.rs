@@ -1,7 +1,7 @@
-//! `ssao`: screen-space ambient occlusion, the normal-oriented hemisphere form (TECHNIQUES.md
-//! §6; LearnOpenGL's, after Crytek's), into the ambient layer.
+//! Screen-space ambient occlusion from the camera's depth buffer (TECHNIQUES.md §6), into the
+//! ambient layer: two techniques sharing the passes, the 4 × 4 rotation tile and blur.
 //!
-//! Per pixel: `samples` kernel points in the hemisphere about the G-buffer's normal, scaled
+//! `ssao`, the normal-oriented hemisphere form (LearnOpenGL's, after Crytek's). Per pixel: `samples` kernel points in the hemisphere about the G-buffer's normal, scaled
 //! towards the centre (lerp(0.1, 1, (i/N)²)) and `radius_scale` × the scene's AO radius long,
 //! turned by a 4 × 4 tile of rotation vectors; each is projected into the camera's **depth
 //! buffer**, whose depth is linearised with the camera's own projection matrix (view z =
@@ -12,6 +12,13 @@
 //! smoothstep(0, 1, radius / |Δz|). AO = 1 − `intensity` × the occluded share, then a 4 × 4 box
 //! blur matching the tile. Hidden geometry cannot occlude (the method's limit), and the range
 //! check, not the scene's falloff, shapes how distance counts.
+//!
+//! `ssao-height`, the lecture author's method: `pairs` of depth samples on opposite sides of the
+//! centre, within the AO radius projected at its depth; per pair the centre's height h (its
+//! distance from the camera less the pair's mean) gives no obscurance when h ≤ `min_height`
+//! (a ridge, or a plane: 1/z, not z, is linear across one, so h < 0 there), none beyond
+//! `separation` (another object in front), and between them the quadratic weight
+//! 4 (h/s)(1 − h/s), greatest at half the separation.
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
@@ -27,7 +34,7 @@ use crate::pass::{
 use crate::shared::SharedStruct;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
-pub const PARAMS: &[ParamSpec] = &[
+pub const SSAO_PARAMS: &[ParamSpec] = &[
     ParamSpec {
         name: "samples",
         kind: ParamKind::Int { min: 1, max: 64 },
@@ -57,20 +64,80 @@ pub const PARAMS: &[ParamSpec] = &[
     },
 ];
 
-pub const INFO: TechniqueInfo = TechniqueInfo {
-    name: "ssao",
-    description: "screen-space AO, normal-oriented hemisphere kernel against the depth buffer, 4x4 rotation tile, range check, 4x4 blur",
-    reference: Reference::Ao,
-    scored: Scored::Surfaces,
-    zone_note: None,
-    params: PARAMS,
-    create,
-    shaders,
-    structs: &[SSAO_STRUCT],
-    views: &[],
-};
+pub const HEIGHT_PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "pairs",
+        kind: ParamKind::Int { min: 1, max: 64 },
+        default: "16",
+        help: "sample pairs per pixel, each on opposite sides of the centre",
+    },
+    ParamSpec {
+        name: "radius_scale",
+        kind: ParamKind::Float {
+            min: 0.05,
+            max: 8.0,
+        },
+        default: "1",
+        help: "the sampling radius (projected at the centre's depth) as a multiple of the scene's AO radius",
+    },
+    ParamSpec {
+        name: "min_height",
+        kind: ParamKind::Float { min: 0.0, max: 0.5 },
+        default: "0.02",
+        help: "how much deeper than its pair's mean the centre must lie to be obscured, as a fraction of the radius",
+    },
+    ParamSpec {
+        name: "separation",
+        kind: ParamKind::Float {
+            min: 0.05,
+            max: 8.0,
+        },
+        default: "0.5",
+        help: "height differences above this (a fraction of the radius) are another object in front: no obscurance",
+    },
+    ParamSpec {
+        name: "intensity",
+        kind: ParamKind::Float { min: 0.0, max: 4.0 },
+        default: "0.6",
+        help: "the mean weight's factor: AO = 1 − intensity × mean weight",
+    },
+];
 
-const SOURCE: &str = include_str!("../shaders/ssao/ssao.wgsl");
+const fn info(
+    name: &'static str,
+    description: &'static str,
+    params: &'static [ParamSpec],
+    create: crate::technique::CreateFn,
+) -> TechniqueInfo {
+    TechniqueInfo {
+        name,
+        description,
+        reference: Reference::Ao,
+        scored: Scored::Surfaces,
+        zone_note: None,
+        params,
+        create,
+        shaders,
+        structs: &[SSAO_STRUCT],
+        views: &[],
+    }
+}
+
+pub const SSAO: TechniqueInfo = info(
+    "ssao",
+    "screen-space AO, normal-oriented hemisphere kernel against the depth buffer, 4x4 rotation tile, range check, 4x4 blur",
+    SSAO_PARAMS,
+    create_ssao,
+);
+
+pub const SSAO_HEIGHT: TechniqueInfo = info(
+    "ssao-height",
+    "the lecture's screen-space AO: depth sample pairs on both sides of the centre, a quadratic weight of the centre's height over their mean, none for ridges or objects in front",
+    HEIGHT_PARAMS,
+    create_height,
+);
+
+const SOURCE: &str = include_str!("../shaders/screen_ao/screen_ao.wgsl");
 const MAX_KERNEL: usize = 64;
 
 fn source() -> String {
@@ -78,7 +145,7 @@ fn source() -> String {
 }
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("ssao", source())]
+    vec![("screen-space ao", source())]
 }
 
 /// Matches `Ssao` in `ssao.wgsl`.
@@ -89,10 +156,11 @@ pub struct SsaoGpu {
     pub proj: [[f32; 4]; 4],
     pub kernel: [[f32; 4]; MAX_KERNEL],
     pub shape: [f32; 4],
+    pub extra: [f32; 4],
 }
 
 pub const SSAO_STRUCT: SharedStruct =
-    crate::shared::shared_struct!(SsaoGpu as "Ssao" { view, proj, kernel, shape });
+    crate::shared::shared_struct!(SsaoGpu as "Ssao" { view, proj, kernel, shape, extra });
 
 /// The kernel: `n` points in the unit hemisphere (z ≥ 0), from a fixed seed, the i-th scaled
 /// by lerp(0.1, 1, (i/n)²) so that they crowd the centre.
@@ -126,7 +194,7 @@ struct Pipelines {
 }
 
 impl Pipelines {
-    fn new(gpu: &Gpu, layouts: &FrameLayouts) -> Pipelines {
+    fn new(gpu: &Gpu, layouts: &FrameLayouts, method: &str) -> Pipelines {
         let fs = wgpu::ShaderStages::FRAGMENT;
         let uniform = uniform_entry::<SsaoGpu>(0, fs);
         let raw = texture_entry(
@@ -163,7 +231,7 @@ impl Pipelines {
             .build(gpu)
         };
         Pipelines {
-            ssao: build("ssao", &uniform_layout, "fs_ssao"),
+            ssao: build("screen-space ao", &uniform_layout, method),
             blur: build("ssao blur", &blur_layout, "fs_blur"),
             uniform_layout,
             blur_layout,
@@ -178,11 +246,21 @@ struct Raw {
     blur_group: wgpu::BindGroup,
 }
 
-pub struct Ssao {
-    samples: u32,
+/// What the method's pass is given: its fragment entry point, its count (kernel points or pairs),
+/// and its shape.
+struct Method {
+    name: &'static str,
+    entry: &'static str,
+    count: u32,
     radius_scale: f32,
+    /// Fractions of the radius.
     bias: f32,
+    separation: f32,
     intensity: f32,
+}
+
+pub struct ScreenAo {
+    m: Method,
     kernel: Vec<Vec3>,
     p: Pipelines,
     uniform: wgpu::Buffer,
@@ -190,12 +268,42 @@ pub struct Ssao {
     raw: Option<Raw>,
 }
 
-fn create(
+fn create_ssao(
     gpu: &Gpu,
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let p = Pipelines::new(gpu, layouts);
+    let m = Method {
+        name: "ssao",
+        entry: "fs_ssao",
+        count: params.int("samples"),
+        radius_scale: params.float("radius_scale"),
+        bias: params.float("bias"),
+        separation: 1.0,
+        intensity: params.float("intensity"),
+    };
+    create(gpu, layouts, m)
+}
+
+fn create_height(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    let m = Method {
+        name: "ssao-height",
+        entry: "fs_height",
+        count: params.int("pairs"),
+        radius_scale: params.float("radius_scale"),
+        bias: params.float("min_height"),
+        separation: params.float("separation"),
+        intensity: params.float("intensity"),
+    };
+    create(gpu, layouts, m)
+}
+
+fn create(gpu: &Gpu, layouts: &FrameLayouts, m: Method) -> Result<Box<dyn Technique>, RenderError> {
+    let p = Pipelines::new(gpu, layouts, m.entry);
     let uniform = gpu.create_buffer(&wgpu::BufferDescriptor {
         label: Some("ssao"),
         size: size_of::<SsaoGpu>() as u64,
@@ -203,13 +311,9 @@ fn create(
         mapped_at_creation: false,
     });
     let group = gpu.bind_group("ssao", &p.uniform_layout, &[uniform.as_entire_binding()]);
-    let samples = params.int("samples");
-    Ok(Box::new(Ssao {
-        samples,
-        radius_scale: params.float("radius_scale"),
-        bias: params.float("bias"),
-        intensity: params.float("intensity"),
-        kernel: kernel(samples as usize),
+    Ok(Box::new(ScreenAo {
+        kernel: kernel(m.count as usize),
+        m,
         p,
         uniform,
         group,
@@ -217,7 +321,7 @@ fn create(
     }))
 }
 
-impl Technique for Ssao {
+impl Technique for ScreenAo {
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         let gpu = ctx.gpu;
         let size = (ctx.view.width, ctx.view.height);
@@ -238,7 +342,8 @@ impl Technique for Ssao {
                 blur_group,
             });
         }
-        let radius = self.radius_scale * ctx.scene.scene.ao_radius();
+        let m = &self.m;
+        let radius = m.radius_scale * ctx.scene.scene.ao_radius();
         let mut kernel = [[0.0f32; 4]; MAX_KERNEL];
         for (k, v) in kernel.iter_mut().zip(&self.kernel) {
             *k = v.extend(0.0).to_array();
@@ -247,12 +352,8 @@ impl Technique for Ssao {
             view: ctx.view.view.to_cols_array_2d(),
             proj: ctx.view.proj.to_cols_array_2d(),
             kernel,
-            shape: [
-                self.samples as f32,
-                radius,
-                self.bias * radius,
-                self.intensity,
-            ],
+            shape: [m.count as f32, radius, m.bias * radius, m.intensity],
+            extra: [m.separation * radius, 0.0, 0.0, 0.0],
         };
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
@@ -264,7 +365,7 @@ impl Technique for Ssao {
             return;
         };
         let prof = ctx.profiler;
-        let s = prof.begin(enc, "ssao: hemisphere samples");
+        let s = prof.begin(enc, format!("{}: samples", self.m.name));
         {
             let mut pass = colour_pass(enc, "ssao", &raw.view, None);
             pass.set_pipeline(&self.p.ssao);
@@ -275,7 +376,7 @@ impl Technique for Ssao {
             pass.draw(0..3, 0..1);
         }
         prof.end(enc, s);
-        let s = prof.begin(enc, "ssao: 4x4 blur");
+        let s = prof.begin(enc, format!("{}: 4x4 blur", self.m.name));
         {
             let mut pass = colour_pass(enc, "ssao blur", ctx.ambient_layer, None);
             pass.set_pipeline(&self.p.blur);
