@@ -97,6 +97,9 @@ pub struct FrameLayouts {
     /// The camera's depth alone (an unfilterable `texture_2d<f32>`), for passes that read the
     /// depth buffer.
     pub depth: wgpu::BindGroupLayout,
+    /// The visibility layers and the ambient layer sampled (`texture_2d_array<f32>`), for the
+    /// debug views drawn after the frame (`Technique::overlay`).
+    pub visibility: wgpu::BindGroupLayout,
     /// The visibility layers as a write-only storage texture array, for compute passes
     /// (None where the adapter cannot store to `Rgba16Float`).
     pub visibility_storage: Option<wgpu::BindGroupLayout>,
@@ -132,6 +135,8 @@ pub struct FrameContext<'a> {
     /// GLSL has no plain read of a `texture_depth_2d`), to read with `textureLoad(...).x` in a
     /// pass that does not attach it: the depth exactly as the camera's projection made it.
     pub depth_bind_group: &'a wgpu::BindGroup,
+    /// The layers sampled (layout `visibility`): only while no pass writes them, in `overlay`.
+    pub visibility_bind_group: &'a wgpu::BindGroup,
     /// One render-target view per light: Rgba16Float, visibility in red, cleared to 1.
     pub visibility_layers: &'a [wgpu::TextureView],
     /// The ambient layer (after the lights' layers), cleared to 1.

@@ -188,7 +188,6 @@ struct SceneBindings {
 
 pub struct Renderer {
     pub layouts: FrameLayouts,
-    vis_layout: wgpu::BindGroupLayout,
     gbuffer_pipeline: wgpu::RenderPipeline,
     lighting_pipeline: wgpu::RenderPipeline,
     view_buffer: wgpu::Buffer,
@@ -234,6 +233,15 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
     );
     // Bound as an unfilterable float texture (WebGPU allows it for depth formats): naga's
     // GLSL turns a `texture_depth_2d` into a shadow sampler, which has no plain read.
+    let visibility = bind_group_layout(
+        gpu,
+        "visibility",
+        &[texture_entry(
+            0,
+            wgpu::TextureSampleType::Float { filterable: false },
+            wgpu::TextureViewDimension::D2Array,
+        )],
+    );
     let depth = bind_group_layout(
         gpu,
         "scene depth",
@@ -267,6 +275,7 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
         frame,
         gbuffer,
         depth,
+        visibility,
         visibility_storage,
         scene_geometry,
     }
@@ -275,15 +284,7 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
 impl Renderer {
     pub fn new(gpu: &Gpu) -> Renderer {
         let layouts = frame_layouts(gpu);
-        let vis_layout = bind_group_layout(
-            gpu,
-            "visibility",
-            &[texture_entry(
-                0,
-                wgpu::TextureSampleType::Float { filterable: false },
-                wgpu::TextureViewDimension::D2Array,
-            )],
-        );
+        let vis_layout = &layouts.visibility;
         let [gbuffer_src, lighting_src] = [0, 1].map(|i| shaders()[i].1.clone());
         let gb_mod = gpu.shader("gbuffer", &gbuffer_src);
         let gb_layout = pipeline_layout(gpu, "gbuffer", &[Some(&layouts.frame)]);
@@ -306,8 +307,7 @@ impl Renderer {
         }
         .build(gpu);
         let li_mod = gpu.shader("lighting", &lighting_src);
-        let li_layout =
-            pipeline_layout(gpu, "lighting", &[Some(&layouts.frame), Some(&vis_layout)]);
+        let li_layout = pipeline_layout(gpu, "lighting", &[Some(&layouts.frame), Some(vis_layout)]);
         let lighting_pipeline = PipelineDesc {
             label: "lighting",
             layout: &li_layout,
@@ -336,7 +336,6 @@ impl Renderer {
         });
         Renderer {
             layouts,
-            vis_layout,
             gbuffer_pipeline,
             lighting_pipeline,
             view_buffer,
@@ -393,7 +392,6 @@ impl Renderer {
             self.targets = Some(Targets::new(
                 gpu,
                 &self.layouts,
-                &self.vis_layout,
                 view.width,
                 view.height,
                 lights,
@@ -524,6 +522,7 @@ impl Renderer {
             gbuffer_bind_group: &t.gbuffer_bg,
             depth_stencil: &t.depth_view,
             depth_bind_group: &t.depth_bg,
+            visibility_bind_group: &t.vis_bg,
             visibility_layers: &t.layer_views[..lights],
             ambient_layer: &t.layer_views[lights],
             visibility_texture: &t.visibility,

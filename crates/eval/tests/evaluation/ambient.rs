@@ -78,3 +78,23 @@ fn the_rooms_corners_darken() {
         }
     });
 }
+
+/// `debug=ao` draws the ambient layer itself: the image's bytes are the layer's values (within
+/// the 8-bit and f16 roundings), for every AO technique.
+#[test]
+fn the_ao_debug_view_shows_the_ambient_layer() {
+    with_session("room", |s| {
+        for info in ao_techniques() {
+            let params = info.params_from(&["debug=ao".into()]).expect("debug");
+            let frame = s.run(info, params).expect("run").frame;
+            let mut worst = 0.0f32;
+            for (i, a) in frame.ambient.iter().enumerate() {
+                if a.is_finite() {
+                    worst =
+                        worst.max((frame.color[4 * i] as f32 / 255.0 - a.clamp(0.0, 1.0)).abs());
+                }
+            }
+            assert!(worst <= 2.5 / 255.0, "{}: {worst}", info.name);
+        }
+    });
+}

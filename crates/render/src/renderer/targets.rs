@@ -76,7 +76,6 @@ impl Targets {
     pub fn new(
         gpu: &Gpu,
         layouts: &FrameLayouts,
-        vis_layout: &wgpu::BindGroupLayout,
         width: u32,
         height: u32,
         lights: usize,
@@ -146,7 +145,7 @@ impl Targets {
         );
         let depth_bg = depth_group(gpu, layouts, &depth);
         let (sampled, stored) = (array_view(), array_view());
-        let vis_bg = gpu.bind_group("visibility", vis_layout, &[Tv(&sampled)]);
+        let vis_bg = gpu.bind_group("visibility", &layouts.visibility, &[Tv(&sampled)]);
         let storage_bg = layouts
             .visibility_storage
             .as_ref()

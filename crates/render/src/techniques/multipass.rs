@@ -324,6 +324,7 @@ fn base_context<'a>(
         gbuffer_bind_group: ctx.gbuffer_bind_group,
         depth_stencil: ctx.depth_stencil,
         depth_bind_group: ctx.depth_bind_group,
+        visibility_bind_group: ctx.visibility_bind_group,
         visibility_layers: &counts.views,
         ambient_layer: ctx.ambient_layer,
         visibility_texture: &counts.texture,

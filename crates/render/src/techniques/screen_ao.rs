@@ -32,7 +32,9 @@ use crate::pass::{
     texture_entry, uniform_entry,
 };
 use crate::shared::SharedStruct;
-use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+use crate::technique::{
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
+};
 
 pub const SSAO_PARAMS: &[ParamSpec] = &[
     ParamSpec {
@@ -61,6 +63,12 @@ pub const SSAO_PARAMS: &[ParamSpec] = &[
         kind: ParamKind::Float { min: 0.0, max: 4.0 },
         default: "1",
         help: "the occluded share's weight: AO = 1 − intensity × share",
+    },
+    ParamSpec {
+        name: "debug",
+        kind: ParamKind::Choice(&["none", "ao"]),
+        default: "none",
+        help: "ao: the raw ambient layer over the image, grey (black occluded, white open)",
     },
 ];
 
@@ -101,6 +109,12 @@ pub const HEIGHT_PARAMS: &[ParamSpec] = &[
         default: "0.6",
         help: "the mean weight's factor: AO = 1 − intensity × mean weight",
     },
+    ParamSpec {
+        name: "debug",
+        kind: ParamKind::Choice(&["none", "ao"]),
+        default: "none",
+        help: "ao: the raw ambient layer over the image, grey (black occluded, white open)",
+    },
 ];
 
 const fn info(
@@ -119,7 +133,14 @@ const fn info(
         create,
         shaders,
         structs: &[SSAO_STRUCT],
-        views: &[],
+        views: &[TeachingView {
+            slug: "ambient-layer",
+            caption: "debug=ao: the ambient layer the technique writes, grey (black occluded, white open); compare it with the reference's AO map",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            scene: None,
+            sets: &[ViewSet::Value("debug=ao")],
+        }],
     }
 }
 
@@ -138,6 +159,11 @@ pub const SSAO_HEIGHT: TechniqueInfo = info(
 );
 
 const SOURCE: &str = include_str!("../shaders/screen_ao/screen_ao.wgsl");
+const DEBUG: &str = include_str!("../shaders/screen_ao/debug.wgsl");
+
+fn debug_source() -> String {
+    crate::shaders::compose(&[crate::shaders::VIEW, DEBUG])
+}
 const MAX_KERNEL: usize = 64;
 
 fn source() -> String {
@@ -145,7 +171,7 @@ fn source() -> String {
 }
 
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("screen-space ao", source())]
+    vec![("screen-space ao", source()), ("ao debug", debug_source())]
 }
 
 /// Matches `Ssao` in `ssao.wgsl`.
@@ -191,10 +217,34 @@ struct Pipelines {
     blur_layout: wgpu::BindGroupLayout,
     ssao: wgpu::RenderPipeline,
     blur: wgpu::RenderPipeline,
+    /// `debug=ao`, over the lit image.
+    debug: Option<wgpu::RenderPipeline>,
+}
+
+/// `debug=ao`: the ambient layer drawn grey over the colour target.
+fn debug_pipeline(gpu: &Gpu, layouts: &FrameLayouts) -> wgpu::RenderPipeline {
+    let module = gpu.shader("ao debug", &debug_source());
+    let layout = pipeline_layout(
+        gpu,
+        "ao debug",
+        &[Some(&layouts.frame), Some(&layouts.visibility)],
+    );
+    PipelineDesc {
+        label: "ao debug",
+        layout: &layout,
+        module: &module,
+        vertex: "vs_fullscreen",
+        buffers: &[],
+        primitive: Default::default(),
+        depth_stencil: None,
+        fragment: Some("fs_ao"),
+        targets: &[target(crate::frame::COLOR_FORMAT)],
+    }
+    .build(gpu)
 }
 
 impl Pipelines {
-    fn new(gpu: &Gpu, layouts: &FrameLayouts, method: &str) -> Pipelines {
+    fn new(gpu: &Gpu, layouts: &FrameLayouts, method: &str, debug: bool) -> Pipelines {
         let fs = wgpu::ShaderStages::FRAGMENT;
         let uniform = uniform_entry::<SsaoGpu>(0, fs);
         let raw = texture_entry(
@@ -235,6 +285,7 @@ impl Pipelines {
             blur: build("ssao blur", &blur_layout, "fs_blur"),
             uniform_layout,
             blur_layout,
+            debug: debug.then(|| debug_pipeline(gpu, layouts)),
         }
     }
 }
@@ -257,6 +308,7 @@ struct Method {
     bias: f32,
     separation: f32,
     intensity: f32,
+    debug: bool,
 }
 
 pub struct ScreenAo {
@@ -281,6 +333,7 @@ fn create_ssao(
         bias: params.float("bias"),
         separation: 1.0,
         intensity: params.float("intensity"),
+        debug: params.choice("debug") == "ao",
     };
     create(gpu, layouts, m)
 }
@@ -298,12 +351,13 @@ fn create_height(
         bias: params.float("min_height"),
         separation: params.float("separation"),
         intensity: params.float("intensity"),
+        debug: params.choice("debug") == "ao",
     };
     create(gpu, layouts, m)
 }
 
 fn create(gpu: &Gpu, layouts: &FrameLayouts, m: Method) -> Result<Box<dyn Technique>, RenderError> {
-    let p = Pipelines::new(gpu, layouts, m.entry);
+    let p = Pipelines::new(gpu, layouts, m.entry, m.debug);
     let uniform = gpu.create_buffer(&wgpu::BufferDescriptor {
         label: Some("ssao"),
         size: size_of::<SsaoGpu>() as u64,
@@ -387,6 +441,22 @@ impl Technique for ScreenAo {
             pass.draw(0..3, 0..1);
         }
         prof.end(enc, s);
+    }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        let Some(pipeline) = &self.p.debug else {
+            return;
+        };
+        let mut pass = colour_pass(enc, "ao debug", color, None);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
+        pass.draw(0..3, 0..1);
     }
 }
 
