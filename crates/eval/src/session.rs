@@ -142,13 +142,12 @@ impl<'g> Session<'g> {
         }
         let falloff = opts.ao.falloff_for(scene)?;
         // The techniques read the definition from the scene: resolved, as the reference uses it.
-        let mut scene = scene.clone();
-        let (radius, name) = opts.ao.resolve(&scene);
-        scene.ambient_occlusion = penumbra_scene::AmbientOcclusion {
-            radius: Some(radius),
-            falloff: Some(name),
+        let mut resolved = scene.clone();
+        resolved.ambient_occlusion = penumbra_scene::AmbientOcclusion {
+            radius: Some(falloff.max_distance()),
+            falloff: Some(falloff.name().to_string()),
         };
-        let scene = &scene;
+        let scene = &resolved;
         gpu.check_texture_size("--width/--height", opts.width, opts.height)?;
         let mut renderer = Renderer::new(gpu);
         gpu.check("creating the renderer")?;
@@ -176,7 +175,7 @@ impl<'g> Session<'g> {
             gpu,
             renderer,
             scene_gpu,
-            scene: scene.clone(),
+            scene: resolved,
             view,
             opts,
             tracer,

@@ -82,8 +82,8 @@ pub enum Falloff {
 }
 
 impl Falloff {
-    /// The names `--ao-falloff` takes.
-    pub const NAMES: &'static [&'static str] = &["step", "linear", "sqrt", "exp"];
+    /// The names `--ao-falloff` and a scene's `[ambient_occlusion] falloff` take.
+    pub const NAMES: &'static [&'static str] = penumbra_scene::AO_FALLOFFS;
 
     /// The falloff called `name` with radius `l_max`; `exp` takes τ = 3 / l_max (ρ(l_max) ≈
     /// 0.95 before the cut). None for an unknown name.

@@ -394,6 +394,20 @@ pub struct GrowBuffer {
 }
 
 impl GrowBuffer {
+    /// An empty buffer of `bytes` (rounded up to a power of two), to be filled on the GPU.
+    pub fn new(gpu: &Gpu, label: &str, usage: wgpu::BufferUsages, bytes: u64) -> GrowBuffer {
+        let capacity = bytes.max(48).next_power_of_two();
+        GrowBuffer {
+            buffer: gpu.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: capacity,
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            capacity,
+        }
+    }
+
     pub fn write<T: Pod>(
         slot: &mut Option<GrowBuffer>,
         gpu: &Gpu,
@@ -405,16 +419,7 @@ impl GrowBuffer {
         let bytes = (std::mem::size_of_val(data) as u64).max(48);
         let grew = slot.as_ref().is_none_or(|b| b.capacity < bytes);
         if grew {
-            let capacity = bytes.next_power_of_two();
-            *slot = Some(GrowBuffer {
-                buffer: gpu.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size: capacity,
-                    usage: usage | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }),
-                capacity,
-            });
+            *slot = Some(GrowBuffer::new(gpu, label, usage, bytes));
         }
         if let Some(b) = slot
             && !data.is_empty()

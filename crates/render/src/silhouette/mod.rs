@@ -204,6 +204,29 @@ pub struct Casting {
     pub silhouettes: u8,
 }
 
+impl Casting {
+    /// The triangle's corners in the order it casts in (turned to face the light where it
+    /// was flipped): its edges k → k + 1 run counter-clockwise as the light's centre sees them.
+    pub fn corners(&self, mesh: &AdjacencyMesh) -> [Vec3; 3] {
+        let [a, b, c] = mesh.corners(self.triangle as usize);
+        if self.flipped { [a, c, b] } else { [a, b, c] }
+    }
+}
+
+/// The silhouette edges of the triangles that cast under `cast`, as point pairs in the order
+/// they cast in (counter-clockwise as the light's centre sees them): what wedges and smoothies
+/// are built on.
+pub fn casting_edges(mesh: &AdjacencyMesh, light: LightSource, cast: &[u8]) -> Vec<(Vec3, Vec3)> {
+    let mut edges = Vec::new();
+    for c in silhouettes_cast(mesh, light, cast) {
+        let p = c.corners(mesh);
+        for k in (0..3).filter(|k| c.silhouettes & (1 << k) != 0) {
+            edges.push((p[k], p[(k + 1) % 3]));
+        }
+    }
+    edges
+}
+
 /// The silhouette search on its own, under the hard volumes' rule
 /// ([`AdjacencyMesh::volume_cast`]): which triangles cast, and which of their edges have a
 /// neighbour facing the other way, or none.

@@ -35,7 +35,7 @@ use crate::pass::{
 };
 use crate::scene_gpu::VERTEX_LAYOUT;
 use crate::shared::SharedStruct;
-use crate::silhouette::{AdjacencyMesh, LightSource, silhouettes_cast};
+use crate::silhouette::{AdjacencyMesh, LightSource, casting_edges};
 use crate::smoothies::smoothies_cut;
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
@@ -433,17 +433,7 @@ pub fn smoothie_vertices(
     width: f32,
     (view, far, tan_sun): (glam::Mat4, f32, f32),
 ) -> Vec<[f32; 4]> {
-    let cast = mesh.one_sided_cast(source);
-    let mut edges = Vec::new();
-    for c in silhouettes_cast(mesh, source, &cast) {
-        let [a, b, c3] = mesh.corners(c.triangle as usize);
-        let p = if c.flipped { [a, c3, b] } else { [a, b, c3] };
-        for k in 0..3 {
-            if c.silhouettes & (1 << k) != 0 {
-                edges.push((p[k], p[(k + 1) % 3]));
-            }
-        }
-    }
+    let edges = casting_edges(mesh, source, &mesh.one_sided_cast(source));
     let cut = |v: glam::Vec3| {
         let b = -view.transform_point3(v).z;
         if tan_sun > 0.0 {

@@ -258,24 +258,12 @@ pub fn build_wedges(
         WedgeLight::Sun { travel, .. } => crate::silhouette::LightSource::Directional(travel),
     };
     let (mut wedges, mut inside) = (Vec::new(), Vec::new());
-    for c in crate::silhouette::silhouettes_cast(mesh, source, cast) {
-        let tri = mesh.triangles[c.triangle as usize];
-        let v = if c.flipped {
-            [tri[0], tri[2], tri[1]]
-        } else {
-            [tri[0], tri[1], tri[2]]
-        };
-        let p = v.map(|i| glam::Vec4::from_array(mesh.positions[i as usize]).truncate());
-        for k in 0..3 {
-            if c.silhouettes & (1 << k) == 0 {
-                continue;
+    for (a, b) in crate::silhouette::casting_edges(mesh, source, cast) {
+        if let Some(w) = wedge_record(light, a, b, eye) {
+            if w.e0[3] > 0.5 {
+                inside.push(wedges.len() as u32);
             }
-            if let Some(w) = wedge_record(light, p[k], p[(k + 1) % 3], eye) {
-                if w.e0[3] > 0.5 {
-                    inside.push(wedges.len() as u32);
-                }
-                wedges.push(w);
-            }
+            wedges.push(w);
         }
     }
     (wedges, inside)

@@ -33,7 +33,7 @@
 //! With every volume oriented outwards, the stencil count of a point is the number of casting
 //! triangles between it and the light: never negative, so the non-zero rule is exact.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 use penumbra_scene::mesh::ray_triangle;
 
 use crate::silhouette::{AdjacencyMesh, LightSource, silhouettes_cast};
@@ -93,13 +93,7 @@ pub fn extrude_cpu_cast(
 ) -> Extrusion {
     let mut out = Extrusion::default();
     for c in silhouettes_cast(mesh, light, cast) {
-        let tri = mesh.triangles[c.triangle as usize];
-        let v = if c.flipped {
-            [tri[0], tri[2], tri[1]]
-        } else {
-            [tri[0], tri[1], tri[2]]
-        };
-        let p = v.map(|i| Vec4::from_array(mesh.positions[i as usize]).truncate());
+        let p = c.corners(mesh);
         for k in 0..3 {
             if c.silhouettes & (1 << k) == 0 {
                 continue;
@@ -233,6 +227,7 @@ fn far(light: LightSource, p: Vec3) -> [f32; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec4;
     use penumbra_scene::{Mesh, Object, Scene};
     use std::sync::Arc;
 

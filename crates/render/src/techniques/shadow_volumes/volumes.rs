@@ -115,11 +115,18 @@ impl HardVolumes {
         )
     }
 
+    /// The per-light, per-object cast bits as [`HardVolumes::prepare`] uploaded them (light
+    /// `l`'s at `l × objects`), for passes that follow the same casting rule.
+    pub fn cast_bits(&self) -> Option<&wgpu::Buffer> {
+        self.cast.as_ref().map(|c| &c.buffer)
+    }
+
     /// Per light: the extrusion's parameters and cast bits uploaded (GPU path), or the
-    /// volumes built and uploaded (CPU path, timed as a CPU stage).
-    pub fn prepare(&mut self, ctx: &FrameContext, lights: &[LightVolume]) {
+    /// volumes built and uploaded (CPU path, timed as a CPU stage). Returns whether the
+    /// cast-bits buffer is new (bind groups over it must be made again).
+    pub fn prepare(&mut self, ctx: &FrameContext, lights: &[LightVolume]) -> bool {
         let Some(adj) = &self.adjacency else {
-            return;
+            return false;
         };
         let gpu = ctx.gpu;
         let nudge = Self::nudge(ctx);
@@ -170,6 +177,7 @@ impl HardVolumes {
                 ],
             ));
         }
+        new_cast
     }
 
     /// The GPU path's extrusion of light `l` (nothing on the CPU path), timed.

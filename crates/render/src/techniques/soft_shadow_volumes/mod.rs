@@ -21,9 +21,11 @@
 //!
 //! Umbra, inner and outer penumbra. The method's own errors: one silhouette, the centre's;
 //! overlapping penumbrae of different loops are summed rather than united (too dark). Open
-//! objects cast from one side only ([`AdjacencyMesh::one_sided_cast`]): the hard volumes' rule
-//! (every triangle of an open object casts) would count such an outline twice. Lights without
-//! extent get the hard shadow.
+//! objects cast from one side only
+//! ([`crate::silhouette::AdjacencyMesh::one_sided_cast`]): the hard volumes' rule (every
+//! triangle of an open object casts) would count such an outline twice. Lights without extent
+//! get the hard shadow. The cast bits are the hard volumes' own buffer
+//! ([`HardVolumes::cast_bits`]): the wedges follow the same casting triangles.
 
 mod pipelines;
 
@@ -35,8 +37,8 @@ use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::pass::{GrowBuffer, UniformRing, colour_pass, render_pass};
 use crate::shared::SharedStruct;
+use crate::silhouette::LightSource;
 use crate::silhouette::gpu::{WORKGROUP, adjacency_source};
-use crate::silhouette::{AdjacencyMesh, LightSource};
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
@@ -152,8 +154,6 @@ struct WedgeSet {
     wedges: Option<GrowBuffer>,
     counts: Option<GrowBuffer>,
     inside: Option<GrowBuffer>,
-    /// Wedges built on the CPU (the CPU path).
-    built: u32,
 }
 
 /// The per-frame bind groups, made again only when a buffer under them is new.
@@ -180,7 +180,6 @@ pub struct SoftShadowVolumes {
     volumes: HardVolumes,
     p: Pipelines,
     params: UniformRing<WedgeParamsGpu>,
-    cast: Option<GrowBuffer>,
     sets: Vec<WedgeSet>,
     /// The scene generation the GPU path's set was sized for.
     sized_for: Option<u64>,
@@ -203,7 +202,6 @@ fn create(
         volumes,
         p,
         params: UniformRing::new(gpu, "wedge params", 1),
-        cast: None,
         sets: Vec::new(),
         sized_for: None,
         coverage: None,
@@ -234,45 +232,30 @@ impl SoftShadowVolumes {
             edges * WEDGE_BYTES,
         )?;
         let st = wgpu::BufferUsages::STORAGE;
-        let mut set = WedgeSet::default();
-        let none = vec![0u8; (edges * WEDGE_BYTES) as usize];
-        GrowBuffer::write(&mut set.wedges, gpu, "wedges", st, &none);
-        GrowBuffer::write(
-            &mut set.inside,
-            gpu,
-            "wedges holding the camera",
-            st,
-            &none[..(edges * 4) as usize],
-        );
-        GrowBuffer::write(
-            &mut set.counts,
-            gpu,
-            "wedge draw counts",
-            st | wgpu::BufferUsages::INDIRECT,
-            &[0u32; 8],
-        );
+        let indirect = st | wgpu::BufferUsages::INDIRECT;
+        let set = WedgeSet {
+            wedges: Some(GrowBuffer::new(gpu, "wedges", st, edges * WEDGE_BYTES)),
+            inside: Some(GrowBuffer::new(
+                gpu,
+                "wedges holding the camera",
+                st,
+                edges * 4,
+            )),
+            counts: Some(GrowBuffer::new(gpu, "wedge draw counts", indirect, 32)),
+        };
         self.sets = vec![set];
         self.sized_for = Some(generation);
         Ok(true)
     }
 
-    /// The CPU path: light `l`'s wedges built and uploaded into its own set.
+    /// The CPU path: light `l`'s wedges (built by [`build_wedges`]) uploaded into its own set.
     fn upload_cpu_wedges(
         &mut self,
-        ctx: &FrameContext,
+        gpu: &Gpu,
         l: usize,
-        mesh: &AdjacencyMesh,
-        light: Option<WedgeLight>,
-        cast: &[u8],
+        wedges: &[WedgeGpu],
+        inside: &[u32],
     ) -> bool {
-        let (wedges, inside) = match light {
-            Some(wl) => ctx
-                .profiler
-                .time_cpu(format!("light {l}: silhouettes + wedges (cpu)"), || {
-                    build_wedges(mesh, wl, cast, ctx.camera.position_ws)
-                }),
-            None => (Vec::new(), Vec::new()),
-        };
         self.sets
             .resize_with(self.sets.len().max(l + 1), Default::default);
         let set = &mut self.sets[l];
@@ -287,27 +270,26 @@ impl SoftShadowVolumes {
             0,
             0,
         ];
-        let mut grew = GrowBuffer::write(&mut set.wedges, ctx.gpu, "cpu wedges", st, &wedges);
+        let mut grew = GrowBuffer::write(&mut set.wedges, gpu, "cpu wedges", st, wedges);
         grew |= GrowBuffer::write(
             &mut set.inside,
-            ctx.gpu,
+            gpu,
             "cpu wedges holding the camera",
             st,
-            &inside,
+            inside,
         );
         grew |= GrowBuffer::write(
             &mut set.counts,
-            ctx.gpu,
+            gpu,
             "cpu wedge draw counts",
             st | wgpu::BufferUsages::INDIRECT,
             &counts,
         );
-        set.built = wedges.len() as u32;
         grew
     }
 
     fn make_groups(&self, gpu: &Gpu) -> Option<Groups> {
-        let (cast, coverage) = (self.cast.as_ref()?, self.coverage.as_ref()?);
+        let (cast, coverage) = (self.volumes.cast_bits()?, self.coverage.as_ref()?);
         let mut coverage_groups = Vec::new();
         for set in &self.sets {
             let (w, i) = (set.wedges.as_ref()?, set.inside.as_ref()?);
@@ -331,7 +313,7 @@ impl SoftShadowVolumes {
                     set.wedges.as_ref()?.buffer.as_entire_binding(),
                     set.counts.as_ref()?.buffer.as_entire_binding(),
                     set.inside.as_ref()?.buffer.as_entire_binding(),
-                    cast.buffer.as_entire_binding(),
+                    cast.as_entire_binding(),
                 ],
             )),
             _ => None,
@@ -443,25 +425,19 @@ impl Technique for SoftShadowVolumes {
         let Some(adj) = self.volumes.adjacency() else {
             return Ok(());
         };
-        let mesh = adj.mesh.clone();
+        let mesh = &adj.mesh;
         let (triangles, groups, generation) = (adj.triangle_count(), adj.groups, adj.generation);
         let eye = ctx.camera.position_ws;
         let near = near_rectangle((ctx.view.proj * ctx.view.view).inverse());
+        // The hard volumes lay the cast bits out per light, `objects` apart.
         let objects = mesh.objects.len().max(1);
-        let mut dirty = self.groups.is_none();
-        if self.volumes.gpu_extrusion {
-            dirty |= self.size_gpu_set(gpu, generation, triangles)?;
-        }
-        self.plans.clear();
-        let (mut lights, mut uniforms) = (Vec::new(), Vec::new());
-        let mut bits = vec![0u32; objects * ctx.lights.len().max(1)];
+        let cpu = !self.volumes.gpu_extrusion;
+        let (mut lights, mut uniforms, mut plans, mut built) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (l, light) in ctx.lights.iter().enumerate() {
             let source = LightSource::of(light);
             let wl = WedgeLight::of(light);
             let cast = mesh.one_sided_cast(source);
-            for (o, c) in cast.iter().enumerate() {
-                bits[l * objects + o] = *c as u32;
-            }
             uniforms.push(WedgeParamsGpu {
                 light: source.to_vec4().to_array(),
                 eye: eye.extend(wl.map_or(0.0, |w| w.size())).to_array(),
@@ -470,32 +446,41 @@ impl Technique for SoftShadowVolumes {
                 cast_offset: (l * objects) as u32,
                 _pad: 0,
             });
-            if !self.volumes.gpu_extrusion {
-                dirty |= self.upload_cpu_wedges(ctx, l, &mesh, wl, &cast);
+            if cpu {
+                built.push(match wl {
+                    Some(wl) => ctx
+                        .profiler
+                        .time_cpu(format!("light {l}: silhouettes + wedges (cpu)"), || {
+                            build_wedges(mesh, wl, &cast, eye)
+                        }),
+                    None => (Vec::new(), Vec::new()),
+                });
             }
-            self.plans.push(LightPlan {
-                zfail: near_clip_may_be_shadowed(&mesh, source, eye, near),
+            plans.push(LightPlan {
+                zfail: near_clip_may_be_shadowed(mesh, source, eye, near),
                 soft: wl.is_some(),
             });
             lights.push(LightVolume { source, cast });
         }
-        self.volumes.prepare(ctx, &lights);
+        self.plans = plans;
+        let mut dirty = self.groups.is_none();
+        if !cpu {
+            dirty |= self.size_gpu_set(gpu, generation, triangles)?;
+        }
+        for (l, (wedges, inside)) in built.iter().enumerate() {
+            dirty |= self.upload_cpu_wedges(gpu, l, wedges, inside);
+        }
+        dirty |= self.volumes.prepare(ctx, &lights);
         dirty |= self.params.write(gpu, &uniforms);
-        let st = wgpu::BufferUsages::STORAGE;
-        dirty |= GrowBuffer::write(&mut self.cast, gpu, "wedge cast bits", st, &bits);
-        let pixels = (ctx.view.width * ctx.view.height) as usize;
+        let bytes = 4 * (ctx.view.width * ctx.view.height) as u64;
         if self
             .coverage
             .as_ref()
-            .is_none_or(|c| c.buffer.size() < (pixels * 4) as u64)
+            .is_none_or(|c| c.buffer.size() < bytes)
         {
-            dirty |= GrowBuffer::write(
-                &mut self.coverage,
-                gpu,
-                "wedge coverage sums",
-                st,
-                &vec![0i32; pixels],
-            );
+            let st = wgpu::BufferUsages::STORAGE;
+            self.coverage = Some(GrowBuffer::new(gpu, "wedge coverage sums", st, bytes));
+            dirty = true;
         }
         if dirty {
             self.groups = self.make_groups(gpu);
