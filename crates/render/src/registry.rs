@@ -7,7 +7,7 @@ use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
-    cascaded, cube_shadow_map, filterable, multipass, none, pcf, pcss, planar, screen_ao,
+    cascaded, cube_shadow_map, filterable, gtao, multipass, none, pcf, pcss, planar, screen_ao,
     shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes,
 };
 
@@ -29,6 +29,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     soft_shadow_volumes::INFO,
     screen_ao::SSAO,
     screen_ao::SSAO_HEIGHT,
+    gtao::GTAO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

@@ -4,6 +4,7 @@
 pub mod cascaded;
 pub mod cube_shadow_map;
 pub mod filterable;
+pub mod gtao;
 pub mod map_family;
 pub mod multipass;
 pub mod none;

@@ -161,7 +161,7 @@ pub const SSAO_HEIGHT: TechniqueInfo = info(
 const SOURCE: &str = include_str!("../shaders/screen_ao/screen_ao.wgsl");
 const DEBUG: &str = include_str!("../shaders/screen_ao/debug.wgsl");
 
-fn debug_source() -> String {
+pub(crate) fn debug_source() -> String {
     crate::shaders::compose(&[crate::shaders::VIEW, DEBUG])
 }
 const MAX_KERNEL: usize = 64;
@@ -222,7 +222,7 @@ struct Pipelines {
 }
 
 /// `debug=ao`: the ambient layer drawn grey over the colour target.
-fn debug_pipeline(gpu: &Gpu, layouts: &FrameLayouts) -> wgpu::RenderPipeline {
+pub(crate) fn debug_pipeline(gpu: &Gpu, layouts: &FrameLayouts) -> wgpu::RenderPipeline {
     let module = gpu.shader("ao debug", &debug_source());
     let layout = pipeline_layout(
         gpu,

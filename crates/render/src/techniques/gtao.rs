@@ -1,0 +1,546 @@
+//! Ground-truth-based ambient occlusion (Jimenez et al. 2016), in the structure of Intel's
+//! XeGTAO (TECHNIQUES.md §6), into the ambient layer.
+//!
+//! 1. **Depth MIP chain** (compute): the camera's depth buffer linearised with the camera's own
+//!    projection (distance −z = P₃₂ / (d + P₂₂) for wgpu's [0, 1] depth) into mip 0 of an
+//!    `R32Float` storage texture, then four halvings, each texel the mean of its 2 × 2 weighted
+//!    towards the nearest (XeGTAO's filter, so that an edge does not average into a surface
+//!    between the two).
+//! 2. **Horizons** (fragment): per pixel `slices` directions in the image plane turned by a
+//!    per-pixel noise, `steps` samples on each side along each, spread quadratically within the
+//!    scene's AO radius projected at the pixel's depth, read from the MIP level their distance
+//!    allows. Each side keeps its largest horizon cosine; a sample counts by 1 − ρ(its distance)
+//!    with the scene's own falloff ρ (so a hit at the radius counts nothing, as in the
+//!    reference's obscurance). Per slice the cosine-weighted visibility between the two horizons
+//!    has the closed form â(h) = (cos n + 2h sin n − cos(2h − n)) / 4, summed for both and
+//!    weighted by the length of the normal projected into the slice; the normal is the
+//!    G-buffer's exact one.
+//! 3. **Denoise** (fragment): `denoise` passes of a 5 × 5 binomial kernel that leaves out
+//!    neighbours off the centre's tangent plane or facing another way (edge-aware).
+//!
+//! Presets (`quality`): low 1 × 2, medium 2 × 2, high 3 × 3 slices × steps per side.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::error::RenderError;
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::pass::{
+    PipelineDesc, bind_group_layout, colour_pass, compute_pipeline, pipeline_layout,
+    read_back_target, storage_texture_entry, target, texture_entry, uniform_entry,
+};
+use crate::shared::SharedStruct;
+use crate::technique::{
+    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
+};
+
+/// Levels of the view-depth MIP chain (mip 0 at the image's size).
+pub const DEPTH_MIPS: u32 = 5;
+
+/// (slices, steps per side) of each `quality`.
+pub const PRESETS: &[(&str, u32, u32)] = &[("low", 1, 2), ("medium", 2, 2), ("high", 3, 3)];
+
+const DEBUG_VIEWS: &[&str] = &["none", "ao", "depth-mip", "horizons"];
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "quality",
+        kind: ParamKind::Choice(&["low", "medium", "high"]),
+        default: "medium",
+        help: "slices x steps per side: low 1x2, medium 2x2, high 3x3",
+    },
+    ParamSpec {
+        name: "slices",
+        kind: ParamKind::Int { min: 0, max: 16 },
+        default: "0",
+        help: "directions per pixel (0: the quality's)",
+    },
+    ParamSpec {
+        name: "steps",
+        kind: ParamKind::Int { min: 0, max: 16 },
+        default: "0",
+        help: "depth samples on each side of a direction (0: the quality's)",
+    },
+    ParamSpec {
+        name: "radius_scale",
+        kind: ParamKind::Float {
+            min: 0.05,
+            max: 8.0,
+        },
+        default: "1",
+        help: "the horizon search radius as a multiple of the scene's AO radius",
+    },
+    ParamSpec {
+        name: "power",
+        kind: ParamKind::Float { min: 0.1, max: 4.0 },
+        default: "1",
+        help: "the visibility's exponent (XeGTAO's final value power): above 1 darkens",
+    },
+    ParamSpec {
+        name: "falloff",
+        kind: ParamKind::Choice(&["rises", "horizon"]),
+        default: "rises",
+        help: "how the scene's falloff counts: rises (each rise of the horizon by 1 - rho at the distance where it rises: obscurance's integral along the slice) or horizon (XeGTAO's: the highest horizon, scaled by 1 - rho at its distance)",
+    },
+    ParamSpec {
+        name: "denoise",
+        kind: ParamKind::Int { min: 0, max: 3 },
+        default: "1",
+        help: "passes of the 5x5 edge-aware denoise",
+    },
+    ParamSpec {
+        name: "debug",
+        kind: ParamKind::Choice(DEBUG_VIEWS),
+        default: "none",
+        help: "ao: the ambient layer, grey; depth-mip: the view-depth MIP chain, mip 0 to 4 in bands left to right; horizons: slice 0's two horizon angles (red +, green -) and its visibility (blue)",
+    },
+];
+
+pub const GTAO: TechniqueInfo = TechniqueInfo {
+    name: "gtao",
+    description: "ground-truth-based AO (Jimenez 2016, XeGTAO's structure): view-depth MIP chain, horizon cosines per slice with the scene's falloff, closed-form cosine-weighted integral, 5x5 edge-aware denoise",
+    reference: Reference::Ao,
+    scored: Scored::Surfaces,
+    zone_note: None,
+    params: PARAMS,
+    create,
+    shaders,
+    structs: &[GTAO_STRUCT],
+    views: &[
+        TeachingView {
+            slug: "ambient-layer",
+            caption: "debug=ao: the ambient layer GTAO writes, grey (black occluded, white open); compare it with the reference's AO map",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            scene: None,
+            sets: &[ViewSet::Value("debug=ao")],
+        },
+        TeachingView {
+            slug: "depth-mip",
+            caption: "debug=depth-mip: the view-space depth MIP chain the far samples read, mip 0 to 4 in bands from left to right (near white, far black)",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            scene: None,
+            sets: &[ViewSet::Value("debug=depth-mip")],
+        },
+        TeachingView {
+            slug: "horizons",
+            caption: "debug=horizons: slice 0's horizon angles on its two sides (red, green: bright = high horizon) and that slice's visibility (blue)",
+            section: ViewSection::Inside,
+            from_tuned: false,
+            scene: None,
+            sets: &[ViewSet::Value("debug=horizons")],
+        },
+    ],
+};
+
+const SOURCE: &str = include_str!("../shaders/gtao/gtao.wgsl");
+const PREFILTER: &str = include_str!("../shaders/gtao/prefilter.wgsl");
+const COMMON: &str = include_str!("../shaders/gtao/common.wgsl");
+
+fn source() -> String {
+    crate::shaders::compose(&[
+        crate::shaders::VIEW,
+        crate::shaders::GBUFFER_READ,
+        COMMON,
+        SOURCE,
+    ])
+}
+
+fn prefilter_source() -> String {
+    crate::shaders::compose(&[COMMON, PREFILTER])
+}
+
+fn shaders() -> Vec<(&'static str, String)> {
+    vec![
+        ("gtao", source()),
+        ("gtao depth prefilter", prefilter_source()),
+        ("ao debug", super::screen_ao::debug_source()),
+    ]
+}
+
+/// Matches `Gtao` in `gtao.wgsl` and `prefilter.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct GtaoGpu {
+    pub view: [[f32; 4]; 4],
+    pub proj: [[f32; 4]; 4],
+    /// slices, steps per side, radius (world units), power
+    pub shape: [f32; 4],
+    /// falloff kind (0 step, 1 linear, 2 sqrt, 3 exp), its τ, MIP levels, the far distance
+    /// the depth debug view maps to black
+    pub falloff: [f32; 4],
+    /// the mip a prefilter pass writes, the falloff's form (0 rises, 1 horizon), 0, 0
+    pub stage: [u32; 4],
+}
+
+pub const GTAO_STRUCT: SharedStruct =
+    crate::shared::shared_struct!(GtaoGpu as "Gtao" { view, proj, shape, falloff, stage });
+
+/// The falloff's index in the shader and its τ, for the scene's named falloff.
+fn falloff_code(name: &str, radius: f32) -> (f32, f32) {
+    match name {
+        "step" => (0.0, 0.0),
+        "sqrt" => (2.0, 0.0),
+        "exp" => (3.0, 3.0 / radius),
+        _ => (1.0, 0.0),
+    }
+}
+
+struct Pipelines {
+    prefilter_layout: wgpu::BindGroupLayout,
+    pass_layout: wgpu::BindGroupLayout,
+    linearise: wgpu::ComputePipeline,
+    downsample: wgpu::ComputePipeline,
+    horizons: wgpu::RenderPipeline,
+    denoise: wgpu::RenderPipeline,
+    denoise_final: wgpu::RenderPipeline,
+    copy: wgpu::RenderPipeline,
+    /// `debug=ao`, or the depth-mip and horizon views.
+    debug: Option<wgpu::RenderPipeline>,
+}
+
+impl Pipelines {
+    fn new(gpu: &Gpu, layouts: &FrameLayouts, debug: &str) -> Pipelines {
+        let unfilterable = wgpu::TextureSampleType::Float { filterable: false };
+        let d2 = wgpu::TextureViewDimension::D2;
+        let all = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
+        let prefilter_layout = bind_group_layout(
+            gpu,
+            "gtao prefilter",
+            &[
+                uniform_entry::<GtaoGpu>(0, all),
+                texture_entry(1, unfilterable, d2),
+                storage_texture_entry(2, wgpu::TextureFormat::R32Float, d2),
+            ],
+        );
+        let pass_layout = bind_group_layout(
+            gpu,
+            "gtao pass",
+            &[
+                uniform_entry::<GtaoGpu>(0, all),
+                texture_entry(1, unfilterable, d2),
+                texture_entry(2, unfilterable, d2),
+            ],
+        );
+        let module = gpu.shader("gtao depth prefilter", &prefilter_source());
+        let layout = pipeline_layout(
+            gpu,
+            "gtao prefilter",
+            &[Some(&prefilter_layout), Some(&layouts.depth)],
+        );
+        let linearise = compute_pipeline(gpu, &layout, &module, "linearise");
+        let downsample = compute_pipeline(gpu, &layout, &module, "downsample");
+        let module = gpu.shader("gtao", &source());
+        let layout = pipeline_layout(
+            gpu,
+            "gtao",
+            &[
+                Some(&layouts.frame),
+                Some(&layouts.gbuffer),
+                Some(&pass_layout),
+            ],
+        );
+        let targets = [target(VISIBILITY_FORMAT)];
+        let build = |label, fragment, targets: &[Option<wgpu::ColorTargetState>]| {
+            PipelineDesc {
+                label,
+                layout: &layout,
+                module: &module,
+                vertex: "vs_fullscreen",
+                buffers: &[],
+                primitive: Default::default(),
+                depth_stencil: None,
+                fragment: Some(fragment),
+                targets,
+            }
+            .build(gpu)
+        };
+        let colour = [target(crate::frame::COLOR_FORMAT)];
+        let debug = match debug {
+            "ao" => Some(super::screen_ao::debug_pipeline(gpu, layouts)),
+            "depth-mip" => Some(build("gtao depth-mip", "fs_debug_depth", &colour)),
+            "horizons" => Some(build("gtao horizons", "fs_debug_horizons", &colour)),
+            _ => None,
+        };
+        Pipelines {
+            linearise,
+            downsample,
+            horizons: build("gtao horizons", "fs_gtao", &targets),
+            denoise: build("gtao denoise", "fs_denoise", &targets),
+            denoise_final: build("gtao denoise", "fs_denoise_final", &targets),
+            copy: build("gtao copy", "fs_copy", &targets),
+            debug,
+            prefilter_layout,
+            pass_layout,
+        }
+    }
+}
+
+/// Everything sized by the image: the depth chain, the two raw targets and their groups.
+struct Targets {
+    size: (u32, u32),
+    /// One group per prefilter pass (mip 0 from the depth buffer, then each halving).
+    prefilter: Vec<wgpu::BindGroup>,
+    mip_sizes: Vec<(u32, u32)>,
+    /// The horizon pass: the depth chain (binding 1), raw B as the unused binding 2.
+    horizons: wgpu::BindGroup,
+    /// Raw A and B, and the denoise groups reading A and B.
+    raw: [wgpu::TextureView; 2],
+    read: [wgpu::BindGroup; 2],
+}
+
+pub struct Gtao {
+    slices: u32,
+    steps: u32,
+    radius_scale: f32,
+    power: f32,
+    denoise: u32,
+    horizon_falloff: bool,
+    debug: String,
+    p: Pipelines,
+    /// One uniform per prefilter pass (they differ in the mip they write), the first also
+    /// read by the horizon and denoise passes.
+    uniforms: Vec<wgpu::Buffer>,
+    t: Option<Targets>,
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    let quality = params.choice("quality");
+    let &(_, slices, steps) = PRESETS
+        .iter()
+        .find(|p| p.0 == quality)
+        .unwrap_or(&PRESETS[1]);
+    let or = |v: u32, d: u32| if v == 0 { d } else { v };
+    let debug = params.choice("debug").to_string();
+    let uniforms = (0..DEPTH_MIPS)
+        .map(|_| {
+            gpu.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("gtao"),
+                size: size_of::<GtaoGpu>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })
+        .collect();
+    Ok(Box::new(Gtao {
+        slices: or(params.int("slices"), slices),
+        steps: or(params.int("steps"), steps),
+        radius_scale: params.float("radius_scale"),
+        power: params.float("power"),
+        denoise: params.int("denoise"),
+        horizon_falloff: params.choice("falloff") == "horizon",
+        p: Pipelines::new(gpu, layouts, &debug),
+        debug,
+        uniforms,
+        t: None,
+    }))
+}
+
+impl Gtao {
+    fn targets(&self, gpu: &Gpu, size: (u32, u32)) -> Targets {
+        let chain = gpu.create_texture(&wgpu::TextureDescriptor {
+            label: Some("gtao depth chain"),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: DEPTH_MIPS,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let mip = |m: u32| {
+            chain.create_view(&wgpu::TextureViewDescriptor {
+                base_mip_level: m,
+                mip_level_count: Some(1),
+                ..Default::default()
+            })
+        };
+        let raw = ["gtao raw a", "gtao raw b"].map(|l| {
+            read_back_target(gpu, l, size, 1, VISIBILITY_FORMAT).create_view(&Default::default())
+        });
+        let mips: Vec<wgpu::TextureView> = (0..DEPTH_MIPS).map(mip).collect();
+        let prefilter = (0..DEPTH_MIPS as usize)
+            .map(|m| {
+                // Mip 0 reads the depth buffer (group 1); its binding 1 is a raw target, unused.
+                let input = if m == 0 { &raw[0] } else { &mips[m - 1] };
+                gpu.bind_group(
+                    "gtao prefilter",
+                    &self.p.prefilter_layout,
+                    &[
+                        self.uniforms[m].as_entire_binding(),
+                        wgpu::BindingResource::TextureView(input),
+                        wgpu::BindingResource::TextureView(&mips[m]),
+                    ],
+                )
+            })
+            .collect();
+        let whole = chain.create_view(&Default::default());
+        let pass = |a: &wgpu::TextureView, b: &wgpu::TextureView| {
+            gpu.bind_group(
+                "gtao pass",
+                &self.p.pass_layout,
+                &[
+                    self.uniforms[0].as_entire_binding(),
+                    wgpu::BindingResource::TextureView(a),
+                    wgpu::BindingResource::TextureView(b),
+                ],
+            )
+        };
+        let horizons = pass(&whole, &raw[1]);
+        let read = [pass(&whole, &raw[0]), pass(&whole, &raw[1])];
+        Targets {
+            size,
+            prefilter,
+            mip_sizes: (0..DEPTH_MIPS)
+                .map(|m| ((size.0 >> m).max(1), (size.1 >> m).max(1)))
+                .collect(),
+            horizons,
+            raw,
+            read,
+        }
+    }
+}
+
+impl Technique for Gtao {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let gpu = ctx.gpu;
+        let size = (ctx.view.width, ctx.view.height);
+        if self.t.as_ref().is_none_or(|t| t.size != size) {
+            self.t = Some(self.targets(gpu, size));
+        }
+        let scene = &ctx.scene.scene;
+        let radius = self.radius_scale * scene.ao_radius();
+        let (kind, tau) = falloff_code(scene.ao_falloff(), radius);
+        let far = (scene.bounds_ws().extent().length() * 1.5).max(1e-3);
+        for (m, u) in self.uniforms.iter().enumerate() {
+            let g = GtaoGpu {
+                view: ctx.view.view.to_cols_array_2d(),
+                proj: ctx.view.proj.to_cols_array_2d(),
+                shape: [self.slices as f32, self.steps as f32, radius, self.power],
+                falloff: [kind, tau, DEPTH_MIPS as f32, far],
+                stage: [m as u32, self.horizon_falloff as u32, 0, 0],
+            };
+            gpu.queue.write_buffer(u, 0, bytemuck::bytes_of(&g));
+        }
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        let Some(t) = &self.t else {
+            return;
+        };
+        let prof = ctx.profiler;
+        let s = prof.begin(enc, "gtao: depth MIP chain".to_string());
+        for (m, group) in t.prefilter.iter().enumerate() {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("gtao prefilter"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(if m == 0 {
+                &self.p.linearise
+            } else {
+                &self.p.downsample
+            });
+            pass.set_bind_group(0, group, &[]);
+            pass.set_bind_group(1, ctx.depth_bind_group, &[]);
+            let (w, h) = t.mip_sizes[m];
+            pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+        }
+        prof.end(enc, s);
+        let full = |enc: &mut wgpu::CommandEncoder,
+                    label,
+                    out: &wgpu::TextureView,
+                    pipeline,
+                    group: &wgpu::BindGroup| {
+            let mut pass = colour_pass(enc, label, out, None);
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(2, group, &[]);
+            pass.draw(0..3, 0..1);
+        };
+        let s = prof.begin(enc, "gtao: horizons".to_string());
+        full(
+            enc,
+            "gtao horizons",
+            &t.raw[0],
+            &self.p.horizons,
+            &t.horizons,
+        );
+        prof.end(enc, s);
+        let s = prof.begin(enc, "gtao: denoise".to_string());
+        if self.denoise == 0 {
+            full(
+                enc,
+                "gtao copy",
+                ctx.ambient_layer,
+                &self.p.copy,
+                &t.read[0],
+            );
+        }
+        // Raw A → B → A …, the last pass into the ambient layer.
+        for k in 0..self.denoise as usize {
+            let (out, pipeline) = if k + 1 == self.denoise as usize {
+                (ctx.ambient_layer, &self.p.denoise_final)
+            } else {
+                (&t.raw[(k + 1) % 2], &self.p.denoise)
+            };
+            full(enc, "gtao denoise", out, pipeline, &t.read[k % 2]);
+        }
+        prof.end(enc, s);
+    }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        let (Some(pipeline), Some(t)) = (&self.p.debug, &self.t) else {
+            return;
+        };
+        let mut pass = colour_pass(enc, "gtao debug", color, None);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        if self.debug == "ao" {
+            pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
+        } else {
+            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            // The horizons view reads raw A, the horizon pass's own output.
+            pass.set_bind_group(2, &t.read[0], &[]);
+        }
+        pass.draw(0..3, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every preset named in the parameter's choices has its slices and steps, and they grow.
+    #[test]
+    fn every_quality_has_a_preset() {
+        let ParamKind::Choice(names) = PARAMS[0].kind else {
+            panic!("quality is a choice");
+        };
+        assert_eq!(names.len(), PRESETS.len());
+        for (n, p) in names.iter().zip(PRESETS) {
+            assert_eq!(*n, p.0);
+        }
+        assert!(
+            PRESETS
+                .windows(2)
+                .all(|w| w[0].1 * w[0].2 < w[1].1 * w[1].2)
+        );
+    }
+}
