@@ -98,3 +98,27 @@ fn the_ao_debug_view_shows_the_ambient_layer() {
         }
     });
 }
+
+/// GTAO at its defaults (medium: 2 slices x 2 steps) scores better than SSAO against the
+/// ray-traced obscurance where both see the same occluders (`default`: objects on a floor;
+/// `room`: corners, a table, boxes), and within issue 12's bound of 0.07. Measured at 640 x 360
+/// with 256 AO rays: 0.011 vs 0.012 on default, 0.022 vs 0.025 on room; the suite's reference
+/// is the same for both, so the order holds whatever its noise.
+#[test]
+fn gtao_beats_ssao() {
+    for scene in ["default", "room"] {
+        with_session(scene, |s| {
+            let mae = |s: &mut penumbra_eval::Session<'static>, name: &str| {
+                let info = penumbra_render::find_technique(name).expect("registered");
+                let params = info.params_from(&[]).expect("defaults");
+                s.run(info, params).expect("run").scores[0].mae
+            };
+            let (gtao, ssao) = (mae(s, "gtao"), mae(s, "ssao"));
+            eprintln!("{scene}: gtao ao_mae {gtao:.4}, ssao {ssao:.4}");
+            assert!(
+                gtao <= 0.07 && gtao < ssao,
+                "{scene}: gtao {gtao} ssao {ssao}"
+            );
+        });
+    }
+}

@@ -215,15 +215,12 @@ impl Pipelines {
                 storage_texture_entry(2, wgpu::TextureFormat::R32Float, d2),
             ],
         );
-        let pass_layout = bind_group_layout(
-            gpu,
-            "gtao pass",
-            &[
-                uniform_entry::<GtaoGpu>(0, all),
-                texture_entry(1, unfilterable, d2),
-                texture_entry(2, unfilterable, d2),
-            ],
-        );
+        let mut entries = vec![
+            uniform_entry::<GtaoGpu>(0, all),
+            texture_entry(1, unfilterable, d2),
+        ];
+        entries.extend((0..DEPTH_MIPS).map(|m| texture_entry(2 + m, unfilterable, d2)));
+        let pass_layout = bind_group_layout(gpu, "gtao pass", &entries);
         let module = gpu.shader("gtao depth prefilter", &prefilter_source());
         let layout = pipeline_layout(
             gpu,
@@ -284,7 +281,7 @@ struct Targets {
     /// One group per prefilter pass (mip 0 from the depth buffer, then each halving).
     prefilter: Vec<wgpu::BindGroup>,
     mip_sizes: Vec<(u32, u32)>,
-    /// The horizon pass: the depth chain (binding 1), raw B as the unused binding 2.
+    /// The horizon pass's group (the depth chain; raw B fills the raw binding, unread).
     horizons: wgpu::BindGroup,
     /// Raw A and B, and the denoise groups reading A and B.
     raw: [wgpu::TextureView; 2],
@@ -344,31 +341,34 @@ fn create(
 
 impl Gtao {
     fn targets(&self, gpu: &Gpu, size: (u32, u32)) -> Targets {
-        let chain = gpu.create_texture(&wgpu::TextureDescriptor {
-            label: Some("gtao depth chain"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: DEPTH_MIPS,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R32Float,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let mip = |m: u32| {
-            chain.create_view(&wgpu::TextureViewDescriptor {
-                base_mip_level: m,
-                mip_level_count: Some(1),
-                ..Default::default()
+        // One texture per level: GL's shaders read only the first level through a view of one.
+        let mip_sizes: Vec<(u32, u32)> = (0..DEPTH_MIPS)
+            .map(|m| ((size.0 >> m).max(1), (size.1 >> m).max(1)))
+            .collect();
+        let mips: Vec<wgpu::TextureView> = mip_sizes
+            .iter()
+            .map(|&(width, height)| {
+                gpu.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("gtao depth chain"),
+                    size: wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::R32Float,
+                    usage: wgpu::TextureUsages::STORAGE_BINDING
+                        | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
             })
-        };
+            .collect();
         let raw = ["gtao raw a", "gtao raw b"].map(|l| {
             read_back_target(gpu, l, size, 1, VISIBILITY_FORMAT).create_view(&Default::default())
         });
-        let mips: Vec<wgpu::TextureView> = (0..DEPTH_MIPS).map(mip).collect();
         let prefilter = (0..DEPTH_MIPS as usize)
             .map(|m| {
                 // Mip 0 reads the depth buffer (group 1); its binding 1 is a raw target, unused.
@@ -384,26 +384,21 @@ impl Gtao {
                 )
             })
             .collect();
-        let whole = chain.create_view(&Default::default());
-        let pass = |a: &wgpu::TextureView, b: &wgpu::TextureView| {
-            gpu.bind_group(
-                "gtao pass",
-                &self.p.pass_layout,
-                &[
-                    self.uniforms[0].as_entire_binding(),
-                    wgpu::BindingResource::TextureView(a),
-                    wgpu::BindingResource::TextureView(b),
-                ],
-            )
+        let pass = |input: &wgpu::TextureView| {
+            let mut entries = vec![
+                self.uniforms[0].as_entire_binding(),
+                wgpu::BindingResource::TextureView(input),
+            ];
+            entries.extend(mips.iter().map(wgpu::BindingResource::TextureView));
+            gpu.bind_group("gtao pass", &self.p.pass_layout, &entries)
         };
-        let horizons = pass(&whole, &raw[1]);
-        let read = [pass(&whole, &raw[0]), pass(&whole, &raw[1])];
+        // The horizon pass reads no raw target: raw B fills the binding.
+        let horizons = pass(&raw[1]);
+        let read = [pass(&raw[0]), pass(&raw[1])];
         Targets {
             size,
             prefilter,
-            mip_sizes: (0..DEPTH_MIPS)
-                .map(|m| ((size.0 >> m).max(1), (size.1 >> m).max(1)))
-                .collect(),
+            mip_sizes,
             horizons,
             raw,
             read,

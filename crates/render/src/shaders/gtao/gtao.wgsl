@@ -11,11 +11,37 @@
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(2) @binding(0) var<uniform> g: Gtao;
-// The view-depth MIP chain: distance in front of the camera.
-@group(2) @binding(1) var chain: texture_2d<f32>;
+// The view-depth MIP chain, one texture per level (GL reads no level but the first through a
+// view of one level): distance in front of the camera.
+@group(2) @binding(2) var chain0: texture_2d<f32>;
+@group(2) @binding(3) var chain1: texture_2d<f32>;
+@group(2) @binding(4) var chain2: texture_2d<f32>;
+@group(2) @binding(5) var chain3: texture_2d<f32>;
+@group(2) @binding(6) var chain4: texture_2d<f32>;
 // The raw AO a denoise pass reads: x visibility, y, z slice 0's horizon angles / pi (+ and -
 // sides), w slice 0's visibility.
-@group(2) @binding(2) var raw: texture_2d<f32>;
+@group(2) @binding(1) var raw: texture_2d<f32>;
+
+// The depth of texel `t` of level `mip`, clamped to the level.
+fn chain_load(t: vec2<i32>, mip: i32) -> f32 {
+    switch mip {
+        case 0: {
+            return textureLoad(chain0, clamp(t, vec2<i32>(0), vec2<i32>(textureDimensions(chain0)) - 1), 0).x;
+        }
+        case 1: {
+            return textureLoad(chain1, clamp(t, vec2<i32>(0), vec2<i32>(textureDimensions(chain1)) - 1), 0).x;
+        }
+        case 2: {
+            return textureLoad(chain2, clamp(t, vec2<i32>(0), vec2<i32>(textureDimensions(chain2)) - 1), 0).x;
+        }
+        case 3: {
+            return textureLoad(chain3, clamp(t, vec2<i32>(0), vec2<i32>(textureDimensions(chain3)) - 1), 0).x;
+        }
+        default: {
+            return textureLoad(chain4, clamp(t, vec2<i32>(0), vec2<i32>(textureDimensions(chain4)) - 1), 0).x;
+        }
+    }
+}
 
 const PI: f32 = 3.14159265359;
 const HALF_PI: f32 = 1.57079632679;
@@ -26,15 +52,13 @@ const HALF_PI: f32 = 1.57079632679;
 // points come back on the plane, and on the slice's own line), or the nearest texel's where
 // the four are not on one plane (an edge, where interpolation would make a point in mid-air).
 fn chain_position(at: vec2<f32>, mip: i32) -> vec3<f32> {
-    let dims = vec2<i32>(textureDimensions(chain, mip));
     let scale = f32(1 << u32(mip));
     let c = at / scale - 0.5;
     let base = vec2<i32>(floor(c));
     let f = c - floor(c);
     var z: array<f32, 4>;
     for (var i = 0; i < 4; i++) {
-        let t = clamp(base + vec2<i32>(i & 1, i >> 1), vec2<i32>(0), dims - 1);
-        z[i] = textureLoad(chain, t, mip).x;
+        z[i] = chain_load(base + vec2<i32>(i & 1, i >> 1), mip);
     }
     let inv = vec4<f32>(1.0 / z[0], 1.0 / z[1], 1.0 / z[2], 1.0 / z[3]);
     // On a plane 1 / z is affine over the four: inv0 + inv3 = inv1 + inv2.
@@ -240,8 +264,7 @@ fn fs_debug_depth(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> 
     let mips = i32(g.falloff.z);
     let band = clamp(i32(frag.x / view.viewport.x * f32(mips)), 0, mips - 1);
     let pixel = vec2<i32>(frag.xy);
-    let dims = vec2<i32>(textureDimensions(chain, band));
-    let z = textureLoad(chain, min(pixel >> vec2<u32>(u32(band)), dims - 1), band).x;
+    let z = chain_load(pixel >> vec2<u32>(u32(band)), band);
     let grey = saturate(1.0 - z / g.falloff.w);
     return vec4<f32>(vec3<f32>(grey * grey), 1.0);
 }
