@@ -7,7 +7,7 @@ use bytemuck::Pod;
 
 use crate::gpu::Gpu;
 
-fn keep<V>(load: wgpu::LoadOp<V>) -> wgpu::Operations<V> {
+pub fn keep<V>(load: wgpu::LoadOp<V>) -> wgpu::Operations<V> {
     wgpu::Operations {
         load,
         store: wgpu::StoreOp::Store,

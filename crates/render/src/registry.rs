@@ -8,7 +8,7 @@ use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
     cascaded, cube_shadow_map, filterable, gtao, multipass, none, pcf, pcss, planar, screen_ao,
-    shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes,
+    shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes, vertex_ao,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -30,6 +30,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     screen_ao::SSAO,
     screen_ao::SSAO_HEIGHT,
     gtao::GTAO,
+    vertex_ao::object::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

@@ -38,6 +38,24 @@ pub const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferL
 };
 
 /// Every `SceneGpu` gets a new one.
+/// An object's vertices in world space, as the scene's vertex buffer holds them: positions by
+/// its transform, normals by the inverse transpose, normalised.
+pub fn object_vertices(
+    o: &penumbra_scene::Object,
+) -> impl Iterator<Item = (glam::Vec3, glam::Vec3)> + '_ {
+    let nm = o.transform.inverse().transpose();
+    o.mesh
+        .positions
+        .iter()
+        .zip(&o.mesh.normals)
+        .map(move |(p, n)| {
+            (
+                o.transform.transform_point3(*p),
+                nm.transform_vector3(*n).normalize_or_zero(),
+            )
+        })
+}
+
 static GENERATION: AtomicU64 = AtomicU64::new(1);
 
 pub struct SceneGpu {
@@ -70,11 +88,10 @@ impl SceneGpu {
         for (id, o) in scene.objects.iter().enumerate() {
             let base = verts.len() as u32;
             let first = idx.len() as u32;
-            let nm = o.transform.inverse().transpose();
-            for (p, n) in o.mesh.positions.iter().zip(&o.mesh.normals) {
+            for (p, n) in object_vertices(o) {
                 verts.push(Vertex {
-                    position_ws: o.transform.transform_point3(*p).to_array(),
-                    normal_ws: nm.transform_vector3(*n).normalize_or_zero().to_array(),
+                    position_ws: p.to_array(),
+                    normal_ws: n.to_array(),
                     color: o.color.to_array(),
                     object_id: id as u32,
                 });

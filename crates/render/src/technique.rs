@@ -193,6 +193,11 @@ pub trait Technique {
     /// Records only the passes that read the surfaces, against what the last `record` drew,
     /// for another view's G-buffer (see [`Technique::shares_maps`]). Nothing by default.
     fn record_visibility(&self, _ctx: &FrameContext, _enc: &mut wgpu::CommandEncoder) {}
+    /// What the technique did that `--verbose` reports (a bake's time and size). None by
+    /// default.
+    fn notes(&self) -> Vec<String> {
+        Vec::new()
+    }
     /// Debug views drawn over the lit image (`color`, after lighting). None by default.
     fn overlay(
         &self,

@@ -17,3 +17,4 @@ pub mod shadow_volumes;
 pub mod single_sample;
 pub mod smoothies;
 pub mod soft_shadow_volumes;
+pub mod vertex_ao;

@@ -1,0 +1,183 @@
+//! `ao-object`: object-space obscurance baked per vertex (TECHNIQUES.md §6). At load time (when
+//! the scene changes, never per frame) each vertex casts `samples` cosine-weighted rays with the
+//! reference's own BVH and falloff ρ, over the scene's AO radius, from its position along its
+//! normal: the reference's estimator, at the vertices instead of the pixels. `simplify` < 1
+//! bakes against occluders simplified by meshoptimizer (each object welded by position, then
+//! reduced to that share of its triangles), the lecture's "simplified occluder geometry loses
+//! little". The bake's time and the occluders' triangle count are in `--verbose`.
+
+use std::time::Instant;
+
+use glam::Vec3;
+use penumbra_reference::{Falloff, Tracer};
+use penumbra_scene::{HalfEdgeMesh, Scene};
+use rayon::prelude::*;
+
+use super::{DEBUG_PARAM, VIEWS, VertexAoDraw, refined, shaders};
+use crate::error::RenderError;
+use crate::frame::{FrameContext, FrameLayouts};
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::scene_gpu::object_vertices;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "samples",
+        kind: ParamKind::Int { min: 1, max: 4096 },
+        default: "256",
+        help: "cosine-weighted rays per vertex",
+    },
+    ParamSpec {
+        name: "simplify",
+        kind: ParamKind::Float {
+            min: 0.01,
+            max: 1.0,
+        },
+        default: "1",
+        help: "the share of each object's triangles the occluders keep (meshoptimizer); 1: the scene itself",
+    },
+    DEBUG_PARAM,
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "ao-object",
+    description: "object-space AO: obscurance baked per vertex with the reference's BVH and falloff at load time, optionally against meshopt-simplified occluders",
+    reference: Reference::Ao,
+    scored: Scored::Surfaces,
+    zone_note: None,
+    params: PARAMS,
+    create,
+    shaders,
+    structs: &[],
+    views: VIEWS,
+};
+
+pub struct AoObject {
+    samples: u32,
+    simplify: f32,
+    draw: VertexAoDraw,
+    notes: Vec<String>,
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    Ok(Box::new(AoObject {
+        samples: params.int("samples"),
+        simplify: params.float("simplify"),
+        draw: VertexAoDraw::new(gpu, layouts, params.choice("debug") == "ao"),
+        notes: Vec::new(),
+    }))
+}
+
+/// The scene's triangles in world space, each object reduced to `share` of its triangles by
+/// meshoptimizer after welding its vertices by position (seams would otherwise pin it).
+pub fn occluders(scene: &Scene, share: f32) -> Vec<[Vec3; 3]> {
+    let mut out = Vec::new();
+    for o in &scene.objects {
+        let world: Vec<Vec3> = object_vertices(o).map(|(p, _)| p).collect();
+        if share >= 1.0 {
+            out.extend(
+                o.mesh
+                    .indices
+                    .chunks_exact(3)
+                    .map(|t| [0, 1, 2].map(|k| world[t[k] as usize])),
+            );
+            continue;
+        }
+        let welded = HalfEdgeMesh::build(&world, &o.mesh.indices);
+        let indices: Vec<u32> = welded.triangles.iter().flatten().copied().collect();
+        let target = ((welded.triangles.len() as f32 * share).round() as usize).max(1) * 3;
+        let kept = simplified(&welded.positions, &indices, target);
+        out.extend(
+            kept.chunks_exact(3)
+                .map(|t| [0, 1, 2].map(|k| welded.positions[t[k] as usize])),
+        );
+    }
+    out
+}
+
+/// meshoptimizer's edge-collapse simplifier towards `target` indices; where the topology stops
+/// it well above the target (borders, small parts), its sloppy simplifier, which ignores it.
+fn simplified(positions: &[Vec3], indices: &[u32], target: usize) -> Vec<u32> {
+    let bytes: &[u8] = bytemuck::cast_slice(positions);
+    let Ok(adapter) = meshopt::VertexDataAdapter::new(bytes, 12, 0) else {
+        return indices.to_vec();
+    };
+    let kept = meshopt::simplify(
+        indices,
+        &adapter,
+        target,
+        1.0,
+        meshopt::SimplifyOptions::None,
+        None,
+    );
+    if kept.len() <= target + target / 2 {
+        return kept;
+    }
+    meshopt::simplify_sloppy(indices, &adapter, target, 1.0, None)
+}
+
+impl AoObject {
+    fn bake(&mut self, ctx: &FrameContext) {
+        let scene = &ctx.scene.scene;
+        let radius = scene.ao_radius();
+        let falloff =
+            Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius });
+        let start = Instant::now();
+        let tris = occluders(scene, self.simplify);
+        let tracer = Tracer::new(&tris);
+        let (vertices, indices) = refined(scene, 0.5 * radius);
+        let samples = self.samples;
+        let values: Vec<f32> = vertices
+            .par_iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let (p, n) = (Vec3::from(v.position_ws), Vec3::from(v.normal_ws));
+                tracer.ambient_occlusion(p, n, falloff, samples, i as u64)
+            })
+            .collect();
+        let total: usize = scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum();
+        self.notes = vec![format!(
+            "ao-object: baked {} vertices x {samples} rays against {} of {total} triangles in {:.0} ms",
+            vertices.len(),
+            tris.len(),
+            start.elapsed().as_secs_f64() * 1e3
+        )];
+        self.draw.upload(
+            ctx.gpu,
+            ctx.scene.generation,
+            (&vertices, &indices),
+            &values,
+        );
+    }
+}
+
+impl Technique for AoObject {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        if !self.draw.current(ctx) {
+            self.bake(ctx);
+        }
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        self.draw.record(ctx, enc, "ao-object: per-vertex ao");
+    }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        self.draw.overlay(ctx, enc, color);
+    }
+
+    fn notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
+}
