@@ -112,6 +112,9 @@ pub fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
         )?;
         if verbose {
             eprintln!("{}: frame {:.1} ms wall", info.name, frame.wall_ms);
+            for note in &frame.notes {
+                eprintln!("{note}");
+            }
         }
         if let Some(dir) = &a.dump {
             let dir = if several {
@@ -155,6 +158,7 @@ fn frame_meta(
         "gpu_ms": frame.gpu_ms,
         "frame_gpu_ms": frame.frame_gpu_ms,
         "stages": stage_rows(&frame.stages),
+        "notes": frame.notes,
         "frame_loop": stats,
     })
 }

@@ -99,6 +99,9 @@ pub struct ResultRow {
     pub wall_ms: f64,
     pub gpu_ms: Option<f64>,
     pub stages: Vec<StageRow>,
+    /// What the technique reported (a bake's time and size); printed on `--verbose`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// The result rows of one run: one per light, or one for the ambient layer.
@@ -123,6 +126,7 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
             wall_ms: run.wall_ms,
             gpu_ms: run.gpu_ms,
             stages: stage_rows(&run.frame.stages),
+            notes: run.frame.notes.clone(),
         })
         .collect()
 }

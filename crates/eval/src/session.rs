@@ -404,6 +404,11 @@ impl<'g> Session<'g> {
             };
             frame.stages = f.stages;
         }
+        if self.opts.verbose {
+            for note in &frame.notes {
+                eprintln!("{note}");
+            }
+        }
         let scores = self.scores(info, &frame)?;
         let masks = self.masks_for(info);
         let (w, h) = (self.opts.width, self.opts.height);

@@ -121,6 +121,8 @@ pub struct FrameOutput {
     pub frame_gpu_ms: Option<f64>,
     /// Every timed scope of the frame: the renderer's and the technique's own.
     pub stages: Vec<StageTime>,
+    /// What the technique reports for `--verbose` (a bake's time and size).
+    pub notes: Vec<String>,
 }
 
 pub const NO_OBJECT: u32 = u32::MAX;
@@ -556,6 +558,7 @@ impl Renderer {
             request: *request,
             lights,
             start,
+            notes: technique.get().notes(),
         })
     }
 }
@@ -568,6 +571,7 @@ pub struct PendingFrame<'r> {
     request: FrameRequest,
     lights: usize,
     start: Instant,
+    notes: Vec<String>,
 }
 
 impl PendingFrame<'_> {
@@ -590,6 +594,7 @@ impl PendingFrame<'_> {
             out.frame_gpu_ms = find("frame");
         }
         out.wall_ms = self.start.elapsed().as_secs_f64() * 1e3;
+        out.notes = self.notes;
         Ok(out)
     }
 }

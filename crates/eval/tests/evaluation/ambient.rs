@@ -122,3 +122,25 @@ fn gtao_beats_ssao() {
         });
     }
 }
+
+/// `ao-object` (256 rays per vertex, the reference's own estimator at the vertices) is within
+/// issue 12's bound of 0.04 on `default` and `room`, and baking against occluders simplified to
+/// 25 % of their triangles costs at most 0.01 more. Measured at 640 x 360 against 256 AO rays:
+/// 0.006 and 0.011 on default, 0.013 and 0.016 on room.
+#[test]
+fn ao_object_matches_and_simplifying_costs_little() {
+    for scene in ["default", "room"] {
+        with_session(scene, |s| {
+            let info = penumbra_render::find_technique("ao-object").expect("registered");
+            let mut mae = |sets: &[String]| {
+                let params = info.params_from(sets).expect("params");
+                s.run(info, params).expect("run").scores[0].mae
+            };
+            let full = mae(&[]);
+            let simplified = mae(&["simplify=0.25".into()]);
+            eprintln!("{scene}: ao-object ao_mae {full:.4}, simplified to 25 % {simplified:.4}");
+            assert!(full <= 0.04, "{scene}: {full}");
+            assert!(simplified - full <= 0.01, "{scene}: {full} → {simplified}");
+        });
+    }
+}

@@ -299,6 +299,7 @@ impl Targets {
             gpu_ms: None,
             frame_gpu_ms: None,
             stages: Vec::new(),
+            notes: Vec::new(),
         };
         if read == Read::Nothing {
             return Ok(out);
