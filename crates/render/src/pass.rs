@@ -109,7 +109,29 @@ pub struct PipelineDesc<'a> {
     pub targets: &'a [Option<wgpu::ColorTargetState>],
 }
 
-impl PipelineDesc<'_> {
+impl<'a> PipelineDesc<'a> {
+    /// A full-screen pass: the module's `vs_fullscreen` triangle, no vertex buffers, no depth,
+    /// its `fragment` writing `targets`.
+    pub fn fullscreen(
+        label: &'a str,
+        layout: &'a wgpu::PipelineLayout,
+        module: &'a wgpu::ShaderModule,
+        fragment: &'a str,
+        targets: &'a [Option<wgpu::ColorTargetState>],
+    ) -> PipelineDesc<'a> {
+        PipelineDesc {
+            label,
+            layout,
+            module,
+            vertex: "vs_fullscreen",
+            buffers: &[],
+            primitive: Default::default(),
+            depth_stencil: None,
+            fragment: Some(fragment),
+            targets,
+        }
+    }
+
     pub fn build(&self, gpu: &Gpu) -> wgpu::RenderPipeline {
         gpu.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {

@@ -241,18 +241,7 @@ impl Pipelines {
         );
         let targets = [target(VISIBILITY_FORMAT)];
         let build = |label, fragment, targets: &[Option<wgpu::ColorTargetState>]| {
-            PipelineDesc {
-                label,
-                layout: &layout,
-                module: &module,
-                vertex: "vs_fullscreen",
-                buffers: &[],
-                primitive: Default::default(),
-                depth_stencil: None,
-                fragment: Some(fragment),
-                targets,
-            }
-            .build(gpu)
+            PipelineDesc::fullscreen(label, &layout, &module, fragment, targets).build(gpu)
         };
         let colour = [target(crate::frame::COLOR_FORMAT)];
         let debug = match debug {

@@ -229,17 +229,13 @@ pub(crate) fn debug_pipeline(gpu: &Gpu, layouts: &FrameLayouts) -> wgpu::RenderP
         "ao debug",
         &[Some(&layouts.frame), Some(&layouts.visibility)],
     );
-    PipelineDesc {
-        label: "ao debug",
-        layout: &layout,
-        module: &module,
-        vertex: "vs_fullscreen",
-        buffers: &[],
-        primitive: Default::default(),
-        depth_stencil: None,
-        fragment: Some("fs_ao"),
-        targets: &[target(crate::frame::COLOR_FORMAT)],
-    }
+    PipelineDesc::fullscreen(
+        "ao debug",
+        &layout,
+        &module,
+        "fs_ao",
+        &[target(crate::frame::COLOR_FORMAT)],
+    )
     .build(gpu)
 }
 
@@ -267,18 +263,7 @@ impl Pipelines {
                     Some(&layouts.depth),
                 ],
             );
-            PipelineDesc {
-                label,
-                layout: &layout,
-                module: &module,
-                vertex: "vs_fullscreen",
-                buffers: &[],
-                primitive: Default::default(),
-                depth_stencil: None,
-                fragment: Some(fragment),
-                targets: &targets,
-            }
-            .build(gpu)
+            PipelineDesc::fullscreen(label, &layout, &module, fragment, &targets).build(gpu)
         };
         Pipelines {
             ssao: build("screen-space ao", &uniform_layout, method),
