@@ -493,16 +493,15 @@ impl Technique for Gtao {
         let (Some(pipeline), Some(t)) = (&self.p.debug, &self.t) else {
             return;
         };
+        if self.debug == "ao" {
+            return super::screen_ao::draw_ao_debug(pipeline, ctx, enc, color);
+        }
         let mut pass = colour_pass(enc, "gtao debug", color, None);
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        if self.debug == "ao" {
-            pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
-        } else {
-            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
-            // The horizons view reads raw A, the horizon pass's own output.
-            pass.set_bind_group(2, &t.read[0], &[]);
-        }
+        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        // The horizons view reads raw A, the horizon pass's own output.
+        pass.set_bind_group(2, &t.read[0], &[]);
         pass.draw(0..3, 0..1);
     }
 }

@@ -221,6 +221,20 @@ struct Pipelines {
     debug: Option<wgpu::RenderPipeline>,
 }
 
+/// Draws `debug=ao` (a [`debug_pipeline`]) over the colour target: every AO technique's view.
+pub(crate) fn draw_ao_debug(
+    pipeline: &wgpu::RenderPipeline,
+    ctx: &FrameContext,
+    enc: &mut wgpu::CommandEncoder,
+    color: &wgpu::TextureView,
+) {
+    let mut pass = colour_pass(enc, "ao debug", color, None);
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+    pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
 /// `debug=ao`: the ambient layer drawn grey over the colour target.
 pub(crate) fn debug_pipeline(gpu: &Gpu, layouts: &FrameLayouts) -> wgpu::RenderPipeline {
     let module = gpu.shader("ao debug", &debug_source());
@@ -434,14 +448,9 @@ impl Technique for ScreenAo {
         enc: &mut wgpu::CommandEncoder,
         color: &wgpu::TextureView,
     ) {
-        let Some(pipeline) = &self.p.debug else {
-            return;
-        };
-        let mut pass = colour_pass(enc, "ao debug", color, None);
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        if let Some(pipeline) = &self.p.debug {
+            draw_ao_debug(pipeline, ctx, enc, color);
+        }
     }
 }
 

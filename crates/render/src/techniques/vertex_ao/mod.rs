@@ -234,13 +234,8 @@ impl VertexAoDraw {
         enc: &mut wgpu::CommandEncoder,
         color: &wgpu::TextureView,
     ) {
-        let Some(pipeline) = &self.debug else {
-            return;
-        };
-        let mut pass = crate::pass::colour_pass(enc, "ao debug", color, None);
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        if let Some(pipeline) = &self.debug {
+            super::screen_ao::draw_ao_debug(pipeline, ctx, enc, color);
+        }
     }
 }
