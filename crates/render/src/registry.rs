@@ -31,6 +31,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     screen_ao::SSAO_HEIGHT,
     gtao::GTAO,
     vertex_ao::object::INFO,
+    vertex_ao::concavity::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

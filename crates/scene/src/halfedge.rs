@@ -56,6 +56,8 @@ impl MeshReport {
 pub struct HalfEdgeMesh {
     /// Welded vertex positions.
     pub positions: Vec<Vec3>,
+    /// Per input vertex, its welded vertex.
+    pub remap: Vec<u32>,
     /// Triangles over welded vertices (degenerate ones removed).
     pub triangles: Vec<[u32; 3]>,
     pub half_edges: Vec<HalfEdge>,
@@ -134,6 +136,7 @@ impl HalfEdgeMesh {
 
         HalfEdgeMesh {
             positions: weld.positions,
+            remap: weld.remap,
             triangles,
             half_edges,
             vertex_edge,

@@ -48,14 +48,25 @@ fn an_open_plane_is_unoccluded() {
     );
 }
 
+/// AO techniques that see other objects. `ao-self` is a mesh's occlusion of itself, blind to
+/// every other object by design (issue 12, item 5), and the room's corners lie between
+/// separate objects (a floor box and a wall box meet there): it cannot darken them, and its
+/// own test is a lone closed mesh instead.
+fn inter_object_ao_techniques() -> Vec<&'static TechniqueInfo> {
+    ao_techniques()
+        .into_iter()
+        .filter(|t| t.name != "ao-self")
+        .collect()
+}
+
 /// In the room's corners (where the reference's obscurance is below 0.6) every AO technique
-/// darkens: its mean AO there is below 0.95 and at least 0.05 below its mean on the open
-/// surfaces (reference above 0.95).
+/// that sees other objects darkens: its mean AO there is below 0.95 and at least 0.05 below
+/// its mean on the open surfaces (reference above 0.95).
 #[test]
 fn the_rooms_corners_darken() {
     with_session("room", |s| {
         let reference = s.reference(Reference::Ao).expect("ao").values.clone();
-        for info in ao_techniques() {
+        for info in inter_object_ao_techniques() {
             let ao = ambient_of(s, info);
             let mean_where = |pick: &dyn Fn(f32) -> bool| {
                 let (mut sum, mut n) = (0.0f64, 0usize);
@@ -143,4 +154,35 @@ fn ao_object_matches_and_simplifying_costs_little() {
             assert!(simplified - full <= 0.01, "{scene}: {full} → {simplified}");
         });
     }
+}
+
+/// `ao-self` on what it is for, one closed mesh with nothing else within the AO radius (a
+/// torus facing itself across its hole): `ao_mae` within issue 12's 0.10, and closer to the
+/// reference than a constant 1 (no AO at all) is, so the one-ring's concavity carries real
+/// information. Measured at 640 x 360, 256 AO rays: 0.0015 against 0.0046 for the constant;
+/// on `spot` alone (../shared/models) 0.015 against 0.021.
+#[test]
+fn ao_self_on_a_lone_closed_mesh() {
+    with_session(
+        &spec("crates/eval/tests/evaluation/scenes/lone-torus.toml"),
+        |s| {
+            let reference = s.reference(Reference::Ao).expect("ao").values.clone();
+            let info = penumbra_render::find_technique("ao-self").expect("registered");
+            let params = info.params_from(&[]).expect("defaults");
+            let run = s.run(info, params).expect("run");
+            let mae = run.scores[0].mae;
+            let (mut open, mut n) = (0.0f64, 0usize);
+            for r in reference.iter().filter(|r| !r.is_nan()) {
+                open += (1.0 - *r as f64).abs();
+                n += 1;
+            }
+            let constant = open / n.max(1) as f64;
+            eprintln!("lone torus: ao-self ao_mae {mae:.4}, a constant 1 {constant:.4} ({n} px)");
+            assert!(n > 10_000);
+            assert!(
+                mae <= 0.10 && (mae as f64) < constant,
+                "{mae} vs {constant}"
+            );
+        },
+    );
 }

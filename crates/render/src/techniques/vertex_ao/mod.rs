@@ -8,6 +8,7 @@
 //! built-in scenes keep their planes as they are (the ground one quad, the room's walls
 //! `tiles = 4`).
 
+pub mod concavity;
 pub mod object;
 
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
@@ -50,7 +51,10 @@ pub(crate) const VIEWS: &[TeachingView] = &[TeachingView {
 
 /// The scene's triangles in world space as the vertex buffer holds them, every triangle whose
 /// longest edge exceeds `max_edge` split into an n × n grid of triangles (n the edge over
-/// `max_edge`, rounded up; two triangles sharing an edge of one length split it alike).
+/// `max_edge`, rounded up; two triangles sharing an edge of one length split it alike). Each
+/// object's own vertices come first, in its order, and unsplit triangles use them: with
+/// `max_edge` 0 the result is the scene's vertex and index buffers themselves. Grid points
+/// inside split triangles and on their edges are the triangle's own.
 pub fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
     let mut verts = Vec::new();
     let mut idx = Vec::new();
@@ -62,6 +66,8 @@ pub fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
             color: o.color.to_array(),
             object_id: id as u32,
         };
+        let base = verts.len() as u32;
+        verts.extend(world.iter().map(|&(p, n)| vertex(p, n)));
         for t in o.mesh.indices.chunks_exact(3) {
             let [a, b, c] = [0, 1, 2].map(|k| world[t[k] as usize]);
             let longest = (b.0 - a.0)
@@ -73,15 +79,27 @@ pub fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
             } else {
                 1
             };
-            // Grid points (i, j) with i + j <= n: a + (b - a) i/n + (c - a) j/n.
+            if n == 1 {
+                idx.extend(t.iter().map(|&k| base + k));
+                continue;
+            }
+            // Grid points (i, j) with i + j <= n: a + (b - a) i/n + (c - a) j/n; the three
+            // corners are the object's own vertices.
             let mut index = vec![vec![0u32; (n + 1) as usize]; (n + 1) as usize];
             for i in 0..=n {
                 for j in 0..=(n - i) {
-                    let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
-                    let p = a.0 + (b.0 - a.0) * u + (c.0 - a.0) * v;
-                    let nn = a.1 * (1.0 - u - v) + b.1 * u + c.1 * v;
-                    index[i as usize][j as usize] = verts.len() as u32;
-                    verts.push(vertex(p, nn));
+                    index[i as usize][j as usize] = match (i, j) {
+                        (0, 0) => base + t[0],
+                        (i, 0) if i == n => base + t[1],
+                        (0, j) if j == n => base + t[2],
+                        _ => {
+                            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
+                            let p = a.0 + (b.0 - a.0) * u + (c.0 - a.0) * v;
+                            let nn = a.1 * (1.0 - u - v) + b.1 * u + c.1 * v;
+                            verts.push(vertex(p, nn));
+                            verts.len() as u32 - 1
+                        }
+                    };
                 }
             }
             for i in 0..n as usize {
