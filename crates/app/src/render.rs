@@ -7,6 +7,8 @@ use anyhow::Result;
 use penumbra_eval::bench::{LoopStats, frame_loop};
 use penumbra_eval::output::{params_json, stage_rows, write_dump, write_json};
 use penumbra_render::registry::DEFAULT_TECHNIQUE;
+use penumbra_render::registry::find_ao_technique;
+use penumbra_render::technique::WithAo;
 use penumbra_render::{
     FrameRequest, Gpu, Params, Renderer, SceneGpu, TechniqueInfo, View, parse_techniques,
 };
@@ -24,6 +26,11 @@ pub struct RenderArgs {
     /// OUT-<technique>.png). `planar` shadows plane receivers only (visibility 1 elsewhere).
     #[arg(long, default_value = DEFAULT_TECHNIQUE)]
     pub technique: String,
+    /// An ambient-occlusion technique to run in the same frame as each shadow technique (e.g.
+    /// --technique pcss --ao gtao): the shadow one writes the lights' layers, the AO one the
+    /// ambient layer. --set keys go to whichever of them has the parameter (both, if both do).
+    #[arg(long, value_name = "AO_TECHNIQUE")]
+    pub ao: Option<String>,
     /// Set a technique parameter, e.g. --set bias=0 --set map_size=1024 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -66,7 +73,14 @@ pub fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
         check_frames(a.frames, 1)?;
     }
     let techniques = parse_techniques(&a.technique)?;
-    let params: Vec<Params> = penumbra_eval::compare::split_sets(&techniques, &a.sets)?;
+    let ao = match &a.ao {
+        Some(name) => Some(find_ao_technique(name, &techniques)?),
+        None => None,
+    };
+    let mut all = techniques.clone();
+    all.extend(ao);
+    let mut params: Vec<Params> = penumbra_eval::compare::split_sets(&all, &a.sets)?;
+    let ao = ao.zip(if ao.is_some() { params.pop() } else { None });
     let scene = load_scene_verbose(&a.scene, verbose)?;
     check_output_file(&a.out, "png")?;
     let gpu = open_gpu(verbose)?;
@@ -77,6 +91,12 @@ pub fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
     let several = techniques.len() > 1;
     for (info, params) in techniques.into_iter().zip(params) {
         let mut technique = info.build(&gpu, &renderer.layouts, &params)?;
+        if let Some((ao_info, ao_params)) = &ao {
+            technique = Box::new(WithAo {
+                shadow: technique,
+                ao: ao_info.build(&gpu, &renderer.layouts, ao_params)?,
+            });
+        }
         let stats = if a.frames > 0 {
             let s = frame_loop(
                 &gpu,
@@ -123,7 +143,10 @@ pub fn render(a: &RenderArgs, verbose: bool) -> Result<()> {
                 dir.clone()
             };
             write_dump(&dir, &frame)?;
-            let meta = frame_meta(&scene, info, &params, &gpu, &frame, stats.as_ref());
+            let mut meta = frame_meta(&scene, info, &params, &gpu, &frame, stats.as_ref());
+            if let Some((ao_info, ao_params)) = &ao {
+                meta["ao"] = json!({"technique": ao_info.name, "params": params_json(ao_params)});
+            }
             write_json(&dir.join("frame.json"), &meta)?;
         }
         let out = out_path(&a.out, info, several);

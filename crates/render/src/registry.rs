@@ -78,6 +78,37 @@ pub fn parse_techniques(list: &str) -> Result<Vec<&'static TechniqueInfo>, Rende
     Ok(out)
 }
 
+/// The ambient-occlusion technique `--ao` names (one whose reference is the AO one), to run
+/// in one frame with the shadow techniques of `shadows`, none of which may be an AO
+/// technique itself (the frame has one ambient layer). Errors list the valid names.
+pub fn find_ao_technique(
+    name: &str,
+    shadows: &[&'static TechniqueInfo],
+) -> Result<&'static TechniqueInfo, RenderError> {
+    let ao_names = || {
+        REGISTRY
+            .iter()
+            .filter(|t| t.reference.is_ambient())
+            .map(|t| t.name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let t = REGISTRY.iter().find(|t| t.name == name.trim());
+    let Some(t) = t.filter(|t| t.reference.is_ambient()) else {
+        return Err(RenderError::Input(format!(
+            "--ao \"{name}\": not an ambient-occlusion technique; valid: {}",
+            ao_names()
+        )));
+    };
+    if let Some(s) = shadows.iter().find(|s| s.reference.is_ambient()) {
+        return Err(RenderError::Input(format!(
+            "--ao {name}: --technique {} is an ambient-occlusion technique itself; with --ao name shadow techniques only",
+            s.name
+        )));
+    }
+    Ok(t)
+}
+
 /// Every WGSL module penumbra compiles, by name: the renderer's, the shared silhouette pass's
 /// and every registered technique's.
 pub fn all_shaders() -> Vec<(String, String)> {

@@ -207,3 +207,49 @@ pub trait Technique {
     ) {
     }
 }
+
+/// A shadow technique and an ambient-occlusion technique in one frame (`--ao`): the first
+/// writes the lights' layers, the second the ambient layer, which nothing else writes, so
+/// each one's layers (and scores) are what it would give alone. Recorded shadow first; both
+/// report their notes and draw their debug views.
+pub struct WithAo {
+    pub shadow: Box<dyn Technique>,
+    pub ao: Box<dyn Technique>,
+}
+
+impl Technique for WithAo {
+    fn wants_surface_points(&self) -> bool {
+        self.shadow.wants_surface_points() || self.ao.wants_surface_points()
+    }
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        self.shadow.prepare(ctx)?;
+        self.ao.prepare(ctx)
+    }
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        self.shadow.record(ctx, enc);
+        self.ao.record(ctx, enc);
+    }
+    fn accumulates(&self) -> bool {
+        self.shadow.accumulates()
+    }
+    fn shares_maps(&self) -> bool {
+        self.shadow.shares_maps()
+    }
+    fn record_visibility(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        self.shadow.record_visibility(ctx, enc);
+    }
+    fn notes(&self) -> Vec<String> {
+        let mut notes = self.shadow.notes();
+        notes.extend(self.ao.notes());
+        notes
+    }
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        self.shadow.overlay(ctx, enc, color);
+        self.ao.overlay(ctx, enc, color);
+    }
+}

@@ -9,6 +9,8 @@ use penumbra_render::{
     Technique, View, find_technique,
 };
 
+use penumbra_render::technique::WithAo;
+
 use crate::{gpu, toml_scene};
 
 /// After its first frame, a frame of any technique allocates no buffer, texture or bind group:
@@ -246,5 +248,46 @@ fn the_profiler_lists_every_scope_past_its_timestamp_budget() {
             MAX_TIMESTAMPS as usize / 2,
             "every stamp used, in pairs"
         );
+    }
+}
+
+/// A shadow technique and an AO technique in one frame (`--ao`, [`WithAo`]) give the lights'
+/// layers the shadow technique gives alone and the ambient layer the AO technique gives alone,
+/// value for value (neither writes the other's layers), and the lit image differs from the
+/// shadow technique's alone where the AO darkens the ambient term (the room's corners).
+#[test]
+fn a_shadow_and_an_ao_technique_share_a_frame() {
+    let gpu = gpu();
+    let scene = penumbra_scene::load_scene("room").expect("room");
+    let sg = SceneGpu::new(gpu, &scene);
+    let mut renderer = Renderer::new(gpu);
+    let view = View::of_scene(&scene, 320, 180);
+    let build = |name: &str, renderer: &Renderer| {
+        let info = find_technique(name).expect("registered");
+        let params = info.params_from(&[]).expect("defaults");
+        info.build(gpu, &renderer.layouts, &params).expect("build")
+    };
+    let frame = |t: &mut dyn Technique, renderer: &mut Renderer| {
+        renderer
+            .render(gpu, &sg, &view, t, &FrameRequest::EVERYTHING)
+            .expect("frame")
+    };
+    for (shadow, ao) in [("pcf", "gtao"), ("shadow-volumes", "ao-object")] {
+        let alone = frame(build(shadow, &renderer).as_mut(), &mut renderer);
+        let ao_alone = frame(build(ao, &renderer).as_mut(), &mut renderer);
+        let mut both = WithAo {
+            shadow: build(shadow, &renderer),
+            ao: build(ao, &renderer),
+        };
+        let together = frame(&mut both, &mut renderer);
+        assert_eq!(together.visibility, alone.visibility, "{shadow}+{ao}");
+        assert_eq!(together.ambient, ao_alone.ambient, "{shadow}+{ao}");
+        let darker = together
+            .color
+            .iter()
+            .zip(&alone.color)
+            .filter(|(a, b)| a < b)
+            .count();
+        assert!(darker > 1000, "{shadow}+{ao}: {darker} channels darker");
     }
 }
