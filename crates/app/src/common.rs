@@ -159,10 +159,12 @@ pub fn print_summary(session: &Session, runs: &[TechniqueRun]) {
         "{:<16} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>9}",
         "technique", "layer", "wrong%", "fshadow%", "flight%", "mae", "pen.mae", "flip", "wall ms"
     );
+    let mut ambient = false;
     for row in runs
         .iter()
         .flat_map(|r| penumbra_eval::compare::rows(session, r))
     {
+        ambient |= row.ao_flip.is_some();
         let s = row.score;
         println!(
             "{:<16} {:>7} {:>8.2} {:>8.2} {:>8.2} {:>8.4} {:>8} {:>7.4} {:>9.1}",
@@ -173,8 +175,13 @@ pub fn print_summary(session: &Session, runs: &[TechniqueRun]) {
             s.false_light_pct,
             s.mae,
             s.penumbra_mae.map_or("-".into(), |v| format!("{v:.4}")),
-            row.flip_mean,
+            row.ao_flip.unwrap_or(row.flip_mean),
             row.wall_ms
+        );
+    }
+    if ambient {
+        println!(
+            "(ambient rows: mae is ao_mae; flip is the ambient-only image's, colour x AO without direct light, against the reference's)"
         );
     }
 }

@@ -96,6 +96,10 @@ pub struct ResultRow {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ao_bias: Option<f64>,
     pub flip_mean: f64,
+    /// AO techniques: mean FLIP of the ambient-only image (colour × ambient layer, no direct
+    /// light) against the reference's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ao_flip: Option<f64>,
     pub wall_ms: f64,
     pub gpu_ms: Option<f64>,
     pub stages: Vec<StageRow>,
@@ -123,6 +127,7 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
             ao_mae: ambient.then_some(s.mae),
             ao_bias: ambient.then_some(s.mean_signed_error),
             flip_mean: run.flip_mean,
+            ao_flip: run.ao_flip,
             wall_ms: run.wall_ms,
             gpu_ms: run.gpu_ms,
             stages: stage_rows(&run.frame.stages),
@@ -226,6 +231,16 @@ pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Re
         let sub = dir.join(r.info.name);
         write_dump(&sub, &r.frame)?;
         write_png_rgba8(&sub.join("heatmap.png"), w, h, &r.heat_map)?;
+        if r.info.reference.is_ambient() {
+            let image = session.ambient_only(&r.frame, &r.frame.ambient);
+            write_png_rgba8(&sub.join("ambient_only.png"), w, h, &image)?;
+            write_png_rgba8(&sub.join("ambient.png"), w, h, &grey(&r.frame.ambient))?;
+        }
+    }
+    if let Some(r) = runs.iter().find(|r| r.info.reference.is_ambient()) {
+        let values = &session.reference(Reference::Ao)?.values.clone();
+        let image = session.ambient_only(&r.frame, values);
+        write_png_rgba8(&dir.join("reference_ao_only.png"), w, h, &image)?;
     }
     Ok(())
 }

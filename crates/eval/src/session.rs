@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 use penumbra_metrics::score::{
-    VisibilityScore, facing_mask, flip_mean, heat_map, score, score_zones,
+    VisibilityScore, ambient_only_image, facing_mask, flip_mean, heat_map, score, score_zones,
 };
 use penumbra_reference::{AmbientOcclusion, Area, Falloff, Hard, Surfaces, Tracer, trace_frame};
 use penumbra_render::{
@@ -116,6 +116,9 @@ pub struct TechniqueRun {
     /// One per light, or one for the ambient layer.
     pub scores: Vec<VisibilityScore>,
     pub flip_mean: f64,
+    /// AO techniques: mean FLIP of the ambient-only image (colour × ambient layer, no direct
+    /// light) against the same image with the reference's obscurance.
+    pub ao_flip: Option<f64>,
     pub heat_map: Vec<u8>,
 }
 
@@ -374,6 +377,22 @@ impl<'g> Session<'g> {
             .render(self.gpu, &self.scene_gpu, &self.view, t.as_mut(), &request)?)
     }
 
+    /// The ambient-only image of `ambient` (a technique's layer or the AO reference's values)
+    /// over `frame`'s surfaces: each pixel's object colour times it, no direct light.
+    pub fn ambient_only(&self, frame: &FrameOutput, ambient: &[f32]) -> Vec<u8> {
+        let albedo: Vec<Option<[f32; 3]>> = frame
+            .object_id
+            .iter()
+            .map(|&id| {
+                self.scene
+                    .objects
+                    .get(id as usize)
+                    .map(|o| o.color.to_array())
+            })
+            .collect();
+        ambient_only_image(&albedo, ambient)
+    }
+
     /// A technique's full run: one frame read back and scored (it also compiles the
     /// pipelines), then two timed frames without read-back (the best kept), FLIP and the heat
     /// map.
@@ -426,6 +445,10 @@ impl<'g> Session<'g> {
                 lights,
             )
         };
+        let ao_flip = info.reference.is_ambient().then(|| {
+            let reference = self.ambient_only(&frame, &self.references[&Reference::Ao].values);
+            flip_mean(&reference, &self.ambient_only(&frame, &frame.ambient), w, h)
+        });
         Ok(TechniqueRun {
             info,
             params,
@@ -434,6 +457,7 @@ impl<'g> Session<'g> {
             gpu_ms,
             scores,
             flip_mean: flip,
+            ao_flip,
             heat_map: heat,
         })
     }

@@ -192,6 +192,32 @@ pub fn heat_map(
     out
 }
 
+/// The ambient-only image (issue 12's FLIP of the ambient term): each surface pixel's linear
+/// colour `albedo` times its ambient value (the ambient light at unit strength, no direct
+/// light), sRGB-encoded RGBA8; black where there is no surface (`albedo` None or the value NaN).
+pub fn ambient_only_image(albedo: &[Option<[f32; 3]>], ambient: &[f32]) -> Vec<u8> {
+    let encode = |c: f32| {
+        let c = c.clamp(0.0, 1.0);
+        let s = if c <= 0.003_130_8 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0).round() as u8
+    };
+    albedo
+        .iter()
+        .zip(ambient)
+        .flat_map(|(a, v)| match a {
+            Some(a) if !v.is_nan() => {
+                let v = v.clamp(0.0, 1.0);
+                [encode(a[0] * v), encode(a[1] * v), encode(a[2] * v), 255]
+            }
+            _ => [0, 0, 0, 255],
+        })
+        .collect()
+}
+
 /// Mean FLIP error between two sRGB RGBA8 images (reference first).
 pub fn flip_mean(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u32) -> f64 {
     let rgb = |img: &[u8]| -> Vec<u8> {
@@ -279,5 +305,16 @@ mod tests {
             p[1] = 0;
         }
         assert!(flip_mean(&a, &b, 64, 64) > 0.05);
+    }
+
+    /// Unit ambient on white is white, half on white is sRGB 188 (0.5 encoded), and no surface
+    /// or a NaN value is black.
+    #[test]
+    fn the_ambient_only_image_is_colour_times_ambient_encoded() {
+        let albedo = [Some([1.0; 3]), Some([1.0, 0.0, 0.0]), None, Some([1.0; 3])];
+        let img = ambient_only_image(&albedo, &[1.0, 0.5, 1.0, f32::NAN]);
+        assert_eq!(&img[0..4], &[255, 255, 255, 255]);
+        assert_eq!(&img[4..8], &[188, 0, 0, 255]);
+        assert_eq!(&img[8..16], &[0, 0, 0, 255, 0, 0, 0, 255]);
     }
 }
