@@ -5,7 +5,7 @@
 //!   once and traces each reference (hard, area, ambient occlusion) once, when first needed,
 //!   then scores any number of technique runs against them;
 //! - [`compare`]: runs scored per layer as result rows ([`compare::ResultRow`], serialisable)
-//!   and the files beside them; [`tune`], [`shimmer`], [`bench`], [`report`] build on it;
+//!   and the files beside them; [`tune`] (and [`tune_ao`]), [`shimmer`], [`bench`], [`report`] build on it;
 //! - [`given`]: visibility given from outside (the references lit by the same lighting pass).
 
 pub mod bench;
@@ -17,5 +17,6 @@ pub mod report;
 pub mod session;
 pub mod shimmer;
 pub mod tune;
+pub mod tune_ao;
 
 pub use session::{AoSettings, SEED, Session, SessionOptions, TechniqueRun, Traced};

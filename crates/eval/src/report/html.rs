@@ -131,8 +131,14 @@ fn header(r: &SceneReport, html: &mut String) {
     }
     let _ = write!(
         html,
-        "<figure>{}<figcaption>Quality against cost, one dot per technique and light</figcaption></figure></div>",
-        scatter_svg(&r.runs)
+        "<figure>{}<figcaption>Quality against cost, one dot per shadow technique and light (AO techniques: their own section)</figcaption></figure></div>",
+        scatter_svg(
+            &r.runs
+                .iter()
+                .filter(|run| !run.info.reference.is_ambient())
+                .collect::<Vec<_>>(),
+            "error: mean |V − V_ref|"
+        )
     );
 }
 
@@ -200,7 +206,7 @@ fn tunes(r: &SceneReport, html: &mut String) {
     }
 }
 
-fn params_text(run: &RunSummary) -> String {
+pub(super) fn params_text(run: &RunSummary) -> String {
     let p: Vec<String> = run
         .params
         .0
@@ -294,7 +300,7 @@ fn shimmer(r: &SceneReport, html: &mut String) {
 }
 
 fn technique_sections(r: &SceneReport, html: &mut String) {
-    for run in &r.runs {
+    for run in r.runs.iter().filter(|run| !run.info.reference.is_ambient()) {
         let _ = write!(
             html,
             "<h3><code>{n}</code> <small>[{k}] {desc}</small></h3><div class=\"row\">\
@@ -373,6 +379,7 @@ fn scene_section(r: &SceneReport, html: &mut String) {
     views(r, html);
     shimmer(r, html);
     technique_sections(r, html);
+    super::ambient::ambient_section(r, html);
 }
 
 /// Writes `out/index.html` for scene reports whose files are in `out/<dir>/`.

@@ -3,6 +3,7 @@
 //! on a camera path), as one offline HTML page with its images beside it. No technique is
 //! named here: the registry's declarations decide what is shown.
 
+mod ambient;
 mod convergence;
 mod fmt;
 mod html;
@@ -37,6 +38,8 @@ pub struct RunSummary {
     pub params: Params,
     pub scores: Vec<VisibilityScore>,
     pub flip_mean: f64,
+    /// AO techniques: FLIP of the ambient-only image.
+    pub ao_flip: Option<f64>,
     pub wall_ms: f64,
     pub gpu_ms: Option<f64>,
 }
@@ -48,6 +51,7 @@ impl RunSummary {
             params: run.params.clone(),
             scores: run.scores.clone(),
             flip_mean: run.flip_mean,
+            ao_flip: run.ao_flip,
             wall_ms: run.wall_ms,
             gpu_ms: run.gpu_ms,
         }

@@ -57,8 +57,9 @@ pub fn tune_svg(t: &TuneResult) -> String {
     s
 }
 
-/// Mean absolute visibility error against wall time, one dot per technique and light.
-pub fn scatter_svg(runs: &[RunSummary]) -> String {
+/// Mean absolute error (of visibility, or of the ambient layer: `y_label` says) against cost,
+/// one dot per technique and light.
+pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
     let (w, h, pad) = (540.0, 300.0, 60.0);
     let pts: Vec<(String, f64, f64)> = runs
         .iter()
@@ -114,9 +115,10 @@ pub fn scatter_svg(runs: &[RunSummary]) -> String {
     );
     let _ = write!(
         s,
-        r##"<text x="14" y="{}" transform="rotate(-90 14 {})" text-anchor="middle">error: mean |V − V_ref|</text>"##,
+        r##"<text x="14" y="{}" transform="rotate(-90 14 {})" text-anchor="middle">{}</text>"##,
         h / 2.0,
-        h / 2.0
+        h / 2.0,
+        esc(y_label)
     );
     for (label, x, y) in &pts {
         let _ = write!(

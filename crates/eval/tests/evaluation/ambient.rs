@@ -186,3 +186,52 @@ fn ao_self_on_a_lone_closed_mesh() {
         },
     );
 }
+
+/// `tune` for an AO technique searches its radius scale, bias and intensity against the traced
+/// obscurance: the full grid (6 values each), whose point at the defaults scores what a plain
+/// run at the defaults scores and whose best parameters, run again, score its best; and the
+/// bias curve shows SSAO's own artifact: with no bias every surface occludes itself (its
+/// sample points sit on the surface, half of them "behind" it by rounding), at least five
+/// times worse than the best (measured 0.19 against 0.010 on `default` at 320 x 180).
+#[test]
+fn tune_searches_an_ao_techniques_knobs() {
+    with_session("default", |s| {
+        let info = penumbra_render::find_technique("ssao").expect("registered");
+        let t = penumbra_eval::tune_ao::tune_ao(s, info, &[]).expect("tune");
+        let names: Vec<&str> = t.axes.iter().map(|(n, _)| *n).collect();
+        assert_eq!(names, ["radius_scale", "bias", "intensity"]);
+        assert_eq!(t.grid.len(), 6 * 6 * 6);
+        let plain = ambient_mae(s, info, &[]);
+        assert!(
+            (t.default_ao_mae - plain).abs() < 1e-9,
+            "{} vs {plain}",
+            t.default_ao_mae
+        );
+        let again = s.run(info, t.best_params.clone()).expect("run").scores[0].mae;
+        assert!(
+            (again - t.best_ao_mae).abs() < 1e-9,
+            "{again} vs {}",
+            t.best_ao_mae
+        );
+        let no_bias = t
+            .curve(1)
+            .iter()
+            .find(|(v, _)| *v == 0.0)
+            .expect("bias 0")
+            .1;
+        eprintln!(
+            "ssao tune: best {:.4}, defaults {:.4}, bias 0 {no_bias:.4}",
+            t.best_ao_mae, t.default_ao_mae
+        );
+        assert!(t.best_ao_mae <= t.default_ao_mae && no_bias > 5.0 * t.best_ao_mae);
+    });
+}
+
+fn ambient_mae(
+    s: &mut penumbra_eval::Session<'static>,
+    info: &'static TechniqueInfo,
+    sets: &[String],
+) -> f64 {
+    let params = info.params_from(sets).expect("params");
+    s.run(info, params).expect("run").scores[0].mae
+}

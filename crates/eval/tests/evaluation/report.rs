@@ -6,8 +6,9 @@ use penumbra_render::{REGISTRY, ViewSection};
 use crate::common::with_session_at;
 
 /// The report of the default scene at 320×180: an offline page whose every image exists (three
-/// references, image and heat map per technique, the artifacts' heat maps and the inside views
-/// the registry declares), with the tuning curves and the sortable table.
+/// references, image and heat map per shadow technique, the AO section's images, the artifacts'
+/// heat maps and the inside views the registry declares), with the tuning curves and the
+/// sortable table.
 #[test]
 fn report_writes_an_offline_page_with_all_its_images() {
     let out = std::env::temp_dir().join(format!("penumbra-report-{}", std::process::id()));
@@ -34,7 +35,16 @@ fn report_writes_an_offline_page_with_all_its_images() {
         .filter(|v| matches!(v.section, ViewSection::Artifact | ViewSection::Inside))
         .filter(|v| v.scene.is_none())
         .count();
-    assert_eq!(images, 3 + 2 * REGISTRY.len() + views, "{images} images");
+    // Shadow techniques: image and heat map; the AO section: the traced AO and its ambient-only
+    // image, and per AO technique its layer, its ambient-only image and its heat map.
+    let ao = REGISTRY.iter().filter(|t| t.reference.is_ambient()).count();
+    assert!(ao > 0);
+    assert_eq!(
+        images,
+        3 + 2 * (REGISTRY.len() - ao) + 2 + 3 * ao + views,
+        "{images} images"
+    );
+    assert!(html.contains("<h3>Ambient occlusion</h3>") && html.contains("error: ao_mae"));
     let artifacts = REGISTRY
         .iter()
         .flat_map(|t| t.views)
