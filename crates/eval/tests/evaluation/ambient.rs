@@ -192,7 +192,7 @@ fn ao_self_on_a_lone_closed_mesh() {
 /// run at the defaults scores and whose best parameters, run again, score its best; and the
 /// bias curve shows SSAO's own artifact: with no bias every surface occludes itself (its
 /// sample points sit on the surface, half of them "behind" it by rounding), at least five
-/// times worse than the best (measured 0.19 against 0.010 on `default` at 320 x 180).
+/// times worse than the best (measured 0.116 against 0.010 in the suite's `default` session).
 #[test]
 fn tune_searches_an_ao_techniques_knobs() {
     with_session("default", |s| {
