@@ -13,9 +13,11 @@ use glam::Vec3;
 use penumbra_reference::Falloff;
 use penumbra_scene::{HalfEdgeMesh, Scene};
 
-use super::{DEBUG_PARAM, VIEWS, VertexAoDraw, refined, shaders};
+use super::{
+    DEBUG_PARAM, PerVertexAo, PerVertexValues, VIEWS, VertexAoTechnique, refined, shaders,
+};
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
@@ -56,12 +58,11 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     views: VIEWS,
 };
 
+/// The method's settings (its parameters).
 pub struct AoSelf {
     intensity: f32,
     smooth: u32,
     radius_reach: bool,
-    draw: VertexAoDraw,
-    notes: Vec<String>,
 }
 
 fn create(
@@ -69,13 +70,15 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    Ok(Box::new(AoSelf {
+    let method = AoSelf {
         intensity: params.float("intensity"),
         smooth: params.int("smooth"),
         radius_reach: params.choice("reach") == "radius",
-        draw: VertexAoDraw::new(gpu, layouts, params.choice("debug") == "ao"),
-        notes: Vec::new(),
-    }))
+    };
+    let debug = params.choice("debug") == "ao";
+    Ok(Box::new(VertexAoTechnique::new(
+        gpu, layouts, debug, method,
+    )))
 }
 
 /// How far a neighbour's rise is taken to hold (`reach`).
@@ -192,10 +195,10 @@ pub fn self_occlusion(
         .collect()
 }
 
-impl AoSelf {
-    fn precompute(&mut self, ctx: &FrameContext) {
-        let scene: &Scene = &ctx.scene.scene;
-        let start = std::time::Instant::now();
+impl PerVertexAo for AoSelf {
+    const STAGE: &'static str = "ao-self: per-vertex ao";
+
+    fn compute(&self, scene: &Scene) -> PerVertexValues {
         let (vertices, indices) = refined(scene, 0.0);
         let reach = if self.radius_reach {
             let radius = scene.ao_radius();
@@ -217,44 +220,16 @@ impl AoSelf {
                 self.intensity,
             ));
         }
-        self.notes = vec![format!(
-            "ao-self: {} vertices of {} objects from their one-rings in {:.0} ms",
-            vertices.len(),
-            scene.objects.len(),
-            start.elapsed().as_secs_f64() * 1e3
-        )];
-        self.draw.upload(
-            ctx.gpu,
-            ctx.scene.generation,
-            (&vertices, &indices),
-            &values,
-        );
-    }
-}
-
-impl Technique for AoSelf {
-    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
-        if !self.draw.current(ctx) {
-            self.precompute(ctx);
+        PerVertexValues {
+            note: format!(
+                "ao-self: {} vertices of {} objects from their one-rings",
+                vertices.len(),
+                scene.objects.len()
+            ),
+            vertices,
+            indices,
+            values,
         }
-        Ok(())
-    }
-
-    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        self.draw.record(ctx, enc, "ao-self: per-vertex ao");
-    }
-
-    fn overlay(
-        &self,
-        ctx: &FrameContext,
-        enc: &mut wgpu::CommandEncoder,
-        color: &wgpu::TextureView,
-    ) {
-        self.draw.overlay(ctx, enc, color);
-    }
-
-    fn notes(&self) -> Vec<String> {
-        self.notes.clone()
     }
 }
 

@@ -11,12 +11,13 @@
 pub mod concavity;
 pub mod object;
 
+use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec};
 use crate::pass::{PipelineDesc, colour_attachment, keep, pipeline_layout, render_pass, target};
 use crate::scene_gpu::{VERTEX_LAYOUT, Vertex, object_vertices};
-use crate::technique::{TeachingView, ViewSection, ViewSet};
+use crate::technique::{TeachingView, Technique, ViewSection, ViewSet};
 use glam::Vec3;
 use penumbra_scene::Scene;
 
@@ -113,6 +114,79 @@ pub fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
         }
     }
     (verts, idx)
+}
+
+/// What a per-vertex AO technique makes when the scene changes (never per frame): the mesh it
+/// draws (in world space), one AO value per vertex of it, and what `--verbose` says of it (the
+/// time is added).
+pub struct PerVertexValues {
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub values: Vec<f32>,
+    pub note: String,
+}
+
+/// A per-vertex AO method: `ao-object` (rays) and `ao-self` (the one-ring).
+pub trait PerVertexAo {
+    /// The stage its draw is timed as.
+    const STAGE: &'static str;
+    fn compute(&self, scene: &Scene) -> PerVertexValues;
+}
+
+/// A [`PerVertexAo`] method as a technique: computed when the scene changes, drawn by
+/// [`VertexAoDraw`] into the ambient layer.
+pub struct VertexAoTechnique<P> {
+    pub method: P,
+    draw: VertexAoDraw,
+    notes: Vec<String>,
+}
+
+impl<P: PerVertexAo> VertexAoTechnique<P> {
+    pub fn new(gpu: &Gpu, layouts: &FrameLayouts, debug: bool, method: P) -> Self {
+        VertexAoTechnique {
+            method,
+            draw: VertexAoDraw::new(gpu, layouts, debug),
+            notes: Vec::new(),
+        }
+    }
+}
+
+impl<P: PerVertexAo> Technique for VertexAoTechnique<P> {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        if !self.draw.current(ctx) {
+            let start = std::time::Instant::now();
+            let made = self.method.compute(&ctx.scene.scene);
+            self.notes = vec![format!(
+                "{} in {:.0} ms",
+                made.note,
+                start.elapsed().as_secs_f64() * 1e3
+            )];
+            self.draw.upload(
+                ctx.gpu,
+                ctx.scene.generation,
+                (&made.vertices, &made.indices),
+                &made.values,
+            );
+        }
+        Ok(())
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        self.draw.record(ctx, enc, P::STAGE);
+    }
+
+    fn overlay(
+        &self,
+        ctx: &FrameContext,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+    ) {
+        self.draw.overlay(ctx, enc, color);
+    }
+
+    fn notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
 }
 
 /// A copy of the scene's triangles, one AO value per copy vertex, and the pass that draws them

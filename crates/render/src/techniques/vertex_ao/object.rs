@@ -6,16 +6,16 @@
 //! reduced to that share of its triangles), the lecture's "simplified occluder geometry loses
 //! little". The bake's time and the occluders' triangle count are in `--verbose`.
 
-use std::time::Instant;
-
 use glam::Vec3;
 use penumbra_reference::{Falloff, Tracer};
 use penumbra_scene::{HalfEdgeMesh, Scene};
 use rayon::prelude::*;
 
-use super::{DEBUG_PARAM, VIEWS, VertexAoDraw, refined, shaders};
+use super::{
+    DEBUG_PARAM, PerVertexAo, PerVertexValues, VIEWS, VertexAoTechnique, refined, shaders,
+};
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
 use crate::params::{ParamKind, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
@@ -53,11 +53,10 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     views: VIEWS,
 };
 
+/// The method's settings (its parameters).
 pub struct AoObject {
     samples: u32,
     simplify: f32,
-    draw: VertexAoDraw,
-    notes: Vec<String>,
 }
 
 fn create(
@@ -65,12 +64,14 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    Ok(Box::new(AoObject {
+    let method = AoObject {
         samples: params.int("samples"),
         simplify: params.float("simplify"),
-        draw: VertexAoDraw::new(gpu, layouts, params.choice("debug") == "ao"),
-        notes: Vec::new(),
-    }))
+    };
+    let debug = params.choice("debug") == "ao";
+    Ok(Box::new(VertexAoTechnique::new(
+        gpu, layouts, debug, method,
+    )))
 }
 
 /// The scene's triangles in world space, each object reduced to `share` of its triangles by
@@ -121,13 +122,13 @@ fn simplified(positions: &[Vec3], indices: &[u32], target: usize) -> Vec<u32> {
     meshopt::simplify_sloppy(indices, &adapter, target, 1.0, None)
 }
 
-impl AoObject {
-    fn bake(&mut self, ctx: &FrameContext) {
-        let scene = &ctx.scene.scene;
+impl PerVertexAo for AoObject {
+    const STAGE: &'static str = "ao-object: per-vertex ao";
+
+    fn compute(&self, scene: &Scene) -> PerVertexValues {
         let radius = scene.ao_radius();
         let falloff =
             Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius });
-        let start = Instant::now();
         let tris = occluders(scene, self.simplify);
         let tracer = Tracer::new(&tris);
         let (vertices, indices) = refined(scene, 0.5 * radius);
@@ -141,43 +142,15 @@ impl AoObject {
             })
             .collect();
         let total: usize = scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum();
-        self.notes = vec![format!(
-            "ao-object: baked {} vertices x {samples} rays against {} of {total} triangles in {:.0} ms",
-            vertices.len(),
-            tris.len(),
-            start.elapsed().as_secs_f64() * 1e3
-        )];
-        self.draw.upload(
-            ctx.gpu,
-            ctx.scene.generation,
-            (&vertices, &indices),
-            &values,
-        );
-    }
-}
-
-impl Technique for AoObject {
-    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
-        if !self.draw.current(ctx) {
-            self.bake(ctx);
+        PerVertexValues {
+            note: format!(
+                "ao-object: baked {} vertices x {samples} rays against {} of {total} triangles",
+                vertices.len(),
+                tris.len()
+            ),
+            vertices,
+            indices,
+            values,
         }
-        Ok(())
-    }
-
-    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
-        self.draw.record(ctx, enc, "ao-object: per-vertex ao");
-    }
-
-    fn overlay(
-        &self,
-        ctx: &FrameContext,
-        enc: &mut wgpu::CommandEncoder,
-        color: &wgpu::TextureView,
-    ) {
-        self.draw.overlay(ctx, enc, color);
-    }
-
-    fn notes(&self) -> Vec<String> {
-        self.notes.clone()
     }
 }
