@@ -229,6 +229,25 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["nope", "none, shadow-map"],
     );
     fails(&d, &["--frames", "20000"], &["--frames 20000", "10000"]);
+    // Hardware ray queries where the adapter has none (lavapipe and llvmpipe): one line naming
+    // the missing feature, for both ray-traced techniques.
+    for t in ["ray-traced", "rtao"] {
+        fails(
+            &d,
+            &["--technique", t, "--set", "backend=ray-query"],
+            &[t, "EXPERIMENTAL_RAY_QUERY", "backend=compute"],
+        );
+    }
+    fails(
+        &d,
+        &["--technique", "pcss", "--ao", "pcf"],
+        &["--ao", "gtao"],
+    );
+    fails(
+        &d,
+        &["--technique", "gtao", "--ao", "ssao"],
+        &["--technique gtao", "shadow techniques only"],
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -116,8 +116,8 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
         .enumerate()
         .map(|(l, s)| ResultRow {
             technique: run.info.name,
-            kind: run.info.kind(),
-            reference: run.info.reference.name(),
+            kind: run.info.reference_for(&run.params).kind(),
+            reference: run.info.reference_for(&run.params).name(),
             layer: if ambient { "ambient" } else { "light" },
             light: (!ambient).then_some(l),
             light_kind: (!ambient).then(|| session.scene.lights[l].kind.name()),

@@ -316,16 +316,36 @@ impl<'g> Session<'g> {
         info: &TechniqueInfo,
         frame: &FrameOutput,
     ) -> Result<Vec<VisibilityScore>> {
+        self.scores_against(info, info.reference, frame)
+    }
+
+    /// [`Session::scores`] against the reference a run with `params` is scored against
+    /// ([`TechniqueInfo::reference_for`]: `ray-traced` at one sample, the hard one).
+    pub fn scores_for(
+        &mut self,
+        info: &TechniqueInfo,
+        params: &Params,
+        frame: &FrameOutput,
+    ) -> Result<Vec<VisibilityScore>> {
+        self.scores_against(info, info.reference_for(params), frame)
+    }
+
+    fn scores_against(
+        &mut self,
+        info: &TechniqueInfo,
+        against: Reference,
+        frame: &FrameOutput,
+    ) -> Result<Vec<VisibilityScore>> {
         let masks = self.masks_for(info);
         let lights = self.scene.lights.len();
-        let zones = info.reference == Reference::Area;
+        let zones = against == Reference::Area;
         if zones {
             self.reference(Reference::Hard)?;
         }
-        self.reference(info.reference)?;
-        let reference = &self.references[&info.reference].values;
+        self.reference(against)?;
+        let reference = &self.references[&against].values;
         let hard = zones.then(|| self.references[&Reference::Hard].values.as_slice());
-        Ok(if info.reference.is_ambient() {
+        Ok(if against.is_ambient() {
             vec![score(&frame.ambient, reference, &masks[0], 1, 0)]
         } else {
             (0..lights)
@@ -428,11 +448,11 @@ impl<'g> Session<'g> {
                 eprintln!("{note}");
             }
         }
-        let scores = self.scores(info, &frame)?;
+        let scores = self.scores_for(info, &params, &frame)?;
         let masks = self.masks_for(info);
         let (w, h) = (self.opts.width, self.opts.height);
         let lights = self.scene.lights.len();
-        let reference = self.reference(info.reference)?;
+        let reference = self.reference(info.reference_for(&params))?;
         let flip = flip_mean(&reference.image, &frame.color, w, h);
         let heat = if info.reference.is_ambient() {
             heat_map(&frame.color, &frame.ambient, &reference.values, &masks, 1)

@@ -20,6 +20,21 @@ fn a(v: Vec3) -> Vec3A {
     Vec3A::new(v.x, v.y, v.z)
 }
 
+/// The ray origin offset (ε, [`EPSILON_FRACTION`] of the bounding-box diagonal) and a
+/// distance farther than anything in the scene, for triangles within `bounds`: the GPU's rays
+/// (`FlatBvh`) use the same two.
+pub fn ray_extents(bounds: &Aabb) -> (f32, f32) {
+    let diag = if bounds.is_empty() {
+        1.0
+    } else {
+        bounds.extent().length().max(1e-6)
+    };
+    (
+        diag * EPSILON_FRACTION,
+        diag * 4.0 + bounds.max.abs().max_element() * 2.0,
+    )
+}
+
 pub struct Tracer {
     bvh: Option<CwBvh>,
     /// Triangles in BVH primitive order.
@@ -34,11 +49,7 @@ pub struct Tracer {
 impl Tracer {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
         let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let diag = if bounds.is_empty() {
-            1.0
-        } else {
-            bounds.extent().length().max(1e-6)
-        };
+        let (epsilon, far) = ray_extents(&bounds);
         let tris: Vec<Triangle> = triangles_ws
             .iter()
             .map(|t| Triangle {
@@ -66,8 +77,8 @@ impl Tracer {
             bvh,
             tris: ordered,
             bounds,
-            epsilon: diag * EPSILON_FRACTION,
-            far: diag * 4.0 + bounds.max.abs().max_element() * 2.0,
+            epsilon,
+            far,
         }
     }
 

@@ -18,6 +18,7 @@
 
 pub mod aggregate;
 pub mod estimator;
+pub mod flat;
 pub mod frame;
 pub mod lights;
 pub mod sampling;
@@ -25,8 +26,9 @@ pub mod sampling;
 use glam::Vec3;
 use penumbra_scene::Light;
 
-pub use aggregate::{EPSILON_FRACTION, Rays, Tracer};
+pub use aggregate::{EPSILON_FRACTION, Rays, Tracer, ray_extents};
 pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard};
+pub use flat::{FlatBvh, FlatNode};
 pub use frame::{Surfaces, trace_frame};
 pub use lights::has_extent;
 pub use sampling::{Rng, pixel_seed};

@@ -7,8 +7,9 @@ use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
-    cascaded, cube_shadow_map, filterable, gtao, multipass, none, pcf, pcss, planar, screen_ao,
-    shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes, vertex_ao,
+    cascaded, cube_shadow_map, filterable, gtao, multipass, none, pcf, pcss, planar, ray_traced,
+    screen_ao, shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes,
+    vertex_ao,
 };
 
 pub static REGISTRY: &[TechniqueInfo] = &[
@@ -32,6 +33,8 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     gtao::GTAO,
     vertex_ao::object::INFO,
     vertex_ao::concavity::INFO,
+    ray_traced::INFO,
+    ray_traced::rtao::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

@@ -124,6 +124,9 @@ pub struct TechniqueInfo {
     /// What it is scored against (and so whether it is hard, soft or ambient).
     pub reference: Reference,
     pub scored: Scored,
+    /// Whether its `samples` parameter chooses the reference: the hard one at 1 sample, `reference`
+    /// (the area one) above (`ray-traced`). See [`TechniqueInfo::reference_for`].
+    pub samples_choose_reference: bool,
     /// What the report says beside the technique's penumbra zone scores, where a zone's error
     /// is the method's by design (smoothies never model the inner penumbra).
     pub zone_note: Option<&'static str>,
@@ -138,6 +141,17 @@ pub struct TechniqueInfo {
 }
 
 impl TechniqueInfo {
+    /// What a run with `params` is scored against: `reference`, or the hard reference at one
+    /// sample where the samples choose it.
+    pub fn reference_for(&self, params: &Params) -> Reference {
+        if self.samples_choose_reference && self.has_param("samples") && params.int("samples") <= 1
+        {
+            Reference::Hard
+        } else {
+            self.reference
+        }
+    }
+
     /// Creates the technique; GPU errors (a shader the driver refused) become an error that
     /// names the technique.
     pub fn build(

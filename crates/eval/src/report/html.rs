@@ -68,7 +68,7 @@ fn layer_label(run: &RunSummary, i: usize) -> String {
 }
 
 fn reference_label(run: &RunSummary) -> &'static str {
-    match (run.info.reference, run.info.scored) {
+    match (run.info.reference_for(&run.params), run.info.scored) {
         (_, Scored::PlaneReceivers) => "hard, planes only",
         (r, _) => r.name(),
     }
@@ -160,7 +160,7 @@ fn scores_table(r: &SceneReport, html: &mut String) {
                 html,
                 "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td data-v=\"{imv}\">{im}</td><td data-v=\"{omv}\">{om}</td><td data-v=\"{ulv}\">{ul}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
                 esc(run.info.name),
-                run.info.kind(),
+                run.info.reference_for(&run.params).kind(),
                 reference_label(run),
                 layer_label(run, l),
                 num(s.wrong_pct, 2),
@@ -308,10 +308,10 @@ fn technique_sections(r: &SceneReport, html: &mut String) {
              <figure><img src=\"{d}/{n}/heatmap.png\" alt=\"{n} errors\"><figcaption>errors against the {rk} reference{scope}</figcaption></figure>\
              <table class=\"numbers\"><tbody><tr><td>parameters</td><td><code>{p}</code></td></tr>",
             n = esc(run.info.name),
-            k = run.info.kind(),
+            k = run.info.reference_for(&run.params).kind(),
             desc = esc(run.info.description),
             d = esc(&r.dir),
-            rk = run.info.reference.name(),
+            rk = run.info.reference_for(&run.params).name(),
             p = esc(&params_text(run)),
             scope = if run.info.scored == Scored::PlaneReceivers {
                 " (scored on plane receivers only)"

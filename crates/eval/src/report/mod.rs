@@ -111,7 +111,11 @@ fn profile_span(area: &[f32], lights: usize, width: usize) -> Option<(usize, usi
 /// widest penumbra of light 0.
 fn profile(session: &mut Session, runs: &[TechniqueRun]) -> Result<Option<Profile>> {
     let lights = session.scene.lights.len();
-    if lights == 0 || !runs.iter().any(|r| r.info.reference == Reference::Area) {
+    if lights == 0
+        || !runs
+            .iter()
+            .any(|r| r.info.reference_for(&r.params) == Reference::Area)
+    {
         return Ok(None);
     }
     let width = session.opts.width as usize;
@@ -130,7 +134,7 @@ fn profile(session: &mut Session, runs: &[TechniqueRun]) -> Result<Option<Profil
         hard: take(&hard),
         techniques: runs
             .iter()
-            .filter(|r| r.info.reference == Reference::Area)
+            .filter(|r| r.info.reference_for(&r.params) == Reference::Area)
             .map(|r| (r.info.name, take(&r.frame.visibility)))
             .collect(),
     }))

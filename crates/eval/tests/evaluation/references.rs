@@ -163,6 +163,7 @@ static TEST_AO: TechniqueInfo = TechniqueInfo {
     description: "writes a given ambient layer (test only)",
     reference: Reference::Ao,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: &[],
     create: given_ao,

@@ -83,6 +83,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "cascaded shadow maps: view-depth slices with their own maps, stabilised (hard, directional lights)",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

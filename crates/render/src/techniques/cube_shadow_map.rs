@@ -62,6 +62,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "cube shadow map: six 90-degree faces around each point light, seam-free lookup (hard)",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -152,6 +152,7 @@ const fn info(
         description,
         reference: Reference::Area,
         scored: Scored::Surfaces,
+        samples_choose_reference: false,
         zone_note: None,
         params,
         create,

@@ -102,6 +102,7 @@ pub const GTAO: TechniqueInfo = TechniqueInfo {
     description: "ground-truth-based AO (Jimenez 2016, XeGTAO's structure): view-depth MIP chain, horizon cosines per slice with the scene's falloff, closed-form cosine-weighted integral, 5x5 edge-aware denoise",
     reference: Reference::Ao,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

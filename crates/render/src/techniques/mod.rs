@@ -11,6 +11,7 @@ pub mod none;
 pub mod pcf;
 pub mod pcss;
 pub mod planar;
+pub mod ray_traced;
 pub mod screen_ao;
 pub mod shadow_map;
 pub mod shadow_volumes;

@@ -58,6 +58,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "multi-pass area light: the average of N hard shadows from points on the emitter (soft, converges to the truth)",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -11,6 +11,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "no shadows: every light fully visible everywhere (the baseline)",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: &[],
     create,

@@ -51,6 +51,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "percentage-closer filtering: n depth comparisons around the lookup, averaged (soft, fixed width)",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

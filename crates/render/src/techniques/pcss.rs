@@ -70,6 +70,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "percentage-closer soft shadows: blocker search, penumbra width by similar triangles, PCF (soft, contact hardening)",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -56,6 +56,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (defined on plane receivers only: visibility 1 elsewhere, scored on plane pixels)",
     reference: Reference::Hard,
     scored: Scored::PlaneReceivers,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

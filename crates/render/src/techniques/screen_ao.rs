@@ -128,6 +128,7 @@ const fn info(
         description,
         reference: Reference::Ao,
         scored: Scored::Surfaces,
+        samples_choose_reference: false,
         zone_note: None,
         params,
         create,

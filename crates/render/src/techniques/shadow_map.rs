@@ -21,6 +21,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "shadow map: depth from the light, one depth comparison per pixel (hard shadows)",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -62,6 +62,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "single-sample soft shadows: one depth and object-ID map, the distance to the nearest shadow edge sets the penumbra (soft, plausible)",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -95,6 +95,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "a shadow map plus quads on the silhouette edges drawn from the light into a smoothie buffer (alpha over depth ratio): umbra and outer penumbra only",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: Some(
         "smoothies model the umbra and the outer penumbra only: the inner penumbra (lit by part of the light, dark for its centre) stays as dark as the umbra, so the inner score is the method's error by design",
     ),

@@ -74,6 +74,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "exact hard shadows by stencil counting: silhouettes from half-edge adjacency extruded to infinity on the GPU (compute) or CPU; z-pass, z-fail, auto",
     reference: Reference::Hard,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -69,6 +69,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "penumbra wedges on the silhouette edges of the hard volumes, each adding or taking its closed-form part of the emitter in fixed-point atomics: umbra, inner and outer penumbra",
     reference: Reference::Area,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -50,6 +50,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "mesh self-occlusion: per-vertex concavity of the half-edge one-ring (the dirt measure), smoothed once; no other object occludes, by design",
     reference: Reference::Ao,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -45,6 +45,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     description: "object-space AO: obscurance baked per vertex with the reference's BVH and falloff at load time, optionally against meshopt-simplified occluders",
     reference: Reference::Ao,
     scored: Scored::Surfaces,
+    samples_choose_reference: false,
     zone_note: None,
     params: PARAMS,
     create,

@@ -1,0 +1,144 @@
+//! The scene's BVH flattened for a GPU: a binary BVH from the same crate as the reference
+//! (obvhs's PLOC builder with reinsertion), each node two 16-byte words, each triangle its
+//! three corners, in leaf order. The compute traversal (`ray-traced`, `rtao`) walks it with a
+//! fixed-size stack; [`FlatBvh::depth`] says how deep that stack must be (near child first,
+//! the far one pushed: at most one entry per level).
+//!
+//! Binary rather than the reference's eight-wide compressed nodes: its traversal in WGSL is a
+//! dozen lines with no octant ordering or quantised child boxes to decode, and its node is
+//! exactly what a shader reads.
+
+use std::time::Duration;
+
+use glam::Vec3;
+use glam_bvh::Vec3A;
+use obvhs::triangle::Triangle;
+
+/// One node: `min`, then `count` (0: inner, its children at `first` and `first + 1`; else a
+/// leaf of `count` triangles from `first`), `max`, `first`. Matches `BvhNode` in
+/// `shaders/ray_traced/bvh.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlatNode {
+    pub min: [f32; 3],
+    pub count: u32,
+    pub max: [f32; 3],
+    pub first: u32,
+}
+
+/// A BVH over a scene's triangles, ready to upload.
+#[derive(Clone, Debug, Default)]
+pub struct FlatBvh {
+    /// The root first; empty for a scene without triangles.
+    pub nodes: Vec<FlatNode>,
+    /// Every triangle's corners in leaf order (`w` 0).
+    pub triangles: Vec<[[f32; 4]; 3]>,
+    /// Levels from the root to the deepest leaf (1: the root is a leaf).
+    pub depth: u32,
+    /// The reference's ray origin offset and far distance for these triangles.
+    pub epsilon: f32,
+    pub far: f32,
+}
+
+impl FlatBvh {
+    pub fn new(triangles_ws: &[[Vec3; 3]]) -> FlatBvh {
+        let bounds = penumbra_scene::Aabb::from_points(triangles_ws.iter().flatten().copied());
+        let (epsilon, far) = crate::aggregate::ray_extents(&bounds);
+        if triangles_ws.is_empty() {
+            return FlatBvh {
+                epsilon,
+                far,
+                ..FlatBvh::default()
+            };
+        }
+        let a = |v: Vec3| Vec3A::new(v.x, v.y, v.z);
+        let tris: Vec<Triangle> = triangles_ws
+            .iter()
+            .map(|t| Triangle {
+                v0: a(t[0]),
+                v1: a(t[1]),
+                v2: a(t[2]),
+            })
+            .collect();
+        let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
+            &tris,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        );
+        let nodes: Vec<FlatNode> = bvh
+            .nodes
+            .iter()
+            .map(|n| FlatNode {
+                min: n.aabb.min.to_array(),
+                count: n.prim_count,
+                max: n.aabb.max.to_array(),
+                first: n.first_index,
+            })
+            .collect();
+        let triangles = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| triangles_ws[i as usize].map(|v| [v.x, v.y, v.z, 0.0]))
+            .collect();
+        let depth = depth_of(&nodes);
+        FlatBvh {
+            nodes,
+            triangles,
+            depth,
+            epsilon,
+            far,
+        }
+    }
+}
+
+/// The deepest leaf's level, walking from the root.
+fn depth_of(nodes: &[FlatNode]) -> u32 {
+    let mut deepest = 0;
+    let mut stack = vec![(0usize, 1u32)];
+    while let Some((i, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        let n = nodes[i];
+        if n.count == 0 && (n.first as usize + 1) < nodes.len() {
+            stack.push((n.first as usize, d + 1));
+            stack.push((n.first as usize + 1, d + 1));
+        }
+    }
+    deepest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every triangle is in exactly one leaf, every leaf's box holds its triangles, every inner
+    /// node's box holds its children's: the layout the GPU walks is the whole scene.
+    #[test]
+    fn the_flat_bvh_covers_every_triangle_once() {
+        let mut tris = Vec::new();
+        for i in 0..500 {
+            let o = Vec3::new((i % 10) as f32, (i / 10 % 10) as f32, (i / 100) as f32);
+            tris.push([o, o + Vec3::X * 0.5, o + Vec3::Y * 0.5]);
+        }
+        let b = FlatBvh::new(&tris);
+        assert_eq!(b.triangles.len(), 500);
+        let mut seen = vec![0u32; b.triangles.len()];
+        let inside =
+            |n: &FlatNode, p: [f32; 4]| (0..3).all(|k| n.min[k] <= p[k] && p[k] <= n.max[k]);
+        for n in &b.nodes {
+            if n.count > 0 {
+                for t in n.first..n.first + n.count {
+                    seen[t as usize] += 1;
+                    assert!(b.triangles[t as usize].iter().all(|&p| inside(n, p)));
+                }
+            } else {
+                for c in [n.first, n.first + 1] {
+                    let c = b.nodes[c as usize];
+                    assert!(inside(n, [c.min[0], c.min[1], c.min[2], 0.0]));
+                    assert!(inside(n, [c.max[0], c.max[1], c.max[2], 0.0]));
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s == 1));
+        assert!(b.depth >= 4 && b.depth <= 40, "depth {}", b.depth);
+    }
+}

@@ -1,0 +1,451 @@
+//! Ray-traced shadows and AO on the GPU (TECHNIQUES.md §7): the scene's BVH
+//! ([`penumbra_reference::FlatBvh`], the same crate as the reference) uploaded to storage
+//! buffers when the scene changes, walked by a compute shader (`shaders/ray_traced/bvh.wgsl`:
+//! near child first, a stack of [`BVH_STACK`] entries, Woop et al.'s watertight triangle test)
+//! from the G-buffer's surface points, offset by the reference's own ε along the normal.
+//!
+//! A trace pass writes one estimate per pixel and layer into a storage buffer (the running
+//! mean over frames with `accumulate` while nothing moves); a resolve pass writes the layers,
+//! through a 5 × 5 edge-aware filter with `denoise = bilateral`. `ray-traced` writes the
+//! lights' layers (`samples` = 1: one ray to the emitter's centre, scored against the hard
+//! reference; more: stratified over the cone the emitter subtends, as the reference samples
+//! it, scored against the area reference); `rtao` writes the ambient layer.
+//!
+//! `backend`: `compute` (this traversal), `ray-query` (hardware ray queries: refused where the
+//! adapter lacks wgpu's experimental ray-query feature, as lavapipe and llvmpipe do), `auto`.
+
+pub mod rtao;
+
+use bytemuck::{Pod, Zeroable};
+use penumbra_reference::{Falloff, FlatBvh, FlatNode};
+
+use crate::error::RenderError;
+use crate::frame::{FrameContext, FrameLayouts};
+use crate::gpu::Gpu;
+use crate::params::{ParamKind, ParamSpec, Params};
+use crate::pass::{
+    bind_group_layout, compute_pipeline, pipeline_layout, storage_entry, uniform_entry,
+};
+use crate::shared::SharedStruct;
+use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+
+/// Entries of the traversal's stack (`BVH_STACK` in `bvh.wgsl`): a BVH deeper than this is
+/// refused when the scene loads, naming both numbers.
+pub const BVH_STACK: u32 = 64;
+
+const BVH: &str = include_str!("../../shaders/ray_traced/bvh.wgsl");
+const SOURCE: &str = include_str!("../../shaders/ray_traced/ray_traced.wgsl");
+
+pub(crate) fn source() -> String {
+    crate::shaders::compose(&[
+        crate::shaders::VIEW,
+        crate::shaders::GBUFFER_READ,
+        BVH,
+        SOURCE,
+    ])
+}
+
+pub(crate) fn shaders() -> Vec<(&'static str, String)> {
+    vec![("ray traced", source())]
+}
+
+/// Matches `RayTraced` in `ray_traced.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct RayTracedGpu {
+    /// width, height, samples, layers traced
+    pub counts: [u32; 4],
+    /// seed, frames accumulated before this one, denoise (0 none, 1 bilateral), mode (0 lights, 1 ao)
+    pub frame: [u32; 4],
+    /// ray origin offset, far distance, AO radius, falloff τ
+    pub dist: [f32; 4],
+    /// falloff kind, first layer written, 0, 0
+    pub ao: [u32; 4],
+    /// the angle one pixel spans (2 tan(fov / 2) / height), 0, 0, 0
+    pub pixel: [f32; 4],
+}
+
+pub const RAY_TRACED_STRUCT: SharedStruct =
+    crate::shared::shared_struct!(RayTracedGpu as "RayTraced" { counts, frame, dist, ao, pixel });
+
+/// Matches `BvhNode` in `bvh.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct BvhNodeGpu {
+    pub min: [f32; 3],
+    pub count: u32,
+    pub max: [f32; 3],
+    pub first: u32,
+}
+
+pub const BVH_NODE_STRUCT: SharedStruct =
+    crate::shared::shared_struct!(BvhNodeGpu as "BvhNode" { min, count, max, first });
+
+pub const BACKEND_PARAM: ParamSpec = ParamSpec {
+    name: "backend",
+    kind: ParamKind::Choice(&["auto", "compute", "ray-query"]),
+    default: "auto",
+    help: "compute: the BVH walked by a compute shader; ray-query: hardware ray queries (where the adapter has them); auto: ray queries where present, else compute",
+};
+
+pub const DENOISE_PARAM: ParamSpec = ParamSpec {
+    name: "denoise",
+    kind: ParamKind::Choice(&["none", "bilateral"]),
+    default: "none",
+    help: "bilateral: a 5x5 edge-aware filter (depth and normal guided) for low sample counts",
+};
+
+pub const ACCUMULATE_PARAM: ParamSpec = ParamSpec {
+    name: "accumulate",
+    kind: ParamKind::Choice(&["false", "true"]),
+    default: "false",
+    help: "average the frames while the view, the scene and the lights stay still (new samples each frame)",
+};
+
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "samples",
+        kind: ParamKind::Int { min: 1, max: 4096 },
+        default: "1",
+        help: "rays per pixel and light: 1 to the emitter's centre (hard), more stratified over the emitter (soft)",
+    },
+    DENOISE_PARAM,
+    ACCUMULATE_PARAM,
+    BACKEND_PARAM,
+];
+
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "ray-traced",
+    description: "ray-traced shadows on the GPU: the scene's BVH walked by a compute shader from the G-buffer's points, one ray per light (hard) or samples stratified over the emitter (soft)",
+    reference: Reference::Area,
+    scored: Scored::Surfaces,
+    samples_choose_reference: true,
+    zone_note: None,
+    params: PARAMS,
+    create,
+    shaders,
+    structs: &[RAY_TRACED_STRUCT, BVH_NODE_STRUCT],
+    views: &[],
+};
+
+/// The backend `backend` names, on this GPU: compute, or an error for ray queries where the
+/// adapter has none (and, where it has them, until that path is built).
+pub fn check_backend(gpu: &Gpu, technique: &str, backend: &str) -> Result<(), RenderError> {
+    let has = gpu
+        .device
+        .features()
+        .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+    match (backend, has) {
+        ("ray-query", false) => Err(RenderError::Input(format!(
+            "{technique}: backend=ray-query needs hardware ray queries (wgpu feature EXPERIMENTAL_RAY_QUERY), which adapter \"{}\" lacks; use backend=compute or auto",
+            gpu.summary.name
+        ))),
+        ("ray-query", true) => Err(RenderError::Input(format!(
+            "{technique}: backend=ray-query is not built yet; use backend=compute or auto"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// What the trace is for.
+#[derive(Clone, Copy, PartialEq)]
+pub enum Mode {
+    Lights,
+    Ambient,
+}
+
+/// The machinery `ray-traced` and `rtao` share: the BVH on the GPU, the estimates, the passes.
+pub struct RtCore {
+    mode: Mode,
+    samples: u32,
+    denoise: bool,
+    accumulate: bool,
+    layout: wgpu::BindGroupLayout,
+    trace: wgpu::ComputePipeline,
+    resolve: wgpu::ComputePipeline,
+    uniform: wgpu::Buffer,
+    /// The scene generation the BVH is for, its buffers and its ray extents.
+    bvh: Option<(u64, wgpu::Buffer, wgpu::Buffer, f32, f32)>,
+    /// The estimates buffer, its length in values, and the group over it and the BVH.
+    estimates: Option<(wgpu::Buffer, u64, wgpu::BindGroup)>,
+    /// A hash of what the accumulated frames saw, and how many there are.
+    still: Option<(u64, u32)>,
+    frames: u32,
+    notes: Vec<String>,
+}
+
+impl RtCore {
+    pub fn new(
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        params: &Params,
+        mode: Mode,
+        technique: &str,
+    ) -> Result<RtCore, RenderError> {
+        check_backend(gpu, technique, params.choice("backend"))?;
+        let Some(storage) = &layouts.visibility_storage else {
+            return Err(RenderError::Input(format!(
+                "{technique}: writes the layers from compute, which needs Rgba16Float storage textures; adapter \"{}\" has none",
+                gpu.summary.name
+            )));
+        };
+        let c = wgpu::ShaderStages::COMPUTE;
+        let layout = bind_group_layout(
+            gpu,
+            "ray traced",
+            &[
+                uniform_entry::<RayTracedGpu>(0, c),
+                storage_entry::<BvhNodeGpu>(1, c, true),
+                storage_entry::<[[f32; 4]; 3]>(2, c, true),
+                storage_entry::<f32>(3, c, false),
+            ],
+        );
+        let pl = pipeline_layout(
+            gpu,
+            "ray traced",
+            &[
+                Some(&layouts.frame),
+                Some(&layouts.gbuffer),
+                Some(&layout),
+                Some(storage),
+            ],
+        );
+        let module = gpu.shader("ray traced", &source());
+        Ok(RtCore {
+            mode,
+            samples: params.int("samples"),
+            denoise: params.choice("denoise") == "bilateral",
+            accumulate: params.choice("accumulate") == "true",
+            trace: compute_pipeline(gpu, &pl, &module, "trace_pass"),
+            resolve: compute_pipeline(gpu, &pl, &module, "resolve_pass"),
+            uniform: gpu.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ray traced"),
+                size: size_of::<RayTracedGpu>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            layout,
+            bvh: None,
+            estimates: None,
+            still: None,
+            frames: 0,
+            notes: Vec::new(),
+        })
+    }
+
+    /// Builds and uploads the BVH when the scene changed; refuses one deeper than the stack.
+    fn upload_bvh(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        let generation = ctx.scene.generation;
+        if self.bvh.as_ref().is_some_and(|b| b.0 == generation) {
+            return Ok(());
+        }
+        let start = std::time::Instant::now();
+        let flat = FlatBvh::new(&ctx.scene.scene.triangles_ws());
+        if flat.depth > BVH_STACK {
+            return Err(RenderError::Input(format!(
+                "scene {}: its BVH is {} levels deep, past the GPU traversal's stack of {BVH_STACK}",
+                ctx.scene.scene.name, flat.depth
+            )));
+        }
+        // An empty scene gets one node no ray enters.
+        let empty = FlatNode {
+            min: [1e30; 3],
+            max: [-1e30; 3],
+            ..FlatNode::default()
+        };
+        let nodes: Vec<BvhNodeGpu> = if flat.nodes.is_empty() {
+            vec![empty]
+        } else {
+            flat.nodes.clone()
+        }
+        .iter()
+        .map(|n| BvhNodeGpu {
+            min: n.min,
+            count: n.count,
+            max: n.max,
+            first: n.first,
+        })
+        .collect();
+        let tris = if flat.triangles.is_empty() {
+            vec![[[0.0f32; 4]; 3]]
+        } else {
+            flat.triangles.clone()
+        };
+        let usage = wgpu::BufferUsages::STORAGE;
+        let node_buf = ctx
+            .gpu
+            .create_buffer_init("bvh nodes", bytemuck::cast_slice(&nodes), usage);
+        let tri_buf =
+            ctx.gpu
+                .create_buffer_init("bvh triangles", bytemuck::cast_slice(&tris), usage);
+        self.notes = vec![format!(
+            "{}: BVH of {} triangles, {} nodes, depth {} (stack {BVH_STACK}), built in {:.0} ms",
+            if self.mode == Mode::Lights {
+                "ray-traced"
+            } else {
+                "rtao"
+            },
+            flat.triangles.len(),
+            flat.nodes.len(),
+            flat.depth,
+            start.elapsed().as_secs_f64() * 1e3
+        )];
+        self.bvh = Some((generation, node_buf, tri_buf, flat.epsilon, flat.far));
+        self.estimates = None;
+        Ok(())
+    }
+
+    /// A hash of the frame's view, lights and scene: accumulation restarts when it changes.
+    fn still_key(ctx: &FrameContext) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        let c = ctx.camera;
+        (ctx.scene.generation, ctx.view.width, ctx.view.height).hash(&mut h);
+        let mut put = |v: &[f32]| v.iter().for_each(|x| x.to_bits().hash(&mut h));
+        put(&c.position_ws.to_array());
+        put(&c.target_ws.to_array());
+        put(&[c.fov_y_deg]);
+        for l in ctx.lights {
+            put(&l.position_ws.to_array());
+            put(&l.direction_ws.to_array());
+            put(&[l.radius, l.angular_radius_deg]);
+        }
+        h.finish()
+    }
+
+    pub fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        self.upload_bvh(ctx)?;
+        let Some((_, nodes, tris, epsilon, far)) = &self.bvh else {
+            return Ok(());
+        };
+        let (w, h) = (ctx.view.width, ctx.view.height);
+        let layers = match self.mode {
+            Mode::Lights => ctx.lights.len() as u32,
+            Mode::Ambient => 1,
+        };
+        // The estimates, then (for the filter) the penumbra widths.
+        let len = (2 * w as u64 * h as u64 * layers.max(1) as u64).max(1);
+        if self.estimates.as_ref().is_none_or(|e| e.1 != len) {
+            let buf = ctx.gpu.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("ray traced estimates"),
+                size: len * 4,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            let group = ctx.gpu.bind_group(
+                "ray traced",
+                &self.layout,
+                &[
+                    self.uniform.as_entire_binding(),
+                    nodes.as_entire_binding(),
+                    tris.as_entire_binding(),
+                    buf.as_entire_binding(),
+                ],
+            );
+            self.estimates = Some((buf, len, group));
+            self.still = None;
+        }
+        let key = Self::still_key(ctx);
+        self.frames = match &self.still {
+            Some((k, n)) if self.accumulate && *k == key => n + 1,
+            _ => 0,
+        };
+        match &mut self.still {
+            Some((k, n)) if *k == key => *n = self.frames,
+            _ => self.still = Some((key, self.frames)),
+        }
+        let scene = &ctx.scene.scene;
+        let radius = scene.ao_radius();
+        let falloff =
+            Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius });
+        let (kind, tau) = match falloff {
+            Falloff::Step { .. } => (0, 0.0),
+            Falloff::Linear { .. } => (1, 0.0),
+            Falloff::Sqrt { .. } => (2, 0.0),
+            Falloff::Exp { tau, .. } => (3, tau),
+        };
+        let u = RayTracedGpu {
+            counts: [w, h, self.samples, layers],
+            frame: [
+                0x9E37_79B9,
+                self.frames,
+                self.denoise as u32,
+                (self.mode == Mode::Ambient) as u32,
+            ],
+            dist: [*epsilon, *far, radius, tau],
+            pixel: [
+                2.0 * (0.5 * ctx.camera.fov_y_deg.to_radians()).tan() / h.max(1) as f32,
+                0.0,
+                0.0,
+                0.0,
+            ],
+            ao: [
+                kind,
+                if self.mode == Mode::Ambient {
+                    ctx.lights.len() as u32
+                } else {
+                    0
+                },
+                0,
+                0,
+            ],
+        };
+        ctx.gpu
+            .queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
+        Ok(())
+    }
+
+    pub fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, label: &str) {
+        let (Some((_, _, group)), Some(storage)) = (&self.estimates, ctx.visibility_storage) else {
+            return;
+        };
+        let prof = ctx.profiler;
+        let groups = (ctx.view.width.div_ceil(8), ctx.view.height.div_ceil(8));
+        for (pipeline, stage) in [(&self.trace, "rays"), (&self.resolve, "resolve")] {
+            let s = prof.begin(enc, format!("{label}: {stage}"));
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                pass.set_bind_group(2, group, &[]);
+                pass.set_bind_group(3, storage, &[]);
+                pass.dispatch_workgroups(groups.0, groups.1, 1);
+            }
+            prof.end(enc, s);
+        }
+    }
+
+    pub fn notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
+}
+
+pub struct RayTraced {
+    core: RtCore,
+}
+
+fn create(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    params: &Params,
+) -> Result<Box<dyn Technique>, RenderError> {
+    Ok(Box::new(RayTraced {
+        core: RtCore::new(gpu, layouts, params, Mode::Lights, INFO.name)?,
+    }))
+}
+
+impl Technique for RayTraced {
+    fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        self.core.prepare(ctx)
+    }
+
+    fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
+        self.core.record(ctx, enc, "ray-traced");
+    }
+
+    fn notes(&self) -> Vec<String> {
+        self.core.notes()
+    }
+}
