@@ -15,7 +15,8 @@ use crate::common::{
 #[derive(clap::Subcommand)]
 pub enum BenchWhat {
     /// Shadow rays per second of the CPU reference (hard and area visibility) and BVH size,
-    /// on the default scene and the Stanford bunny (examples/bunny.toml, when
+    /// beside the same rays on the GPU (`ray-traced`'s compute BVH walk, timestamps of its
+    /// trace pass), on the default scene and the Stanford bunny (examples/bunny.toml, when
     /// ../shared/models is there).
     Reference {
         /// Scenes to measure (default: default and the bunny).
@@ -110,16 +111,31 @@ pub fn bench_reference(
         rayon::current_num_threads()
     );
     println!(
-        "{:<12} {:>10} {:>10} {:>9} {:>14} {:>14}",
-        "scene", "triangles", "build ms", "BVH MB", "hard Mrays/s", "area Mrays/s"
+        "{:<12} {:>10} {:>10} {:>9} {:>14} {:>14} {:>14} {:>14}",
+        "scene",
+        "triangles",
+        "build ms",
+        "BVH MB",
+        "hard Mrays/s",
+        "area Mrays/s",
+        "GPU hard",
+        "GPU area"
     );
     let mut rows = Vec::new();
     for s in &specs {
         let scene = load_scene_verbose(s, verbose)?;
         let r = bench_scene(&gpu, &scene, width, height, samples, 3)?;
+        let g = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
         println!(
-            "{:<12} {:>10} {:>10.1} {:>9.2} {:>14.2} {:>14.2}",
-            r.scene, r.triangles, r.build_ms, r.bvh_mb, r.hard_mrays, r.area_mrays
+            "{:<12} {:>10} {:>10.1} {:>9.2} {:>14.2} {:>14.2} {:>14} {:>14}",
+            r.scene,
+            r.triangles,
+            r.build_ms,
+            r.bvh_mb,
+            r.hard_mrays,
+            r.area_mrays,
+            g(r.gpu_hard_mrays),
+            g(r.gpu_area_mrays)
         );
         rows.push(r.to_json());
     }

@@ -1,5 +1,6 @@
 //! `penumbra bench reference`: speed of the CPU reference in shadow rays per second, and the
-//! size of its BVH, on the default scene and the Stanford bunny.
+//! size of its BVH, on the default scene and the Stanford bunny, beside the same rays cast on
+//! the GPU by `ray-traced` (its compute BVH walk) in the same run.
 //! `penumbra bench volumes`: the cost of `shadow-volumes` per light (silhouettes, extrusion on
 //! the CPU and on the GPU, the stencil pass), on the bunny.
 //! [`frame_loop`]: a steady-state loop of frames without read-back (`render --frames`).
@@ -41,6 +42,43 @@ pub struct BenchRow {
     pub bvh_mb: f64,
     pub hard_mrays: f64,
     pub area_mrays: f64,
+    /// The same rays cast by `ray-traced` on the GPU (its compute BVH walk), from the same
+    /// surface points: Mrays/s over the trace pass's GPU time (best of the repeats).
+    pub gpu_hard_mrays: Option<f64>,
+    pub gpu_area_mrays: Option<f64>,
+}
+
+/// `ray-traced`'s rays per second on the GPU at `samples` per pixel and light: rays cast (every
+/// surface pixel, each light, `samples` each) over the trace pass's GPU time, best of `repeats`
+/// timed frames after a first that builds the BVH and the pipelines. None without timestamps.
+fn gpu_mrays(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    sg: &SceneGpu,
+    view: &View,
+    rays: u64,
+    samples: u32,
+    repeats: u32,
+) -> Result<Option<f64>> {
+    let info = penumbra_render::find_technique("ray-traced")?;
+    let params = info.params_from(&[format!("samples={samples}")])?;
+    let mut t = info.build(gpu, &renderer.layouts, &params)?;
+    renderer.render(gpu, sg, view, t.as_mut(), &FrameRequest::TIMED)?;
+    let mut best: Option<f64> = None;
+    for _ in 0..repeats.max(1) {
+        let f = renderer.render(gpu, sg, view, t.as_mut(), &FrameRequest::TIMED)?;
+        let ms = f
+            .stages
+            .iter()
+            .find(|s| s.name == "ray-traced: rays")
+            .and_then(|s| s.gpu_ms)
+            .filter(|&ms| ms > 0.0);
+        if let Some(ms) = ms {
+            let rate = rays as f64 * samples as f64 / (ms * 1e-3) * 1e-6;
+            best = Some(best.map_or(rate, |b: f64| b.max(rate)));
+        }
+    }
+    Ok(best)
 }
 
 /// Renders the scene's G-buffer once, then times hard and area tracing over it (best of
@@ -84,6 +122,10 @@ pub fn bench_scene(
         seed: 1,
     };
     let area_mrays = best(&|| trace_frame(&tracer, surfaces, &area, &|| {}).1);
+    let surface = frame.position.iter().filter(|p| !p[0].is_nan()).count() as u64;
+    let rays = surface * lights.len() as u64;
+    let gpu_hard_mrays = gpu_mrays(gpu, &mut renderer, &sg, &view, rays, 1, repeats)?;
+    let gpu_area_mrays = gpu_mrays(gpu, &mut renderer, &sg, &view, rays, samples, repeats)?;
     Ok(BenchRow {
         scene: scene.name.clone(),
         triangles: tris.len(),
@@ -91,6 +133,8 @@ pub fn bench_scene(
         bvh_mb: tracer.memory_bytes() as f64 / (1024.0 * 1024.0),
         hard_mrays,
         area_mrays,
+        gpu_hard_mrays,
+        gpu_area_mrays,
     })
 }
 
@@ -103,6 +147,8 @@ impl BenchRow {
             "bvh_mb": self.bvh_mb,
             "hard_mrays_per_s": self.hard_mrays,
             "area_mrays_per_s": self.area_mrays,
+            "gpu_hard_mrays_per_s": self.gpu_hard_mrays,
+            "gpu_area_mrays_per_s": self.gpu_area_mrays,
         })
     }
 }
