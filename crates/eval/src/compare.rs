@@ -106,6 +106,9 @@ pub struct ResultRow {
     /// What the technique reported (a bake's time and size); printed on `--verbose`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// The technique's own figures (`hybrid`: `traced_pct`), as fields of the row.
+    #[serde(flatten)]
+    pub measures: std::collections::BTreeMap<&'static str, f64>,
 }
 
 /// The result rows of one run: one per light, or one for the ambient layer.
@@ -132,6 +135,7 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
             gpu_ms: run.gpu_ms,
             stages: stage_rows(&run.frame.stages),
             notes: run.frame.notes.clone(),
+            measures: run.frame.measures.iter().copied().collect(),
         })
         .collect()
 }

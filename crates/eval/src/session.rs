@@ -442,6 +442,9 @@ impl<'g> Session<'g> {
                 (a, b) => a.or(b),
             };
             frame.stages = f.stages;
+            // A technique's own figures may come a frame late (`hybrid`'s read-back counter):
+            // the last of the same frames has them.
+            frame.measures = f.measures;
         }
         if self.opts.verbose {
             for note in &frame.notes {

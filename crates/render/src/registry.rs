@@ -35,6 +35,7 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     vertex_ao::concavity::INFO,
     ray_traced::INFO,
     ray_traced::rtao::INFO,
+    ray_traced::hybrid::INFO,
 ];
 
 /// The technique `render` and `tune` use when none is named.

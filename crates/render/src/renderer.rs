@@ -123,6 +123,8 @@ pub struct FrameOutput {
     pub stages: Vec<StageTime>,
     /// What the technique reports for `--verbose` (a bake's time and size).
     pub notes: Vec<String>,
+    /// Figures of the technique's own for the JSON (`Technique::measures`).
+    pub measures: Vec<(&'static str, f64)>,
 }
 
 pub const NO_OBJECT: u32 = u32::MAX;
@@ -559,6 +561,7 @@ impl Renderer {
             lights,
             start,
             notes: technique.get().notes(),
+            measures: technique.get().measures(),
         })
     }
 }
@@ -572,6 +575,7 @@ pub struct PendingFrame<'r> {
     lights: usize,
     start: Instant,
     notes: Vec<String>,
+    measures: Vec<(&'static str, f64)>,
 }
 
 impl PendingFrame<'_> {
@@ -595,6 +599,7 @@ impl PendingFrame<'_> {
         }
         out.wall_ms = self.start.elapsed().as_secs_f64() * 1e3;
         out.notes = self.notes;
+        out.measures = self.measures;
         Ok(out)
     }
 }

@@ -212,6 +212,11 @@ pub trait Technique {
     fn notes(&self) -> Vec<String> {
         Vec::new()
     }
+    /// Figures of the technique's own the JSON reports beside the scores (`hybrid`'s
+    /// `traced_pct`). None by default.
+    fn measures(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
     /// Debug views drawn over the lit image (`color`, after lighting). None by default.
     fn overlay(
         &self,
@@ -256,6 +261,11 @@ impl Technique for WithAo {
         let mut notes = self.shadow.notes();
         notes.extend(self.ao.notes());
         notes
+    }
+    fn measures(&self) -> Vec<(&'static str, f64)> {
+        let mut m = self.shadow.measures();
+        m.extend(self.ao.measures());
+        m
     }
     fn overlay(
         &self,

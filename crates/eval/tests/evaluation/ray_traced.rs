@@ -101,3 +101,30 @@ fn rtao_matches_the_ao_reference() {
         });
     }
 }
+
+/// `hybrid` (PCF classifies, rays decide the unsure pixels) is as right as `ray-traced` —
+/// `wrong_pct` within 0.05 percentage points — while tracing at most 20 % of the surface
+/// pixels, on `default` and the models (issue 13). Measured at 640 × 360: 0.0015 % wrong with
+/// 11.9 % traced; 0.016 % with 9.1 % (ray-traced: 0 on both).
+#[test]
+fn hybrid_traces_a_fifth_at_most_and_is_as_right_as_rays() {
+    let mut scenes: Vec<String> = vec!["default".into()];
+    scenes.extend(models_example(&spec("examples/models.toml")));
+    for scene in &scenes {
+        with_session(scene, |s| {
+            let (_, rays) = crate::common::run(s, "ray-traced", &[]);
+            let (_, hybrid) = crate::common::run(s, "hybrid", &[]);
+            let traced = hybrid[0]
+                .measures
+                .get("traced_pct")
+                .copied()
+                .expect("traced_pct");
+            let (h, r) = (hybrid[0].score.wrong_pct, rays[0].score.wrong_pct);
+            eprintln!("{scene}: hybrid wrong {h:.4} % tracing {traced:.2} %, ray-traced {r:.4} %");
+            assert!(
+                (h - r).abs() <= 0.05 && traced <= 20.0 && traced > 0.0,
+                "{scene}: {h} {r} {traced}"
+            );
+        });
+    }
+}

@@ -300,6 +300,7 @@ impl Targets {
             frame_gpu_ms: None,
             stages: Vec::new(),
             notes: Vec::new(),
+            measures: Vec::new(),
         };
         if read == Read::Nothing {
             return Ok(out);

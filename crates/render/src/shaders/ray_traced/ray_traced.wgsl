@@ -6,13 +6,15 @@
 struct RayTraced {
     // width, height, samples, layers traced (lights, or 1 for the ambient layer)
     counts: vec4<u32>,
-    // seed, frames accumulated before this one, denoise (0 none, 1 bilateral), mode (0 lights, 1 ao)
+    // seed, frames accumulated before this one, denoise (0 none, 1 bilateral), mode (0 lights,
+    // 1 ao, 2 hybrid: a ray only where the class is neither 0 nor 1)
     frame: vec4<u32>,
     // ray origin offset ε, the far distance (directional lights), the AO radius, the falloff's τ
     dist: vec4<f32>,
     // the falloff (0 step, 1 linear, 2 sqrt, 3 exp), the first layer written, 0, 0
     ao: vec4<u32>,
-    // the angle one pixel spans at the image's centre (2 tan(fov/2) / height), 0, 0, 0
+    // the angle one pixel spans at the image's centre (2 tan(fov/2) / height), hybrid's
+    // grazing N·L, 0, 0
     pixel: vec4<f32>,
 };
 
@@ -20,6 +22,9 @@ struct RayTraced {
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(2) @binding(0) var<uniform> rt: RayTraced;
 @group(2) @binding(3) var<storage, read_write> estimates: array<f32>;
+@group(2) @binding(4) var classes: texture_2d_array<f32>;
+// hybrid: pixels traced, surface pixels
+@group(2) @binding(5) var<storage, read_write> traced: array<atomic<u32>, 2>;
 @group(3) @binding(0) var layers: texture_storage_2d_array<rgba16float, write>;
 
 const PI: f32 = 3.14159265358979;
@@ -189,12 +194,23 @@ fn trace_pass(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = load_surface(vec2<i32>(gid.xy));
     let k = f32(rt.frame.y);
     let total = rt.counts.w * w * h;
+    var unsure = false;
     for (var l = 0u; l < rt.counts.w; l++) {
         var v = vec2<f32>(1.0, 0.0);
         if s.valid {
             let o = s.position_ws + s.normal_ws * rt.dist.x;
             var state = seed_of(pixel, l);
-            if rt.frame.w == 1u {
+            if rt.frame.w == 2u {
+                let c = textureLoad(classes, vec2<i32>(gid.xy), i32(l), 0).r;
+                v.x = c;
+                // Unsure: the kernel disagrees, or the receiver is so steep in the map (N·L
+                // under `grazing`) that its own surface lies within a few texels' depth of it.
+                let nl = dot(s.normal_ws, dir_to_light(lights[l], s.position_ws));
+                if (c > 0.0 && c < 1.0) || (nl > 0.0 && nl < rt.pixel.y) {
+                    v.x = hard_visibility(lights[l], o);
+                    unsure = true;
+                }
+            } else if rt.frame.w == 1u {
                 v.x = obscurance(o, s.normal_ws, rt.counts.z, &state);
             } else {
                 v = area_visibility(lights[l], o, rt.counts.z, rt.frame.z == 1u, &state);
@@ -210,6 +226,12 @@ fn trace_pass(@builtin(global_invocation_id) gid: vec3<u32>) {
         // Accumulating: the running mean over this and the k frames before it.
         estimates[i] = select(v.x, (estimates[i] * k + v.x) / (k + 1.0), k > 0.0);
         estimates[total + i] = select(v.y, (estimates[total + i] * k + v.y) / (k + 1.0), k > 0.0);
+    }
+    if rt.frame.w == 2u && s.valid {
+        atomicAdd(&traced[1], 1u);
+        if unsure {
+            atomicAdd(&traced[0], 1u);
+        }
     }
 }
 

@@ -14,6 +14,7 @@
 //! `backend`: `compute` (this traversal), `ray-query` (hardware ray queries: refused where the
 //! adapter lacks wgpu's experimental ray-query feature, as lavapipe and llvmpipe do), `auto`.
 
+pub mod hybrid;
 pub mod rtao;
 
 use bytemuck::{Pod, Zeroable};
@@ -61,7 +62,7 @@ pub struct RayTracedGpu {
     pub dist: [f32; 4],
     /// falloff kind, first layer written, 0, 0
     pub ao: [u32; 4],
-    /// the angle one pixel spans (2 tan(fov / 2) / height), 0, 0, 0
+    /// the angle one pixel spans (2 tan(fov / 2) / height), hybrid's grazing N·L, 0, 0
     pub pixel: [f32; 4],
 }
 
@@ -152,12 +153,81 @@ pub fn check_backend(gpu: &Gpu, technique: &str, backend: &str) -> Result<(), Re
 pub enum Mode {
     Lights,
     Ambient,
+    /// The lights' layers, a ray only where the class copied from a shadow-map technique's
+    /// layers is neither 0 nor 1 (`hybrid`).
+    Hybrid,
+}
+
+impl Mode {
+    fn code(self) -> u32 {
+        match self {
+            Mode::Lights => 0,
+            Mode::Ambient => 1,
+            Mode::Hybrid => 2,
+        }
+    }
+}
+
+/// `hybrid`'s classes (the shadow-map technique's layers, copied) and the count of pixels it
+/// traced, read back a frame later.
+struct Classes {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    /// Traced pixels, surface pixels (atomic counters), and the buffer they are read through.
+    counter: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+impl Classes {
+    fn new(gpu: &Gpu, width: u32, height: u32, layers: u32) -> Classes {
+        let texture = gpu.create_texture(&wgpu::TextureDescriptor {
+            label: Some("hybrid classes"),
+            size: wgpu::Extent3d {
+                width: width.max(1),
+                height: height.max(1),
+                // wgpu's GL takes a one-layer array for a plain 2D texture.
+                depth_or_array_layers: layers.max(2),
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: crate::frame::VISIBILITY_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let counter = gpu.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("hybrid counter"),
+            size: 8,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let staging = gpu.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("hybrid counter read-back"),
+            size: 8,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Classes {
+            texture,
+            view,
+            counter,
+            staging,
+        }
+    }
 }
 
 /// The machinery `ray-traced` and `rtao` share: the BVH on the GPU, the estimates, the passes.
 pub struct RtCore {
     mode: Mode,
     samples: u32,
+    /// `hybrid`: pixels facing the light at an N·L below this are traced too.
+    grazing: f32,
     denoise: bool,
     accumulate: bool,
     layout: wgpu::BindGroupLayout,
@@ -172,6 +242,12 @@ pub struct RtCore {
     still: Option<(u64, u32)>,
     frames: u32,
     notes: Vec<String>,
+    /// The classes `hybrid` reads (a 1 x 1 stand-in otherwise).
+    classes: Classes,
+    /// Whether a frame recorded the counter since it was last read, and the share of the
+    /// surface pixels it traced (%).
+    counted: std::cell::Cell<bool>,
+    traced_pct: Option<f64>,
 }
 
 impl RtCore {
@@ -198,6 +274,12 @@ impl RtCore {
                 storage_entry::<BvhNodeGpu>(1, c, true),
                 storage_entry::<[[f32; 4]; 3]>(2, c, true),
                 storage_entry::<f32>(3, c, false),
+                crate::pass::texture_entry(
+                    4,
+                    wgpu::TextureSampleType::Float { filterable: false },
+                    wgpu::TextureViewDimension::D2Array,
+                ),
+                storage_entry::<[u32; 2]>(5, c, false),
             ],
         );
         let pl = pipeline_layout(
@@ -211,11 +293,13 @@ impl RtCore {
             ],
         );
         let module = gpu.shader("ray traced", &source());
+        let own = mode != Mode::Hybrid;
         Ok(RtCore {
             mode,
-            samples: params.int("samples"),
-            denoise: params.choice("denoise") == "bilateral",
-            accumulate: params.choice("accumulate") == "true",
+            samples: if own { params.int("samples") } else { 1 },
+            grazing: if own { 0.0 } else { params.float("grazing") },
+            denoise: own && params.choice("denoise") == "bilateral",
+            accumulate: own && params.choice("accumulate") == "true",
             trace: compute_pipeline(gpu, &pl, &module, "trace_pass"),
             resolve: compute_pipeline(gpu, &pl, &module, "resolve_pass"),
             uniform: gpu.create_buffer(&wgpu::BufferDescriptor {
@@ -230,7 +314,29 @@ impl RtCore {
             still: None,
             frames: 0,
             notes: Vec::new(),
+            classes: Classes::new(gpu, 1, 1, 1),
+            counted: std::cell::Cell::new(false),
+            traced_pct: None,
         })
+    }
+
+    /// `hybrid`: the share of the surface pixels the last counted frame traced (%).
+    pub fn traced_pct(&self) -> Option<f64> {
+        self.traced_pct
+    }
+
+    /// Reads the counter of the last frame that recorded it (it has been submitted since:
+    /// this waits for it).
+    fn read_counter(&mut self, gpu: &Gpu) -> Result<(), RenderError> {
+        if !self.counted.replace(false) {
+            return Ok(());
+        }
+        let mut counts = [0u32; 2];
+        gpu.map_read_all(&[&self.classes.staging], |_, bytes| {
+            counts.copy_from_slice(bytemuck::cast_slice(&bytes[..8]));
+        })?;
+        self.traced_pct = Some(100.0 * counts[0] as f64 / counts[1].max(1) as f64);
+        Ok(())
     }
 
     /// Builds and uploads the BVH when the scene changed; refuses one deeper than the stack.
@@ -314,13 +420,14 @@ impl RtCore {
     }
 
     pub fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
+        self.read_counter(ctx.gpu)?;
         self.upload_bvh(ctx)?;
         let Some((_, nodes, tris, epsilon, far)) = &self.bvh else {
             return Ok(());
         };
         let (w, h) = (ctx.view.width, ctx.view.height);
         let layers = match self.mode {
-            Mode::Lights => ctx.lights.len() as u32,
+            Mode::Lights | Mode::Hybrid => ctx.lights.len() as u32,
             Mode::Ambient => 1,
         };
         // The estimates, then (for the filter) the penumbra widths.
@@ -332,6 +439,9 @@ impl RtCore {
                 usage: wgpu::BufferUsages::STORAGE,
                 mapped_at_creation: false,
             });
+            if self.mode == Mode::Hybrid {
+                self.classes = Classes::new(ctx.gpu, w, h, layers);
+            }
             let group = ctx.gpu.bind_group(
                 "ray traced",
                 &self.layout,
@@ -340,6 +450,8 @@ impl RtCore {
                     nodes.as_entire_binding(),
                     tris.as_entire_binding(),
                     buf.as_entire_binding(),
+                    wgpu::BindingResource::TextureView(&self.classes.view),
+                    self.classes.counter.as_entire_binding(),
                 ],
             );
             self.estimates = Some((buf, len, group));
@@ -370,12 +482,12 @@ impl RtCore {
                 0x9E37_79B9,
                 self.frames,
                 self.denoise as u32,
-                (self.mode == Mode::Ambient) as u32,
+                self.mode.code(),
             ],
             dist: [*epsilon, *far, radius, tau],
             pixel: [
                 2.0 * (0.5 * ctx.camera.fov_y_deg.to_radians()).tan() / h.max(1) as f32,
-                0.0,
+                self.grazing,
                 0.0,
                 0.0,
             ],
@@ -401,7 +513,22 @@ impl RtCore {
             return;
         };
         let prof = ctx.profiler;
-        let groups = (ctx.view.width.div_ceil(8), ctx.view.height.div_ceil(8));
+        let (w, h) = (ctx.view.width, ctx.view.height);
+        let groups = (w.div_ceil(8), h.div_ceil(8));
+        let hybrid = self.mode == Mode::Hybrid && !ctx.lights.is_empty();
+        if hybrid {
+            // The shadow-map technique's layers become the classes; the counter starts at 0.
+            enc.copy_texture_to_texture(
+                ctx.visibility_texture.as_image_copy(),
+                self.classes.texture.as_image_copy(),
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: ctx.lights.len() as u32,
+                },
+            );
+            enc.clear_buffer(&self.classes.counter, 0, None);
+        }
         for (pipeline, stage) in [(&self.trace, "rays"), (&self.resolve, "resolve")] {
             let s = prof.begin(enc, format!("{label}: {stage}"));
             {
@@ -414,6 +541,10 @@ impl RtCore {
                 pass.dispatch_workgroups(groups.0, groups.1, 1);
             }
             prof.end(enc, s);
+        }
+        if hybrid {
+            enc.copy_buffer_to_buffer(&self.classes.counter, 0, &self.classes.staging, 0, 8);
+            self.counted.set(true);
         }
     }
 
