@@ -20,6 +20,18 @@ fn a(v: Vec3) -> Vec3A {
     Vec3A::new(v.x, v.y, v.z)
 }
 
+/// The triangles as obvhs builds over them (the reference's BVH and the GPU's).
+pub(crate) fn obvhs_triangles(triangles_ws: &[[Vec3; 3]]) -> Vec<Triangle> {
+    triangles_ws
+        .iter()
+        .map(|t| Triangle {
+            v0: a(t[0]),
+            v1: a(t[1]),
+            v2: a(t[2]),
+        })
+        .collect()
+}
+
 /// The ray origin offset (ε, [`EPSILON_FRACTION`] of the bounding-box diagonal) and a
 /// distance farther than anything in the scene, for triangles within `bounds`: the GPU's rays
 /// (`FlatBvh`) use the same two.
@@ -50,14 +62,7 @@ impl Tracer {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
         let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
         let (epsilon, far) = ray_extents(&bounds);
-        let tris: Vec<Triangle> = triangles_ws
-            .iter()
-            .map(|t| Triangle {
-                v0: a(t[0]),
-                v1: a(t[1]),
-                v2: a(t[2]),
-            })
-            .collect();
+        let tris = obvhs_triangles(triangles_ws);
         let (bvh, ordered) = if tris.is_empty() {
             (None, Vec::new())
         } else {

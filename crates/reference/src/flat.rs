@@ -11,8 +11,6 @@
 use std::time::Duration;
 
 use glam::Vec3;
-use glam_bvh::Vec3A;
-use obvhs::triangle::Triangle;
 
 /// One node: `min`, then `count` (0: inner, its children at `first` and `first + 1`; else a
 /// leaf of `count` triangles from `first`), `max`, `first`. Matches `BvhNode` in
@@ -51,15 +49,7 @@ impl FlatBvh {
                 ..FlatBvh::default()
             };
         }
-        let a = |v: Vec3| Vec3A::new(v.x, v.y, v.z);
-        let tris: Vec<Triangle> = triangles_ws
-            .iter()
-            .map(|t| Triangle {
-                v0: a(t[0]),
-                v1: a(t[1]),
-                v2: a(t[2]),
-            })
-            .collect();
+        let tris = crate::aggregate::obvhs_triangles(triangles_ws);
         let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
             &tris,
             obvhs::BvhBuildParams::medium_build(),

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use super::fmt::{esc, num};
+use super::fmt::{esc, num, params_text};
 use super::svg::scatter_svg;
 use super::{RunSummary, SceneReport};
 
@@ -31,7 +31,7 @@ fn technique(r: &SceneReport, run: &RunSummary, html: &mut String) {
         n = esc(run.info.name),
         desc = esc(run.info.description),
         d = esc(&r.dir),
-        p = esc(&super::html::params_text(run)),
+        p = esc(&params_text(&run.params)),
         mae = num(s.mae, 4),
         bias = num(s.mean_signed_error, 4),
         flip = opt(run.ao_flip, 4),

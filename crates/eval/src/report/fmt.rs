@@ -10,3 +10,9 @@ pub fn esc(s: &str) -> String {
 pub fn num(x: f64, digits: usize) -> String {
     format!("{x:.digits$}")
 }
+
+/// A run's parameters as `key=value` words.
+pub fn params_text(params: &penumbra_render::Params) -> String {
+    let p: Vec<String> = params.0.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    p.join(" ")
+}

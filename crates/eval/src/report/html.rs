@@ -11,7 +11,7 @@ use penumbra_metrics::score::{
 };
 use penumbra_render::{Reference, Scored, ViewSection};
 
-use super::fmt::{esc, num};
+use super::fmt::{esc, num, params_text};
 use super::svg::{scatter_svg, tune_svg};
 use super::{RunSummary, SceneReport};
 
@@ -206,16 +206,6 @@ fn tunes(r: &SceneReport, html: &mut String) {
     }
 }
 
-pub(super) fn params_text(run: &RunSummary) -> String {
-    let p: Vec<String> = run
-        .params
-        .0
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect();
-    p.join(" ")
-}
-
 fn views(r: &SceneReport, html: &mut String) {
     let avg =
         |s: &[VisibilityScore], f: fn(&VisibilityScore) -> f64| num(mean_over_lights(s, f), 2);
@@ -266,7 +256,7 @@ fn views(r: &SceneReport, html: &mut String) {
                 s = esc(v.view.slug),
                 t = esc(v.run.info.name),
                 cap = esc(v.view.caption),
-                p = esc(&params_text(&v.run)),
+                p = esc(&params_text(&v.run.params)),
             );
         }
         html.push_str("</div>");
@@ -312,7 +302,7 @@ fn technique_sections(r: &SceneReport, html: &mut String) {
             desc = esc(run.info.description),
             d = esc(&r.dir),
             rk = run.info.reference_for(&run.params).name(),
-            p = esc(&params_text(run)),
+            p = esc(&params_text(&run.params)),
             scope = if run.info.scored == Scored::PlaneReceivers {
                 " (scored on plane receivers only)"
             } else {
