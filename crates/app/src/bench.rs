@@ -1,4 +1,4 @@
-//! `penumbra bench reference` and `penumbra bench volumes`.
+//! `penumbra bench reference`, `penumbra bench volumes` (and `bench frames`, in `bench_frames`).
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +14,10 @@ use crate::common::{
 
 #[derive(clap::Subcommand)]
 pub enum BenchWhat {
+    /// Every technique's steady-state frame cost (no read-back; median and spread of wall and
+    /// GPU ms, GPU ms per stage) beside `none` measured in the same run, optionally swept over
+    /// resolution, map size or light count with the growth exponent fitted.
+    Frames(crate::bench_frames::FramesArgs),
     /// Shadow rays per second of the CPU reference (hard and area visibility) and BVH size,
     /// beside the same rays on the GPU (`ray-traced`'s compute BVH walk, timestamps of its
     /// trace pass), on the default scene and the Stanford bunny (examples/bunny.toml, when
@@ -57,6 +61,7 @@ pub enum BenchWhat {
 
 pub fn bench(what: &BenchWhat, verbose: bool) -> Result<()> {
     match what {
+        BenchWhat::Frames(a) => crate::bench_frames::bench_frames_cmd(a, verbose),
         BenchWhat::Reference {
             scene,
             width,

@@ -2,6 +2,7 @@
 //! The command line only: one module per command, the work in `penumbra-eval` and below.
 
 mod bench;
+mod bench_frames;
 mod common;
 mod compare;
 mod list;

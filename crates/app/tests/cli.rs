@@ -463,3 +463,74 @@ fn list_and_scenes_export_round_trip() {
     assert!(r.stderr_lines[0].contains("default, pillars, room"));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `bench frames` writes, per technique, the median and spread of wall and GPU ms over the
+/// asked-for frames, the ratio to `none` (measured first in the same run, whatever the list),
+/// the stages, and the machine's description; `none`, which draws only the G-buffer and the
+/// lighting, has the lowest GPU time; a sweep writes a series and an exponent per technique.
+#[test]
+fn bench_frames_writes_medians_ratios_and_a_sweep() {
+    let d = tmpdir("bench-frames");
+    let r = penumbra(
+        &d,
+        &[
+            "bench",
+            "frames",
+            "--technique",
+            "shadow-map,gtao,ray-traced",
+            "--width",
+            "320",
+            "--height",
+            "180",
+            "--frames",
+            "30",
+            "--warmup",
+            "2",
+            "--sweep-lights",
+            "--json",
+            "f.json",
+        ],
+    );
+    assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
+    let text = std::fs::read_to_string(d.join("f.json")).expect("f.json");
+    let j: serde_json::Value = serde_json::from_str(&text).expect("json");
+    for key in [
+        "adapter",
+        "backend",
+        "driver",
+        "cpu",
+        "git_revision",
+        "width",
+        "frames",
+    ] {
+        assert!(j.get(key).is_some(), "field {key}");
+    }
+    let rows = j["techniques"].as_array().expect("techniques");
+    let names: Vec<&str> = rows
+        .iter()
+        .filter_map(|r| r["technique"].as_str())
+        .collect();
+    assert_eq!(names, ["none", "shadow-map", "gtao", "ray-traced"]);
+    let gpu = |r: &serde_json::Value| r["gpu_ms"]["median"].as_f64().expect("gpu median");
+    for row in rows {
+        assert_eq!(row["frames"], 30);
+        assert!(row["wall_ms"]["median"].as_f64().is_some_and(|w| w > 0.0));
+        assert!(row["wall_ms"]["p90"].as_f64() >= row["wall_ms"]["p10"].as_f64());
+        assert!(row["gpu_ratio"].as_f64().is_some() && row["stages"].is_array());
+        assert!(
+            gpu(row) >= gpu(&rows[0]),
+            "{}: below none",
+            row["technique"]
+        );
+    }
+    assert_eq!(rows[0]["gpu_ratio"].as_f64(), Some(1.0));
+    let sweep = &j["sweeps"][0];
+    assert_eq!(sweep["variable"], "lights");
+    assert_eq!(
+        sweep["ms"]["shadow-map"].as_array().map(|a| a.len()),
+        Some(5)
+    );
+    assert!(sweep["exponent"]["shadow-map"].as_f64().is_some());
+    assert!(r.stdout.contains("x none"));
+    std::fs::remove_dir_all(&d).ok();
+}

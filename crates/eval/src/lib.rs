@@ -9,6 +9,7 @@
 //! - [`given`]: visibility given from outside (the references lit by the same lighting pass).
 
 pub mod bench;
+pub mod bench_frames;
 pub mod compare;
 pub mod given;
 pub mod output;

@@ -1,0 +1,203 @@
+//! `penumbra bench frames`: what each technique costs per frame in a steady state (no
+//! read-back, targets and maps kept), beside `none` measured in the same run, and how that cost
+//! grows along a sweep (output resolution, shadow-map size, number of lights), with the growth
+//! exponent k of cost ∝ size^k fitted over the sweep.
+
+use anyhow::Result;
+use penumbra_render::{FrameRequest, Gpu, Params, Renderer, SceneGpu, TechniqueInfo, View};
+use penumbra_scene::Scene;
+use serde::Serialize;
+
+/// The median and the 10th and 90th percentiles of a series.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Spread {
+    pub median: f64,
+    pub p10: f64,
+    pub p90: f64,
+}
+
+impl Spread {
+    pub fn of(mut v: Vec<f64>) -> Option<Spread> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        Some(Spread {
+            median: at(0.5),
+            p10: at(0.1),
+            p90: at(0.9),
+        })
+    }
+}
+
+/// One technique's steady-state frames.
+#[derive(Clone, Debug, Serialize)]
+pub struct FrameCost {
+    pub technique: &'static str,
+    pub frames: u32,
+    /// Wall time per frame (start to the end of its GPU work).
+    pub wall_ms: Spread,
+    /// GPU time of the whole frame (timestamps, first pass to last); None without them.
+    pub gpu_ms: Option<Spread>,
+    /// Median GPU ms of every timed scope (the renderer's and the technique's).
+    pub stages: Vec<(String, f64)>,
+    /// Medians over `none`'s in the same run (`none`'s own: 1).
+    pub wall_ratio: f64,
+    pub gpu_ratio: Option<f64>,
+}
+
+/// `frames` timed frames of `info` after `warmup` untimed ones.
+pub fn measure(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    sg: &SceneGpu,
+    view: &View,
+    info: &'static TechniqueInfo,
+    params: &Params,
+    (frames, warmup): (u32, u32),
+) -> Result<FrameCost> {
+    let mut t = info.build(gpu, &renderer.layouts, params)?;
+    for _ in 0..warmup.max(1) {
+        renderer.render(gpu, sg, view, t.as_mut(), &FrameRequest::TIMED)?;
+    }
+    let (mut wall, mut frame_gpu) = (Vec::new(), Vec::new());
+    let mut stages: Vec<(String, Vec<f64>)> = Vec::new();
+    for _ in 0..frames.max(1) {
+        let f = renderer.render(gpu, sg, view, t.as_mut(), &FrameRequest::TIMED)?;
+        wall.push(f.wall_ms);
+        frame_gpu.extend(f.frame_gpu_ms);
+        for s in &f.stages {
+            let Some(ms) = s.gpu_ms else { continue };
+            match stages.iter_mut().find(|(n, _)| *n == s.name) {
+                Some((_, v)) => v.push(ms),
+                None => stages.push((s.name.clone(), vec![ms])),
+            }
+        }
+    }
+    Ok(FrameCost {
+        technique: info.name,
+        frames: frames.max(1),
+        wall_ms: Spread::of(wall).unwrap_or(Spread {
+            median: 0.0,
+            p10: 0.0,
+            p90: 0.0,
+        }),
+        gpu_ms: Spread::of(frame_gpu),
+        stages: stages
+            .into_iter()
+            .filter_map(|(n, v)| Spread::of(v).map(|s| (n, s.median)))
+            .collect(),
+        wall_ratio: 1.0,
+        gpu_ratio: None,
+    })
+}
+
+/// Every technique of `techniques` (and `none` first, for the ratios) on `scene` at the view's
+/// size; `tick` after each.
+pub fn bench_frames(
+    gpu: &Gpu,
+    scene: &Scene,
+    (width, height): (u32, u32),
+    techniques: &[&'static TechniqueInfo],
+    sets: &[String],
+    (frames, warmup): (u32, u32),
+    tick: &dyn Fn(&str),
+) -> Result<Vec<FrameCost>> {
+    let mut renderer = Renderer::new(gpu);
+    let sg = SceneGpu::new(gpu, scene);
+    let view = View::of_scene(scene, width, height);
+    let none = penumbra_render::find_technique("none")?;
+    let mut list: Vec<&'static TechniqueInfo> = vec![none];
+    list.extend(techniques.iter().filter(|t| t.name != "none"));
+    let split = crate::compare::split_sets(&list, sets)?;
+    let mut out: Vec<FrameCost> = Vec::new();
+    for (info, params) in list.iter().zip(split) {
+        tick(info.name);
+        out.push(measure(
+            gpu,
+            &mut renderer,
+            &sg,
+            &view,
+            info,
+            &params,
+            (frames, warmup),
+        )?);
+    }
+    let (w0, g0) = (out[0].wall_ms.median, out[0].gpu_ms.map(|g| g.median));
+    for c in &mut out {
+        c.wall_ratio = c.wall_ms.median / w0.max(1e-9);
+        c.gpu_ratio = match (c.gpu_ms, g0) {
+            (Some(g), Some(n)) if n > 0.0 => Some(g.median / n),
+            _ => None,
+        };
+    }
+    Ok(out)
+}
+
+/// The least-squares slope k of log(cost) against log(size): cost ∝ size^k. None with fewer
+/// than two usable points.
+pub fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// `scene` with `n` lights: its first light and copies of it turned about the vertical axis
+/// through the scene's centre by equal angles (directional lights: their directions turned).
+pub fn with_lights(scene: &Scene, n: usize) -> Scene {
+    let mut out = scene.clone();
+    let Some(first) = scene.lights.first().cloned() else {
+        return out;
+    };
+    let centre = scene.bounds_ws().center();
+    out.lights = (0..n.max(1))
+        .map(|i| {
+            let turn =
+                glam::Quat::from_rotation_y(std::f32::consts::TAU * i as f32 / n.max(1) as f32);
+            let mut l = first.clone();
+            l.position_ws = centre + turn * (first.position_ws - centre);
+            l.direction_ws = turn * first.direction_ws;
+            l
+        })
+        .collect();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// cost = 3 size² gives k = 2 exactly; a constant gives 0.
+    #[test]
+    fn the_growth_exponent_is_the_log_log_slope() {
+        let sq: Vec<(f64, f64)> = [1.0, 2.0, 4.0, 8.0]
+            .iter()
+            .map(|&s| (s, 3.0 * s * s))
+            .collect();
+        assert!((growth_exponent(&sq).expect("k") - 2.0).abs() < 1e-12);
+        let flat = [(1.0, 5.0), (10.0, 5.0)];
+        assert!(growth_exponent(&flat).expect("k").abs() < 1e-12);
+        assert!(growth_exponent(&[(1.0, 1.0)]).is_none());
+    }
+
+    #[test]
+    fn spreads_are_order_statistics() {
+        let s = Spread::of((1..=11).map(f64::from).collect()).expect("spread");
+        assert_eq!((s.median, s.p10, s.p90), (6.0, 2.0, 10.0));
+        assert!(Spread::of(Vec::new()).is_none());
+    }
+}
