@@ -93,8 +93,8 @@ pub fn measure(
     })
 }
 
-/// Every technique of `techniques` (and `none` first, for the ratios) on `scene` at the view's
-/// size; `tick` after each.
+/// Every technique of `techniques` (and `none` first and again last, for the ratios: the faster
+/// of its two runs) on `scene` at the view's size; `tick` before each.
 pub fn bench_frames(
     gpu: &Gpu,
     scene: &Scene,
@@ -123,6 +123,21 @@ pub fn bench_frames(
             &params,
             (frames, warmup),
         )?);
+    }
+    // `none` again at the end: the first frames of a process run slower (threads and caches
+    // warming), and the ratios are only as good as their denominator; the faster of the two.
+    let again = measure(
+        gpu,
+        &mut renderer,
+        &sg,
+        &view,
+        none,
+        &none.params_from(&[])?,
+        (frames, warmup),
+    )?;
+    let faster = |c: &FrameCost| c.gpu_ms.map_or(c.wall_ms.median, |g| g.median);
+    if faster(&again) < faster(&out[0]) {
+        out[0] = again;
     }
     let (w0, g0) = (out[0].wall_ms.median, out[0].gpu_ms.map(|g| g.median));
     for c in &mut out {
