@@ -36,6 +36,11 @@ pub enum BenchWhat {
         /// Also write the figures as JSON.
         #[arg(long, value_name = "FILE.json")]
         json: Option<PathBuf>,
+        /// Write every hard shadow ray traced (7 f32 each: origin, direction, t_max) to FILE,
+        /// the triangles to FILE.triangles and a header to FILE.json, for timing another tracer
+        /// on exactly these rays (one scene only).
+        #[arg(long, value_name = "FILE.f32")]
+        rays_out: Option<PathBuf>,
     },
     /// Cost of shadow-volumes per light: the CPU silhouette search, the CPU and GPU (compute)
     /// extrusions and the stencil pass (GPU timestamps), medians over --frames. Default scene:
@@ -68,7 +73,14 @@ pub fn bench(what: &BenchWhat, verbose: bool) -> Result<()> {
             height,
             samples,
             json,
-        } => bench_reference(scene, *width, *height, *samples, json.as_deref(), verbose),
+            rays_out,
+        } => bench_reference(
+            scene,
+            (*width, *height),
+            *samples,
+            (json.as_deref(), rays_out.as_deref()),
+            verbose,
+        ),
         BenchWhat::Volumes {
             scene,
             width,
@@ -89,10 +101,9 @@ pub fn bench(what: &BenchWhat, verbose: bool) -> Result<()> {
 
 pub fn bench_reference(
     scenes: &[String],
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
     samples: u32,
-    json: Option<&Path>,
+    (json, rays_out): (Option<&Path>, Option<&Path>),
     verbose: bool,
 ) -> Result<()> {
     check_dims(width, height)?;
@@ -109,6 +120,12 @@ pub fn bench_reference(
     }
     if let Some(j) = json {
         check_output_file(j, "json")?;
+    }
+    if let Some(r) = rays_out {
+        if specs.len() != 1 {
+            bail!("--rays-out: name exactly one --scene (the rays are one scene's)");
+        }
+        check_output_file(r, "f32")?;
     }
     let gpu = open_gpu(verbose)?;
     println!(
@@ -129,7 +146,7 @@ pub fn bench_reference(
     let mut rows = Vec::new();
     for s in &specs {
         let scene = load_scene_verbose(s, verbose)?;
-        let r = bench_scene(&gpu, &scene, width, height, samples, 3)?;
+        let r = bench_scene(&gpu, &scene, width, height, samples, 3, rays_out)?;
         let g = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
         println!(
             "{:<12} {:>10} {:>10.1} {:>9.2} {:>14.2} {:>14.2} {:>14} {:>14}",

@@ -534,3 +534,60 @@ fn bench_frames_writes_medians_ratios_and_a_sweep() {
     assert!(r.stdout.contains("x none"));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `bench reference --rays-out` writes every hard shadow ray it traces (7 f32 each, unit
+/// directions), the scene's triangles (9 f32 each) and a header counting both; it takes one
+/// scene only.
+#[test]
+fn bench_reference_writes_its_rays() {
+    let d = tmpdir("rays-out");
+    let args = [
+        "bench",
+        "reference",
+        "--scene",
+        "default",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--samples",
+        "4",
+        "--rays-out",
+        "rays.f32",
+    ];
+    let r = penumbra(&d, &args);
+    assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
+    let header: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("rays.f32.json")).expect("header"))
+            .expect("json");
+    let rays = std::fs::read(d.join("rays.f32")).expect("rays");
+    let tris = std::fs::read(d.join("rays.f32.triangles")).expect("triangles");
+    let n = header["rays"].as_u64().expect("rays");
+    assert!(
+        n > 1000 && rays.len() as u64 == n * 7 * 4,
+        "{n} rays, {} bytes",
+        rays.len()
+    );
+    assert_eq!(
+        tris.len() as u64,
+        header["triangles"].as_u64().expect("count") * 9 * 4
+    );
+    let f: Vec<f32> = rays
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    for ray in f.chunks_exact(7) {
+        let len = (ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5]).sqrt();
+        assert!((len - 1.0).abs() < 1e-4 && ray[6] > 0.0);
+    }
+    let mut two = args.to_vec();
+    two.extend(["--scene", "room"]);
+    let r = penumbra(&d, &two);
+    assert_ne!(r.code, 0);
+    assert!(
+        r.stderr_lines
+            .iter()
+            .any(|l| l.contains("exactly one --scene"))
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

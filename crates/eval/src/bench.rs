@@ -90,6 +90,7 @@ pub fn bench_scene(
     height: u32,
     samples: u32,
     repeats: u32,
+    rays_out: Option<&std::path::Path>,
 ) -> Result<BenchRow> {
     let mut renderer = Renderer::new(gpu);
     let sg = SceneGpu::new(gpu, scene);
@@ -106,6 +107,9 @@ pub fn bench_scene(
         normals: &frame.normal,
     };
     let lights = &scene.lights;
+    if let Some(path) = rays_out {
+        write_rays(path, scene, &tracer, &tris, surfaces)?;
+    }
     let best = |trace: &dyn Fn() -> u64| {
         let mut best = 0.0f64;
         for _ in 0..repeats.max(1) {
@@ -136,6 +140,61 @@ pub fn bench_scene(
         gpu_hard_mrays,
         gpu_area_mrays,
     })
+}
+
+/// `bench reference --rays-out FILE`: every hard shadow ray the bench traces (each surface
+/// pixel, each light: origin p + n·ε, unit direction, t_max; 7 little-endian f32 per ray) into
+/// FILE, the scene's triangles (9 f32 each, world space) into FILE.triangles, and a JSON header
+/// saying so into FILE.json, so that another tracer can be timed on exactly these rays. Each
+/// file is written to a temporary name and renamed.
+pub fn write_rays(
+    path: &std::path::Path,
+    scene: &Scene,
+    tracer: &Tracer,
+    tris: &[[glam::Vec3; 3]],
+    surfaces: Surfaces,
+) -> Result<u64> {
+    use std::io::Write;
+    let mut rays: Vec<f32> = Vec::new();
+    for (p, n) in surfaces.positions.iter().zip(surfaces.normals) {
+        if p[0].is_nan() {
+            continue;
+        }
+        let o = tracer.origin(glam::Vec3::from(*p), glam::Vec3::from(*n));
+        for l in &scene.lights {
+            if let Some((d, tmax)) = penumbra_reference::lights::hard_ray(l, o, tracer.far) {
+                rays.extend([o.x, o.y, o.z, d.x, d.y, d.z, tmax]);
+            }
+        }
+    }
+    let count = (rays.len() / 7) as u64;
+    penumbra_metrics::write_atomic(path, |w| {
+        w.write_all(bytemuck::cast_slice(&rays))?;
+        Ok(())
+    })?;
+    let flat: Vec<f32> = tris.iter().flatten().flat_map(|v| v.to_array()).collect();
+    let mut tri_path = path.as_os_str().to_owned();
+    tri_path.push(".triangles");
+    penumbra_metrics::write_atomic(std::path::Path::new(&tri_path), |w| {
+        w.write_all(bytemuck::cast_slice(&flat))?;
+        Ok(())
+    })?;
+    let mut json_path = path.as_os_str().to_owned();
+    json_path.push(".json");
+    crate::output::write_json(
+        std::path::Path::new(&json_path),
+        &json!({
+            "scene": scene.name,
+            "rays": count,
+            "ray_layout": ["origin.x", "origin.y", "origin.z", "dir.x", "dir.y", "dir.z", "t_max"],
+            "ray_format": "little-endian f32, 7 per ray; occluded if any triangle is hit at 0 < t < t_max",
+            "triangles": tris.len(),
+            "triangles_file": std::path::Path::new(&tri_path).file_name().map(|f| f.to_string_lossy().into_owned()),
+            "triangle_format": "little-endian f32, 9 per triangle (v0, v1, v2 world xyz)",
+            "ray_epsilon": tracer.epsilon,
+        }),
+    )?;
+    Ok(count)
 }
 
 impl BenchRow {

@@ -16,18 +16,23 @@ pub fn has_extent(light: &Light) -> bool {
     }
 }
 
-/// One ray from `o` to the light's centre: 1 lit, 0 shadowed.
-pub fn hard_from(rays: &mut Rays, light: &Light, o: Vec3) -> f32 {
-    let (dir, tmax) = match light.kind {
-        LightKind::Directional => (-light.direction_ws, rays.tracer.far),
+/// The hard shadow ray from `o` to the light's centre: its direction and length (`far` for a
+/// directional light); None where `o` is the centre itself (lit).
+pub fn hard_ray(light: &Light, o: Vec3, far: f32) -> Option<(Vec3, f32)> {
+    match light.kind {
+        LightKind::Directional => Some((-light.direction_ws, far)),
         _ => {
             let d = light.position_ws - o;
             let len = d.length();
-            if len <= 0.0 {
-                return 1.0;
-            }
-            (d / len, len)
+            (len > 0.0).then(|| (d / len, len))
         }
+    }
+}
+
+/// One ray from `o` to the light's centre: 1 lit, 0 shadowed.
+pub fn hard_from(rays: &mut Rays, light: &Light, o: Vec3) -> f32 {
+    let Some((dir, tmax)) = hard_ray(light, o, rays.tracer.far) else {
+        return 1.0;
     };
     if rays.occluded(o, dir, tmax) {
         0.0
