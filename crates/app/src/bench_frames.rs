@@ -141,90 +141,8 @@ pub fn bench_frames_cmd(a: &FramesArgs, verbose: bool) -> Result<()> {
         "{} at {}x{}, {} frames after {} ({}, {})",
         scene.name, a.width, a.height, a.frames, a.warmup, gpu.summary.name, gpu.summary.backend
     );
-    println!(
-        "{:<20} {:>10} {:>10} {:>10} {:>8} {:>8}",
-        "technique", "wall ms", "GPU ms", "GPU p90", "x none", "x wall"
-    );
-    for c in &costs {
-        let g = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
-        println!(
-            "{:<20} {:>10.2} {:>10} {:>10} {:>8} {:>8.2}",
-            c.technique,
-            c.wall_ms.median,
-            g(c.gpu_ms.map(|s| s.median)),
-            g(c.gpu_ms.map(|s| s.p90)),
-            g(c.gpu_ratio),
-            c.wall_ratio
-        );
-    }
-    let mut sweeps = Vec::new();
-    if a.sweep_resolution {
-        let heights = [360u32, 540, 720, 1080];
-        let mut runs = Vec::new();
-        for h in heights {
-            let w = h * 16 / 9;
-            runs.push(run(
-                &gpu,
-                &scene,
-                (w, h),
-                &techniques,
-                &a.sets,
-                a,
-                &format!("{w}x{h}"),
-            )?);
-        }
-        let px: Vec<f64> = heights.iter().map(|&h| (h * 16 / 9 * h) as f64).collect();
-        sweeps.push(sweep_json("pixels", &px, &runs));
-    }
-    if a.sweep_map_size {
-        let mapped: Vec<&'static TechniqueInfo> = techniques
-            .iter()
-            .copied()
-            .filter(|t| t.has_param("map_size"))
-            .collect();
-        if mapped.is_empty() {
-            bail!("--sweep-map-size: none of the techniques has a map_size parameter");
-        }
-        let sizes = [512u32, 1024, 2048, 4096];
-        let mut runs = Vec::new();
-        for m in sizes {
-            let mut sets = a.sets.clone();
-            sets.retain(|s| !s.trim_start().starts_with("map_size="));
-            sets.push(format!("map_size={m}"));
-            runs.push(run(
-                &gpu,
-                &scene,
-                size,
-                &mapped,
-                &sets,
-                a,
-                &format!("map {m}"),
-            )?);
-        }
-        let texels: Vec<f64> = sizes.iter().map(|&m| (m as f64).powi(2)).collect();
-        sweeps.push(sweep_json("map_texels", &texels, &runs));
-    }
-    if a.sweep_lights {
-        if scene.lights.is_empty() {
-            bail!("--sweep-lights: scene {} has no light to copy", scene.name);
-        }
-        let counts = [1usize, 2, 4, 8, 16];
-        let mut runs = Vec::new();
-        for n in counts {
-            let lit = with_lights(&scene, n);
-            runs.push(run(
-                &gpu,
-                &lit,
-                size,
-                &techniques,
-                &a.sets,
-                a,
-                &format!("{n} lights"),
-            )?);
-        }
-        let ns: Vec<f64> = counts.iter().map(|&n| n as f64).collect();
-        sweeps.push(sweep_json("lights", &ns, &runs));
-    }
+    print_costs(&costs);
+    let sweeps = sweeps(&gpu, &scene, &techniques, a)?;
     for s in &sweeps {
         println!(
             "sweep {}: exponents k (cost ∝ {}^k): {}",
@@ -251,4 +169,102 @@ pub fn bench_frames_cmd(a: &FramesArgs, verbose: bool) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// The sweeps `a` asks for, each run over its values.
+fn sweeps(
+    gpu: &Gpu,
+    scene: &Scene,
+    techniques: &[&'static TechniqueInfo],
+    a: &FramesArgs,
+) -> Result<Vec<Value>> {
+    let size = (a.width, a.height);
+    let mut sweeps = Vec::new();
+    if a.sweep_resolution {
+        let heights = [360u32, 540, 720, 1080];
+        let mut runs = Vec::new();
+        for h in heights {
+            let w = h * 16 / 9;
+            runs.push(run(
+                gpu,
+                scene,
+                (w, h),
+                techniques,
+                &a.sets,
+                a,
+                &format!("{w}x{h}"),
+            )?);
+        }
+        let px: Vec<f64> = heights.iter().map(|&h| (h * 16 / 9 * h) as f64).collect();
+        sweeps.push(sweep_json("pixels", &px, &runs));
+    }
+    if a.sweep_map_size {
+        let mapped: Vec<&'static TechniqueInfo> = techniques
+            .iter()
+            .copied()
+            .filter(|t| t.has_param("map_size"))
+            .collect();
+        if mapped.is_empty() {
+            bail!("--sweep-map-size: none of the techniques has a map_size parameter");
+        }
+        let sizes = [512u32, 1024, 2048, 4096];
+        let mut runs = Vec::new();
+        for m in sizes {
+            let mut sets = a.sets.clone();
+            sets.retain(|s| !s.trim_start().starts_with("map_size="));
+            sets.push(format!("map_size={m}"));
+            runs.push(run(
+                gpu,
+                scene,
+                size,
+                &mapped,
+                &sets,
+                a,
+                &format!("map {m}"),
+            )?);
+        }
+        let texels: Vec<f64> = sizes.iter().map(|&m| (m as f64).powi(2)).collect();
+        sweeps.push(sweep_json("map_texels", &texels, &runs));
+    }
+    if a.sweep_lights {
+        if scene.lights.is_empty() {
+            bail!("--sweep-lights: scene {} has no light to copy", scene.name);
+        }
+        let counts = [1usize, 2, 4, 8, 16];
+        let mut runs = Vec::new();
+        for n in counts {
+            let lit = with_lights(scene, n);
+            runs.push(run(
+                gpu,
+                &lit,
+                size,
+                techniques,
+                &a.sets,
+                a,
+                &format!("{n} lights"),
+            )?);
+        }
+        let ns: Vec<f64> = counts.iter().map(|&n| n as f64).collect();
+        sweeps.push(sweep_json("lights", &ns, &runs));
+    }
+    Ok(sweeps)
+}
+
+fn print_costs(costs: &[FrameCost]) {
+    println!(
+        "{:<20} {:>10} {:>10} {:>10} {:>8} {:>8}",
+        "technique", "wall ms", "GPU ms", "GPU p90", "x none", "x wall"
+    );
+    for c in costs {
+        let g = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+        println!(
+            "{:<20} {:>10.2} {:>10} {:>10} {:>8} {:>8.2}",
+            c.technique,
+            c.wall_ms.median,
+            g(c.gpu_ms.map(|s| s.median)),
+            g(c.gpu_ms.map(|s| s.p90)),
+            g(c.gpu_ratio),
+            c.wall_ratio
+        );
+    }
 }
