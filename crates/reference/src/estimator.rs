@@ -100,6 +100,13 @@ impl Falloff {
         })
     }
 
+    /// The falloff a scene's `[ambient_occlusion]` defines, over its AO radius (`linear`
+    /// where the name is unknown; a loaded scene's has been checked).
+    pub fn of_scene(scene: &penumbra_scene::Scene) -> Falloff {
+        let radius = scene.ao_radius();
+        Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius })
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Falloff::Step { .. } => "step",

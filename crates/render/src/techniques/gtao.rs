@@ -180,7 +180,7 @@ pub const GTAO_STRUCT: SharedStruct =
     crate::shared::shared_struct!(GtaoGpu as "Gtao" { view, proj, shape, falloff, stage });
 
 /// The falloff's index in the shader and its τ, for the scene's named falloff.
-fn falloff_code(name: &str, radius: f32) -> (f32, f32) {
+pub(crate) fn falloff_code(name: &str, radius: f32) -> (f32, f32) {
     match name {
         "step" => (0.0, 0.0),
         "sqrt" => (2.0, 0.0),

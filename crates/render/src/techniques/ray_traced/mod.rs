@@ -18,7 +18,7 @@ pub mod hybrid;
 pub mod rtao;
 
 use bytemuck::{Pod, Zeroable};
-use penumbra_reference::{Falloff, FlatBvh, FlatNode};
+use penumbra_reference::{FlatBvh, FlatNode};
 
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
@@ -240,7 +240,6 @@ pub struct RtCore {
     estimates: Option<(wgpu::Buffer, u64, wgpu::BindGroup)>,
     /// A hash of what the accumulated frames saw, and how many there are.
     still: Option<(u64, u32)>,
-    frames: u32,
     notes: Vec<String>,
     /// The classes `hybrid` reads (a 1 x 1 stand-in otherwise).
     classes: Classes,
@@ -312,7 +311,6 @@ impl RtCore {
             bvh: None,
             estimates: None,
             still: None,
-            frames: 0,
             notes: Vec::new(),
             classes: Classes::new(gpu, 1, 1, 1),
             counted: std::cell::Cell::new(false),
@@ -458,32 +456,18 @@ impl RtCore {
             self.still = None;
         }
         let key = Self::still_key(ctx);
-        self.frames = match &self.still {
-            Some((k, n)) if self.accumulate && *k == key => n + 1,
+        let frames = match self.still {
+            Some((k, n)) if self.accumulate && k == key => n + 1,
             _ => 0,
         };
-        match &mut self.still {
-            Some((k, n)) if *k == key => *n = self.frames,
-            _ => self.still = Some((key, self.frames)),
-        }
+        self.still = Some((key, frames));
         let scene = &ctx.scene.scene;
         let radius = scene.ao_radius();
-        let falloff =
-            Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius });
-        let (kind, tau) = match falloff {
-            Falloff::Step { .. } => (0, 0.0),
-            Falloff::Linear { .. } => (1, 0.0),
-            Falloff::Sqrt { .. } => (2, 0.0),
-            Falloff::Exp { tau, .. } => (3, tau),
-        };
+        // The same falloff codes as GTAO's shader.
+        let (kind, tau) = super::gtao::falloff_code(scene.ao_falloff(), radius);
         let u = RayTracedGpu {
             counts: [w, h, self.samples, layers],
-            frame: [
-                0x9E37_79B9,
-                self.frames,
-                self.denoise as u32,
-                self.mode.code(),
-            ],
+            frame: [0x9E37_79B9, frames, self.denoise as u32, self.mode.code()],
             dist: [*epsilon, *far, radius, tau],
             pixel: [
                 2.0 * (0.5 * ctx.camera.fov_y_deg.to_radians()).tan() / h.max(1) as f32,
@@ -492,7 +476,7 @@ impl RtCore {
                 0.0,
             ],
             ao: [
-                kind,
+                kind as u32,
                 if self.mode == Mode::Ambient {
                     ctx.lights.len() as u32
                 } else {

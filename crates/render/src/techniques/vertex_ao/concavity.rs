@@ -202,11 +202,7 @@ impl PerVertexAo for AoSelf {
     fn compute(&self, scene: &Scene) -> PerVertexValues {
         let (vertices, indices) = refined(scene, 0.0);
         let reach = if self.radius_reach {
-            let radius = scene.ao_radius();
-            Reach::Radius(
-                Falloff::named(scene.ao_falloff(), radius)
-                    .unwrap_or(Falloff::Linear { l_max: radius }),
-            )
+            Reach::Radius(Falloff::of_scene(scene))
         } else {
             Reach::Ring
         };

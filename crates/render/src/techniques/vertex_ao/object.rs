@@ -127,9 +127,8 @@ impl PerVertexAo for AoObject {
     const STAGE: &'static str = "ao-object: per-vertex ao";
 
     fn compute(&self, scene: &Scene) -> PerVertexValues {
-        let radius = scene.ao_radius();
-        let falloff =
-            Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius });
+        let falloff = Falloff::of_scene(scene);
+        let radius = falloff.max_distance();
         let tris = occluders(scene, self.simplify);
         let tracer = Tracer::new(&tris);
         let (vertices, indices) = refined(scene, 0.5 * radius);
