@@ -4,12 +4,14 @@
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
-use penumbra_eval::bench_frames::{FrameCost, bench_frames, growth_exponent, with_lights};
+use penumbra_eval::bench_frames::{
+    FrameCost, OnFailure, Sweep, TRIANGLE_TARGETS, bench_frames, with_lights, with_triangles,
+};
 use penumbra_eval::output::write_json;
 use penumbra_eval::progress::bar;
 use penumbra_render::{Gpu, TechniqueInfo, parse_techniques};
 use penumbra_scene::Scene;
-use serde_json::{Value, json};
+use serde_json::json;
 
 use crate::common::{check_dims, check_frames, check_output_file, load_scene_verbose, open_gpu};
 
@@ -40,6 +42,10 @@ pub struct FramesArgs {
     /// Also sweep `map_size` (512 to 4096) for the techniques that have it; cost ∝ texels^k.
     #[arg(long)]
     pub sweep_map_size: bool,
+    /// Also sweep the triangle count (10 k to 1 M: instanced copies of a 4,096-triangle sphere
+    /// on a grid over the floor); cost ∝ triangles^k.
+    #[arg(long)]
+    pub sweep_triangles: bool,
     /// Also sweep the number of lights (1, 2, 4, 8, 16: the first light turned about the
     /// scene's centre); cost ∝ lights^k.
     #[arg(long)]
@@ -47,6 +53,10 @@ pub struct FramesArgs {
     /// Write everything as JSON (the adapter, backend, driver, CPU and git revision with it).
     #[arg(long, value_name = "FILE.json")]
     pub json: Option<PathBuf>,
+    /// Write each sweep's plot (cost against the variable, one line per technique, log–log)
+    /// as DIR/<variable>.svg. `penumbra report --bench FILE.json` draws the same plots.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
 }
 
 fn cpu_name() -> String {
@@ -78,7 +88,7 @@ fn run(
     techniques: &[&'static TechniqueInfo],
     sets: &[String],
     a: &FramesArgs,
-    label: &str,
+    (label, on_failure): (&str, OnFailure),
 ) -> Result<Vec<FrameCost>> {
     let pb = bar(techniques.len() as u64 + 1, label);
     let out = bench_frames(
@@ -88,40 +98,16 @@ fn run(
         techniques,
         sets,
         (a.frames, a.warmup),
-        &|name| {
-            pb.set_message(format!("{label}: {name}"));
-            pb.inc(1);
-        },
+        (
+            &|name| {
+                pb.set_message(format!("{label}: {name}"));
+                pb.inc(1);
+            },
+            on_failure,
+        ),
     )?;
     pb.finish_and_clear();
     Ok(out)
-}
-
-/// One sweep: per technique its median GPU (else wall) ms at each value, and the exponent.
-fn sweep_json(variable: &str, values: &[f64], runs: &[Vec<FrameCost>]) -> Value {
-    let mut series = serde_json::Map::new();
-    let mut exponents = serde_json::Map::new();
-    let Some(first) = runs.first() else {
-        return json!({ "variable": variable });
-    };
-    for c in first {
-        let ms: Vec<Option<f64>> = runs
-            .iter()
-            .map(|r| {
-                r.iter()
-                    .find(|x| x.technique == c.technique)
-                    .map(|x| x.gpu_ms.map_or(x.wall_ms.median, |g| g.median))
-            })
-            .collect();
-        let pts: Vec<(f64, f64)> = values
-            .iter()
-            .zip(&ms)
-            .filter_map(|(v, m)| m.map(|m| (*v, m)))
-            .collect();
-        exponents.insert(c.technique.into(), json!(growth_exponent(&pts)));
-        series.insert(c.technique.into(), json!(ms));
-    }
-    json!({ "variable": variable, "values": values, "ms": series, "exponent": exponents })
 }
 
 pub fn bench_frames_cmd(a: &FramesArgs, verbose: bool) -> Result<()> {
@@ -136,7 +122,15 @@ pub fn bench_frames_cmd(a: &FramesArgs, verbose: bool) -> Result<()> {
     let gpu = open_gpu(verbose)?;
     gpu.check_texture_size("--width/--height", a.width, a.height)?;
     let size = (a.width, a.height);
-    let costs = run(&gpu, &scene, size, &techniques, &a.sets, a, "frames")?;
+    let costs = run(
+        &gpu,
+        &scene,
+        size,
+        &techniques,
+        &a.sets,
+        a,
+        ("frames", OnFailure::Stop),
+    )?;
     println!(
         "{} at {}x{}, {} frames after {} ({}, {})",
         scene.name, a.width, a.height, a.frames, a.warmup, gpu.summary.name, gpu.summary.backend
@@ -144,10 +138,30 @@ pub fn bench_frames_cmd(a: &FramesArgs, verbose: bool) -> Result<()> {
     print_costs(&costs);
     let sweeps = sweeps(&gpu, &scene, &techniques, a)?;
     for s in &sweeps {
+        let ks: Vec<String> = s
+            .series
+            .iter()
+            .map(|t| match t.exponent {
+                Some(k) => format!("{} {k:.2}", t.technique),
+                None => format!("{} -", t.technique),
+            })
+            .collect();
         println!(
-            "sweep {}: exponents k (cost ∝ {}^k): {}",
-            s["variable"], s["variable"], s["exponent"]
+            "sweep {v}: exponent k (cost ∝ {v}^k): {}",
+            ks.join(", "),
+            v = s.variable
         );
+    }
+    if let Some(dir) = &a.plots {
+        let title = format!(
+            "{} on {} ({})",
+            scene.name, gpu.summary.name, gpu.summary.backend
+        );
+        for s in &sweeps {
+            let path = dir.join(format!("{}.svg", s.variable));
+            penumbra_eval::report::write_sweep_svg(&path, s, &title)?;
+            println!("wrote {}", path.display());
+        }
     }
     if let Some(j) = &a.json {
         write_json(
@@ -177,7 +191,7 @@ fn sweeps(
     scene: &Scene,
     techniques: &[&'static TechniqueInfo],
     a: &FramesArgs,
-) -> Result<Vec<Value>> {
+) -> Result<Vec<Sweep>> {
     let size = (a.width, a.height);
     let mut sweeps = Vec::new();
     if a.sweep_resolution {
@@ -192,11 +206,11 @@ fn sweeps(
                 techniques,
                 &a.sets,
                 a,
-                &format!("{w}x{h}"),
+                (&format!("{w}x{h}"), OnFailure::Skip),
             )?);
         }
         let px: Vec<f64> = heights.iter().map(|&h| (h * 16 / 9 * h) as f64).collect();
-        sweeps.push(sweep_json("pixels", &px, &runs));
+        sweeps.push(Sweep::of_runs("pixels", &px, &runs));
     }
     if a.sweep_map_size {
         let mapped: Vec<&'static TechniqueInfo> = techniques
@@ -220,11 +234,11 @@ fn sweeps(
                 &mapped,
                 &sets,
                 a,
-                &format!("map {m}"),
+                (&format!("map {m}"), OnFailure::Skip),
             )?);
         }
         let texels: Vec<f64> = sizes.iter().map(|&m| (m as f64).powi(2)).collect();
-        sweeps.push(sweep_json("map_texels", &texels, &runs));
+        sweeps.push(Sweep::of_runs("map_texels", &texels, &runs));
     }
     if a.sweep_lights {
         if scene.lights.is_empty() {
@@ -241,11 +255,31 @@ fn sweeps(
                 techniques,
                 &a.sets,
                 a,
-                &format!("{n} lights"),
+                (&format!("{n} lights"), OnFailure::Skip),
             )?);
         }
         let ns: Vec<f64> = counts.iter().map(|&n| n as f64).collect();
-        sweeps.push(sweep_json("lights", &ns, &runs));
+        sweeps.push(Sweep::of_runs("lights", &ns, &runs));
+    }
+    if a.sweep_triangles {
+        let (mut runs, mut counts) = (Vec::new(), Vec::new());
+        for target in TRIANGLE_TARGETS {
+            let (big, n) = with_triangles(scene, target);
+            if counts.last().is_some_and(|&c| c >= n as f64) {
+                continue; // the scene alone is past this target
+            }
+            counts.push(n as f64);
+            runs.push(run(
+                gpu,
+                &big,
+                size,
+                techniques,
+                &a.sets,
+                a,
+                (&format!("{n} triangles"), OnFailure::Skip),
+            )?);
+        }
+        sweeps.push(Sweep::of_runs("triangles", &counts, &runs));
     }
     Ok(sweeps)
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use penumbra_eval::output::write_json;
 use penumbra_eval::report::{
-    SceneReport, Teach, scene_dir, scene_report, view_scenes, write_index,
+    BenchFile, SceneReport, Teach, cost_section, scene_dir, scene_report, view_scenes, write_index,
 };
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_scene::Scene;
@@ -32,6 +32,10 @@ pub struct ReportArgs {
     pub width: u32,
     #[arg(long, default_value_t = 360)]
     pub height: u32,
+    /// A `penumbra bench frames --json` file (repeatable): its table and sweep plots go in a
+    /// Cost section, and a scene it measured plots quality against its steady-state costs.
+    #[arg(long, value_name = "FILE.json")]
+    pub bench: Vec<PathBuf>,
 }
 
 pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
@@ -52,6 +56,11 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
             scenes.push((load_scene_verbose(name, verbose)?, Teach::AboutOnly));
         }
     }
+    let benches: Vec<BenchFile> = a
+        .bench
+        .iter()
+        .map(|p| BenchFile::read(p))
+        .collect::<Result<_>>()?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create directory", a.out.display()))?;
     let gpu = open_gpu(verbose)?;
@@ -67,13 +76,22 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
         while done.iter().any(|r| r.dir == dir) {
             dir.push('_');
         }
-        let (r, j) = scene_report(&mut session, &a.out, dir.clone(), *teach)?;
+        let (mut r, j) = scene_report(&mut session, &a.out, dir.clone(), *teach)?;
+        if let Some(b) = benches.iter().find(|b| b.scene == scene.name) {
+            for run in &mut r.runs {
+                run.steady_ms = b.cost_of(run.info.name);
+            }
+        }
         write_json(&a.out.join(&dir).join("results.json"), &j)?;
         all_json.push(j);
         done.push(r);
     }
     write_json(&a.out.join("results.json"), &all_json)?;
-    write_index(&a.out, &done)?;
+    let mut cost = String::new();
+    for (n, b) in benches.iter().enumerate() {
+        cost.push_str(&cost_section(&a.out, n, b)?);
+    }
+    write_index(&a.out, &done, &cost)?;
     eprintln!("wrote {}", a.out.join("index.html").display());
     Ok(())
 }

@@ -489,6 +489,8 @@ fn bench_frames_writes_medians_ratios_and_a_sweep() {
             "--sweep-lights",
             "--json",
             "f.json",
+            "--plots",
+            "plots",
         ],
     );
     assert_eq!(r.code, 0, "{:?}", r.stderr_lines);
@@ -526,12 +528,27 @@ fn bench_frames_writes_medians_ratios_and_a_sweep() {
     assert_eq!(rows[0]["gpu_ratio"].as_f64(), Some(1.0));
     let sweep = &j["sweeps"][0];
     assert_eq!(sweep["variable"], "lights");
-    assert_eq!(
-        sweep["ms"]["shadow-map"].as_array().map(|a| a.len()),
-        Some(5)
-    );
-    assert!(sweep["exponent"]["shadow-map"].as_f64().is_some());
+    let sm = sweep["series"]
+        .as_array()
+        .and_then(|a| a.iter().find(|s| s["technique"] == "shadow-map"))
+        .expect("shadow-map series");
+    assert_eq!(sm["ms"].as_array().map(|a| a.len()), Some(5));
+    assert!(sm["exponent"].as_f64().is_some());
     assert!(r.stdout.contains("x none"));
+    // The plot, and the report's reading of the same file (`report --bench`).
+    let svg = std::fs::read_to_string(d.join("plots/lights.svg")).expect("plots/lights.svg");
+    assert_eq!(svg.matches("<polyline").count(), 4, "a line per technique");
+    let b = penumbra_eval::report::BenchFile::read(&d.join("f.json")).expect("report reads it");
+    assert_eq!((b.techniques.len(), b.sweeps.len()), (4, 1));
+    let html = penumbra_eval::report::cost_section(&d, 0, &b).expect("cost section");
+    assert!(html.contains("cost_0_lights.svg") && d.join("cost_0_lights.svg").exists());
+    let bad = d.join("bad.json");
+    std::fs::write(&bad, "{\"scene\": 3}").expect("write");
+    let e = penumbra_eval::report::BenchFile::read(&bad).expect_err("not a bench file");
+    assert!(
+        e.to_string()
+            .contains("bad.json: not a `penumbra bench frames --json` file")
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -110,12 +110,16 @@ pub fn bench_scene(
     if let Some(path) = rays_out {
         write_rays(path, scene, &tracer, &tris, surfaces)?;
     }
+    // Best rate of at least `repeats` runs, more while under a second has been spent (up to
+    // 200): a hard frame of the bunny is ~4 ms, so a few runs alone would mostly time the
+    // threads waking up; Embree's figure beside it (docs/BENCHMARKS.md) is a best of 30.
     let best = |trace: &dyn Fn() -> u64| {
-        let mut best = 0.0f64;
-        for _ in 0..repeats.max(1) {
+        let (mut best, start, mut runs) = (0.0f64, Instant::now(), 0u32);
+        while runs < repeats.max(1) || (start.elapsed().as_secs_f64() < 1.0 && runs < 200) {
             let s = Instant::now();
             let rays = trace();
             best = best.max(rays as f64 / s.elapsed().as_secs_f64() * 1e-6);
+            runs += 1;
         }
         best
     };
@@ -168,6 +172,13 @@ pub fn write_rays(
         }
     }
     let count = (rays.len() / 7) as u64;
+    let occluded = rays
+        .chunks_exact(7)
+        .filter(|r| {
+            let v = |i: usize| glam::Vec3::new(r[i], r[i + 1], r[i + 2]);
+            tracer.occluded(v(0), v(3), r[6])
+        })
+        .count();
     penumbra_metrics::write_atomic(path, |w| {
         w.write_all(bytemuck::cast_slice(&rays))?;
         Ok(())
@@ -192,6 +203,8 @@ pub fn write_rays(
             "triangles_file": std::path::Path::new(&tri_path).file_name().map(|f| f.to_string_lossy().into_owned()),
             "triangle_format": "little-endian f32, 9 per triangle (v0, v1, v2 world xyz)",
             "ray_epsilon": tracer.epsilon,
+            "occluded": occluded,
+            "occluded_by": "penumbra's reference, one ray at a time (another tracer should agree up to edge grazes)",
         }),
     )?;
     Ok(count)

@@ -1,15 +1,17 @@
 //! `penumbra bench frames`: what each technique costs per frame in a steady state (no
 //! read-back, targets and maps kept), beside `none` measured in the same run, and how that cost
-//! grows along a sweep (output resolution, shadow-map size, number of lights), with the growth
-//! exponent k of cost ∝ size^k fitted over the sweep.
+//! grows along a sweep (output resolution, shadow-map size, triangle count, number of lights),
+//! with the growth exponent k of cost ∝ size^k fitted over the sweep.
+
+use std::sync::Arc;
 
 use anyhow::Result;
 use penumbra_render::{FrameRequest, Gpu, Params, Renderer, SceneGpu, TechniqueInfo, View};
-use penumbra_scene::Scene;
-use serde::Serialize;
+use penumbra_scene::{Mesh, Object, Scene};
+use serde::{Deserialize, Serialize};
 
 /// The median and the 10th and 90th percentiles of a series.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Spread {
     pub median: f64,
     pub p10: f64,
@@ -93,6 +95,16 @@ pub fn measure(
     })
 }
 
+/// What a technique that cannot run at some point of a sweep does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OnFailure {
+    /// The error ends the bench (the main table: every technique asked for must run).
+    Stop,
+    /// Reported on stderr and left out of this point (a sweep: e.g. a GPU limit exceeded at
+    /// a million triangles), so the point shows no value for it.
+    Skip,
+}
+
 /// Every technique of `techniques` (and `none` first and again last, for the ratios: the faster
 /// of its two runs) on `scene` at the view's size; `tick` before each.
 pub fn bench_frames(
@@ -102,7 +114,7 @@ pub fn bench_frames(
     techniques: &[&'static TechniqueInfo],
     sets: &[String],
     (frames, warmup): (u32, u32),
-    tick: &dyn Fn(&str),
+    (tick, on_failure): (&dyn Fn(&str), OnFailure),
 ) -> Result<Vec<FrameCost>> {
     let mut renderer = Renderer::new(gpu);
     let sg = SceneGpu::new(gpu, scene);
@@ -114,7 +126,7 @@ pub fn bench_frames(
     let mut out: Vec<FrameCost> = Vec::new();
     for (info, params) in list.iter().zip(split) {
         tick(info.name);
-        out.push(measure(
+        match measure(
             gpu,
             &mut renderer,
             &sg,
@@ -122,7 +134,13 @@ pub fn bench_frames(
             info,
             &params,
             (frames, warmup),
-        )?);
+        ) {
+            Ok(c) => out.push(c),
+            Err(e) if on_failure == OnFailure::Skip && info.name != "none" => {
+                eprintln!("bench: {} left out of this point: {e:#}", info.name)
+            }
+            Err(e) => return Err(e),
+        }
     }
     // `none` again at the end: the first frames of a process run slower (threads and caches
     // warming), and the ratios are only as good as their denominator; the faster of the two.
@@ -171,6 +189,107 @@ pub fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
+/// One technique along a sweep: its median GPU ms (wall ms without timestamps) at each of the
+/// sweep's values (None where it was not measured) and the fitted exponent.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SweepSeries {
+    pub technique: String,
+    pub ms: Vec<Option<f64>>,
+    pub exponent: Option<f64>,
+}
+
+/// A sweep: the variable (`pixels`, `map_texels`, `triangles`, `lights`), its values, and a
+/// series per technique.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Sweep {
+    pub variable: String,
+    pub values: Vec<f64>,
+    pub series: Vec<SweepSeries>,
+}
+
+impl Sweep {
+    /// The sweep from one run of [`bench_frames`] per value (the techniques of the first run).
+    pub fn of_runs(variable: &str, values: &[f64], runs: &[Vec<FrameCost>]) -> Sweep {
+        let series = runs
+            .first()
+            .map(|first| {
+                first
+                    .iter()
+                    .map(|c| {
+                        let ms: Vec<Option<f64>> = runs
+                            .iter()
+                            .map(|r| {
+                                r.iter()
+                                    .find(|x| x.technique == c.technique)
+                                    .map(|x| x.gpu_ms.map_or(x.wall_ms.median, |g| g.median))
+                            })
+                            .collect();
+                        let pts: Vec<(f64, f64)> = values
+                            .iter()
+                            .zip(&ms)
+                            .filter_map(|(v, m)| m.map(|m| (*v, m)))
+                            .collect();
+                        SweepSeries {
+                            technique: c.technique.to_string(),
+                            exponent: growth_exponent(&pts),
+                            ms,
+                        }
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Sweep {
+            variable: variable.to_string(),
+            values: values.to_vec(),
+            series,
+        }
+    }
+}
+
+/// The triangle counts `--sweep-triangles` asks for (a scene already larger starts there).
+pub const TRIANGLE_TARGETS: [usize; 5] = [10_000, 30_000, 100_000, 300_000, 1_000_000];
+
+/// `scene` with instanced copies of one sphere (4,096 triangles, one shared mesh) standing on
+/// a square grid over its floor (the bottom of its bounds), as many as bring it to at least
+/// `target` triangles; returns the scene and its triangle count. A scene already that large
+/// is returned as it is.
+pub fn with_triangles(scene: &Scene, target: usize) -> (Scene, usize) {
+    let mut out = scene.clone();
+    let base = scene.triangle_count();
+    let mesh = Arc::new(Mesh::sphere(1.0, 64, 32));
+    let per = mesh.triangle_count().max(1);
+    let copies = target.saturating_sub(base).div_ceil(per);
+    if copies == 0 {
+        return (out, base);
+    }
+    let b = scene.bounds_ws();
+    let ext = b.extent();
+    let side = (copies as f64).sqrt().ceil() as usize;
+    // A flat or thin scene still gets a square grid: each axis at least a tenth of the largest.
+    let span = |e: f32| e.max(ext.max_element() * 0.1).max(1e-3) / side as f32;
+    let (cx, cz) = (span(ext.x), span(ext.z));
+    let r = 0.3 * cx.min(cz);
+    for i in 0..copies {
+        let (gx, gz) = ((i % side) as f32, (i / side) as f32);
+        let at = glam::Vec3::new(
+            b.min.x + (gx + 0.5) * cx,
+            b.min.y + r,
+            b.min.z + (gz + 0.5) * cz,
+        );
+        out.objects.push(Object {
+            name: format!("sweep copy {i}"),
+            mesh: mesh.clone(),
+            transform: glam::Mat4::from_scale_rotation_translation(
+                glam::Vec3::splat(r),
+                glam::Quat::IDENTITY,
+                at,
+            ),
+            color: glam::Vec3::splat(0.7),
+        });
+    }
+    (out, base + copies * per)
+}
+
 /// `scene` with `n` lights: its first light and copies of it turned about the vertical axis
 /// through the scene's centre by equal angles (directional lights: their directions turned).
 pub fn with_lights(scene: &Scene, n: usize) -> Scene {
@@ -207,6 +326,21 @@ mod tests {
         let flat = [(1.0, 5.0), (10.0, 5.0)];
         assert!(growth_exponent(&flat).expect("k").abs() < 1e-12);
         assert!(growth_exponent(&[(1.0, 1.0)]).is_none());
+    }
+
+    /// The copies bring the scene to at least the target, by less than one copy more, and
+    /// share one mesh; a scene already larger is left as it is.
+    #[test]
+    fn triangle_sweeps_add_shared_copies_up_to_the_target() {
+        let scene = penumbra_scene::load_scene("default").expect("default scene");
+        let base = scene.triangle_count();
+        let (big, n) = with_triangles(&scene, 100_000);
+        assert_eq!(big.triangle_count(), n);
+        assert!((100_000..100_000 + 4096).contains(&n), "{n}");
+        let copies = &big.objects[scene.objects.len()..];
+        assert!(copies.iter().all(|o| Arc::ptr_eq(&o.mesh, &copies[0].mesh)));
+        let (same, m) = with_triangles(&scene, base / 2);
+        assert_eq!((same.objects.len(), m), (scene.objects.len(), base));
     }
 
     #[test]

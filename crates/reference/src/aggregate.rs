@@ -12,6 +12,9 @@ use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
 use penumbra_scene::Aabb;
 
+use crate::flat::FlatBvh;
+use crate::packet::{Packet, PacketBvh};
+
 /// Ray origins are offset by this fraction of the scene's bounding-box diagonal.
 pub const EPSILON_FRACTION: f32 = 1e-4;
 
@@ -49,6 +52,8 @@ pub fn ray_extents(bounds: &Aabb) -> (f32, f32) {
 
 pub struct Tracer {
     bvh: Option<CwBvh>,
+    /// The binary BVH the hard-shadow packets walk ([`crate::packet`]).
+    packets: PacketBvh,
     /// Triangles in BVH primitive order.
     tris: Vec<RtTriangle>,
     pub bounds: Aabb,
@@ -80,6 +85,7 @@ impl Tracer {
         };
         Tracer {
             bvh,
+            packets: PacketBvh::new(&FlatBvh::new(triangles_ws)),
             tris: ordered,
             bounds,
             epsilon,
@@ -93,7 +99,13 @@ impl Tracer {
             b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
                 + b.primitive_indices.len() * 4
         });
-        nodes + self.tris.len() * size_of::<RtTriangle>()
+        nodes + self.tris.len() * size_of::<RtTriangle>() + self.packets.memory_bytes()
+    }
+
+    /// Which of the packet's rays are occluded (bit k: lane k), as [`Tracer::occluded`]
+    /// answers for each.
+    pub fn occluded_packet(&self, packet: &Packet) -> u64 {
+        self.packets.occluded(packet)
     }
 
     /// True if anything lies on the ray within (0, tmax).
@@ -137,6 +149,12 @@ impl Rays<'_> {
     pub fn occluded(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
         self.cast += 1;
         self.tracer.occluded(origin, dir, tmax)
+    }
+
+    /// The packet's occluded rays ([`Tracer::occluded_packet`]), each counted.
+    pub fn occluded_packet(&mut self, packet: &Packet) -> u64 {
+        self.cast += packet.len() as u64;
+        self.tracer.occluded_packet(packet)
     }
 
     pub fn closest_hit(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {

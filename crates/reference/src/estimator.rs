@@ -6,7 +6,9 @@ use glam::Vec3;
 use penumbra_scene::Light;
 
 use crate::aggregate::Rays;
-use crate::lights::{area_from, hard_from};
+use crate::frame::TilePixel;
+use crate::lights::{area_from, hard_from, hard_ray};
+use crate::packet::{LANES, Packet};
 use crate::sampling::{Rng, pixel_seed, stratified};
 
 /// A per-pixel quantity traced from the rasteriser's surface points.
@@ -16,6 +18,20 @@ pub trait Estimator: Sync {
     /// Fills `out` (`channels()` values) for the surface point `p` with unit normal `n`;
     /// `pixel` seeds its samples.
     fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]);
+    /// Fills the values of a tile's pixels (`out[slot × channels ..]` for each); by default
+    /// one [`Estimator::estimate`] per pixel.
+    fn estimate_tile(&self, rays: &mut Rays, tile: &[TilePixel], out: &mut [f32]) {
+        let c = self.channels();
+        for t in tile {
+            self.estimate(
+                rays,
+                t.p,
+                t.n,
+                t.pixel,
+                &mut out[t.slot * c..(t.slot + 1) * c],
+            );
+        }
+    }
 }
 
 /// Hard visibility: one ray to each light's centre (1 lit, 0 shadowed).
@@ -31,6 +47,28 @@ impl Estimator for Hard<'_> {
         let o = rays.tracer.origin(p, n);
         for (v, light) in out.iter_mut().zip(self.lights) {
             *v = hard_from(rays, light, o);
+        }
+    }
+    /// One packet per light: the tile's rays to its centre traced together.
+    fn estimate_tile(&self, rays: &mut Rays, tile: &[TilePixel], out: &mut [f32]) {
+        let c = self.lights.len();
+        let mut packet = Packet::default();
+        let mut slots = [0usize; LANES];
+        for chunk in tile.chunks(LANES) {
+            for (l, light) in self.lights.iter().enumerate() {
+                packet.clear();
+                for t in chunk {
+                    let o = rays.tracer.origin(t.p, t.n);
+                    match hard_ray(light, o, rays.tracer.far) {
+                        Some((d, tmax)) => slots[packet.push(o, d, tmax)] = t.slot,
+                        None => out[t.slot * c + l] = 1.0,
+                    }
+                }
+                let occluded = rays.occluded_packet(&packet);
+                for (k, &slot) in slots[..packet.len()].iter().enumerate() {
+                    out[slot * c + l] = if occluded >> k & 1 == 1 { 0.0 } else { 1.0 };
+                }
+            }
         }
     }
 }

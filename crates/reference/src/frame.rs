@@ -16,8 +16,23 @@ pub struct Surfaces<'a> {
     pub normals: &'a [[f32; 3]],
 }
 
+/// Pixels are traced in tiles of `TILE` × `TILE` (one packet of [`crate::packet::LANES`]
+/// shadow rays per light for [`crate::Hard`]).
+pub const TILE: usize = 8;
+
+/// One surface pixel of a tile: its point, normal, index in the frame, and where its values go
+/// in the band being traced (`slot × channels`).
+#[derive(Clone, Copy, Debug)]
+pub struct TilePixel {
+    pub p: Vec3,
+    pub n: Vec3,
+    pub pixel: usize,
+    pub slot: usize,
+}
+
 /// `estimator` at every surface pixel: `channels()` values per pixel (pixel-major), NaN where
-/// there is no surface. Rows are traced in parallel; `progress` is called once per row
+/// there is no surface. Bands of [`TILE`] rows are traced in parallel, each in tiles of
+/// [`TILE`] × [`TILE`] pixels ([`Estimator::estimate_tile`]); `progress` is called once per row
 /// finished (from several threads). Returns the values and the number of rays cast.
 pub fn trace_frame<E: Estimator>(
     tracer: &Tracer,
@@ -36,19 +51,34 @@ pub fn trace_frame<E: Estimator>(
         return (out, 0);
     }
     let rays: u64 = out
-        .par_chunks_mut(width * c)
+        .par_chunks_mut(width * c * TILE)
         .enumerate()
-        .map(|(row, out_row)| {
+        .map(|(band, out_band)| {
             let mut rays = tracer.rays();
-            for x in 0..width {
-                let i = row * width + x;
-                let (p, n) = (Vec3::from_array(positions[i]), Vec3::from_array(normals[i]));
-                if !p.is_finite() || !n.is_finite() {
-                    continue;
+            let rows = out_band.len() / (width * c);
+            let mut tile = Vec::with_capacity(TILE * TILE);
+            for x0 in (0..width).step_by(TILE) {
+                tile.clear();
+                for y in 0..rows {
+                    for x in x0..(x0 + TILE).min(width) {
+                        let slot = y * width + x;
+                        let pixel = band * TILE * width + slot;
+                        let (p, n) = (
+                            Vec3::from_array(positions[pixel]),
+                            Vec3::from_array(normals[pixel]),
+                        );
+                        if p.is_finite() && n.is_finite() {
+                            tile.push(TilePixel { p, n, pixel, slot });
+                        }
+                    }
                 }
-                estimator.estimate(&mut rays, p, n, i, &mut out_row[x * c..(x + 1) * c]);
+                if !tile.is_empty() {
+                    estimator.estimate_tile(&mut rays, &tile, out_band);
+                }
             }
-            progress();
+            for _ in 0..rows {
+                progress();
+            }
             rays.cast
         })
         .sum();

@@ -21,6 +21,7 @@ pub mod estimator;
 pub mod flat;
 pub mod frame;
 pub mod lights;
+pub mod packet;
 pub mod sampling;
 
 use glam::Vec3;
@@ -29,8 +30,9 @@ use penumbra_scene::Light;
 pub use aggregate::{EPSILON_FRACTION, Rays, Tracer, ray_extents};
 pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard};
 pub use flat::{FlatBvh, FlatNode};
-pub use frame::{Surfaces, trace_frame};
+pub use frame::{Surfaces, TILE, TilePixel, trace_frame};
 pub use lights::has_extent;
+pub use packet::{LANES, Packet, PacketBvh};
 pub use sampling::{Rng, pixel_seed};
 
 impl Tracer {
@@ -310,6 +312,63 @@ mod tests {
         };
         let (w, rays) = trace_frame(&tracer, s, &ao, &|| {});
         assert_eq!((w.len(), rays), (12, 11 * 9));
+    }
+
+    /// The hard estimator traces whole tiles as packets; its values equal one ray per pixel
+    /// and light (`hard_visibility`) everywhere, on a frame whose width and height are not
+    /// multiples of the tile, with two lights and holes without a surface.
+    #[test]
+    fn tiled_hard_frames_equal_per_pixel_rays() {
+        let tracer = Tracer::new(&tris_of(&[
+            (
+                Mesh::sphere(0.5, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(0.0, 0.8, 0.0)),
+            ),
+            (Mesh::plane(6.0, 6.0, 2), glam::Mat4::IDENTITY),
+        ]));
+        let lights = [
+            point_light(Vec3::new(0.4, 3.0, 0.2), 0.0),
+            point_light(Vec3::new(-1.0, 2.0, 0.5), 0.0),
+        ];
+        let (w, h) = (37, 29);
+        let mut positions = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let p = [
+                    x as f32 / w as f32 * 3.0 - 1.5,
+                    0.0,
+                    y as f32 / h as f32 * 3.0 - 1.5,
+                ];
+                positions.push(if (x * 7 + y) % 11 == 0 {
+                    [f32::NAN; 3]
+                } else {
+                    p
+                });
+            }
+        }
+        let normals = vec![[0.0f32, 1.0, 0.0]; positions.len()];
+        let s = Surfaces {
+            width: w,
+            positions: &positions,
+            normals: &normals,
+        };
+        let (v, rays) = trace_frame(&tracer, s, &Hard { lights: &lights }, &|| {});
+        let surface = positions.iter().filter(|p| !p[0].is_nan()).count();
+        assert_eq!(rays, surface as u64 * 2);
+        let mut shadowed = 0;
+        for (i, p) in positions.iter().enumerate() {
+            for (l, light) in lights.iter().enumerate() {
+                let got = v[i * 2 + l];
+                if p[0].is_nan() {
+                    assert!(got.is_nan());
+                    continue;
+                }
+                let want = tracer.hard_visibility(light, Vec3::from(*p), Vec3::Y);
+                assert_eq!(got, want, "pixel {i}, light {l}");
+                shadowed += (want == 0.0) as u32;
+            }
+        }
+        assert!(shadowed > 20, "the sphere shadows the floor: {shadowed}");
     }
 
     #[test]

@@ -373,7 +373,8 @@ fn scene_section(r: &SceneReport, html: &mut String) {
 }
 
 /// Writes `out/index.html` for scene reports whose files are in `out/<dir>/`.
-pub fn write_index(out: &Path, reports: &[SceneReport]) -> Result<()> {
+/// The page, with `cost` (the sections of `--bench` files, HTML) after the scenes.
+pub fn write_index(out: &Path, reports: &[SceneReport], cost: &str) -> Result<()> {
     let mut html = String::new();
     let _ = write!(
         html,
@@ -400,6 +401,9 @@ pub fn write_index(out: &Path, reports: &[SceneReport]) -> Result<()> {
     }
     for r in reports {
         scene_section(r, &mut html);
+    }
+    if !cost.is_empty() {
+        let _ = write!(html, "<h2>Cost</h2>{cost}");
     }
     let _ = writeln!(html, "<script>{SORT_JS}</script></body></html>");
     penumbra_metrics::write_atomic(&out.join("index.html"), |w| {

@@ -5,6 +5,7 @@
 
 mod ambient;
 mod convergence;
+mod cost;
 mod fmt;
 mod html;
 mod svg;
@@ -27,6 +28,7 @@ use crate::shimmer::{ShimmerResult, shimmer};
 use crate::tune::{TuneResult, tune};
 
 pub use convergence::{ConvergencePoint, ConvergenceRun};
+pub use cost::{BenchFile, cost_section, sweep_svg, write_sweep_svg};
 pub use html::write_index;
 
 /// Frames of the camera path of the shimmer views.
@@ -42,6 +44,9 @@ pub struct RunSummary {
     pub ao_flip: Option<f64>,
     pub wall_ms: f64,
     pub gpu_ms: Option<f64>,
+    /// Its steady-state cost (median GPU ms of `bench frames`, given to the report with
+    /// `--bench`): what the quality-against-cost plots use where there is one.
+    pub steady_ms: Option<f64>,
 }
 
 impl RunSummary {
@@ -54,7 +59,14 @@ impl RunSummary {
             ao_flip: run.ao_flip,
             wall_ms: run.wall_ms,
             gpu_ms: run.gpu_ms,
+            steady_ms: None,
         }
+    }
+
+    /// The cost the quality-against-cost plots use: steady-state where known, else this
+    /// run's GPU (or wall) time.
+    pub fn cost_ms(&self) -> f64 {
+        self.steady_ms.or(self.gpu_ms).unwrap_or(self.wall_ms)
     }
 }
 

@@ -70,7 +70,7 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
                 } else {
                     r.info.name.to_string()
                 };
-                (label, r.gpu_ms.unwrap_or(r.wall_ms), s.mae)
+                (label, r.cost_ms(), s.mae)
             })
         })
         .collect();
@@ -109,9 +109,14 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
     }
     let _ = write!(
         s,
-        r##"<text x="{}" y="{}" text-anchor="middle">cost: technique GPU time (ms), wall time where no timestamps</text>"##,
+        r##"<text x="{}" y="{}" text-anchor="middle">{}</text>"##,
         w / 2.0,
-        h - 10.0
+        h - 10.0,
+        if runs.iter().all(|r| r.steady_ms.is_some()) {
+            "cost: steady-state GPU ms per frame (bench frames)"
+        } else {
+            "cost: technique GPU time (ms), wall time where no timestamps"
+        }
     );
     let _ = write!(
         s,
@@ -208,7 +213,7 @@ pub fn profile_svg(p: &super::Profile) -> String {
 }
 
 /// Log–log bounds of positive values, widened to whole decades.
-fn decades(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+pub(super) fn decades(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (lo, hi) = v
         .filter(|x| x.is_finite() && *x > 0.0)
         .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
@@ -221,27 +226,27 @@ fn decades(v: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 }
 
 /// A chart whose x axis is log₂ of the points' values and whose y axes are decades.
-struct LogChart {
-    w: f64,
-    h: f64,
-    pad: f64,
+pub(super) struct LogChart {
+    pub(super) w: f64,
+    pub(super) h: f64,
+    pub(super) pad: f64,
     /// log₂ of each point's value.
-    xs: Vec<f64>,
+    pub(super) xs: Vec<f64>,
 }
 
 impl LogChart {
-    fn sx(&self, i: usize) -> f64 {
+    pub(super) fn sx(&self, i: usize) -> f64 {
         let x0 = self.xs.iter().copied().fold(f64::INFINITY, f64::min);
         let x1 = self.xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         self.pad + (self.xs[i] - x0) / (x1 - x0).max(1.0) * (self.w - 2.0 * self.pad)
     }
 
-    fn sy(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
+    pub(super) fn sy(&self, v: f64, (lo, hi): (f64, f64)) -> f64 {
         self.h - self.pad - (v.log10() - lo) / (hi - lo) * (self.h - 2.0 * self.pad)
     }
 
     /// Decade labels on the left or right axis, in the series' colour.
-    fn axis(&self, s: &mut String, r: (f64, f64), colour: &str, left: bool) {
+    pub(super) fn axis(&self, s: &mut String, r: (f64, f64), colour: &str, left: bool) {
         for d in (r.0 as i32)..=(r.1 as i32) {
             let v = 10f64.powi(d);
             let (x, anchor) = if left {
@@ -259,7 +264,7 @@ impl LogChart {
     }
 
     /// The points of a series (missing or non-positive values left out).
-    fn points(&self, vals: &[Option<f64>], r: (f64, f64)) -> Vec<(f64, f64)> {
+    pub(super) fn points(&self, vals: &[Option<f64>], r: (f64, f64)) -> Vec<(f64, f64)> {
         vals.iter()
             .enumerate()
             .filter_map(|(i, v)| {
@@ -270,7 +275,7 @@ impl LogChart {
     }
 }
 
-fn polyline(s: &mut String, pts: &[(f64, f64)], style: &str) {
+pub(super) fn polyline(s: &mut String, pts: &[(f64, f64)], style: &str) {
     let p: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
     let _ = write!(
         s,

@@ -1,0 +1,354 @@
+//! Packet traversal for coherent shadow rays: up to [`LANES`] rays (an 8 × 8 tile of pixels
+//! towards one light) walk the binary BVH ([`FlatBvh`]) together. Each node's box is tested
+//! against every live ray of the packet at once (structure-of-arrays lanes, vectorised by the
+//! compiler; AVX2 where the CPU has it, chosen at run time), so a node shared by the tile's rays
+//! is fetched and decoded once instead of once per ray, and a ray leaves the packet as soon as
+//! it is found occluded. This is the reference's hard-shadow path; single rays (area samples,
+//! AO) keep the eight-wide compressed BVH of [`crate::Tracer`].
+//!
+//! The triangle test is obvhs's `RtTriangle::intersect` (Möller–Trumbore in madmann91's layout)
+//! written out per lane with the same operations in the same order, so a packet's answer equals
+//! the single-ray query's bit for bit; a test holds it to that.
+
+use glam::Vec3;
+
+use crate::flat::{FlatBvh, FlatNode};
+
+/// Rays per packet: one 8 × 8 tile.
+pub const LANES: usize = 64;
+
+/// Up to [`LANES`] rays in structure-of-arrays form.
+#[derive(Clone)]
+pub struct Packet {
+    o: [[f32; LANES]; 3],
+    d: [[f32; LANES]; 3],
+    inv: [[f32; LANES]; 3],
+    tmax: [f32; LANES],
+    len: usize,
+}
+
+impl Default for Packet {
+    fn default() -> Packet {
+        Packet {
+            o: [[0.0; LANES]; 3],
+            d: [[0.0; LANES]; 3],
+            inv: [[0.0; LANES]; 3],
+            tmax: [0.0; LANES],
+            len: 0,
+        }
+    }
+}
+
+/// obvhs's reciprocal: never infinite, so box tests never meet 0 × ∞.
+fn safe_inverse(x: f32) -> f32 {
+    if x.abs() <= f32::EPSILON {
+        x.signum() / f32::EPSILON
+    } else {
+        1.0 / x
+    }
+}
+
+impl Packet {
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Adds the ray `o + t d`, 0 < t < `tmax`; returns its lane. Panics past [`LANES`] rays.
+    pub fn push(&mut self, o: Vec3, d: Vec3, tmax: f32) -> usize {
+        let k = self.len;
+        assert!(k < LANES, "a packet holds {LANES} rays");
+        for a in 0..3 {
+            self.o[a][k] = o[a];
+            self.d[a][k] = d[a];
+            self.inv[a][k] = safe_inverse(d[a]);
+        }
+        self.tmax[k] = tmax;
+        self.len += 1;
+        k
+    }
+
+    fn lanes(&self) -> u64 {
+        if self.len == LANES {
+            u64::MAX
+        } else {
+            (1u64 << self.len) - 1
+        }
+    }
+}
+
+/// A triangle as obvhs's `RtTriangle` keeps it: `v0`, `e1 = v0 − v1`, `e2 = v2 − v0`,
+/// `ng = e1 × e2`.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    v0: [f32; 3],
+    e1: [f32; 3],
+    e2: [f32; 3],
+    ng: [f32; 3],
+}
+
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// glam's cross product, component for component.
+fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - b[1] * a[2],
+        a[2] * b[0] - b[2] * a[0],
+        a[0] * b[1] - b[0] * a[1],
+    ]
+}
+
+/// The binary BVH and its triangles, laid out for [`PacketBvh::occluded`].
+pub struct PacketBvh {
+    nodes: Vec<FlatNode>,
+    tris: Vec<Tri>,
+    depth: usize,
+}
+
+impl PacketBvh {
+    pub fn new(bvh: &FlatBvh) -> PacketBvh {
+        let tris = bvh
+            .triangles
+            .iter()
+            .map(|t| {
+                let p = t.map(|v| [v[0], v[1], v[2]]);
+                let (e1, e2) = (sub(p[0], p[1]), sub(p[2], p[0]));
+                Tri {
+                    v0: p[0],
+                    e1,
+                    e2,
+                    ng: cross(e1, e2),
+                }
+            })
+            .collect();
+        PacketBvh {
+            nodes: bvh.nodes.clone(),
+            tris,
+            depth: bvh.depth as usize,
+        }
+    }
+
+    /// Bytes held by the nodes and triangles.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.len() * size_of::<FlatNode>() + self.tris.len() * size_of::<Tri>()
+    }
+
+    /// Which of the packet's rays meet a triangle at 0 ≤ t < t_max (bit k: lane k).
+    pub fn occluded(&self, p: &Packet) -> u64 {
+        if p.is_empty() || self.nodes.is_empty() {
+            return 0;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.occluded_avx2(p) };
+        }
+        self.walk(p)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn occluded_avx2(&self, p: &Packet) -> u64 {
+        self.walk(p)
+    }
+
+    /// The traversal: children's boxes are tested when their parent is visited, so the stack
+    /// holds each pending node with the rays known to enter it.
+    #[inline(always)]
+    fn walk(&self, p: &Packet) -> u64 {
+        let mut alive = box_hits(&self.nodes[0], p, p.lanes());
+        let mut occluded = 0u64;
+        let mut stack: Vec<(u32, u64)> = Vec::with_capacity(self.depth + 2);
+        stack.push((0, alive));
+        // The first ray's direction orders the children: nearer along it first.
+        let d0 = [p.d[0][0], p.d[1][0], p.d[2][0]];
+        while let Some((i, mask)) = stack.pop() {
+            let mut mask = mask & alive;
+            if mask == 0 {
+                continue;
+            }
+            let n = &self.nodes[i as usize];
+            if n.count > 0 {
+                for t in &self.tris[n.first as usize..(n.first + n.count) as usize] {
+                    let hit = tri_hits(t, p, mask);
+                    occluded |= hit;
+                    alive &= !hit;
+                    mask &= !hit;
+                    if mask == 0 {
+                        break;
+                    }
+                }
+                if alive == 0 {
+                    break;
+                }
+                continue;
+            }
+            let (a, b) = (n.first, n.first + 1);
+            let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+            let ma = box_hits(na, p, mask);
+            let mb = box_hits(nb, p, mask);
+            let toward_b: f32 = (0..3)
+                .map(|k| d0[k] * ((nb.min[k] + nb.max[k]) - (na.min[k] + na.max[k])))
+                .sum();
+            let (near, far) = if toward_b >= 0.0 {
+                ((a, ma), (b, mb))
+            } else {
+                ((b, mb), (a, ma))
+            };
+            if far.1 != 0 {
+                stack.push(far);
+            }
+            if near.1 != 0 {
+                stack.push(near);
+            }
+        }
+        occluded
+    }
+}
+
+#[inline(always)]
+fn mn(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+#[inline(always)]
+fn mx(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+/// Slab test of every lane against the node's box (bit k: lane k's segment meets it). The far
+/// distance is widened by 2γ₃ (Ize, "Robust BVH ray traversal") so rounding never culls a box
+/// a ray grazes.
+#[inline(always)]
+fn box_hits(n: &FlatNode, p: &Packet, mask: u64) -> u64 {
+    let mut bits = 0u64;
+    for chunk in 0..LANES / 8 {
+        if (mask >> (chunk * 8)) & 0xff == 0 {
+            continue;
+        }
+        let mut byte = 0u8;
+        for j in 0..8 {
+            let k = chunk * 8 + j;
+            let mut tn = 0.0f32;
+            let mut tf = p.tmax[k];
+            for a in 0..3 {
+                let t0 = (n.min[a] - p.o[a][k]) * p.inv[a][k];
+                let t1 = (n.max[a] - p.o[a][k]) * p.inv[a][k];
+                tn = mx(tn, mn(t0, t1));
+                tf = mn(tf, mx(t0, t1));
+            }
+            byte |= ((tn <= tf * 1.000_000_4) as u8) << j;
+        }
+        bits |= (byte as u64) << (chunk * 8);
+    }
+    bits & mask
+}
+
+/// obvhs's `RtTriangle::intersect` for every lane, then the occlusion query's `t < t_max`.
+#[inline(always)]
+fn tri_hits(t: &Tri, p: &Packet, mask: u64) -> u64 {
+    let mut bits = 0u64;
+    for chunk in 0..LANES / 8 {
+        if (mask >> (chunk * 8)) & 0xff == 0 {
+            continue;
+        }
+        let mut byte = 0u8;
+        for j in 0..8 {
+            let k = chunk * 8 + j;
+            let d = [p.d[0][k], p.d[1][k], p.d[2][k]];
+            let c = [
+                t.v0[0] - p.o[0][k],
+                t.v0[1] - p.o[1][k],
+                t.v0[2] - p.o[2][k],
+            ];
+            let r = cross(d, c);
+            let inv_det = 1.0 / (t.ng[0] * d[0] + t.ng[1] * d[1] + t.ng[2] * d[2]);
+            let u = (r[0] * t.e2[0] + r[1] * t.e2[1] + r[2] * t.e2[2]) * inv_det;
+            let v = (r[0] * t.e1[0] + r[1] * t.e1[1] + r[2] * t.e1[2]) * inv_det;
+            let w = 1.0 - u - v;
+            let signs = (u.to_bits() | v.to_bits() | w.to_bits()) & 0x8000_0000;
+            let tt = (t.ng[0] * c[0] + t.ng[1] * c[1] + t.ng[2] * c[2]) * inv_det;
+            let hit = inv_det != 0.0 && signs == 0 && tt >= 0.0 && tt < p.tmax[k];
+            byte |= (hit as u8) << j;
+        }
+        bits |= (byte as u64) << (chunk * 8);
+    }
+    bits & mask
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Rng, Tracer};
+    use penumbra_scene::Mesh;
+
+    fn scene() -> Vec<[Vec3; 3]> {
+        let parts = [
+            (Mesh::sphere(0.7, 24, 12), Vec3::new(0.3, 1.0, 0.0)),
+            (Mesh::torus(0.8, 0.2, 24, 12), Vec3::new(-0.5, 0.4, 0.5)),
+            (Mesh::cuboid(Vec3::splat(0.6), 1), Vec3::new(0.8, 0.3, -0.8)),
+            (Mesh::plane(6.0, 6.0, 4), Vec3::ZERO),
+        ];
+        let mut out = Vec::new();
+        for (m, at) in parts {
+            out.extend(m.triangles().map(|t| t.map(|p| p + at)));
+        }
+        out
+    }
+
+    /// Packets answer exactly as single rays do: coherent packets (a tile of floor points
+    /// towards one light, the reference's case), incoherent ones (random segments), and
+    /// partly filled ones. Exact, not approximate: the per-lane triangle test is obvhs's.
+    #[test]
+    fn packets_agree_with_single_rays() {
+        let tris = scene();
+        let tracer = Tracer::new(&tris);
+        // The portable walk (what a CPU without AVX2 runs), beside the dispatching one.
+        let portable = PacketBvh::new(&FlatBvh::new(&tris));
+        let mut rng = Rng::new(3);
+        let mut r = |s: f32| (rng.next_f32() * 2.0 - 1.0) * s;
+        let (mut hits, mut rays) = (0u32, 0u32);
+        for case in 0..600 {
+            let mut p = Packet::default();
+            let mut want = 0u64;
+            let light = Vec3::new(r(2.0), 3.0 + r(1.0), r(2.0));
+            let centre = Vec3::new(r(2.5), 0.001, r(2.5));
+            let n = match case % 3 {
+                0 => LANES,
+                1 => 1 + (case % LANES),
+                _ => LANES,
+            };
+            for _ in 0..n {
+                let (o, target) = if case % 3 == 2 {
+                    let o = Vec3::new(r(2.0), r(2.0).abs() + 0.05, r(2.0));
+                    (o, Vec3::new(r(2.0), r(2.0) + 1.0, r(2.0)))
+                } else {
+                    (centre + Vec3::new(r(0.3), 0.0, r(0.3)), light)
+                };
+                let d = (target - o).normalize();
+                let tmax = o.distance(target);
+                let k = p.push(o, d, tmax);
+                want |= (tracer.occluded(o, d, tmax) as u64) << k;
+            }
+            let got = tracer.occluded_packet(&p);
+            assert_eq!(got, want, "case {case}: {got:#x} vs {want:#x}");
+            assert_eq!(portable.walk(&p), want, "case {case}, portable walk");
+            hits += want.count_ones();
+            rays += n as u32;
+        }
+        assert!(
+            hits > rays / 10 && hits < rays * 9 / 10,
+            "a mix of hits and misses: {hits} of {rays}"
+        );
+        assert_eq!(tracer.occluded_packet(&Packet::default()), 0);
+    }
+}
