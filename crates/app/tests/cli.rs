@@ -608,3 +608,46 @@ fn bench_reference_writes_its_rays() {
     );
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Each class of bad input the fuzzers found (crates/scene/tests/fuzz-regressions/) fails a
+/// render with one error line and no output file: a TOML number past f32's range, a GLB
+/// whose header length is below 12 bytes, a glTF that panicked gltf-json's validation, and
+/// an OBJ that overflowed tobj's index arithmetic (here through a scene that uses it).
+#[test]
+fn fuzz_findings_fail_with_one_line_and_no_output() {
+    let d = tmpdir("fuzz-findings");
+    let reg = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scene/tests/fuzz-regressions");
+    let copy = |from: &str, to: &str| {
+        std::fs::copy(reg.join(from), d.join(to)).expect("copy regression input");
+    };
+    copy("toml_scene/camera-past-f32-range.toml", "big.toml");
+    std::fs::write(d.join("tiny.obj"), penumbra_scene::fuzzing::TINY_OBJ).expect("tiny.obj");
+    copy("gltf/glb-length-below-header.glb", "short.glb");
+    copy(
+        "gltf/accessor-index-out-of-range-in-gltf-json.gltf",
+        "accessor.gltf",
+    );
+    copy("obj/texcoord-index-overflow-in-tobj.obj", "bad.obj");
+    std::fs::write(d.join("uses-bad.toml"), "[[object]]\nmesh = \"bad.obj\"\n").expect("toml");
+    fails(
+        &d,
+        &["--scene", "big.toml"],
+        &["camera.position[1]", "finite"],
+    );
+    fails(
+        &d,
+        &["--scene", "short.glb"],
+        &["short.glb", "binary header says 0 bytes"],
+    );
+    fails(
+        &d,
+        &["--scene", "accessor.gltf"],
+        &["accessor.gltf", "its parser failed"],
+    );
+    fails(
+        &d,
+        &["--scene", "uses-bad.toml"],
+        &["bad.obj", "malformed OBJ"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -155,6 +155,52 @@ pub fn all_shared_structs() -> Vec<(SharedStruct, Vec<String>)> {
     v
 }
 
+/// The `--set` fuzz target's check (`fuzz/fuzz_targets/set_params.rs`, and the regression
+/// test over its findings): each line of `text` is one `--set`, tried against every technique.
+/// A success holds one value per declared parameter, each within its range or choices; a
+/// failure is one line. Panics otherwise.
+pub fn check_sets_against_every_technique(text: &str) {
+    use crate::params::{ParamKind, ParamValue};
+    let sets: Vec<String> = text.lines().map(str::to_string).collect();
+    for info in REGISTRY {
+        match info.params_from(&sets) {
+            Ok(p) => {
+                assert_eq!(
+                    p.0.len(),
+                    info.params.len(),
+                    "{}: one value each",
+                    info.name
+                );
+                for spec in info.params {
+                    let v = p.0.get(spec.name).expect("declared parameter present");
+                    let ok = match (spec.kind, v) {
+                        (ParamKind::Float { min, max }, ParamValue::Float(x)) => {
+                            x.is_finite() && *x >= min && *x <= max
+                        }
+                        (ParamKind::Int { min, max }, ParamValue::Int(x)) => *x >= min && *x <= max,
+                        (ParamKind::Choice(c), ParamValue::Choice(s)) => c.contains(&s.as_str()),
+                        _ => false,
+                    };
+                    assert!(
+                        ok,
+                        "{}: {}={v} outside {}",
+                        info.name,
+                        spec.name,
+                        spec.domain()
+                    );
+                }
+            }
+            Err(e) => {
+                let m = e.to_string();
+                assert!(
+                    !m.is_empty() && !m.contains('\n'),
+                    "error not one line: {m:?}"
+                );
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -145,6 +145,94 @@ impl HalfEdgeMesh {
         }
     }
 
+    /// Checks the structure's invariants: three half-edges per face whose `next` cycle has
+    /// length 3 within the face, origins the face's corners; every twin's twin is itself and
+    /// runs the other way; half-edges without a twin are exactly the boundary ones (one per
+    /// boundary edge) and the non-manifold ones; the edge count adds up; each vertex's edge
+    /// leaves it. The first violation, named, or Ok. (The half-edge fuzz target asserts this
+    /// on every triangle soup it builds.)
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.half_edges.len();
+        if n != 3 * self.triangles.len() || self.non_manifold.len() != n {
+            return Err(format!("{n} half-edges for {} faces", self.triangles.len()));
+        }
+        let (mut paired, mut lone) = (0usize, 0usize);
+        for (h, he) in self.half_edges.iter().enumerate() {
+            let (f, k) = (h / 3, h % 3);
+            let n1 = he.next as usize;
+            if he.face as usize != f || n1 / 3 != f || n1 == h {
+                return Err(format!(
+                    "half-edge {h}: next {n1} or face {} not its own",
+                    he.face
+                ));
+            }
+            if self.half_edges[self.prev(h as u32) as usize].next as usize != h {
+                return Err(format!("half-edge {h}: next cycle is not of length 3"));
+            }
+            if he.origin != self.triangles[f][k] {
+                return Err(format!(
+                    "half-edge {h}: origin is not corner {k} of face {f}"
+                ));
+            }
+            match he.twin {
+                NONE if self.non_manifold[h] => {}
+                NONE => lone += 1,
+                t if (t as usize) >= n => {
+                    return Err(format!("half-edge {h}: twin {t} out of range"));
+                }
+                t => {
+                    let tw = &self.half_edges[t as usize];
+                    if tw.twin as usize != h || t as usize == h {
+                        return Err(format!("half-edge {h}: twin {t}'s twin is {}", tw.twin));
+                    }
+                    if tw.origin != self.dest(h as u32) || self.dest(t) != he.origin {
+                        return Err(format!(
+                            "half-edge {h}: twin {t} does not run the other way"
+                        ));
+                    }
+                    if self.non_manifold[h] {
+                        return Err(format!("half-edge {h}: non-manifold yet twinned"));
+                    }
+                    paired += 1;
+                }
+            }
+        }
+        let r = &self.report;
+        if lone != r.boundary_edges {
+            return Err(format!(
+                "{lone} untwinned half-edges, {} boundary edges",
+                r.boundary_edges
+            ));
+        }
+        if paired / 2 + r.boundary_edges + r.non_manifold_edges != r.edges {
+            return Err(format!(
+                "{} twinned pairs + {} boundary + {} non-manifold != {} edges",
+                paired / 2,
+                r.boundary_edges,
+                r.non_manifold_edges,
+                r.edges
+            ));
+        }
+        for (v, &h) in self.vertex_edge.iter().enumerate() {
+            if h != NONE
+                && self
+                    .half_edges
+                    .get(h as usize)
+                    .is_none_or(|e| e.origin as usize != v)
+            {
+                return Err(format!("vertex {v}: its edge {h} does not leave it"));
+            }
+        }
+        if r.faces != self.triangles.len() {
+            return Err(format!(
+                "report says {} faces, {} built",
+                r.faces,
+                self.triangles.len()
+            ));
+        }
+        Ok(())
+    }
+
     /// Per triangle, the neighbouring triangle across each of its edges (edge `k` runs from
     /// its vertex `k` to `k + 1`), or [`NONE`] at a boundary or non-manifold edge: the
     /// "triangles with adjacency" a geometry shader would be fed, as face indices.
@@ -267,6 +355,29 @@ impl HalfEdgeMesh {
 
 #[cfg(test)]
 mod tests {
+
+    /// The invariants hold on a clean closed mesh, a holed one and a non-manifold one, and a
+    /// deliberately broken twin is caught (what the fuzz target would report).
+    #[test]
+    fn invariants_hold_and_a_broken_twin_is_caught() {
+        let sphere = Mesh::sphere(1.0, 12, 6);
+        let mut holed = Mesh::cuboid(Vec3::ONE, 2);
+        holed.indices.truncate(holed.indices.len() - 6);
+        let fin = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z, Vec3::NEG_Z],
+            normals: vec![Vec3::Y; 5],
+            indices: vec![0, 1, 2, 1, 0, 3, 0, 1, 4],
+        };
+        for m in [&sphere, &holed, &fin] {
+            HalfEdgeMesh::from_mesh(m).check().expect("invariants");
+        }
+        let mut broken = HalfEdgeMesh::from_mesh(&sphere);
+        let t = broken.half_edges[0].twin;
+        broken.half_edges[0].twin = broken.half_edges[t as usize].next;
+        let e = broken.check().expect_err("a broken twin");
+        assert!(e.contains("twin"), "{e}");
+    }
+
     use super::*;
 
     fn closed(m: &Mesh) -> HalfEdgeMesh {

@@ -368,8 +368,16 @@ pub fn weld_by_position(positions: &[Vec3]) -> Weld {
         bounds.extent().length().max(f32::MIN_POSITIVE)
     };
     let eps = diag * 1e-6;
+    // Cells from the box's corner: at most 1e6 cells along the diagonal, whatever the mesh's
+    // distance from the origin (an absolute key saturates far from it, or when every vertex
+    // coincides and eps is denormal).
+    let origin = if bounds.is_empty() {
+        Vec3::ZERO
+    } else {
+        bounds.min
+    };
     let key = |p: Vec3| {
-        let q = (p / eps).floor();
+        let q = ((p - origin) / eps).floor();
         (q.x as i64, q.y as i64, q.z as i64)
     };
     let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
@@ -383,7 +391,12 @@ pub fn weld_by_position(positions: &[Vec3]) -> Weld {
         'search: for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    if let Some(cands) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                    let cell = (
+                        kx.saturating_add(dx),
+                        ky.saturating_add(dy),
+                        kz.saturating_add(dz),
+                    );
+                    if let Some(cands) = grid.get(&cell) {
                         for &c in cands {
                             if out.positions[c as usize].distance(p) <= eps {
                                 found = Some(c);

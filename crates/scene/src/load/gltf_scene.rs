@@ -61,8 +61,36 @@ pub(super) fn gltf_primitives(path: &Path) -> Result<Vec<(Mesh, Vec3, String)>, 
     Ok(out)
 }
 
+/// A binary glTF's header must give a length from 12 bytes to the file's size: the gltf crate
+/// allocates what the header says before reading (a length below 12 wraps to 4 GB).
+fn check_glb_header(path: &Path, label: &str) -> Result<(), SceneError> {
+    use std::io::Read;
+    let mut head = [0u8; 12];
+    let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+    let Ok(mut f) = std::fs::File::open(path) else {
+        return Ok(()); // the open below reports it
+    };
+    let n = f.read(&mut head).unwrap_or(0);
+    if n < 4 || &head[..4] != b"glTF" {
+        return Ok(()); // JSON glTF
+    }
+    if n < 12 {
+        return err(format!(
+            "{label}: malformed glTF: binary header truncated ({n} bytes)"
+        ));
+    }
+    let length = u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as u64;
+    if length < 12 || length > size {
+        return err(format!(
+            "{label}: malformed glTF: binary header says {length} bytes, the file has {size}"
+        ));
+    }
+    Ok(())
+}
+
 fn open_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), SceneError> {
     let label = path.display().to_string();
+    check_glb_header(path, &label)?;
     let g = gltf::Gltf::open(path).map_err(|e| {
         SceneError(format!(
             "{label}: malformed glTF: {}",

@@ -27,6 +27,46 @@ fn err<T>(msg: impl Into<String>) -> Result<T, SceneError> {
     Err(SceneError(msg.into()))
 }
 
+thread_local! {
+    /// Set while a third-party parser runs inside [`contain_panics`].
+    static CONTAINED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs a third-party parser (tobj, gltf) and turns a panic inside it into one error line,
+/// `LABEL: malformed WHAT: its parser failed (…)`, printing nothing else. The fuzzers found
+/// such panics in both crates on hostile input (an index overflow in tobj, an accessor index
+/// out of range in gltf-json's validation). The panic hook is wrapped once: while this
+/// thread is inside, it is silent; elsewhere it is the previous one.
+fn contain_panics<T>(
+    label: &str,
+    what: &str,
+    f: impl FnOnce() -> Result<T, SceneError>,
+) -> Result<T, SceneError> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !CONTAINED.with(|c| c.get()) {
+                previous(info);
+            }
+        }));
+    });
+    let was = CONTAINED.with(|c| c.replace(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CONTAINED.with(|c| c.set(was));
+    r.unwrap_or_else(|payload| {
+        let why = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".to_string());
+        err(format!(
+            "{label}: malformed {what}: its parser failed ({})",
+            why.replace('\n', " ")
+        ))
+    })
+}
+
 /// Where a scene comes from, for error messages and relative paths.
 pub struct Source<'a> {
     /// Shown in messages: a file path, or `builtin:NAME`.
@@ -49,7 +89,7 @@ pub fn load_scene_file(path: &Path) -> Result<Scene, SceneError> {
             let dir = path.parent().unwrap_or(Path::new("."));
             parse_scene_toml(&src, &Source { label: &label, dir })
         }
-        "gltf" | "glb" => gltf_scene::load_gltf_scene(path),
+        "gltf" | "glb" => contain_panics(&label, "glTF", || gltf_scene::load_gltf_scene(path)),
         _ => err(format!(
             "{label}: unknown scene file type (expected .toml, .gltf or .glb)"
         )),
@@ -102,7 +142,8 @@ pub fn load_mesh_file(path: &Path) -> Result<Mesh, SceneError> {
         "obj" => obj::load_obj(path)?,
         "gltf" | "glb" => {
             let mut all = Mesh::default();
-            for (m, _, _) in gltf_scene::gltf_primitives(path)? {
+            let prims = contain_panics(&label, "glTF", || gltf_scene::gltf_primitives(path))?;
+            for (m, _, _) in prims {
                 all.append(&m);
             }
             all

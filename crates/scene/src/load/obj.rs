@@ -15,7 +15,8 @@ pub(super) fn load_obj(path: &Path) -> Result<Mesh, SceneError> {
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _materials) = tobj::load_obj(path, &opts).map_err(|e| {
+    let loaded = super::contain_panics(&label, "OBJ", || Ok(tobj::load_obj(path, &opts)))?;
+    let (models, _materials) = loaded.map_err(|e| {
         let src = std::fs::read_to_string(path).unwrap_or_default();
         match find_bad_obj_line(&src) {
             Some((line, why)) => SceneError(format!("{label}:{line}: malformed OBJ: {why} ({e})")),

@@ -110,7 +110,8 @@ fn toml_error(label: &str, src: &str, e: &toml::de::Error) -> SceneError {
 
 fn check_finite(v: &toml::Value, path: &mut String) -> Result<(), String> {
     match v {
-        toml::Value::Float(f) if !f.is_finite() => Err(path.clone()),
+        // Scene numbers are f32: a finite f64 past f32's range would become infinite.
+        toml::Value::Float(f) if !f.is_finite() || f.abs() > f32::MAX as f64 => Err(path.clone()),
         toml::Value::Array(a) => {
             for (i, x) in a.iter().enumerate() {
                 let len = path.len();

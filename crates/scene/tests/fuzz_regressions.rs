@@ -1,0 +1,140 @@
+//! Every input the fuzzers (`fuzz/`, `scripts/fuzz.sh`) found, minimised, under
+//! `tests/fuzz-regressions/<target>/`, run through the same checks as the fuzz target
+//! (`penumbra_scene::fuzzing`), plus what each one must now give.
+
+use std::path::{Path, PathBuf};
+
+use penumbra_scene::fuzzing;
+
+fn inputs(target: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fuzz-regressions")
+        .join(target);
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+fn named(target: &str, name: &str) -> Vec<u8> {
+    bytes(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fuzz-regressions")
+            .join(target)
+            .join(name),
+    )
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Each target's findings pass its checks (no panic, whole meshes, one-line errors).
+#[test]
+fn every_finding_passes_its_target() {
+    let dir = fuzzing::scratch_dir("regressions");
+    let mut n = 0;
+    for p in inputs("toml_scene") {
+        fuzzing::toml_scene(&bytes(&p), &dir);
+        n += 1;
+    }
+    for p in inputs("obj") {
+        fuzzing::obj(&bytes(&p), &dir);
+        n += 1;
+    }
+    for p in inputs("gltf") {
+        fuzzing::gltf(&bytes(&p), &dir);
+        n += 1;
+    }
+    for p in inputs("halfedge") {
+        fuzzing::halfedge(&bytes(&p), false);
+        n += 1;
+    }
+    assert!(n >= 5, "the findings are checked in: {n}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A camera coordinate of 1.9e39 is a finite TOML float but not a finite f32: refused with
+/// its key, in one line (it used to load as an infinite camera position).
+#[test]
+fn numbers_past_f32_are_refused_by_key() {
+    let src = named("toml_scene", "camera-past-f32-range.toml");
+    let e = penumbra_scene::load::parse_scene_toml(
+        std::str::from_utf8(&src).expect("utf-8"),
+        &penumbra_scene::load::Source {
+            label: "s.toml",
+            dir: Path::new("."),
+        },
+    )
+    .expect_err("refused");
+    assert_eq!(
+        e.to_string(),
+        "s.toml: camera.position[1]: not a finite number"
+    );
+}
+
+/// A GLB whose header gives a length below its own 12 bytes used to wrap to a 4 GB allocation
+/// inside the gltf crate (an overflow panic in debug builds): now one line, before gltf reads.
+#[test]
+fn a_glb_length_below_its_header_is_one_error() {
+    let dir = fuzzing::scratch_dir("glb-regression");
+    let p = dir.join("short.glb");
+    std::fs::write(&p, named("gltf", "glb-length-below-header.glb")).expect("write");
+    let e = penumbra_scene::load::load_mesh_file(&p).expect_err("refused");
+    assert!(
+        e.to_string()
+            .ends_with("malformed glTF: binary header says 0 bytes, the file has 12"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Coincident vertices make the weld tolerance denormal; the weld's cell keys used to saturate
+/// and overflow. Now they weld into one vertex (and the soup's triangles are degenerate).
+#[test]
+fn coincident_vertices_weld_into_one() {
+    let w = penumbra_scene::mesh::weld_by_position(&[glam::Vec3::splat(0.25); 4]);
+    assert_eq!((w.positions.len(), w.remap), (1, vec![0, 0, 0, 0]));
+    let far = [
+        glam::Vec3::splat(1e20),
+        glam::Vec3::splat(1e20) + glam::Vec3::X * 1e15,
+    ];
+    assert_eq!(
+        penumbra_scene::mesh::weld_by_position(&far).positions.len(),
+        2
+    );
+}
+
+/// Panics inside the third-party parsers on hostile input are contained: one error line
+/// naming the file, nothing else. gltf-json's validation indexes an accessor out of range (a
+/// panic in any build); tobj overflows a texture-coordinate index (a panic where overflow is
+/// checked, as in the fuzz build; here, in release, tobj's own error).
+#[test]
+fn third_party_parser_panics_are_one_error_line() {
+    let dir = fuzzing::scratch_dir("parser-panics");
+    let load = |file: &str, data: Vec<u8>| {
+        let ext = file.rsplit('.').next().expect("extension");
+        let p = dir.join(format!("input.{ext}"));
+        std::fs::write(&p, data).expect("write");
+        let m = penumbra_scene::load::load_mesh_file(&p)
+            .expect_err("refused")
+            .to_string();
+        assert!(!m.contains('\n'), "{m}");
+        (p, m)
+    };
+    let f = "accessor-index-out-of-range-in-gltf-json.gltf";
+    let (p, m) = load(f, named("gltf", f));
+    let want = format!(
+        "{}: malformed glTF: its parser failed (index out of bounds",
+        p.display()
+    );
+    assert!(m.starts_with(&want), "{m}");
+    let f = "texcoord-index-overflow-in-tobj.obj";
+    let (p, m) = load(f, named("obj", f));
+    assert!(
+        m.starts_with(&format!("{}:", p.display())) && m.contains("malformed OBJ"),
+        "{m}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
