@@ -225,11 +225,11 @@ fn mx(a: f32, b: f32) -> f32 {
     if a > b { a } else { b }
 }
 
-/// Slab test of every lane against the node's box (bit k: lane k's segment meets it). The far
-/// distance is widened by 2γ₃ (Ize, "Robust BVH ray traversal") so rounding never culls a box
-/// a ray grazes.
+/// The lanes of `mask` for which `hit` holds (bit k: lane k), evaluated eight lanes at a time
+/// (a chunk without a live lane is skipped; within one, every lane is computed, so the loop
+/// vectorises).
 #[inline(always)]
-fn box_hits(n: &FlatNode, p: &Packet, mask: u64) -> u64 {
+fn lanes_where(mask: u64, hit: impl Fn(usize) -> bool) -> u64 {
     let mut bits = 0u64;
     for chunk in 0..LANES / 8 {
         if (mask >> (chunk * 8)) & 0xff == 0 {
@@ -237,52 +237,50 @@ fn box_hits(n: &FlatNode, p: &Packet, mask: u64) -> u64 {
         }
         let mut byte = 0u8;
         for j in 0..8 {
-            let k = chunk * 8 + j;
-            let mut tn = 0.0f32;
-            let mut tf = p.tmax[k];
-            for a in 0..3 {
-                let t0 = (n.min[a] - p.o[a][k]) * p.inv[a][k];
-                let t1 = (n.max[a] - p.o[a][k]) * p.inv[a][k];
-                tn = mx(tn, mn(t0, t1));
-                tf = mn(tf, mx(t0, t1));
-            }
-            byte |= ((tn <= tf * 1.000_000_4) as u8) << j;
+            byte |= (hit(chunk * 8 + j) as u8) << j;
         }
         bits |= (byte as u64) << (chunk * 8);
     }
     bits & mask
 }
 
+/// Slab test of every lane against the node's box (bit k: lane k's segment meets it). The far
+/// distance is widened by 2γ₃ (Ize, "Robust BVH ray traversal") so rounding never culls a box
+/// a ray grazes.
+#[inline(always)]
+fn box_hits(n: &FlatNode, p: &Packet, mask: u64) -> u64 {
+    lanes_where(mask, |k| {
+        let mut tn = 0.0f32;
+        let mut tf = p.tmax[k];
+        for a in 0..3 {
+            let t0 = (n.min[a] - p.o[a][k]) * p.inv[a][k];
+            let t1 = (n.max[a] - p.o[a][k]) * p.inv[a][k];
+            tn = mx(tn, mn(t0, t1));
+            tf = mn(tf, mx(t0, t1));
+        }
+        tn <= tf * 1.000_000_4
+    })
+}
+
 /// obvhs's `RtTriangle::intersect` for every lane, then the occlusion query's `t < t_max`.
 #[inline(always)]
 fn tri_hits(t: &Tri, p: &Packet, mask: u64) -> u64 {
-    let mut bits = 0u64;
-    for chunk in 0..LANES / 8 {
-        if (mask >> (chunk * 8)) & 0xff == 0 {
-            continue;
-        }
-        let mut byte = 0u8;
-        for j in 0..8 {
-            let k = chunk * 8 + j;
-            let d = [p.d[0][k], p.d[1][k], p.d[2][k]];
-            let c = [
-                t.v0[0] - p.o[0][k],
-                t.v0[1] - p.o[1][k],
-                t.v0[2] - p.o[2][k],
-            ];
-            let r = cross(d, c);
-            let inv_det = 1.0 / (t.ng[0] * d[0] + t.ng[1] * d[1] + t.ng[2] * d[2]);
-            let u = (r[0] * t.e2[0] + r[1] * t.e2[1] + r[2] * t.e2[2]) * inv_det;
-            let v = (r[0] * t.e1[0] + r[1] * t.e1[1] + r[2] * t.e1[2]) * inv_det;
-            let w = 1.0 - u - v;
-            let signs = (u.to_bits() | v.to_bits() | w.to_bits()) & 0x8000_0000;
-            let tt = (t.ng[0] * c[0] + t.ng[1] * c[1] + t.ng[2] * c[2]) * inv_det;
-            let hit = inv_det != 0.0 && signs == 0 && tt >= 0.0 && tt < p.tmax[k];
-            byte |= (hit as u8) << j;
-        }
-        bits |= (byte as u64) << (chunk * 8);
-    }
-    bits & mask
+    lanes_where(mask, |k| {
+        let d = [p.d[0][k], p.d[1][k], p.d[2][k]];
+        let c = [
+            t.v0[0] - p.o[0][k],
+            t.v0[1] - p.o[1][k],
+            t.v0[2] - p.o[2][k],
+        ];
+        let r = cross(d, c);
+        let inv_det = 1.0 / (t.ng[0] * d[0] + t.ng[1] * d[1] + t.ng[2] * d[2]);
+        let u = (r[0] * t.e2[0] + r[1] * t.e2[1] + r[2] * t.e2[2]) * inv_det;
+        let v = (r[0] * t.e1[0] + r[1] * t.e1[1] + r[2] * t.e1[2]) * inv_det;
+        let w = 1.0 - u - v;
+        let signs = (u.to_bits() | v.to_bits() | w.to_bits()) & 0x8000_0000;
+        let tt = (t.ng[0] * c[0] + t.ng[1] * c[1] + t.ng[2] * c[2]) * inv_det;
+        inv_det != 0.0 && signs == 0 && tt >= 0.0 && tt < p.tmax[k]
+    })
 }
 
 #[cfg(test)]

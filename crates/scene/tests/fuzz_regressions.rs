@@ -51,7 +51,7 @@ fn every_finding_passes_its_target() {
         fuzzing::halfedge(&bytes(&p), false);
         n += 1;
     }
-    assert!(n >= 5, "the findings are checked in: {n}");
+    assert!(n >= 6, "the findings are checked in: {n}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -137,4 +137,26 @@ fn third_party_parser_panics_are_one_error_line() {
         "{m}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A mesh name with a line break in it (`mesh = "\n"`, and the fuzzer's first find, a path
+/// `…\ny.obj`) used to split the error in two lines; the break is now shown escaped.
+#[test]
+fn a_line_break_in_a_mesh_path_stays_on_one_line() {
+    let parse = |src: &str| {
+        penumbra_scene::load::parse_scene_toml(
+            src,
+            &penumbra_scene::load::Source {
+                label: "s.toml",
+                dir: Path::new("/nowhere"),
+            },
+        )
+        .expect_err("refused")
+        .to_string()
+    };
+    let src = named("toml_scene", "newline-in-mesh-path.toml");
+    let e = parse(std::str::from_utf8(&src).expect("utf-8"));
+    assert!(e.starts_with("s.toml: object[0]: mesh \"\\n\" is neither"), "{e}");
+    let e = parse("[[object]]\nmesh = \"a\\nb.obj\"\n");
+    assert_eq!(e, "/nowhere/a\\nb.obj: mesh file not found");
 }

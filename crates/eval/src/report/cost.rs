@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use serde::Deserialize;
 
 use super::fmt::{esc, num};
-use super::svg::{LogChart, decades, polyline};
+use super::svg::{LogChart, decades, dotted_line};
 use crate::bench_frames::{Spread, Sweep};
 
 /// Colours of the lines, in turn.
@@ -73,18 +73,7 @@ pub fn sweep_svg(sweep: &Sweep, title: &str) -> String {
         chart.axis(&mut s, r, "#333", true);
         for (i, t) in sweep.series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
-            let line = chart.points(&t.ms, r);
-            polyline(
-                &mut s,
-                &line,
-                &format!(r#"stroke="{colour}" stroke-width="2""#),
-            );
-            for (x, y) in &line {
-                let _ = write!(
-                    s,
-                    r##"<circle cx="{x:.1}" cy="{y:.1}" r="3" fill="{colour}"/>"##
-                );
-            }
+            dotted_line(&mut s, &chart.points(&t.ms, r), colour);
             let k = t.exponent.map_or("-".to_string(), |k| num(k, 2));
             let _ = write!(
                 s,

@@ -275,6 +275,17 @@ impl LogChart {
     }
 }
 
+/// A series' line in `colour` with a dot at each point.
+pub(super) fn dotted_line(s: &mut String, pts: &[(f64, f64)], colour: &str) {
+    polyline(s, pts, &format!(r#"stroke="{colour}" stroke-width="2""#));
+    for (x, y) in pts {
+        let _ = write!(
+            s,
+            r##"<circle cx="{x:.1}" cy="{y:.1}" r="3" fill="{colour}"/>"##
+        );
+    }
+}
+
 pub(super) fn polyline(s: &mut String, pts: &[(f64, f64)], style: &str) {
     let p: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
     let _ = write!(
@@ -323,17 +334,7 @@ pub fn convergence_svg(c: &super::convergence::ConvergenceRun) -> String {
         };
         chart.axis(&mut s, r, colour, left);
         let line = chart.points(vals, r);
-        polyline(
-            &mut s,
-            &line,
-            &format!(r#"stroke="{colour}" stroke-width="2""#),
-        );
-        for (x, y) in &line {
-            let _ = write!(
-                s,
-                r##"<circle cx="{x:.1}" cy="{y:.1}" r="3" fill="{colour}"/>"##
-            );
-        }
+        dotted_line(&mut s, &line, colour);
         if left && let Some(first) = errs.first().copied().flatten() {
             let v0 = pts[0].value.max(1) as f64;
             let rate: Vec<Option<f64>> = pts

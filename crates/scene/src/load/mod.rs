@@ -18,9 +18,11 @@ pub use toml_scene::{
     BUILTIN_MESHES, CameraDef, LightDef, LightKindDef, ObjectDef, SceneFile, parse_scene_toml,
 };
 
-/// A scene or mesh could not be loaded; the message is one line naming the culprit.
+/// A scene or mesh could not be loaded; the message is one line naming the culprit (line
+/// breaks inside it, e.g. in a file name a scene gives, shown as `\n` and `\r`: the fuzzer
+/// found `mesh = "\n"`).
 #[derive(Debug, thiserror::Error)]
-#[error("{0}")]
+#[error("{}", .0.replace('\n', "\\n").replace('\r', "\\r"))]
 pub struct SceneError(pub String);
 
 fn err<T>(msg: impl Into<String>) -> Result<T, SceneError> {
