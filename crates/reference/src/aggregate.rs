@@ -5,50 +5,14 @@
 use std::time::Duration;
 
 use glam::Vec3;
-use glam_bvh::Vec3A;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
-use obvhs::triangle::Triangle;
 use penumbra_scene::Aabb;
 
+use crate::extents::{a, obvhs_triangles, ray_extents};
 use crate::flat::FlatBvh;
 use crate::packet::{Packet, PacketBvh};
-
-/// Ray origins are offset by this fraction of the scene's bounding-box diagonal.
-pub const EPSILON_FRACTION: f32 = 1e-4;
-
-/// The workspace's Vec3 as obvhs's Vec3A.
-fn a(v: Vec3) -> Vec3A {
-    Vec3A::new(v.x, v.y, v.z)
-}
-
-/// The triangles as obvhs builds over them (the reference's BVH and the GPU's).
-pub(crate) fn obvhs_triangles(triangles_ws: &[[Vec3; 3]]) -> Vec<Triangle> {
-    triangles_ws
-        .iter()
-        .map(|t| Triangle {
-            v0: a(t[0]),
-            v1: a(t[1]),
-            v2: a(t[2]),
-        })
-        .collect()
-}
-
-/// The ray origin offset (ε, [`EPSILON_FRACTION`] of the bounding-box diagonal) and a
-/// distance farther than anything in the scene, for triangles within `bounds`: the GPU's rays
-/// (`FlatBvh`) use the same two.
-pub fn ray_extents(bounds: &Aabb) -> (f32, f32) {
-    let diag = if bounds.is_empty() {
-        1.0
-    } else {
-        bounds.extent().length().max(1e-6)
-    };
-    (
-        diag * EPSILON_FRACTION,
-        diag * 4.0 + bounds.max.abs().max_element() * 2.0,
-    )
-}
 
 pub struct Tracer {
     bvh: Option<CwBvh>,

@@ -6,10 +6,19 @@ use glam::Vec3;
 use penumbra_scene::Light;
 
 use crate::aggregate::Rays;
-use crate::frame::TilePixel;
 use crate::lights::{area_from, hard_from, hard_ray};
 use crate::packet::{LANES, Packet};
 use crate::sampling::{Rng, pixel_seed, stratified};
+
+/// One surface pixel of a tile: its point, normal, index in the frame, and where its values go
+/// in the band being traced by [`crate::trace_frame`] (`slot × channels`).
+#[derive(Clone, Copy, Debug)]
+pub struct TilePixel {
+    pub p: Vec3,
+    pub n: Vec3,
+    pub pixel: usize,
+    pub slot: usize,
+}
 
 /// A per-pixel quantity traced from the rasteriser's surface points.
 pub trait Estimator: Sync {

@@ -41,7 +41,7 @@ pub struct FlatBvh {
 impl FlatBvh {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> FlatBvh {
         let bounds = penumbra_scene::Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let (epsilon, far) = crate::aggregate::ray_extents(&bounds);
+        let (epsilon, far) = crate::extents::ray_extents(&bounds);
         if triangles_ws.is_empty() {
             return FlatBvh {
                 epsilon,
@@ -49,7 +49,7 @@ impl FlatBvh {
                 ..FlatBvh::default()
             };
         }
-        let tris = crate::aggregate::obvhs_triangles(triangles_ws);
+        let tris = crate::extents::obvhs_triangles(triangles_ws);
         let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
             &tris,
             obvhs::BvhBuildParams::medium_build(),

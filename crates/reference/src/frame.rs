@@ -5,7 +5,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::aggregate::Tracer;
-use crate::estimator::Estimator;
+use crate::estimator::{Estimator, TilePixel};
 
 /// The rasteriser's surface points of a frame: one position and normal per pixel (NaN where
 /// no surface), rows of `width` pixels.
@@ -19,16 +19,6 @@ pub struct Surfaces<'a> {
 /// Pixels are traced in tiles of `TILE` × `TILE` (one packet of [`crate::packet::LANES`]
 /// shadow rays per light for [`crate::Hard`]).
 pub const TILE: usize = 8;
-
-/// One surface pixel of a tile: its point, normal, index in the frame, and where its values go
-/// in the band being traced (`slot × channels`).
-#[derive(Clone, Copy, Debug)]
-pub struct TilePixel {
-    pub p: Vec3,
-    pub n: Vec3,
-    pub pixel: usize,
-    pub slot: usize,
-}
 
 /// `estimator` at every surface pixel: `channels()` values per pixel (pixel-major), NaN where
 /// there is no surface. Bands of [`TILE`] rows are traced in parallel, each in tiles of

@@ -1,5 +1,6 @@
 //! penumbra's ground truth: a CPU ray tracer over every scene triangle (an eight-wide
-//! compressed BVH from `obvhs`, rayon across cores) that answers, for the rasteriser's own
+//! compressed BVH from `obvhs` for single rays, a binary one walked by 8 × 8-tile packets of
+//! hard shadow rays ([`packet`]), rayon across cores) that answers, for the rasteriser's own
 //! surface points, how much of each light they see and how open their surroundings are.
 //!
 //! Three parts, as pbrt keeps them apart:
@@ -9,7 +10,8 @@
 //!   directions uniform in solid angle over the cone the emitter subtends;
 //! * **estimators** ([`Estimator`]): [`Hard`] and [`Area`] visibility, one value per light,
 //!   and [`AmbientOcclusion`] (Zhukov obscurance with the falloff ρ of TECHNIQUES.md §6 and
-//!   a radius), one value per pixel. [`trace_frame`] is generic over them.
+//!   a radius), one value per pixel. [`trace_frame`] is generic over them and hands them
+//!   whole tiles ([`Estimator::estimate_tile`]).
 //!
 //! Rays start at `p + n · epsilon`, with `epsilon` = 1e-4 × the scene's bounding-box diagonal
 //! (1.4 mm in the 14 m default scene): far below any modelled feature (the default scene's
@@ -18,6 +20,7 @@
 
 pub mod aggregate;
 pub mod estimator;
+pub mod extents;
 pub mod flat;
 pub mod frame;
 pub mod lights;
@@ -27,10 +30,11 @@ pub mod sampling;
 use glam::Vec3;
 use penumbra_scene::Light;
 
-pub use aggregate::{EPSILON_FRACTION, Rays, Tracer, ray_extents};
-pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard};
+pub use aggregate::{Rays, Tracer};
+pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard, TilePixel};
+pub use extents::{EPSILON_FRACTION, ray_extents};
 pub use flat::{FlatBvh, FlatNode};
-pub use frame::{Surfaces, TILE, TilePixel, trace_frame};
+pub use frame::{Surfaces, TILE, trace_frame};
 pub use lights::has_extent;
 pub use packet::{LANES, Packet, PacketBvh};
 pub use sampling::{Rng, pixel_seed};

@@ -156,7 +156,10 @@ fn a_line_break_in_a_mesh_path_stays_on_one_line() {
     };
     let src = named("toml_scene", "newline-in-mesh-path.toml");
     let e = parse(std::str::from_utf8(&src).expect("utf-8"));
-    assert!(e.starts_with("s.toml: object[0]: mesh \"\\n\" is neither"), "{e}");
+    assert!(
+        e.starts_with("s.toml: object[0]: mesh \"\\n\" is neither"),
+        "{e}"
+    );
     let e = parse("[[object]]\nmesh = \"a\\nb.obj\"\n");
     assert_eq!(e, "/nowhere/a\\nb.obj: mesh file not found");
 }
