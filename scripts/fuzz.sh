@@ -45,7 +45,7 @@ for t in "${targets[@]}"; do
   log="fuzz/artifacts/$t.log"
   (cd fuzz && cargo +nightly fuzz run -s none "$t" "corpus/$t" -- \
     -max_total_time="$secs" -runs="$runs" -timeout=1 -rss_limit_mb=2048 \
-    -print_final_stats=1 -close_fd_mask=3) >"$log" 2>&1
+    -print_final_stats=1 -close_fd_mask=1) >"$log" 2>&1
   rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
