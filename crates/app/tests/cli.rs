@@ -611,8 +611,9 @@ fn bench_reference_writes_its_rays() {
 
 /// Each class of bad input the fuzzers found (crates/scene/tests/fuzz-regressions/) fails a
 /// render with one error line and no output file: a TOML number past f32's range, a GLB
-/// whose header length is below 12 bytes, a glTF that panicked gltf-json's validation, and
-/// an OBJ that overflowed tobj's index arithmetic (here through a scene that uses it).
+/// whose header length is below 12 bytes, a glTF that panicked gltf-json's validation, an OBJ
+/// that overflowed tobj's index arithmetic (here through a scene that uses it), and a line
+/// break in a mesh name or path (shown escaped).
 #[test]
 fn fuzz_findings_fail_with_one_line_and_no_output() {
     let d = tmpdir("fuzz-findings");
@@ -648,6 +649,22 @@ fn fuzz_findings_fail_with_one_line_and_no_output() {
         &d,
         &["--scene", "uses-bad.toml"],
         &["bad.obj", "malformed OBJ"],
+    );
+    copy("toml_scene/newline-in-mesh-path.toml", "newline.toml");
+    fails(
+        &d,
+        &["--scene", "newline.toml"],
+        &["mesh \"\\n\"", "neither a built-in"],
+    );
+    std::fs::write(
+        d.join("newline-path.toml"),
+        "[[object]]\nmesh = \"a\\nb.obj\"\n",
+    )
+    .expect("toml");
+    fails(
+        &d,
+        &["--scene", "newline-path.toml"],
+        &["a\\nb.obj: mesh file not found"],
     );
     std::fs::remove_dir_all(&d).ok();
 }
