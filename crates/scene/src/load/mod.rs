@@ -13,7 +13,6 @@ use glam::Vec3;
 use crate::mesh::Mesh;
 use crate::scene::{Camera, Scene};
 
-pub use gltf_scene::load_gltf_scene;
 pub use toml_scene::{
     BUILTIN_MESHES, CameraDef, LightDef, LightKindDef, ObjectDef, SceneFile, parse_scene_toml,
 };
@@ -77,6 +76,13 @@ pub struct Source<'a> {
     pub dir: &'a Path,
 }
 
+/// A whole `.gltf` / `.glb` as a scene (meshes, lights, camera); a panic inside the gltf crate
+/// is one error line ([`contain_panics`]).
+pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
+    let label = path.display().to_string();
+    contain_panics(&label, "glTF", || gltf_scene::load_gltf_scene(path))
+}
+
 /// Loads a scene from a file: `.toml`, or a whole `.gltf` / `.glb` (meshes, lights, camera).
 pub fn load_scene_file(path: &Path) -> Result<Scene, SceneError> {
     let label = path.display().to_string();
@@ -91,7 +97,7 @@ pub fn load_scene_file(path: &Path) -> Result<Scene, SceneError> {
             let dir = path.parent().unwrap_or(Path::new("."));
             parse_scene_toml(&src, &Source { label: &label, dir })
         }
-        "gltf" | "glb" => contain_panics(&label, "glTF", || gltf_scene::load_gltf_scene(path)),
+        "gltf" | "glb" => load_gltf_scene(path),
         _ => err(format!(
             "{label}: unknown scene file type (expected .toml, .gltf or .glb)"
         )),
