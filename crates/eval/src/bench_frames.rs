@@ -33,10 +33,11 @@ impl Spread {
     }
 }
 
-/// One technique's steady-state frames.
-#[derive(Clone, Debug, Serialize)]
+/// One technique's steady-state frames (also what the report reads back from a `bench frames`
+/// JSON).
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FrameCost {
-    pub technique: &'static str,
+    pub technique: String,
     pub frames: u32,
     /// Wall time per frame (start to the end of its GPU work).
     pub wall_ms: Spread,
@@ -47,6 +48,13 @@ pub struct FrameCost {
     /// Medians over `none`'s in the same run (`none`'s own: 1).
     pub wall_ratio: f64,
     pub gpu_ratio: Option<f64>,
+}
+
+impl FrameCost {
+    /// The cost sweeps, plots and the report use: median GPU ms, wall ms without timestamps.
+    pub fn cost_ms(&self) -> f64 {
+        self.gpu_ms.map_or(self.wall_ms.median, |g| g.median)
+    }
 }
 
 /// `frames` timed frames of `info` after `warmup` untimed ones.
@@ -78,7 +86,7 @@ pub fn measure(
         }
     }
     Ok(FrameCost {
-        technique: info.name,
+        technique: info.name.to_string(),
         frames: frames.max(1),
         wall_ms: Spread::of(wall).unwrap_or(Spread {
             median: 0.0,
@@ -153,8 +161,7 @@ pub fn bench_frames(
         &none.params_from(&[])?,
         (frames, warmup),
     )?;
-    let faster = |c: &FrameCost| c.gpu_ms.map_or(c.wall_ms.median, |g| g.median);
-    if faster(&again) < faster(&out[0]) {
+    if again.cost_ms() < out[0].cost_ms() {
         out[0] = again;
     }
     let (w0, g0) = (out[0].wall_ms.median, out[0].gpu_ms.map(|g| g.median));
@@ -221,7 +228,7 @@ impl Sweep {
                             .map(|r| {
                                 r.iter()
                                     .find(|x| x.technique == c.technique)
-                                    .map(|x| x.gpu_ms.map_or(x.wall_ms.median, |g| g.median))
+                                    .map(FrameCost::cost_ms)
                             })
                             .collect();
                         let pts: Vec<(f64, f64)> = values
@@ -230,7 +237,7 @@ impl Sweep {
                             .filter_map(|(v, m)| m.map(|m| (*v, m)))
                             .collect();
                         SweepSeries {
-                            technique: c.technique.to_string(),
+                            technique: c.technique.clone(),
                             exponent: growth_exponent(&pts),
                             ms,
                         }

@@ -49,7 +49,7 @@ impl Tracer {
         };
         Tracer {
             bvh,
-            packets: PacketBvh::new(&FlatBvh::new(triangles_ws)),
+            packets: PacketBvh::new(FlatBvh::new(triangles_ws)),
             tris: ordered,
             bounds,
             epsilon,

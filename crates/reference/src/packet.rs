@@ -11,7 +11,10 @@
 //! the single-ray query's bit for bit; a test holds it to that.
 
 use glam::Vec3;
+use obvhs::ray::safe_inverse;
+use obvhs::rt_triangle::RtTriangle;
 
+use crate::extents::a;
 use crate::flat::{FlatBvh, FlatNode};
 
 /// Rays per packet: one 8 × 8 tile.
@@ -39,15 +42,6 @@ impl Default for Packet {
     }
 }
 
-/// obvhs's reciprocal: never infinite, so box tests never meet 0 × ∞.
-fn safe_inverse(x: f32) -> f32 {
-    if x.abs() <= f32::EPSILON {
-        x.signum() / f32::EPSILON
-    } else {
-        1.0 / x
-    }
-}
-
 impl Packet {
     pub fn len(&self) -> usize {
         self.len
@@ -68,6 +62,7 @@ impl Packet {
         for a in 0..3 {
             self.o[a][k] = o[a];
             self.d[a][k] = d[a];
+            // obvhs's reciprocal: never infinite, so box tests never meet 0 × ∞.
             self.inv[a][k] = safe_inverse(d[a]);
         }
         self.tmax[k] = tmax;
@@ -94,10 +89,6 @@ struct Tri {
     ng: [f32; 3],
 }
 
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
 /// glam's cross product, component for component.
 fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [
@@ -115,25 +106,26 @@ pub struct PacketBvh {
 }
 
 impl PacketBvh {
-    pub fn new(bvh: &FlatBvh) -> PacketBvh {
+    /// Takes over `bvh`'s nodes; each triangle is obvhs's `RtTriangle` of its corners.
+    pub fn new(bvh: FlatBvh) -> PacketBvh {
         let tris = bvh
             .triangles
             .iter()
             .map(|t| {
-                let p = t.map(|v| [v[0], v[1], v[2]]);
-                let (e1, e2) = (sub(p[0], p[1]), sub(p[2], p[0]));
+                let [v0, v1, v2] = t.map(|v| a(Vec3::new(v[0], v[1], v[2])));
+                let r = RtTriangle::new(v0, v1, v2);
                 Tri {
-                    v0: p[0],
-                    e1,
-                    e2,
-                    ng: cross(e1, e2),
+                    v0: r.v0.to_array(),
+                    e1: r.e1.to_array(),
+                    e2: r.e2.to_array(),
+                    ng: r.ng.to_array(),
                 }
             })
             .collect();
         PacketBvh {
-            nodes: bvh.nodes.clone(),
-            tris,
             depth: bvh.depth as usize,
+            nodes: bvh.nodes,
+            tris,
         }
     }
 
@@ -311,7 +303,7 @@ mod tests {
         let tris = scene();
         let tracer = Tracer::new(&tris);
         // The portable walk (what a CPU without AVX2 runs), beside the dispatching one.
-        let portable = PacketBvh::new(&FlatBvh::new(&tris));
+        let portable = PacketBvh::new(FlatBvh::new(&tris));
         let mut rng = Rng::new(3);
         let mut r = |s: f32| (rng.next_f32() * 2.0 - 1.0) * s;
         let (mut hits, mut rays) = (0u32, 0u32);

@@ -10,7 +10,7 @@ use serde::Deserialize;
 
 use super::fmt::{esc, num};
 use super::svg::{LogChart, decades, dotted_line};
-use crate::bench_frames::{Spread, Sweep};
+use crate::bench_frames::{FrameCost, Sweep};
 
 /// Colours of the lines, in turn.
 const PALETTE: [&str; 10] = [
@@ -111,17 +111,6 @@ pub fn write_sweep_svg(path: &Path, sweep: &Sweep, title: &str) -> Result<()> {
     })
 }
 
-/// One technique's row of a `bench frames` JSON.
-#[derive(Clone, Debug, Deserialize)]
-pub struct BenchRow {
-    pub technique: String,
-    pub frames: u32,
-    pub wall_ms: Spread,
-    pub gpu_ms: Option<Spread>,
-    pub wall_ratio: f64,
-    pub gpu_ratio: Option<f64>,
-}
-
 /// A `bench frames --json` file, as the report reads it.
 #[derive(Clone, Debug, Deserialize)]
 pub struct BenchFile {
@@ -130,7 +119,7 @@ pub struct BenchFile {
     pub height: u32,
     pub adapter: String,
     pub backend: String,
-    pub techniques: Vec<BenchRow>,
+    pub techniques: Vec<FrameCost>,
     #[serde(default)]
     pub sweeps: Vec<Sweep>,
 }
@@ -154,7 +143,7 @@ impl BenchFile {
         self.techniques
             .iter()
             .find(|r| r.technique == technique)
-            .map(|r| r.gpu_ms.map_or(r.wall_ms.median, |g| g.median))
+            .map(FrameCost::cost_ms)
     }
 }
 
