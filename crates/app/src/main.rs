@@ -10,6 +10,7 @@ mod render;
 mod report;
 mod shimmer;
 mod tune;
+mod view;
 
 use std::process::ExitCode;
 
@@ -58,6 +59,9 @@ enum Command {
     /// Move and turn the camera in small steps and measure flicker_pct: surface pixels whose
     /// hard visibility flips between consecutive frames where the reference's does not.
     Shimmer(shimmer::ShimmerArgs),
+    /// Every technique live in a window: camera, lights and parameters in a panel, the A/B
+    /// split, debug views, and the error against the ray-traced truth on screen.
+    View(view::ViewArgs),
     /// Benchmarks (`penumbra bench reference`, `penumbra bench volumes`).
     Bench {
         #[command(subcommand)]
@@ -90,6 +94,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Report(a) => report::report(&a, v),
         Command::Tune(a) => tune::tune_cmd(&a, v),
         Command::Shimmer(a) => shimmer::shimmer_cmd(&a, v),
+        Command::View(a) => view::view(&a, v),
         Command::Bench { what } => bench::bench(&what, v),
     }
 }

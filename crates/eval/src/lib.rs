@@ -6,7 +6,9 @@
 //!   then scores any number of technique runs against them;
 //! - [`compare`]: runs scored per layer as result rows ([`compare::ResultRow`], serialisable)
 //!   and the files beside them; [`tune`] (and [`tune_ao`]), [`shimmer`], [`bench`], [`report`] build on it;
-//! - [`given`]: visibility given from outside (the references lit by the same lighting pass).
+//! - [`given`]: visibility given from outside (the references lit by the same lighting pass);
+//! - [`taxonomy`]: each pixel's shadow zone for a light (lit, attached, cast, self-shadow,
+//!   inner and outer penumbra) by the truth's geometry, for the truth's or a technique's visibility.
 
 pub mod bench;
 pub mod bench_frames;
@@ -17,6 +19,7 @@ pub mod progress;
 pub mod report;
 pub mod session;
 pub mod shimmer;
+pub mod taxonomy;
 pub mod tune;
 pub mod tune_ao;
 

@@ -4,13 +4,17 @@
 //! scored against them.
 
 use std::collections::HashMap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
 
 use anyhow::{Result, bail};
 use penumbra_metrics::score::{
     VisibilityScore, ambient_only_image, facing_mask, flip_mean, heat_map, score, score_zones,
 };
-use penumbra_reference::{AmbientOcclusion, Area, Falloff, Hard, Surfaces, Tracer, trace_frame};
+use penumbra_reference::{
+    AmbientOcclusion, Area, Falloff, Hard, Surfaces, Tracer, trace_frame_until,
+};
 use penumbra_render::{
     FrameOutput, FrameRequest, Gpu, Params, Reference, Renderer, SceneGpu, Scored, TechniqueInfo,
     View,
@@ -82,6 +86,18 @@ pub struct SessionOptions {
     pub samples: u32,
     pub ao: AoSettings,
     pub verbose: bool,
+    /// A live session's progress and cancel (the viewer's truth on a background thread);
+    /// None: a terminal progress bar, never cancelled.
+    pub live: Option<Live>,
+}
+
+/// What a session traced on another thread shares with the thread that waits for it.
+#[derive(Clone, Debug, Default)]
+pub struct Live {
+    /// Rows traced so far, over every reference the session traced.
+    pub rows: Arc<AtomicU64>,
+    /// Set to stop: the trace under way ends early and its reference is an error.
+    pub cancel: Arc<AtomicBool>,
 }
 
 impl SessionOptions {
@@ -92,6 +108,7 @@ impl SessionOptions {
             samples,
             ao: AoSettings::default(),
             verbose: false,
+            live: None,
         }
     }
 }
@@ -197,23 +214,34 @@ impl<'g> Session<'g> {
         }
     }
 
-    fn trace(&self, reference: Reference) -> (Vec<f32>, u64, f64) {
-        let pb = bar(
-            self.opts.height as u64,
-            &format!("tracing {}", reference.name()),
-        );
-        let tick = || pb.inc(1);
+    fn trace(&self, reference: Reference) -> Result<(Vec<f32>, u64, f64)> {
+        let live = self.opts.live.clone();
+        let pb = match &live {
+            Some(_) => indicatif::ProgressBar::hidden(),
+            None => bar(
+                self.opts.height as u64,
+                &format!("tracing {}", reference.name()),
+            ),
+        };
+        let tick = || {
+            pb.inc(1);
+            if let Some(l) = &live {
+                l.rows.fetch_add(1, Ordering::Relaxed);
+            }
+        };
+        let never = Arc::new(AtomicBool::new(false));
+        let cancel = live.as_ref().map_or(&never, |l| &l.cancel);
         let start = Instant::now();
         let (lights, t, s) = (&self.scene.lights, &self.tracer, self.surfaces());
-        let (values, rays) = match reference {
-            Reference::Hard => trace_frame(t, s, &Hard { lights }, &tick),
+        let traced = match reference {
+            Reference::Hard => trace_frame_until(t, s, &Hard { lights }, &tick, cancel),
             Reference::Area => {
                 let e = Area {
                     lights,
                     samples: self.opts.samples,
                     seed: SEED,
                 };
-                trace_frame(t, s, &e, &tick)
+                trace_frame_until(t, s, &e, &tick, cancel)
             }
             Reference::Ao => {
                 let e = AmbientOcclusion {
@@ -221,17 +249,20 @@ impl<'g> Session<'g> {
                     samples: self.opts.ao.samples,
                     seed: SEED,
                 };
-                trace_frame(t, s, &e, &tick)
+                trace_frame_until(t, s, &e, &tick, cancel)
             }
         };
         pb.finish_and_clear();
-        (values, rays, start.elapsed().as_secs_f64() * 1e3)
+        let Some((values, rays)) = traced else {
+            bail!("tracing the {} reference: cancelled", reference.name());
+        };
+        Ok((values, rays, start.elapsed().as_secs_f64() * 1e3))
     }
 
     /// The reference, traced (and lit) the first time it is asked for.
     pub fn reference(&mut self, reference: Reference) -> Result<&Traced> {
         if !self.references.contains_key(&reference) {
-            let (values, rays, ms) = self.trace(reference);
+            let (values, rays, ms) = self.trace(reference)?;
             if self.opts.verbose {
                 eprintln!(
                     "reference {}: {:.1} Mrays in {ms:.0} ms ({:.1} Mrays/s)",

@@ -88,6 +88,22 @@ impl Tracer {
             .then_some(hit.t)
     }
 
+    /// The nearest hit within (0, tmax), if any: its distance and the index of the triangle
+    /// hit, in the order of the triangles the tracer was built from (so a scene's
+    /// `triangles_ws()` order, where each object's triangles follow the previous object's).
+    pub fn closest_hit_triangle(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<(f32, usize)> {
+        let bvh = self.bvh.as_ref()?;
+        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
+        let mut hit = obvhs::ray::RayHit::none();
+        if !bvh.ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r)) {
+            return None;
+        }
+        // `primitive_id` indexes `tris` (BVH order); `primitive_indices` maps it back to the
+        // input order.
+        let input = *bvh.primitive_indices.get(hit.primitive_id as usize)?;
+        Some((hit.t, input as usize))
+    }
+
     /// Where rays from surface point `p` with normal `n` start: `p + n · epsilon`.
     pub fn origin(&self, p: Vec3, n: Vec3) -> Vec3 {
         p + n * self.epsilon
@@ -124,5 +140,16 @@ impl Rays<'_> {
     pub fn closest_hit(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
         self.cast += 1;
         self.tracer.closest_hit(origin, dir, tmax)
+    }
+
+    /// [`Tracer::closest_hit_triangle`], counted.
+    pub fn closest_hit_triangle(
+        &mut self,
+        origin: Vec3,
+        dir: Vec3,
+        tmax: f32,
+    ) -> Option<(f32, usize)> {
+        self.cast += 1;
+        self.tracer.closest_hit_triangle(origin, dir, tmax)
     }
 }

@@ -1,6 +1,8 @@
 //! A traced frame: an estimator evaluated at every surface point the rasteriser drew, rows in
 //! parallel on all cores.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -30,6 +32,21 @@ pub fn trace_frame<E: Estimator>(
     estimator: &E,
     progress: &(dyn Fn() + Sync),
 ) -> (Vec<f32>, u64) {
+    let never = AtomicBool::new(false);
+    trace_frame_until(tracer, surfaces, estimator, progress, &never)
+        .unwrap_or_else(|| unreachable!("nothing cancels it"))
+}
+
+/// [`trace_frame`] that stops early when `cancel` is set (a viewer whose view moved on):
+/// bands not yet started are skipped and the answer is None. Values are those of
+/// [`trace_frame`] when it runs to the end.
+pub fn trace_frame_until<E: Estimator>(
+    tracer: &Tracer,
+    surfaces: Surfaces,
+    estimator: &E,
+    progress: &(dyn Fn() + Sync),
+    cancel: &AtomicBool,
+) -> Option<(Vec<f32>, u64)> {
     let Surfaces {
         width,
         positions,
@@ -38,12 +55,15 @@ pub fn trace_frame<E: Estimator>(
     let c = estimator.channels();
     let mut out = vec![f32::NAN; positions.len() * c];
     if c == 0 || width == 0 {
-        return (out, 0);
+        return Some((out, 0));
     }
     let rays: u64 = out
         .par_chunks_mut(width * c * TILE)
         .enumerate()
         .map(|(band, out_band)| {
+            if cancel.load(Ordering::Relaxed) {
+                return 0;
+            }
             let mut rays = tracer.rays();
             let rows = out_band.len() / (width * c);
             let mut tile = Vec::with_capacity(TILE * TILE);
@@ -72,5 +92,5 @@ pub fn trace_frame<E: Estimator>(
             rays.cast
         })
         .sum();
-    (out, rays)
+    (!cancel.load(Ordering::Relaxed)).then_some((out, rays))
 }

@@ -34,7 +34,7 @@ pub use aggregate::{Rays, Tracer};
 pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard, TilePixel};
 pub use extents::{EPSILON_FRACTION, ray_extents};
 pub use flat::{FlatBvh, FlatNode};
-pub use frame::{Surfaces, TILE, trace_frame};
+pub use frame::{Surfaces, TILE, trace_frame, trace_frame_until};
 pub use lights::has_extent;
 pub use packet::{LANES, Packet, PacketBvh};
 pub use sampling::{Rng, pixel_seed};
@@ -139,6 +139,56 @@ mod tests {
             hits > 400 && hits < 3600,
             "a mix of hits and misses: {hits}"
         );
+    }
+
+    /// The nearest hit's triangle index is the input order's (not the BVH's), and it is the
+    /// triangle brute force finds nearest, at the same distance.
+    #[test]
+    fn closest_hit_triangle_agrees_with_brute_force() {
+        let tris = tris_of(&[
+            (
+                Mesh::torus(0.8, 0.2, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(-0.5, 0.4, 0.5)),
+            ),
+            (
+                Mesh::sphere(0.7, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(0.3, 1.0, 0.0)),
+            ),
+            (Mesh::plane(6.0, 6.0, 1), glam::Mat4::IDENTITY),
+        ]);
+        let tracer = Tracer::new(&tris);
+        let mut rng = Rng::new(11);
+        let (mut hits, mut torus_hits) = (0, 0);
+        for _ in 0..3000 {
+            let r = |rng: &mut Rng| rng.next_f32() * 4.0 - 2.0;
+            let o = Vec3::new(r(&mut rng), r(&mut rng).abs() + 0.05, r(&mut rng));
+            let target = Vec3::new(r(&mut rng), r(&mut rng) + 1.0, r(&mut rng));
+            let d = (target - o).normalize();
+            let tmax = o.distance(target);
+            let brute = tris
+                .iter()
+                .enumerate()
+                .filter_map(|(i, t)| {
+                    penumbra_scene::mesh::ray_triangle(o, d, *t)
+                        .filter(|&t| t < tmax)
+                        .map(|t| (t, i))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let got = tracer.closest_hit_triangle(o, d, tmax);
+            assert_eq!(got.is_some(), brute.is_some(), "ray {o} -> {target}");
+            let (Some((t, i)), Some((bt, _))) = (got, brute) else {
+                continue;
+            };
+            // Two triangles may share the nearest distance (an edge): the one reported must
+            // itself be hit there. 1e-4: f32 noise of two intersection routines at ~4 m.
+            assert!((t - bt).abs() < 1e-4, "t {t} vs brute force {bt}");
+            let own = penumbra_scene::mesh::ray_triangle(o, d, tris[i]).expect("reported hit");
+            assert!((own - bt).abs() < 1e-4, "triangle {i} at {own}, nearest {bt}");
+            assert_eq!(tracer.closest_hit(o, d, tmax), Some(t));
+            hits += 1;
+            torus_hits += (i < 24 * 12 * 2) as u32;
+        }
+        assert!(hits > 300 && torus_hits > 30, "{hits} hits, {torus_hits} on the torus");
     }
 
     #[test]

@@ -351,6 +351,13 @@ impl Renderer {
         }
     }
 
+    /// The last frame's lit image and its visibility layers (one per light, then the ambient
+    /// layer) on the GPU, for a viewer to draw or copy without a read-back; None before the
+    /// first frame. Remade when the image size or the light count changes.
+    pub fn frame_textures(&self) -> Option<(&wgpu::Texture, &wgpu::Texture)> {
+        self.targets.as_ref().map(|t| (&t.color, &t.visibility))
+    }
+
     /// The frame's uniforms and the scene's bindings, made again only for a new scene.
     fn prepare_frame(&mut self, gpu: &Gpu, scene: &SceneGpu, view: &View, info: &ViewInfo) {
         let view_proj = info.proj * info.view;

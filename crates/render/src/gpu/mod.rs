@@ -57,6 +57,8 @@ pub struct AdapterSummary {
 }
 
 pub struct Gpu {
+    /// The instance the adapter came from (a window's surface is made from it).
+    pub instance: wgpu::Instance,
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -93,7 +95,9 @@ fn backend_name(b: wgpu::Backend) -> String {
 /// The adapter: the backends named by `WGPU_BACKEND` (vulkan, gl) if set, otherwise Vulkan
 /// first and GL as the fallback; among adapters of one backend, a real GPU before a CPU
 /// rasteriser. The error says which package to install when there is none.
-fn choose_adapter() -> Result<wgpu::Adapter, RenderError> {
+fn choose_adapter(
+    display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>,
+) -> Result<(wgpu::Instance, wgpu::Adapter), RenderError> {
     let allowed = match std::env::var("WGPU_BACKEND") {
         Ok(s) if !s.trim().is_empty() => {
             let b = wgpu::Backends::from_comma_list(&s);
@@ -108,6 +112,8 @@ fn choose_adapter() -> Result<wgpu::Adapter, RenderError> {
     };
     skip_device_select_layer();
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    // A window's display connection (the viewer): GL needs it to present through EGL.
+    desc.display = display;
     desc.backends = allowed;
     desc.flags = wgpu::InstanceFlags::empty();
     let instance = wgpu::Instance::new(desc);
@@ -127,17 +133,32 @@ fn choose_adapter() -> Result<wgpu::Adapter, RenderError> {
         };
         (backend, kind)
     };
-    adapters
+    let adapter = adapters
         .into_iter()
         .min_by_key(rank)
-        .ok_or_else(|| RenderError::Gpu(NO_ADAPTER_HELP.into()))
+        .ok_or_else(|| RenderError::Gpu(NO_ADAPTER_HELP.into()))?;
+    Ok((instance, adapter))
 }
 
 impl Gpu {
     /// Opens the device of the chosen adapter (see `choose_adapter`) with the features
     /// penumbra uses where the adapter has them.
     pub fn new() -> Result<Gpu, RenderError> {
-        let adapter = choose_adapter()?;
+        Gpu::open(None)
+    }
+
+    /// [`Gpu::new`] on an instance connected to a window system's display (a window's surface
+    /// is made from [`Gpu::instance`]).
+    pub fn with_display(
+        display: Box<dyn wgpu::wgt::WgpuHasDisplayHandle>,
+    ) -> Result<Gpu, RenderError> {
+        Gpu::open(Some(display))
+    }
+
+    fn open(
+        display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>,
+    ) -> Result<Gpu, RenderError> {
+        let (instance, adapter) = choose_adapter(display)?;
         let info = adapter.get_info();
         let features = adapter.features();
         let want = wgpu::Features::DEPTH32FLOAT_STENCIL8
@@ -195,6 +216,7 @@ impl Gpu {
             timestamps: required_features.contains(
                 wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS,
             ),
+            instance,
             adapter,
             device,
             queue,

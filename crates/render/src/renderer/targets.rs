@@ -32,7 +32,7 @@ pub(super) struct Targets {
     position_view: wgpu::TextureView,
     normal: wgpu::Texture,
     normal_view: wgpu::TextureView,
-    color: wgpu::Texture,
+    pub color: wgpu::Texture,
     pub color_view: wgpu::TextureView,
     pub visibility: wgpu::Texture,
     /// Layer i < lights: light i; layer `lights`: the ambient layer.
@@ -105,7 +105,7 @@ impl Targets {
         );
         let position = target("gbuffer position", GBUFFER_FORMAT, 1, sampled_copy);
         let normal = target("gbuffer normal", GBUFFER_FORMAT, 1, sampled_copy);
-        let color = target("color", COLOR_FORMAT, 1, wgpu::TextureUsages::COPY_SRC);
+        let color = target("color", COLOR_FORMAT, 1, sampled_copy);
         let layers = layer_count(width, height, lights);
         let storage = if gpu.storage_visibility {
             wgpu::TextureUsages::STORAGE_BINDING

@@ -1,0 +1,190 @@
+//! What the viewer shows, as plain data the panel edits and the frame reads: the scene (its
+//! lights edited live), the camera, the technique of each side of the A/B split with its
+//! parameters, the debug view and the truth overlay. Every change bumps a revision, so the
+//! GPU side rebuilds only what changed and the truth job restarts only when the view or the
+//! scene did.
+
+use anyhow::{Result, anyhow};
+use penumbra_render::params::ParamKind;
+use penumbra_render::registry::find_ao_technique;
+use penumbra_render::{ParamValue, Params, REGISTRY, TechniqueInfo, find_technique};
+use penumbra_scene::Scene;
+
+use crate::orbit::Orbit;
+
+/// One side of the view: a technique (and an AO technique beside it) and their parameters.
+#[derive(Clone)]
+pub struct Side {
+    pub technique: &'static TechniqueInfo,
+    pub params: Params,
+    pub ao: Option<(&'static TechniqueInfo, Params)>,
+    /// Bumped whenever the technique or a parameter changes (the GPU side rebuilds it).
+    pub revision: u64,
+}
+
+impl Side {
+    pub fn new(technique: &'static TechniqueInfo) -> Side {
+        Side {
+            technique,
+            params: defaults(technique),
+            ao: None,
+            revision: 0,
+        }
+    }
+
+    pub fn set_technique(&mut self, t: &'static TechniqueInfo) {
+        if t.name != self.technique.name {
+            self.technique = t;
+            self.params = defaults(t);
+            if t.reference.is_ambient() {
+                self.ao = None;
+            }
+            self.revision += 1;
+        }
+    }
+
+    /// Sets one parameter (checked against its declaration, as `--set` is).
+    pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
+        let spec = self
+            .technique
+            .params
+            .iter()
+            .find(|s| s.name == key)
+            .ok_or_else(|| anyhow!("{} has no parameter \"{key}\"", self.technique.name))?;
+        let v = spec.parse(value).map_err(|e| anyhow!(e))?;
+        self.set_value(key, v);
+        Ok(())
+    }
+
+    pub fn set_value(&mut self, key: &str, v: ParamValue) {
+        if self.params.0.get(key) != Some(&v) {
+            self.params.0.insert(key.to_string(), v);
+            self.revision += 1;
+        }
+    }
+
+    pub fn reset(&mut self) {
+        let d = defaults(self.technique);
+        if d != self.params {
+            self.params = d;
+            self.revision += 1;
+        }
+    }
+
+    pub fn set_ao(&mut self, ao: Option<&'static TechniqueInfo>) {
+        let same = match (&self.ao, ao) {
+            (None, None) => true,
+            (Some((a, _)), Some(b)) => a.name == b.name,
+            _ => false,
+        };
+        if !same {
+            self.ao = ao.map(|t| (t, defaults(t)));
+            self.revision += 1;
+        }
+    }
+
+    /// The technique's debug-view choices (its `debug` parameter), if it declares any.
+    pub fn debug_choices(&self) -> &'static [&'static str] {
+        match self.technique.params.iter().find(|s| s.name == "debug") {
+            Some(s) => match s.kind {
+                ParamKind::Choice(c) => c,
+                _ => &[],
+            },
+            None => &[],
+        }
+    }
+}
+
+/// A technique's parameters at their declared defaults.
+pub fn defaults(t: &'static TechniqueInfo) -> Params {
+    // The registry's defaults parse (a unit test of the render crate checks every one).
+    t.params_from(&[]).unwrap_or_default()
+}
+
+/// What is drawn over (or instead of) the lit image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layer {
+    /// The lit image (with the technique's own debug view, if one is chosen).
+    Lit,
+    /// Light `i`'s visibility layer, grey.
+    Visibility(usize),
+    /// The ambient layer, grey.
+    Ambient,
+}
+
+/// The truth overlay.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Overlay {
+    None,
+    /// False shadow red, false light blue (or the signed AO error), over the image.
+    Error,
+    /// The taxonomy of the chosen light's truth, and beside it the technique's own.
+    Taxonomy,
+}
+
+/// Everything the viewer shows.
+pub struct ViewerState {
+    pub scene: Scene,
+    pub orbit: Orbit,
+    pub a: Side,
+    /// The B side of the split screen, when it is on.
+    pub b: Option<Side>,
+    /// The divider's position, a fraction of the view's width.
+    pub divider: f32,
+    pub layer: Layer,
+    pub overlay: Overlay,
+    /// Trace the truth for the current view and score the technique against it.
+    pub compare: bool,
+    /// The light the taxonomy and the gizmo edit.
+    pub light: usize,
+    /// Bumped when the lights change.
+    pub lights_revision: u64,
+    /// Set by `F12` (save a screenshot) and `P` (print the camera) for the frame loop.
+    pub screenshot_requested: bool,
+    /// Messages for the panel's status line (the last screenshot, errors).
+    pub status: String,
+}
+
+impl ViewerState {
+    pub fn new(scene: Scene, technique: &str, ao: Option<&str>) -> Result<ViewerState> {
+        let t = find_technique(technique)?;
+        let mut a = Side::new(t);
+        if let Some(name) = ao {
+            a.set_ao(Some(find_ao_technique(name, &[t])?));
+        }
+        let orbit = Orbit::from_camera(&scene.camera);
+        Ok(ViewerState {
+            scene,
+            orbit,
+            a,
+            b: None,
+            divider: 0.5,
+            layer: Layer::Lit,
+            overlay: Overlay::None,
+            compare: false,
+            light: 0,
+            lights_revision: 0,
+            screenshot_requested: false,
+            status: String::new(),
+        })
+    }
+
+    /// Turns the split on (B starts as a copy of A: compare two parameter sets of one
+    /// technique, or pick another) or off.
+    pub fn set_split(&mut self, on: bool) {
+        match (on, self.b.is_some()) {
+            (true, false) => self.b = Some(self.a.clone()),
+            (false, true) => self.b = None,
+            _ => {}
+        }
+    }
+
+    pub fn lights_changed(&mut self) {
+        self.lights_revision += 1;
+    }
+}
+
+/// The shadow techniques (A or B can be any technique; the AO drop-down lists these).
+pub fn ao_techniques() -> impl Iterator<Item = &'static TechniqueInfo> {
+    REGISTRY.iter().filter(|t| t.reference.is_ambient())
+}

@@ -1,0 +1,169 @@
+//! "Compare with ray-traced truth": a worker thread holds an evaluation [`Session`] for the
+//! current view (the same one `penumbra compare` builds, so the numbers are compare's), traces
+//! the references the techniques need and scores each side's technique when asked. When the
+//! view or the scene changes the worker is cancelled (its trace stops between bands of rows)
+//! and a new one starts.
+
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::thread::JoinHandle;
+
+use anyhow::Result;
+use penumbra_eval::session::Live;
+use penumbra_eval::taxonomy::ZoneGeometry;
+use penumbra_eval::{Session, SessionOptions};
+use penumbra_metrics::score::VisibilityScore;
+use penumbra_render::{Gpu, Params, Reference, TechniqueInfo};
+use penumbra_scene::{Camera, Scene};
+
+use crate::taxonomy_view::{TaxonomyResult, taxonomy_of};
+
+/// Area-reference samples per light (compare's default).
+pub const TRUTH_SAMPLES: u32 = 64;
+
+/// What the truth depends on: the camera, the view's size, the lights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TruthKey {
+    pub camera: Camera,
+    pub size: (u32, u32),
+    pub lights_revision: u64,
+}
+
+/// A side's technique to score against the truth.
+#[derive(Clone)]
+pub struct ScoreRequest {
+    pub side: usize,
+    pub revision: u64,
+    pub info: &'static TechniqueInfo,
+    pub params: Params,
+    /// The light the taxonomy classifies.
+    pub light: usize,
+}
+
+/// A side's scores and pictures for one technique revision.
+pub struct Scored {
+    pub side: usize,
+    pub revision: u64,
+    /// The light the taxonomy classified.
+    pub light: usize,
+    pub technique: &'static str,
+    pub reference: Reference,
+    /// One per light (or one for the ambient layer): compare's numbers.
+    pub scores: Vec<VisibilityScore>,
+    /// compare's heat map (RGBA8, `size`).
+    pub heat_map: Vec<u8>,
+    pub taxonomy: Option<TaxonomyResult>,
+}
+
+pub struct TruthWorker {
+    pub key: TruthKey,
+    live: Live,
+    requests: Option<Sender<ScoreRequest>>,
+    results: Receiver<Result<Scored, String>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+/// How many references (each one pass over the rows) scoring `info` traces.
+pub fn references_needed(info: &TechniqueInfo, params: &Params) -> u64 {
+    match info.reference_for(params) {
+        // The soft scores split the area reference's penumbra with the hard one.
+        Reference::Area => 2,
+        _ => 1,
+    }
+}
+
+impl TruthWorker {
+    /// Starts a worker for `scene` seen through `key` (its own session; `gpu` is shared).
+    pub fn start(gpu: Arc<Gpu>, scene: &Scene, key: TruthKey) -> TruthWorker {
+        let live = Live::default();
+        let (req_tx, req_rx) = channel::<ScoreRequest>();
+        let (res_tx, res_rx) = channel();
+        let mut scene = scene.clone();
+        scene.camera = key.camera.clone();
+        let mut opts = SessionOptions::new(key.size.0, key.size.1, TRUTH_SAMPLES);
+        opts.live = Some(live.clone());
+        let thread = std::thread::spawn(move || {
+            let mut session = match Session::new(&gpu, &scene, opts) {
+                Ok(s) => s,
+                Err(e) => {
+                    let _ = res_tx.send(Err(format!("{e:#}")));
+                    return;
+                }
+            };
+            let mut geometry = None;
+            for req in req_rx {
+                let out = score(&mut session, &mut geometry, &req).map_err(|e| format!("{e:#}"));
+                let stop = out.is_err();
+                if res_tx.send(out).is_err() || stop {
+                    return;
+                }
+            }
+        });
+        TruthWorker {
+            key,
+            live,
+            requests: Some(req_tx),
+            results: res_rx,
+            thread: Some(thread),
+        }
+    }
+
+    pub fn request(&self, req: ScoreRequest) {
+        if let Some(tx) = &self.requests {
+            let _ = tx.send(req);
+        }
+    }
+
+    /// Rows traced so far (over every reference).
+    pub fn rows(&self) -> u64 {
+        self.live.rows.load(Ordering::Relaxed)
+    }
+
+    /// The next finished result, if any; Err(message) if the worker failed.
+    pub fn poll(&self) -> Option<Result<Scored, String>> {
+        match self.results.try_recv() {
+            Ok(r) => Some(r),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => None,
+        }
+    }
+
+    /// Waits for the next result (tests, `--frames`).
+    pub fn wait(&self) -> Option<Result<Scored, String>> {
+        self.results.recv().ok()
+    }
+}
+
+impl Drop for TruthWorker {
+    fn drop(&mut self) {
+        self.live.cancel.store(true, Ordering::Relaxed);
+        self.requests = None;
+        // Not joined: a cancelled trace ends at its next band, and nobody waits for it.
+        drop(self.thread.take());
+    }
+}
+
+fn score(
+    session: &mut Session,
+    geometry: &mut Option<ZoneGeometry>,
+    req: &ScoreRequest,
+) -> Result<Scored> {
+    let run = session.run(req.info, req.params.clone())?;
+    let reference = req.info.reference_for(&req.params);
+    let taxonomy = if reference.is_ambient() || session.scene.lights.is_empty() {
+        None
+    } else {
+        Some(taxonomy_of(session, geometry, &run.frame, req.light)?)
+    };
+    Ok(Scored {
+        side: req.side,
+        revision: req.revision,
+        light: req.light,
+        technique: req.info.name,
+        reference,
+        scores: run.scores,
+        heat_map: run.heat_map,
+        taxonomy,
+    })
+}
