@@ -38,6 +38,7 @@ pub const VISIBILITY_TOLERANCE: f32 = 1e-3;
 /// shading normal, so it is at most ε in front of the facet under the pixel, and (the mesh
 /// being locally convex there) of the neighbouring facets it can reach next; 2ε leaves room
 /// for the G-buffer position's f32 noise (~1e-6 m against ε = 1.4 mm in the default scene).
+/// The distance is taken either side of the plane (an origin just inside a solid, behind it).
 /// A real self-shadow's blocker is t · |cos| in front of the origin (t its distance): more than
 /// 2ε except within a millimetre or two of an inner crease.
 pub const TERMINATOR_EPSILONS: f32 = 2.0;
@@ -127,11 +128,18 @@ pub enum Exposure {
     /// goes straight back into the receiver's own flat facets (within
     /// [`TERMINATOR_EPSILONS`] of them): the tessellated surface itself faces away, in the
     /// band just past the smooth normal's terminator (the "shadow terminator" of a mesh).
-    /// An attached shadow of the mesh as traced, not a self-shadow.
+    /// The same test catches a solid's edge pixels where the fragment drawn belongs to a face
+    /// turned away from the light (and the camera: the G-buffer flips its normal toward the
+    /// camera, which puts the ray's origin just inside the solid), whose ray meets the
+    /// solid's next face from behind within a millimetre (a few pixels on the default
+    /// scene's pole and panel at 1280×720). Either way the surface under the pixel, as
+    /// traced, faces away: an attached shadow, not a self-shadow.
     TurnedAway,
     /// N·L > 0; `blocker` is the object the ray toward the light's centre hits first (an index
     /// into `scene.objects`), None where it reaches the centre: the hard reference's answer.
-    Facing { blocker: Option<u32> },
+    Facing {
+        blocker: Option<u32>,
+    },
 }
 
 /// The per-pixel, per-light precomputation [`classify`] reads.
@@ -185,13 +193,13 @@ impl Truth<'_> {
         // A triangle past the scene's (a tracer built from other triangles) blocks as an
         // unknown object: never the receiver.
         let blocker = self.objects.get(tri).copied().unwrap_or(NO_OBJECT);
-        if blocker == receiver && receiver != NO_OBJECT {
-            if let Some(&[a, b, c]) = self.triangles.get(tri) {
-                let g = (b - a).cross(c - a).normalize_or_zero();
-                let height = g.dot(o - a).abs();
-                if height < TERMINATOR_EPSILONS * self.tracer.epsilon {
-                    return Exposure::TurnedAway;
-                }
+        if blocker == receiver
+            && receiver != NO_OBJECT
+            && let Some(&[a, b, c]) = self.triangles.get(tri)
+        {
+            let g = (b - a).cross(c - a).normalize_or_zero();
+            if g.dot(o - a).abs() < TERMINATOR_EPSILONS * self.tracer.epsilon {
+                return Exposure::TurnedAway;
             }
         }
         Exposure::Facing {
@@ -304,7 +312,12 @@ pub fn zone_of(e: Exposure, receiver: u32, v: f32) -> Zone {
 /// pixel (the area reference's values, or a technique's visibility layer: both have one per
 /// light). Panics if `light` is not below `stride` and the geometry's light count, or if
 /// `visibility` has fewer than `stride` values for each pixel.
-pub fn classify(geometry: &ZoneGeometry, visibility: &[f32], stride: usize, light: usize) -> Vec<Zone> {
+pub fn classify(
+    geometry: &ZoneGeometry,
+    visibility: &[f32],
+    stride: usize,
+    light: usize,
+) -> Vec<Zone> {
     assert!(
         light < stride && light < geometry.lights,
         "light {light} of {} (stride {stride})",

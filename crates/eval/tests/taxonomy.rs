@@ -70,11 +70,15 @@ fn with_fixture<R>(key: &str, scene: fn() -> Scene, f: impl FnOnce(&Fixture) -> 
             .unwrap_or_else(|e| e.into_inner());
         *map.entry(key.to_string()).or_insert_with(|| {
             let _turn = gpu_turn();
-            let mut session = Session::new(gpu(), &scene(), SessionOptions::new(W, H, SAMPLES))
-                .expect("session");
+            let mut session =
+                Session::new(gpu(), &scene(), SessionOptions::new(W, H, SAMPLES)).expect("session");
             let geometry = ZoneGeometry::of_session(&session);
             let truth = area_truth(&mut session, &geometry, 0).expect("area reference");
-            let hard = session.reference(Reference::Hard).expect("hard").values.clone();
+            let hard = session
+                .reference(Reference::Hard)
+                .expect("hard")
+                .values
+                .clone();
             let png = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("taxonomy-{key}.png"));
             image::save_buffer(&png, &zone_image(&truth), W, H, image::ColorType::Rgba8)
                 .expect("zone image");
@@ -128,6 +132,13 @@ size = [0.8, 0.25]
 translate = [0.0, 0.25, 0.0]
 "#;
 
+/// `examples/bunny.toml`: the Stanford bunny on a ground plane under a point light of radius
+/// 0.1, when ../shared/models has it.
+fn bunny_scene() -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/bunny.toml");
+    penumbra_scene::load::load_scene_file(&path).expect("bunny scene")
+}
+
 fn ring_scene() -> Scene {
     let source = penumbra_scene::load::Source {
         label: "ring-on-ground.toml",
@@ -147,7 +158,10 @@ fn convex_solids_have_no_self_shadow() {
         assert_eq!(sphere.get(Zone::SelfShadow), 0, "sphere: {sphere:?}");
         assert_eq!(boxed.get(Zone::SelfShadow), 0, "box: {boxed:?}");
         // Tens of pixels of each at 192×108 (the sphere is ~25 pixels across).
-        assert!(sphere.get(Zone::Lit) > 20 && sphere.get(Zone::Attached) > 20, "{sphere:?}");
+        assert!(
+            sphere.get(Zone::Lit) > 20 && sphere.get(Zone::Attached) > 20,
+            "{sphere:?}"
+        );
         assert!(boxed.get(Zone::Lit) > 20, "{boxed:?}");
     });
 }
@@ -169,7 +183,11 @@ fn the_ground_under_the_sphere_is_cast_shadow() {
             .filter(|&i| Vec3::from(f.session.base.position[i]).distance(below) < 0.25)
             .collect();
         eprintln!("{} ground pixels within 0.25 m of {below}", near.len());
-        assert!(near.len() >= 3, "ground pixels near {below}: {}", near.len());
+        assert!(
+            near.len() >= 3,
+            "ground pixels near {below}: {}",
+            near.len()
+        );
         for &i in &near {
             assert_eq!(f.truth[i], Zone::CastShadow, "pixel {i}");
             assert_eq!(
@@ -199,7 +217,11 @@ fn the_far_side_of_the_sphere_is_attached() {
         let pixels: Vec<usize> = (0..f.geometry.pixels())
             .filter(|&i| f.geometry.receiver[i] == sphere)
             .collect();
-        let away: Vec<usize> = pixels.iter().copied().filter(|&i| n_dot_l(i) < 0.0).collect();
+        let away: Vec<usize> = pixels
+            .iter()
+            .copied()
+            .filter(|&i| n_dot_l(i) < 0.0)
+            .collect();
         let attached: Vec<usize> = pixels
             .iter()
             .copied()
@@ -251,13 +273,14 @@ fn a_concave_ring_shadows_itself() {
         assert!(ring.get(Zone::SelfShadow) > 20, "ring: {ring:?}");
         for i in (0..f.geometry.pixels()).filter(|&i| f.truth[i] == Zone::SelfShadow) {
             assert_eq!(f.geometry.receiver[i], id, "pixel {i}");
-            assert_eq!(
-                f.geometry.at(i, 0),
-                Exposure::Facing { blocker: Some(id) }
-            );
+            assert_eq!(f.geometry.at(i, 0), Exposure::Facing { blocker: Some(id) });
         }
         assert!(ground.get(Zone::CastShadow) > 20, "ground: {ground:?}");
-        assert_eq!(ground.get(Zone::SelfShadow), 0, "a plane cannot shadow itself");
+        assert_eq!(
+            ground.get(Zone::SelfShadow),
+            0,
+            "a plane cannot shadow itself"
+        );
     });
 }
 
@@ -275,10 +298,10 @@ fn classify_takes_any_visibility() {
         eprintln!("hard {c:?}");
         assert_eq!(c.penumbra(), 0, "{c:?}");
         let mut facing = 0;
-        for i in 0..f.geometry.pixels() {
+        for (i, zone) in hard.iter().enumerate() {
             if let Exposure::Facing { blocker } = f.geometry.at(i, 0) {
                 facing += 1;
-                assert_eq!(hard[i].is_umbra(), blocker.is_some(), "pixel {i}");
+                assert_eq!(zone.is_umbra(), blocker.is_some(), "pixel {i}");
             }
         }
         assert!(facing > 5000, "{facing} facing pixels");
@@ -321,15 +344,49 @@ fn zones_have_distinct_labels_and_colours() {
     assert_eq!(img[4..], Zone::SelfShadow.color());
 }
 
+/// The ring's tube has 24 sides: its flat facets turn away from the light up to 15° before
+/// the interpolated normal does, and from the pixels in that band the centre ray goes back
+/// into the tube's own facets within a few centimetres. That is the tessellated surface's
+/// attached shadow (the "shadow terminator"), not the ring shadowing itself: those pixels
+/// are [`Exposure::TurnedAway`], classified Attached whatever the visibility, and all lie
+/// where the interpolated N·L is below sin 16° ≈ 0.28 (the facet's angle to its corners'
+/// normals, 15° around the tube and 5.6° along it, with margin).
 #[test]
-fn zz_scratch_dump() {
-    with_fixture("default", default_scene, |f| {
-        let ids: Vec<u8> = f.session.base.object_id.iter().flat_map(|&id| {
-            let c: [u8; 3] = match id { 0 => [200,200,200], 1 => [255,0,0], 2 => [0,0,255], 3 => [255,200,0], 4 => [0,255,0], 5 => [0,255,255], _ => [0,0,0] };
-            [c[0], c[1], c[2], 255]
-        }).collect();
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
-        image::save_buffer(dir.join("ids.png"), &ids, W, H, image::ColorType::Rgba8).unwrap();
-        image::save_buffer(dir.join("lit.png"), &f.session.base.color, W, H, image::ColorType::Rgba8).unwrap();
+fn the_tessellated_terminator_is_attached_not_self_shadow() {
+    with_fixture("ring", ring_scene, |f| {
+        let light = &f.session.scene.lights[0];
+        let turned: Vec<usize> = (0..f.geometry.pixels())
+            .filter(|&i| f.geometry.at(i, 0) == Exposure::TurnedAway)
+            .collect();
+        eprintln!("{} ring pixels past the facets' terminator", turned.len());
+        assert!(
+            !turned.is_empty(),
+            "the ring's tessellation shows its terminator"
+        );
+        let id = f.object("ring");
+        for &i in &turned {
+            let p = Vec3::from(f.session.base.position[i]);
+            let n_dot_l = Vec3::from(f.session.base.normal[i]).dot(light.dir_to_light(p));
+            assert!(n_dot_l > 0.0 && n_dot_l < 0.28, "pixel {i}: N·L {n_dot_l}");
+            assert_eq!(f.geometry.receiver[i], id, "pixel {i}");
+            for v in [0.0, 0.5, 1.0] {
+                let z = penumbra_eval::taxonomy::zone_of(f.geometry.at(i, 0), id, v);
+                assert_eq!(z, Zone::Attached, "pixel {i}, v {v}");
+            }
+        }
+    });
+}
+
+/// The Stanford bunny (from ../shared/models: skipped where it is missing, a failure when CI
+/// is set) is concave: under its light its head and ears shadow its own body.
+#[test]
+fn the_bunny_shadows_itself() {
+    if penumbra_scene::shared_models::for_test("stanford-bunny.obj").is_none() {
+        return;
+    }
+    with_fixture("bunny", bunny_scene, |f| {
+        let bunny = f.on("bunny");
+        eprintln!("bunny {bunny:?}");
+        assert!(bunny.get(Zone::SelfShadow) > 20, "{bunny:?}");
     });
 }

@@ -183,12 +183,18 @@ mod tests {
             // itself be hit there. 1e-4: f32 noise of two intersection routines at ~4 m.
             assert!((t - bt).abs() < 1e-4, "t {t} vs brute force {bt}");
             let own = penumbra_scene::mesh::ray_triangle(o, d, tris[i]).expect("reported hit");
-            assert!((own - bt).abs() < 1e-4, "triangle {i} at {own}, nearest {bt}");
+            assert!(
+                (own - bt).abs() < 1e-4,
+                "triangle {i} at {own}, nearest {bt}"
+            );
             assert_eq!(tracer.closest_hit(o, d, tmax), Some(t));
             hits += 1;
             torus_hits += (i < 24 * 12 * 2) as u32;
         }
-        assert!(hits > 300 && torus_hits > 30, "{hits} hits, {torus_hits} on the torus");
+        assert!(
+            hits > 300 && torus_hits > 30,
+            "{hits} hits, {torus_hits} on the torus"
+        );
     }
 
     #[test]

@@ -29,6 +29,9 @@ pub struct Orbit {
     pub fov_y_deg: f32,
     pub near: Option<f32>,
     pub far: Option<f32>,
+    /// The camera it was made from, until it moves: an untouched viewer draws (and scores)
+    /// exactly the scene's view, not its float round trip.
+    pub exact: Option<Camera>,
 }
 
 /// Two unit vectors that, with `up`, make a right-handed frame (the orbit's yaw 0 and 90°).
@@ -54,6 +57,7 @@ impl Orbit {
             fov_y_deg: c.fov_y_deg,
             near: c.near,
             far: c.far,
+            exact: Some(c.clone()),
         }
     }
 
@@ -66,10 +70,16 @@ impl Orbit {
     }
 
     pub fn eye(&self) -> Vec3 {
-        self.target + self.offset_dir() * self.distance
+        match &self.exact {
+            Some(c) => c.position_ws,
+            None => self.target + self.offset_dir() * self.distance,
+        }
     }
 
     pub fn camera(&self) -> Camera {
+        if let Some(c) = &self.exact {
+            return c.clone();
+        }
         Camera {
             position_ws: self.eye(),
             target_ws: self.target,
@@ -90,6 +100,7 @@ impl Orbit {
     /// A drag of (`dx`, `dy`) points turns the eye about the target: right drags turn the
     /// scene right (the eye goes left), down drags raise the eye.
     pub fn rotate(&mut self, dx: f32, dy: f32) {
+        self.exact = None;
         self.yaw -= dx * ORBIT_RAD_PER_POINT;
         let lim = std::f32::consts::FRAC_PI_2 - POLE_MARGIN;
         self.pitch = (self.pitch + dy * ORBIT_RAD_PER_POINT).clamp(-lim, lim);
@@ -97,12 +108,14 @@ impl Orbit {
 
     /// Scrolling `points` (positive: away from the user) moves the eye towards the target.
     pub fn zoom(&mut self, points: f32) {
+        self.exact = None;
         self.distance = (self.distance * (-ZOOM_PER_POINT * points).exp()).max(1e-4);
     }
 
     /// A pan drag of (`dx`, `dy`) points in a view `view_h_points` high moves target and eye
     /// together so that the point under the cursor at the target's depth follows it.
     pub fn pan(&mut self, dx: f32, dy: f32, view_h_points: f32) {
+        self.exact = None;
         let (right, up) = self.screen_axes();
         let half_h = self.distance * (self.fov_y_deg.to_radians() * 0.5).tan();
         let per_point = 2.0 * half_h / view_h_points.max(1.0);
@@ -111,6 +124,7 @@ impl Orbit {
 
     /// Flies eye and target by `local` (x right, y up, z forward) × `speed` world units.
     pub fn fly(&mut self, local: Vec3, speed: f32) {
+        self.exact = None;
         let (right, up) = self.screen_axes();
         let fwd = -self.offset_dir();
         self.target += (right * local.x + up * local.y + fwd * local.z) * speed;
@@ -119,6 +133,7 @@ impl Orbit {
     /// Frames `bounds`: the target at its centre, the distance at which its bounding sphere
     /// fits the vertical field of view; the direction is kept.
     pub fn frame(&mut self, bounds: &Aabb) {
+        self.exact = None;
         let centre = (bounds.min + bounds.max) * 0.5;
         let radius = ((bounds.max - bounds.min).length() * 0.5).max(1e-3);
         self.target = centre;

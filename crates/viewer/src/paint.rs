@@ -15,10 +15,17 @@ pub const BLIT_WGSL: &str = include_str!("blit.wgsl");
 /// The canvas and the views' format (sRGB-encoded, as the renderer's lit image).
 pub const CANVAS_FORMAT: wgpu::TextureFormat = COLOR_FORMAT;
 
+/// [`CANVAS_FORMAT`] without the sRGB decoding.
+const ENCODED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
 /// A texture of the viewer's own, `TEXTURE_BINDING | RENDER_ATTACHMENT | COPY_DST | COPY_SRC`.
 pub struct Target {
     pub texture: wgpu::Texture,
+    /// The sRGB view (rendered into: values are encoded on write).
     pub view: wgpu::TextureView,
+    /// The same bytes as plain `Rgba8Unorm`, for egui: its shader treats texture values as
+    /// gamma-encoded, so it must sample the encoded bytes, not the decoded linear values.
+    pub encoded_view: wgpu::TextureView,
     pub size: (u32, u32),
 }
 
@@ -39,12 +46,17 @@ impl Target {
                 | wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::COPY_DST
                 | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            view_formats: &[ENCODED_FORMAT],
         });
         let view = texture.create_view(&Default::default());
+        let encoded_view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(ENCODED_FORMAT),
+            ..Default::default()
+        });
         Target {
             texture,
             view,
+            encoded_view,
             size,
         }
     }

@@ -57,6 +57,9 @@ pub fn panel(ui: &mut Ui, state: &mut ViewerState, info: &PanelInfo) {
     );
     ui.separator();
     side_ui(ui, "A", &mut state.a);
+    ui.separator();
+    truth_ui(ui, state, &info.truth);
+    ui.separator();
     let mut split = state.b.is_some();
     if ui
         .checkbox(&mut split, "A/B split (drag the divider)")
@@ -65,8 +68,8 @@ pub fn panel(ui: &mut Ui, state: &mut ViewerState, info: &PanelInfo) {
         state.set_split(split);
     }
     if let Some(b) = &mut state.b {
-        egui::CollapsingHeader::new("Side B")
-            .default_open(true)
+        egui::CollapsingHeader::new(format!("Side B: {}", b.technique.name))
+            .default_open(false)
             .show(ui, |ui| side_ui(ui, "B", b));
     }
     ui.separator();
@@ -75,8 +78,6 @@ pub fn panel(ui: &mut Ui, state: &mut ViewerState, info: &PanelInfo) {
     egui::CollapsingHeader::new("Lights")
         .default_open(false)
         .show(ui, |ui| lights_ui(ui, state));
-    ui.separator();
-    truth_ui(ui, state, &info.truth);
     ui.separator();
     timings_ui(ui, info.timings);
     ui.separator();
@@ -177,7 +178,9 @@ fn debug_ui(ui: &mut Ui, state: &mut ViewerState) {
         _ => String::new(),
     };
     let text = match state.layer {
-        Layer::Lit if !current_debug.is_empty() && current_debug != "off" => current_debug.clone(),
+        Layer::Lit if choices.first().is_some_and(|c| *c != current_debug) => {
+            current_debug.clone()
+        }
         Layer::Lit => "lit image".to_string(),
         Layer::Visibility(l) => format!("visibility layer, light {l}"),
         Layer::Ambient => "ambient layer".to_string(),
@@ -308,7 +311,7 @@ fn truth_ui(ui: &mut Ui, state: &mut ViewerState, truth: &TruthView) {
             }
             if state.overlay == Overlay::Error {
                 ui.label(
-                    RichText::new("red: false shadow · blue: false light (AO: signed error)")
+                    RichText::new("magenta: false shadow · cyan: false light (AO: signed error)")
                         .small(),
                 );
             }

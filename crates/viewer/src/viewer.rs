@@ -84,7 +84,11 @@ impl Viewer {
         );
         let pictures = ["view A", "view B"].map(|label| {
             let target = Target::new(&gpu, label, (1, 1));
-            let id = egui.register_native_texture(&gpu.device, &target.view, wgpu::FilterMode::Nearest);
+            let id = egui.register_native_texture(
+                &gpu.device,
+                &target.encoded_view,
+                wgpu::FilterMode::Nearest,
+            );
             Picture { target, id }
         });
         let ctx = egui::Context::default();
@@ -202,7 +206,7 @@ impl Viewer {
                 p.target = Target::new(&self.gpu, "view", vp);
                 self.egui.update_egui_texture_from_wgpu_texture(
                     &self.gpu.device,
-                    &p.target.view,
+                    &p.target.encoded_view,
                     wgpu::FilterMode::Nearest,
                     p.id,
                 );

@@ -1,0 +1,240 @@
+//! The viewer without a window: frames driven by synthetic egui input (the events egui-winit
+//! makes of a window's), the picture against `render`'s, and the truth against `compare`'s.
+
+use std::sync::{Arc, OnceLock};
+use std::time::Duration;
+
+use egui::{Event, Modifiers, PointerButton, Pos2, RawInput, pos2, vec2};
+use penumbra_eval::{Session, SessionOptions};
+use penumbra_metrics::score::flip_mean;
+use penumbra_render::{FrameRequest, Gpu, Renderer, SceneGpu, View, find_technique};
+use penumbra_scene::load_scene;
+use penumbra_viewer::orbit::{ORBIT_RAD_PER_POINT, ZOOM_PER_POINT};
+use penumbra_viewer::truth::TRUTH_SAMPLES;
+use penumbra_viewer::viewer::PANEL_WIDTH;
+use penumbra_viewer::{Viewer, ViewerState};
+
+/// The 3D view's size in these tests (the canvas is the panel's width more).
+const W: u32 = 320;
+const H: u32 = 240;
+
+fn gpu() -> Arc<Gpu> {
+    static GPU: OnceLock<Arc<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| Arc::new(Gpu::new().expect("a GPU adapter (lavapipe or llvmpipe)")))
+        .clone()
+}
+
+fn viewer(technique: &str) -> Viewer {
+    let scene = load_scene("default").expect("built-in scene");
+    let state = ViewerState::new(scene, technique, None).expect("technique");
+    Viewer::new(gpu(), state).expect("viewer")
+}
+
+fn canvas() -> (u32, u32) {
+    (PANEL_WIDTH as u32 + W, H)
+}
+
+/// One frame at 1 pixel per point, `t` seconds into the session.
+fn frame(v: &mut Viewer, t: f64, events: Vec<Event>) {
+    frame_with(v, t, events, Modifiers::NONE);
+}
+
+/// A frame with `modifiers` held (as egui-winit reports them: a change event first).
+fn frame_with(v: &mut Viewer, t: f64, mut events: Vec<Event>, modifiers: Modifiers) {
+    events.insert(0, Event::ModifiersChanged(modifiers));
+    let input = RawInput {
+        time: Some(t),
+        predicted_dt: 1.0 / 60.0,
+        events,
+        ..Default::default()
+    };
+    v.frame(input, canvas(), 1.0).expect("frame");
+}
+
+fn button(pos: Pos2, pressed: bool, modifiers: Modifiers) -> Event {
+    Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers,
+    }
+}
+
+fn key(key: egui::Key, pressed: bool) -> Event {
+    Event::Key {
+        key,
+        physical_key: None,
+        pressed,
+        repeat: false,
+        modifiers: Modifiers::NONE,
+    }
+}
+
+/// The middle of the 3D view, in points.
+fn centre() -> Pos2 {
+    pos2(PANEL_WIDTH + W as f32 / 2.0, H as f32 / 2.0)
+}
+
+/// Drags from the view's centre by `dx` points over several frames.
+fn drag(v: &mut Viewer, t: &mut f64, dx: f32, modifiers: Modifiers) {
+    let p0 = centre();
+    let m = modifiers;
+    frame_with(v, *t, vec![Event::PointerMoved(p0), button(p0, true, m)], m);
+    for i in 1..=10 {
+        *t += 0.05;
+        let p = p0 + vec2(dx * i as f32 / 10.0, 0.0);
+        frame_with(v, *t, vec![Event::PointerMoved(p)], m);
+    }
+    *t += 0.05;
+    let end = p0 + vec2(dx, 0.0);
+    frame_with(v, *t, vec![button(end, false, m)], m);
+}
+
+#[test]
+fn synthetic_input_moves_the_camera() {
+    let mut v = viewer("shadow-map");
+    let mut t = 0.0;
+    frame(&mut v, t, vec![]);
+    assert_eq!(v.viewport_px, [PANEL_WIDTH as u32, 0, W, H]);
+
+    // A drag to the right by 100 points turns the orbit by -100 × ORBIT_RAD_PER_POINT; egui
+    // starts a drag once the pointer has moved a few points, which may not all count.
+    let before = v.state.orbit.clone();
+    drag(&mut v, &mut t, 100.0, Modifiers::NONE);
+    let turned = v.state.orbit.yaw - before.yaw;
+    let expected = -100.0 * ORBIT_RAD_PER_POINT;
+    assert!(
+        turned < 0.9 * expected && turned > 1.05 * expected,
+        "yaw turned {turned}, expected about {expected}"
+    );
+    assert!((v.state.orbit.distance - before.distance).abs() < 1e-5);
+    assert_eq!(v.state.orbit.target, before.target, "a plain drag orbits");
+
+    // Shift-drag pans: the target moves, the angles stay.
+    let before = v.state.orbit.clone();
+    t += 0.1;
+    drag(&mut v, &mut t, 60.0, Modifiers::SHIFT);
+    assert_ne!(v.state.orbit.target, before.target, "a shift-drag pans");
+    assert_eq!(v.state.orbit.yaw, before.yaw);
+
+    // A wheel of 120 points over the view zooms in by exp(-ZOOM_PER_POINT × 120).
+    let d0 = v.state.orbit.distance;
+    t += 0.1;
+    let wheel = Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Modifiers::NONE,
+    };
+    frame(&mut v, t, vec![Event::PointerMoved(centre()), wheel]);
+    let want = d0 * (-ZOOM_PER_POINT * 120.0).exp();
+    assert!((v.state.orbit.distance - want).abs() < 1e-4 * d0);
+
+    // W held flies forward (along the view direction); F frames the scene's bounds.
+    let (target0, fwd) = (v.state.orbit.target, -v.state.orbit.offset_dir());
+    t += 0.1;
+    frame(&mut v, t, vec![key(egui::Key::W, true)]);
+    for _ in 0..3 {
+        t += 0.05;
+        frame(&mut v, t, vec![]);
+    }
+    frame(&mut v, t + 0.05, vec![key(egui::Key::W, false)]);
+    let moved = v.state.orbit.target - target0;
+    assert!(moved.dot(fwd) > 0.0 && moved.length() > 1e-3, "W flew {moved}");
+    frame(&mut v, t + 0.1, vec![key(egui::Key::F, true), key(egui::Key::F, false)]);
+    let b = load_scene("default").expect("scene").bounds_ws();
+    assert!((v.state.orbit.target - (b.min + b.max) * 0.5).length() < 1e-5);
+}
+
+/// The viewer's 3D part is `render`'s image of the same view: its pixels, cropped out of the
+/// canvas at the viewport rectangle, against the renderer's own lit image.
+#[test]
+fn the_canvas_shows_the_renderers_image() {
+    let mut v = viewer("shadow-map");
+    for i in 0..3 {
+        frame(&mut v, i as f64 * 0.1, vec![]);
+    }
+    let canvas = v.canvas().read(&v.gpu).expect("read back");
+    let [x0, y0, w, h] = v.viewport_px;
+    let cw = v.canvas().size.0;
+    let mut crop = Vec::with_capacity((w * h * 4) as usize);
+    for y in y0..y0 + h {
+        let row = ((y * cw + x0) * 4) as usize;
+        crop.extend_from_slice(&canvas[row..row + (w * 4) as usize]);
+    }
+    let gpu = gpu();
+    let scene = load_scene("default").expect("scene");
+    let mut renderer = Renderer::new(&gpu);
+    let sg = SceneGpu::new(&gpu, &scene);
+    let info = find_technique("shadow-map").expect("technique");
+    let params = info.params_from(&[]).expect("defaults");
+    let mut t = info.build(&gpu, &renderer.layouts, &params).expect("build");
+    let view = View::of_scene(&scene, w, h);
+    let out = renderer
+        .render(&gpu, &sg, &view, t.as_mut(), &FrameRequest::EVERYTHING)
+        .expect("render");
+    // The same renderer, camera (through the orbit's round trip) and size: only the camera's
+    // float round trip may differ, far below FLIP's visible threshold; 0.02 is the issue's.
+    let flip = flip_mean(&out.color, &crop, w, h);
+    if flip > 0.02 {
+        let dir = std::env::temp_dir();
+        let _ = penumbra_metrics::write_png_rgba8(&dir.join("viewer-crop.png"), w, h, &crop);
+        let _ = penumbra_metrics::write_png_rgba8(&dir.join("viewer-render.png"), w, h, &out.color);
+    }
+    assert!(flip <= 0.02, "FLIP {flip} between the viewer and render");
+}
+
+/// "Compare with ray-traced truth" scores the view as `compare` does: the same wrong_pct.
+#[test]
+fn the_truth_overlay_gives_compares_numbers() {
+    let mut v = viewer("shadow-map");
+    v.state.compare = true;
+    v.state.overlay = penumbra_viewer::state::Overlay::Error;
+    let mut t = 0.0;
+    // The worker starts once the view has held still a frame.
+    for _ in 0..3 {
+        frame(&mut v, t, vec![]);
+        t += 0.1;
+    }
+    assert!(v.wait_for_truth(Duration::from_secs(300)), "the truth finished");
+    let viewer_scores = v.scored(0).expect("scored").scores.clone();
+
+    let gpu = gpu();
+    let scene = load_scene("default").expect("scene");
+    let mut session =
+        Session::new(&gpu, &scene, SessionOptions::new(W, H, TRUTH_SAMPLES)).expect("session");
+    let info = find_technique("shadow-map").expect("technique");
+    let run = session
+        .run(info, info.params_from(&[]).expect("defaults"))
+        .expect("compare's run");
+    assert_eq!(viewer_scores.len(), run.scores.len());
+    for (a, b) in viewer_scores.iter().zip(&run.scores) {
+        assert_eq!(a.pixels, b.pixels);
+        assert_eq!(a.wrong_pct, b.wrong_pct);
+        assert_eq!(a.false_shadow_pct, b.false_shadow_pct);
+    }
+
+    // Setting bias to 0 through the panel's state provokes acne: more false shadow; with the
+    // slope bias and normal offset at 0 too, much more.
+    let acne_free = viewer_scores[0].false_shadow_pct;
+    v.state.a.set("bias", "0").expect("bias is a parameter");
+    frame(&mut v, t, vec![]);
+    assert!(v.wait_for_truth(Duration::from_secs(300)), "rescored");
+    let some_acne = v.scored(0).expect("scored").scores[0].false_shadow_pct;
+    assert!(
+        some_acne > acne_free,
+        "false_shadow_pct {acne_free} → {some_acne} with bias 0"
+    );
+    eprintln!("false_shadow_pct: defaults {acne_free}, bias 0 {some_acne}");
+    v.state.a.set("slope_bias", "0").expect("slope_bias is a parameter");
+    v.state.a.set("normal_offset", "0").expect("normal_offset is a parameter");
+    frame(&mut v, t, vec![]);
+    assert!(v.wait_for_truth(Duration::from_secs(300)), "rescored");
+    let acne = v.scored(0).expect("scored").scores[0].false_shadow_pct;
+    eprintln!("false_shadow_pct: every bias 0 {acne}");
+    assert!(
+        acne > acne_free + 1.0,
+        "false_shadow_pct {acne_free} → {acne} with every bias at 0"
+    );
+}
