@@ -16,8 +16,17 @@ fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> 
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
 }
 
+// The picture is plain Rgba8Unorm holding sRGB-encoded bytes (as the lit image's).
+fn srgb_encode(x: f32) -> f32 {
+    let c = clamp(x, 0.0, 1.0);
+    if c <= 0.0031308 {
+        return 12.92 * c;
+    }
+    return 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+
 @fragment
 fn fs_layer(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
-    let v = textureLoad(layers, vec2<i32>(p.xy), i32(u.layer), 0).r;
+    let v = srgb_encode(textureLoad(layers, vec2<i32>(p.xy), i32(u.layer), 0).r);
     return vec4<f32>(v, v, v, 1.0);
 }

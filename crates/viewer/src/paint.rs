@@ -15,22 +15,31 @@ pub const BLIT_WGSL: &str = include_str!("blit.wgsl");
 /// The canvas and the views' format (sRGB-encoded, as the renderer's lit image).
 pub const CANVAS_FORMAT: wgpu::TextureFormat = COLOR_FORMAT;
 
-/// [`CANVAS_FORMAT`] without the sRGB decoding.
-const ENCODED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The pictures' format: [`CANVAS_FORMAT`]'s bytes without the sRGB decoding (a copy
+/// between the two keeps the bytes).
+pub const PICTURE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// A texture of the viewer's own, `TEXTURE_BINDING | RENDER_ATTACHMENT | COPY_DST | COPY_SRC`.
 pub struct Target {
     pub texture: wgpu::Texture,
-    /// The sRGB view (rendered into: values are encoded on write).
     pub view: wgpu::TextureView,
-    /// The same bytes as plain `Rgba8Unorm`, for egui: its shader treats texture values as
-    /// gamma-encoded, so it must sample the encoded bytes, not the decoded linear values.
-    pub encoded_view: wgpu::TextureView,
     pub size: (u32, u32),
 }
 
 impl Target {
-    pub fn new(gpu: &Gpu, label: &str, size: (u32, u32)) -> Target {
+    /// The canvas: sRGB, so egui's linear output is encoded as it is written.
+    pub fn canvas(gpu: &Gpu, size: (u32, u32)) -> Target {
+        Target::new(gpu, "canvas", size, CANVAS_FORMAT)
+    }
+
+    /// A picture egui draws: the encoded bytes in plain `Rgba8Unorm`, because egui's shader
+    /// treats texture values as gamma-encoded (an sRGB view would hand it decoded linear
+    /// values; a second view format is not available on GL).
+    pub fn picture(gpu: &Gpu, label: &str, size: (u32, u32)) -> Target {
+        Target::new(gpu, label, size, PICTURE_FORMAT)
+    }
+
+    fn new(gpu: &Gpu, label: &str, size: (u32, u32), format: wgpu::TextureFormat) -> Target {
         let texture = gpu.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
             size: wgpu::Extent3d {
@@ -41,27 +50,22 @@ impl Target {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: CANVAS_FORMAT,
+            format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::COPY_DST
                 | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[ENCODED_FORMAT],
+            view_formats: &[],
         });
         let view = texture.create_view(&Default::default());
-        let encoded_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(ENCODED_FORMAT),
-            ..Default::default()
-        });
         Target {
             texture,
             view,
-            encoded_view,
             size,
         }
     }
 
-    /// Copies a renderer's lit image (same size) into this texture.
+    /// Copies a renderer's lit image (same size) into this texture, byte for byte.
     pub fn copy_from(&self, enc: &mut wgpu::CommandEncoder, color: &wgpu::Texture) {
         let extent = wgpu::Extent3d {
             width: self.size.0,
@@ -92,7 +96,7 @@ struct LayerUniform {
     _pad: [u32; 3],
 }
 
-/// Draws one visibility layer grey into a [`Target`].
+/// Draws one visibility layer grey into a picture (sRGB-encoded by the shader).
 pub struct LayerPass {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
@@ -117,7 +121,7 @@ impl LayerPass {
         );
         let module = gpu.shader("viewer layer", LAYER_WGSL);
         let pl = pipeline_layout(gpu, "viewer layer", &[Some(&layout)]);
-        let targets = [target(CANVAS_FORMAT)];
+        let targets = [target(PICTURE_FORMAT)];
         let pipeline =
             PipelineDesc::fullscreen("viewer layer", &pl, &module, "fs_layer", &targets).build(gpu);
         let uniform = gpu.create_buffer(&wgpu::BufferDescriptor {

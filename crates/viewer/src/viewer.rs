@@ -83,10 +83,10 @@ impl Viewer {
             egui_wgpu::RendererOptions::default(),
         );
         let pictures = ["view A", "view B"].map(|label| {
-            let target = Target::new(&gpu, label, (1, 1));
+            let target = Target::picture(&gpu, label, (1, 1));
             let id = egui.register_native_texture(
                 &gpu.device,
-                &target.encoded_view,
+                &target.view,
                 wgpu::FilterMode::Nearest,
             );
             Picture { target, id }
@@ -94,7 +94,7 @@ impl Viewer {
         let ctx = egui::Context::default();
         ctx.set_visuals(egui::Visuals::dark());
         Ok(Viewer {
-            canvas: Target::new(&gpu, "canvas", (1, 1)),
+            canvas: Target::canvas(&gpu, (1, 1)),
             layer_pass: LayerPass::new(&gpu),
             scene_gpu,
             lights_seen: state.lights_revision,
@@ -203,17 +203,17 @@ impl Viewer {
         let vp = (self.viewport_px[2], self.viewport_px[3]);
         for p in &mut self.pictures {
             if p.target.size != vp {
-                p.target = Target::new(&self.gpu, "view", vp);
+                p.target = Target::picture(&self.gpu, "view", vp);
                 self.egui.update_egui_texture_from_wgpu_texture(
                     &self.gpu.device,
-                    &p.target.encoded_view,
+                    &p.target.view,
                     wgpu::FilterMode::Nearest,
                     p.id,
                 );
             }
         }
         if self.canvas.size != size {
-            self.canvas = Target::new(&self.gpu, "canvas", size);
+            self.canvas = Target::canvas(&self.gpu, size);
         }
     }
 
