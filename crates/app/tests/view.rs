@@ -44,7 +44,14 @@ fn xvfb() -> Option<Xvfb> {
             continue;
         }
         let mut child = Command::new("Xvfb")
-            .args([&format!(":{n}"), "-screen", "0", "1280x1024x24", "-nolisten", "tcp"])
+            .args([
+                &format!(":{n}"),
+                "-screen",
+                "0",
+                "1280x1024x24",
+                "-nolisten",
+                "tcp",
+            ])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
@@ -95,8 +102,19 @@ fn the_screenshot_matches_render() {
         &dir,
         Some(&x.display),
         &[
-            "view", "--scene", "default", "--technique", "shadow-map", "--frames", "10",
-            "--screenshot", "v.png", "--width", "810", "--height", "300",
+            "view",
+            "--scene",
+            "default",
+            "--technique",
+            "shadow-map",
+            "--frames",
+            "10",
+            "--screenshot",
+            "v.png",
+            "--width",
+            "810",
+            "--height",
+            "300",
         ],
     );
     assert!(
@@ -104,16 +122,19 @@ fn the_screenshot_matches_render() {
         "view failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let meta: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("v.png.json")).expect("v.png.json"),
-    )
-    .expect("json");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("v.png.json")).expect("v.png.json"))
+            .expect("json");
     let vp = &meta["viewport"];
     let get = |k: &str| vp[k].as_u64().expect("viewport field") as u32;
     let (vx, vy, vw, vh) = (get("x"), get("y"), get("width"), get("height"));
     let (w, h, shot) = rgba(&dir.join("v.png"));
     assert_eq!((w, h), (810, 300), "the window's size");
-    assert_eq!((vx, vy, vw, vh), (330, 0, 480, 300), "the panel is 330 px wide");
+    assert_eq!(
+        (vx, vy, vw, vh),
+        (330, 0, 480, 300),
+        "the panel is 330 px wide"
+    );
     let mut crop = Vec::new();
     for y in vy..vy + vh {
         let row = ((y * w + vx) * 4) as usize;
@@ -123,8 +144,17 @@ fn the_screenshot_matches_render() {
         &dir,
         None,
         &[
-            "render", "--scene", "default", "--technique", "shadow-map", "--width", "480",
-            "--height", "300", "--out", "r.png",
+            "render",
+            "--scene",
+            "default",
+            "--technique",
+            "shadow-map",
+            "--width",
+            "480",
+            "--height",
+            "300",
+            "--out",
+            "r.png",
         ],
     );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));

@@ -72,11 +72,7 @@ impl Target {
             height: self.size.1,
             depth_or_array_layers: 1,
         };
-        enc.copy_texture_to_texture(
-            color.as_image_copy(),
-            self.texture.as_image_copy(),
-            extent,
-        );
+        enc.copy_texture_to_texture(color.as_image_copy(), self.texture.as_image_copy(), extent);
     }
 
     /// Reads the texture back as tightly packed RGBA8 rows (sRGB-encoded).
@@ -147,7 +143,10 @@ impl LayerPass {
         layer: u32,
         out: &Target,
     ) {
-        let u = LayerUniform { layer, _pad: [0; 3] };
+        let u = LayerUniform {
+            layer,
+            _pad: [0; 3],
+        };
         gpu.queue
             .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&u));
         if self.bound.as_ref().is_none_or(|(t, _)| t != visibility) {

@@ -126,46 +126,48 @@ fn side_ui(ui: &mut Ui, id: &str, side: &mut Side) {
 
 /// A widget per declared parameter, with its range; `debug` is the debug-view drop-down's.
 fn params_ui(ui: &mut Ui, id: &str, side: &mut Side) {
-    egui::Grid::new(("params", id)).num_columns(2).show(ui, |ui| {
-        for spec in side.technique.params {
-            if spec.name == "debug" {
-                continue;
-            }
-            ui.label(spec.name).on_hover_text(spec.help);
-            let current = side.params.0.get(spec.name).cloned();
-            let new = match (spec.kind, current) {
-                (ParamKind::Float { min, max }, Some(ParamValue::Float(mut x))) => {
-                    let log = min > 0.0 && max / min > 100.0;
-                    ui.add(egui::Slider::new(&mut x, min..=max).logarithmic(log));
-                    ParamValue::Float(x)
+    egui::Grid::new(("params", id))
+        .num_columns(2)
+        .show(ui, |ui| {
+            for spec in side.technique.params {
+                if spec.name == "debug" {
+                    continue;
                 }
-                (ParamKind::Int { min, max }, Some(ParamValue::Int(mut x))) => {
-                    let log = min > 0 && max / min.max(1) > 100;
-                    ui.add(egui::Slider::new(&mut x, min..=max).logarithmic(log));
-                    ParamValue::Int(x)
-                }
-                (ParamKind::Choice(options), Some(ParamValue::Choice(mut c))) => {
-                    if options == ["off", "on"] || options == ["on", "off"] {
-                        let mut on = c == "on";
-                        ui.checkbox(&mut on, "");
-                        c = if on { "on" } else { "off" }.to_string();
-                    } else {
-                        egui::ComboBox::from_id_salt((spec.name, id))
-                            .selected_text(c.clone())
-                            .show_ui(ui, |ui| {
-                                for o in options {
-                                    ui.selectable_value(&mut c, o.to_string(), *o);
-                                }
-                            });
+                ui.label(spec.name).on_hover_text(spec.help);
+                let current = side.params.0.get(spec.name).cloned();
+                let new = match (spec.kind, current) {
+                    (ParamKind::Float { min, max }, Some(ParamValue::Float(mut x))) => {
+                        let log = min > 0.0 && max / min > 100.0;
+                        ui.add(egui::Slider::new(&mut x, min..=max).logarithmic(log));
+                        ParamValue::Float(x)
                     }
-                    ParamValue::Choice(c)
-                }
-                _ => continue,
-            };
-            side.set_value(spec.name, new);
-            ui.end_row();
-        }
-    });
+                    (ParamKind::Int { min, max }, Some(ParamValue::Int(mut x))) => {
+                        let log = min > 0 && max / min.max(1) > 100;
+                        ui.add(egui::Slider::new(&mut x, min..=max).logarithmic(log));
+                        ParamValue::Int(x)
+                    }
+                    (ParamKind::Choice(options), Some(ParamValue::Choice(mut c))) => {
+                        if options == ["off", "on"] || options == ["on", "off"] {
+                            let mut on = c == "on";
+                            ui.checkbox(&mut on, "");
+                            c = if on { "on" } else { "off" }.to_string();
+                        } else {
+                            egui::ComboBox::from_id_salt((spec.name, id))
+                                .selected_text(c.clone())
+                                .show_ui(ui, |ui| {
+                                    for o in options {
+                                        ui.selectable_value(&mut c, o.to_string(), *o);
+                                    }
+                                });
+                        }
+                        ParamValue::Choice(c)
+                    }
+                    _ => continue,
+                };
+                side.set_value(spec.name, new);
+                ui.end_row();
+            }
+        });
     if ui.button("Reset parameters").clicked() {
         side.reset();
     }
@@ -178,9 +180,7 @@ fn debug_ui(ui: &mut Ui, state: &mut ViewerState) {
         _ => String::new(),
     };
     let text = match state.layer {
-        Layer::Lit if choices.first().is_some_and(|c| *c != current_debug) => {
-            current_debug.clone()
-        }
+        Layer::Lit if choices.first().is_some_and(|c| *c != current_debug) => current_debug.clone(),
         Layer::Lit => "lit image".to_string(),
         Layer::Visibility(l) => format!("visibility layer, light {l}"),
         Layer::Ambient => "ambient layer".to_string(),
@@ -212,7 +212,9 @@ fn debug_ui(ui: &mut Ui, state: &mut ViewerState) {
     if let Some((layer, debug)) = pick {
         state.layer = layer;
         if let Some(d) = debug {
-            state.a.set_value("debug", ParamValue::Choice(d.to_string()));
+            state
+                .a
+                .set_value("debug", ParamValue::Choice(d.to_string()));
         }
     }
 }
@@ -231,7 +233,10 @@ fn lights_ui(ui: &mut Ui, state: &mut ViewerState) {
     });
     let before = state.scene.lights[state.light].clone();
     let l = &mut state.scene.lights[state.light];
-    ui.label(format!("{} light (drag its handle in the view)", l.kind.name()));
+    ui.label(format!(
+        "{} light (drag its handle in the view)",
+        l.kind.name()
+    ));
     egui::Grid::new("light").num_columns(2).show(ui, |ui| {
         if l.kind != LightKind::Directional {
             ui.label("position");
@@ -298,7 +303,11 @@ fn truth_ui(ui: &mut Ui, state: &mut ViewerState, truth: &TruthView) {
     match truth {
         TruthView::Off => {}
         TruthView::Tracing(f) => {
-            ui.add(egui::ProgressBar::new(*f).show_percentage().text("tracing the truth"));
+            ui.add(
+                egui::ProgressBar::new(*f)
+                    .show_percentage()
+                    .text("tracing the truth"),
+            );
         }
         TruthView::Failed(e) => {
             ui.colored_label(Color32::LIGHT_RED, *e);
@@ -324,35 +333,43 @@ fn truth_ui(ui: &mut Ui, state: &mut ViewerState, truth: &TruthView) {
 
 fn scores_ui(ui: &mut Ui, side: &str, s: &Scored) {
     ui.label(RichText::new(format!("{side}: {} vs {}", s.technique, s.reference.name())).strong());
-    egui::Grid::new(("scores", side)).num_columns(2).show(ui, |ui| {
-        let n = s.scores.len().max(1) as f64;
-        let mean = |f: &dyn Fn(&penumbra_metrics::score::VisibilityScore) -> f64| {
-            s.scores.iter().map(f).sum::<f64>() / n
-        };
-        let rows: [(&str, f64); 4] = [
-            ("wrong_pct", mean(&|v| v.wrong_pct)),
-            ("false_shadow_pct", mean(&|v| v.false_shadow_pct)),
-            ("false_light_pct", mean(&|v| v.false_light_pct)),
-            ("mae", mean(&|v| v.mae)),
-        ];
-        for (name, v) in rows {
-            ui.label(name);
-            ui.monospace(format!("{v:.3}"));
-            ui.end_row();
-        }
-        let zones = [
-            ("penumbra mae", s.scores.iter().find_map(|v| v.penumbra_mae)),
-            ("inner penumbra mae", s.scores.iter().find_map(|v| v.inner_penumbra_mae)),
-            ("outer penumbra mae", s.scores.iter().find_map(|v| v.outer_penumbra_mae)),
-        ];
-        for (name, v) in zones {
-            if let Some(v) = v {
+    egui::Grid::new(("scores", side))
+        .num_columns(2)
+        .show(ui, |ui| {
+            let n = s.scores.len().max(1) as f64;
+            let mean = |f: &dyn Fn(&penumbra_metrics::score::VisibilityScore) -> f64| {
+                s.scores.iter().map(f).sum::<f64>() / n
+            };
+            let rows: [(&str, f64); 4] = [
+                ("wrong_pct", mean(&|v| v.wrong_pct)),
+                ("false_shadow_pct", mean(&|v| v.false_shadow_pct)),
+                ("false_light_pct", mean(&|v| v.false_light_pct)),
+                ("mae", mean(&|v| v.mae)),
+            ];
+            for (name, v) in rows {
                 ui.label(name);
                 ui.monospace(format!("{v:.3}"));
                 ui.end_row();
             }
-        }
-    });
+            let zones = [
+                ("penumbra mae", s.scores.iter().find_map(|v| v.penumbra_mae)),
+                (
+                    "inner penumbra mae",
+                    s.scores.iter().find_map(|v| v.inner_penumbra_mae),
+                ),
+                (
+                    "outer penumbra mae",
+                    s.scores.iter().find_map(|v| v.outer_penumbra_mae),
+                ),
+            ];
+            for (name, v) in zones {
+                if let Some(v) = v {
+                    ui.label(name);
+                    ui.monospace(format!("{v:.3}"));
+                    ui.end_row();
+                }
+            }
+        });
 }
 
 fn taxonomy_ui(ui: &mut Ui, state: &mut ViewerState, a: Option<&Scored>) {
@@ -379,20 +396,23 @@ fn timings_ui(ui: &mut Ui, t: &Timings) {
         if stages.is_empty() {
             continue;
         }
-        egui::Grid::new(("stages", k)).num_columns(2).show(ui, |ui| {
-            for s in stages {
-                ui.label(format!("{} {}", if k == 0 { "A" } else { "B" }, s.name));
-                ui.monospace(s.gpu_ms.map_or("-".into(), |g| format!("{g:.2} ms GPU")));
-                ui.end_row();
-            }
-        });
+        egui::Grid::new(("stages", k))
+            .num_columns(2)
+            .show(ui, |ui| {
+                for s in stages {
+                    ui.label(format!("{} {}", if k == 0 { "A" } else { "B" }, s.name));
+                    ui.monospace(s.gpu_ms.map_or("-".into(), |g| format!("{g:.2} ms GPU")));
+                    ui.end_row();
+                }
+            });
     }
     frame_graph(ui, &t.cpu_ms);
 }
 
 /// The last frames' CPU times as a line, scaled to the largest.
 fn frame_graph(ui: &mut Ui, ms: &VecDeque<f32>) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
+    let (rect, _) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width(), 60.0), egui::Sense::hover());
     let p = ui.painter_at(rect);
     p.rect_filled(rect, 2.0, Color32::from_gray(30));
     let top = ms.iter().copied().fold(1.0f32, f32::max);
@@ -406,7 +426,10 @@ fn frame_graph(ui: &mut Ui, ms: &VecDeque<f32>) {
             )
         })
         .collect();
-    p.add(egui::Shape::line(pts, egui::Stroke::new(1.5, Color32::LIGHT_GREEN)));
+    p.add(egui::Shape::line(
+        pts,
+        egui::Stroke::new(1.5, Color32::LIGHT_GREEN),
+    ));
     p.text(
         rect.left_top() + egui::vec2(4.0, 2.0),
         egui::Align2::LEFT_TOP,

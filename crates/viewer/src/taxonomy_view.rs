@@ -54,9 +54,12 @@ pub fn legend(ui: &mut Ui, t: &TaxonomyResult) {
         .striped(true)
         .show(ui, |ui| {
             ui.label(RichText::new("zone").strong());
-            ui.label(RichText::new("truth px").strong());
-            ui.label(RichText::new("technique px").strong());
-            ui.label(RichText::new("modelled").strong());
+            ui.label(RichText::new("truth").strong())
+                .on_hover_text("pixels the truth puts in the zone");
+            ui.label(RichText::new("tech.").strong())
+                .on_hover_text("pixels the technique's visibility puts in it");
+            ui.label(RichText::new("same").strong())
+                .on_hover_text("of the truth's pixels, the share the technique puts there too");
             ui.end_row();
             for &(zone, truth_px, same) in &t.agreement {
                 if zone == Zone::NoSurface {
@@ -66,7 +69,8 @@ pub fn legend(ui: &mut Ui, t: &TaxonomyResult) {
                 ui.horizontal(|ui| {
                     let (rect, _) =
                         ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
-                    ui.painter().rect_filled(rect, 2.0, Color32::from_rgb(r, g, b));
+                    ui.painter()
+                        .rect_filled(rect, 2.0, Color32::from_rgb(r, g, b));
                     ui.label(zone.label());
                 });
                 ui.monospace(truth_px.to_string());

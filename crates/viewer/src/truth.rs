@@ -92,11 +92,20 @@ impl TruthWorker {
                 }
             };
             let mut geometry = None;
-            for req in req_rx {
-                let out = score(&mut session, &mut geometry, &req).map_err(|e| format!("{e:#}"));
-                let stop = out.is_err();
-                if res_tx.send(out).is_err() || stop {
-                    return;
+            while let Ok(first) = req_rx.recv() {
+                // A slider dragged asks once a frame: score only each side's latest request.
+                let mut latest: [Option<ScoreRequest>; 2] = [None, None];
+                for req in std::iter::once(first).chain(req_rx.try_iter()) {
+                    let k = req.side.min(1);
+                    latest[k] = Some(req);
+                }
+                for req in latest.into_iter().flatten() {
+                    let out =
+                        score(&mut session, &mut geometry, &req).map_err(|e| format!("{e:#}"));
+                    let stop = out.is_err();
+                    if res_tx.send(out).is_err() || stop {
+                        return;
+                    }
                 }
             }
         });

@@ -30,9 +30,7 @@ struct SideGpu {
 }
 
 fn build(gpu: &Gpu, renderer: &Renderer, side: &Side) -> Result<Box<dyn Technique>> {
-    let mut t = side
-        .technique
-        .build(gpu, &renderer.layouts, &side.params)?;
+    let mut t = side.technique.build(gpu, &renderer.layouts, &side.params)?;
     if let Some((ao, p)) = &side.ao {
         t = Box::new(WithAo {
             shadow: t,
@@ -84,11 +82,8 @@ impl Viewer {
         );
         let pictures = ["view A", "view B"].map(|label| {
             let target = Target::picture(&gpu, label, (1, 1));
-            let id = egui.register_native_texture(
-                &gpu.device,
-                &target.view,
-                wgpu::FilterMode::Nearest,
-            );
+            let id =
+                egui.register_native_texture(&gpu.device, &target.view, wgpu::FilterMode::Nearest);
             Picture { target, id }
         });
         let ctx = egui::Context::default();
@@ -246,7 +241,9 @@ impl Viewer {
                     name: side.technique.name,
                 });
             }
-            let Some(s) = &mut self.sides[k] else { continue };
+            let Some(s) = &mut self.sides[k] else {
+                continue;
+            };
             let frame = s.renderer.render(
                 &self.gpu,
                 &self.scene_gpu,
@@ -265,9 +262,12 @@ impl Viewer {
                 Layer::Lit => pic.copy_from(&mut enc, color),
                 Layer::Visibility(l) => {
                     let l = (l as u32).min(lights.saturating_sub(1));
-                    self.layer_pass.record(&self.gpu, &mut enc, visibility, l, pic);
+                    self.layer_pass
+                        .record(&self.gpu, &mut enc, visibility, l, pic);
                 }
-                Layer::Ambient => self.layer_pass.record(&self.gpu, &mut enc, visibility, lights, pic),
+                Layer::Ambient => self
+                    .layer_pass
+                    .record(&self.gpu, &mut enc, visibility, lights, pic),
             }
             self.gpu.queue.submit([enc.finish()]);
         }
@@ -284,7 +284,8 @@ impl Viewer {
         let gpu = &self.gpu;
         for (id, deltas) in &textures.set {
             for delta in deltas {
-                self.egui.update_texture(&gpu.device, &gpu.queue, *id, delta);
+                self.egui
+                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
             }
         }
         let jobs = self.ctx.tessellate(shapes, ppp);

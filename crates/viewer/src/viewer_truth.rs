@@ -140,7 +140,9 @@ impl Viewer {
                     if let Some(s) = &self.scored[k]
                         && s.heat_map.len() == w * h * 4
                     {
-                        let t = self.ctx.load_texture(format!("heat {k}"), image(&s.heat_map), opts);
+                        let t =
+                            self.ctx
+                                .load_texture(format!("heat {k}"), image(&s.heat_map), opts);
                         self.overlay_ids[k] = Some(t.id());
                         self.overlays.push(t);
                     }
@@ -150,7 +152,9 @@ impl Viewer {
                 if let Some(t) = self.scored[0].as_ref().and_then(|s| s.taxonomy.as_ref()) {
                     for (k, rgba) in [&t.truth_rgba, &t.technique_rgba].into_iter().enumerate() {
                         if rgba.len() == w * h * 4 {
-                            let tex = self.ctx.load_texture(format!("taxonomy {k}"), image(rgba), opts);
+                            let tex =
+                                self.ctx
+                                    .load_texture(format!("taxonomy {k}"), image(rgba), opts);
                             self.overlay_ids[k] = Some(tex.id());
                             self.overlays.push(tex);
                         }

@@ -39,7 +39,11 @@ pub fn snapped(rect: Rect, ppp: f32) -> Rect {
 
 /// Draws the viewport into `rect` and applies its input to `state`.
 pub fn viewport(ui: &mut egui::Ui, rect: Rect, state: &mut ViewerState, info: &ViewportInfo) {
-    let resp = ui.interact(rect, ui.scope_id().with("viewport"), Sense::click_and_drag());
+    let resp = ui.interact(
+        rect,
+        ui.scope_id().with("viewport"),
+        Sense::click_and_drag(),
+    );
     let split = state.b.is_some() || state.overlay == Overlay::Taxonomy;
     let divider_x = rect.left() + rect.width() * state.divider;
     if split {
@@ -198,16 +202,32 @@ fn paint(ui: &egui::Ui, rect: Rect, state: &ViewerState, info: &ViewportInfo, sp
         }
         (true, [a, b]) => {
             let d = state.divider;
-            let left = Rect::from_min_max(rect.min, pos2(rect.left() + rect.width() * d, rect.bottom()));
+            let left = Rect::from_min_max(
+                rect.min,
+                pos2(rect.left() + rect.width() * d, rect.bottom()),
+            );
             let right = Rect::from_min_max(pos2(left.right(), rect.top()), rect.max);
             if let Some(a) = a {
-                painter.image(a, left, Rect::from_min_max(pos2(0.0, 0.0), pos2(d, 1.0)), Color32::WHITE);
+                painter.image(
+                    a,
+                    left,
+                    Rect::from_min_max(pos2(0.0, 0.0), pos2(d, 1.0)),
+                    Color32::WHITE,
+                );
             }
             if let Some(b) = b {
-                painter.image(b, right, Rect::from_min_max(pos2(d, 0.0), pos2(1.0, 1.0)), Color32::WHITE);
+                painter.image(
+                    b,
+                    right,
+                    Rect::from_min_max(pos2(d, 0.0), pos2(1.0, 1.0)),
+                    Color32::WHITE,
+                );
             }
             painter.line_segment(
-                [pos2(left.right(), rect.top()), pos2(left.right(), rect.bottom())],
+                [
+                    pos2(left.right(), rect.top()),
+                    pos2(left.right(), rect.bottom()),
+                ],
                 Stroke::new(2.0, Color32::WHITE),
             );
             for (k, label) in info.labels.iter().enumerate() {
@@ -222,7 +242,8 @@ fn paint(ui: &egui::Ui, rect: Rect, state: &ViewerState, info: &ViewportInfo, sp
                         egui::FontId::proportional(14.0),
                         Color32::WHITE,
                     );
-                    let bg = Rect::from_min_size(at - vec2(4.0, 2.0), galley.size() + vec2(8.0, 4.0));
+                    let bg =
+                        Rect::from_min_size(at - vec2(4.0, 2.0), galley.size() + vec2(8.0, 4.0));
                     painter.rect_filled(bg, 3.0, Color32::from_black_alpha(170));
                     painter.galley(at, galley, Color32::WHITE);
                 }

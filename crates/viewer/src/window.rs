@@ -93,7 +93,10 @@ impl App {
             .ok_or_else(|| anyhow!("the viewer started twice"))?;
         let attrs = Window::default_attributes()
             .with_title(format!("penumbra view: {}", state.scene.name))
-            .with_inner_size(winit::dpi::PhysicalSize::new(self.opts.width, self.opts.height));
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.opts.width,
+                self.opts.height,
+            ));
         let window = Arc::new(
             el.create_window(attrs)
                 .map_err(|e| anyhow!("cannot open a window: {e}"))?,
@@ -173,10 +176,10 @@ impl ApplicationHandler for App {
             },
             _ => {}
         }
-        if response.repaint {
-            if let Some(r) = &self.running {
-                r.window.request_redraw();
-            }
+        if response.repaint
+            && let Some(r) = &self.running
+        {
+            r.window.request_redraw();
         }
     }
 

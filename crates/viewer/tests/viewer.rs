@@ -141,8 +141,15 @@ fn synthetic_input_moves_the_camera() {
     }
     frame(&mut v, t + 0.05, vec![key(egui::Key::W, false)]);
     let moved = v.state.orbit.target - target0;
-    assert!(moved.dot(fwd) > 0.0 && moved.length() > 1e-3, "W flew {moved}");
-    frame(&mut v, t + 0.1, vec![key(egui::Key::F, true), key(egui::Key::F, false)]);
+    assert!(
+        moved.dot(fwd) > 0.0 && moved.length() > 1e-3,
+        "W flew {moved}"
+    );
+    frame(
+        &mut v,
+        t + 0.1,
+        vec![key(egui::Key::F, true), key(egui::Key::F, false)],
+    );
     let b = load_scene("default").expect("scene").bounds_ws();
     assert!((v.state.orbit.target - (b.min + b.max) * 0.5).length() < 1e-5);
 }
@@ -197,7 +204,10 @@ fn the_truth_overlay_gives_compares_numbers() {
         frame(&mut v, t, vec![]);
         t += 0.1;
     }
-    assert!(v.wait_for_truth(Duration::from_secs(300)), "the truth finished");
+    assert!(
+        v.wait_for_truth(Duration::from_secs(300)),
+        "the truth finished"
+    );
     let viewer_scores = v.scored(0).expect("scored").scores.clone();
 
     let gpu = gpu();
@@ -227,8 +237,14 @@ fn the_truth_overlay_gives_compares_numbers() {
         "false_shadow_pct {acne_free} → {some_acne} with bias 0"
     );
     eprintln!("false_shadow_pct: defaults {acne_free}, bias 0 {some_acne}");
-    v.state.a.set("slope_bias", "0").expect("slope_bias is a parameter");
-    v.state.a.set("normal_offset", "0").expect("normal_offset is a parameter");
+    v.state
+        .a
+        .set("slope_bias", "0")
+        .expect("slope_bias is a parameter");
+    v.state
+        .a
+        .set("normal_offset", "0")
+        .expect("normal_offset is a parameter");
     frame(&mut v, t, vec![]);
     assert!(v.wait_for_truth(Duration::from_secs(300)), "rescored");
     let acne = v.scored(0).expect("scored").scores[0].false_shadow_pct;
@@ -236,5 +252,58 @@ fn the_truth_overlay_gives_compares_numbers() {
     assert!(
         acne > acne_free + 1.0,
         "false_shadow_pct {acne_free} → {acne} with every bias at 0"
+    );
+}
+
+/// The viewer's own WGSL (the layer view and the surface copy) passes wgpu's validation (naga)
+/// and the driver's, for the formats a window's surface offers.
+#[test]
+fn the_viewers_passes_compile() {
+    let gpu = gpu();
+    let _layer = penumbra_viewer::paint::LayerPass::new(&gpu);
+    for format in [
+        wgpu::TextureFormat::Bgra8UnormSrgb,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+        wgpu::TextureFormat::Bgra8Unorm,
+    ] {
+        let _blit = penumbra_viewer::paint::Blit::new(&gpu, format);
+    }
+    gpu.check("creating the viewer's passes")
+        .expect("valid shaders and pipelines");
+}
+
+/// The "visibility layer" debug view draws light 0's layer grey: every pixel of the view is
+/// grey, shadowed pixels black and lit ones white, in the proportion the layer has them.
+#[test]
+fn the_visibility_layer_view_is_the_layer_in_grey() {
+    let mut v = viewer("shadow-map");
+    v.state.layer = penumbra_viewer::state::Layer::Visibility(0);
+    for i in 0..2 {
+        frame(&mut v, i as f64 * 0.1, vec![]);
+    }
+    let canvas = v.canvas().read(&v.gpu).expect("read back");
+    let [x0, y0, w, h] = v.viewport_px;
+    let cw = v.canvas().size.0;
+    let (mut black, mut white) = (0usize, 0usize);
+    for y in y0..y0 + h {
+        for x in x0..x0 + w {
+            let i = ((y * cw + x) * 4) as usize;
+            let [r, g, b] = [canvas[i], canvas[i + 1], canvas[i + 2]];
+            assert!(r == g && g == b, "grey at ({x}, {y}): {r} {g} {b}");
+            black += (r == 0) as usize;
+            white += (r == 255) as usize;
+        }
+    }
+    let px = (w * h) as usize;
+    // The default scene's view is mostly lit ground with shadows under the objects; a shadow
+    // map's layer is 0 or 1 (hard), so nearly every pixel is one of the two.
+    assert!(
+        black > px / 50 && white > px / 2,
+        "black {black}, white {white} of {px}"
+    );
+    assert!(
+        black + white > px * 95 / 100,
+        "hard: {} of {px} in between",
+        px - black - white
     );
 }

@@ -155,9 +155,7 @@ impl Gpu {
         Gpu::open(Some(display))
     }
 
-    fn open(
-        display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>,
-    ) -> Result<Gpu, RenderError> {
+    fn open(display: Option<Box<dyn wgpu::wgt::WgpuHasDisplayHandle>>) -> Result<Gpu, RenderError> {
         let (instance, adapter) = choose_adapter(display)?;
         let info = adapter.get_info();
         let features = adapter.features();
