@@ -69,13 +69,7 @@ pub fn view(a: &ViewArgs, verbose: bool) -> Result<()> {
     if !a.sets_b.is_empty() && a.split.is_none() {
         bail!("--set-b needs --split TECHNIQUE");
     }
-    let overlay = match a.compare.as_deref() {
-        None => None,
-        Some("none") => Some(Overlay::None),
-        Some("error") => Some(Overlay::Error),
-        Some("taxonomy") => Some(Overlay::Taxonomy),
-        Some(o) => bail!("--compare {o}: valid overlays are none, error, taxonomy"),
-    };
+    let overlay = a.compare.as_deref().map(Overlay::parse).transpose()?;
     if let Some(why) = penumbra_viewer::window::missing_display() {
         bail!(why);
     }

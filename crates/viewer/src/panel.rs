@@ -133,7 +133,12 @@ fn params_ui(ui: &mut Ui, id: &str, side: &mut Side) {
                 if spec.name == "debug" {
                     continue;
                 }
-                ui.label(spec.name).on_hover_text(spec.help);
+                ui.label(spec.name).on_hover_text(format!(
+                    "{} (default {}, range {})",
+                    spec.help,
+                    spec.default,
+                    spec.domain()
+                ));
                 let current = side.params.0.get(spec.name).cloned();
                 let new = match (spec.kind, current) {
                     (ParamKind::Float { min, max }, Some(ParamValue::Float(mut x))) => {

@@ -122,6 +122,23 @@ pub enum Overlay {
     Taxonomy,
 }
 
+impl Overlay {
+    /// The names `--compare` takes.
+    pub const NAMES: [&'static str; 3] = ["none", "error", "taxonomy"];
+
+    pub fn parse(name: &str) -> Result<Overlay> {
+        match name {
+            "none" => Ok(Overlay::None),
+            "error" => Ok(Overlay::Error),
+            "taxonomy" => Ok(Overlay::Taxonomy),
+            _ => Err(anyhow!(
+                "--compare {name}: valid overlays are {}",
+                Overlay::NAMES.join(", ")
+            )),
+        }
+    }
+}
+
 /// Everything the viewer shows.
 pub struct ViewerState {
     pub scene: Scene,

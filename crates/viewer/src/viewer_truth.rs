@@ -64,6 +64,13 @@ impl Viewer {
         }
     }
 
+    /// Starts the worker for the current view now, without waiting for the view to hold
+    /// still (`--frames`, whose view does not move), and asks for the scores.
+    pub fn start_truth(&mut self) {
+        self.last_key = Some(self.truth_key());
+        self.sync_truth();
+    }
+
     fn clear_scores(&mut self) {
         self.scored = [None, None];
         self.pending = [None, None];

@@ -201,8 +201,15 @@ fn redraw(r: &mut Running, opts: &ViewOptions) -> Result<Step> {
         return Ok(Step::Go);
     }
     let last = opts.frames.is_some_and(|n| r.viewer.frames + 1 >= n as u64);
-    if last && opts.wait_for_truth && r.viewer.state.compare {
-        // The truth worker starts once the view has held still for a frame; wait for it.
+    let truth = opts.wait_for_truth && r.viewer.state.compare;
+    if last && truth && r.viewer.frames == 0 {
+        // The view's size is known after a first frame: draw one, the last comes next.
+        let input = r.egui.take_egui_input(&r.window);
+        let ppp = egui_winit::pixels_per_point(&r.viewer.ctx, &r.window);
+        r.viewer.frame(input, (size.width, size.height), ppp)?;
+    }
+    if last && truth {
+        r.viewer.start_truth();
         if !r.viewer.wait_for_truth(TRUTH_TIMEOUT) {
             bail!("the ray-traced truth did not finish within {TRUTH_TIMEOUT:?}");
         }
