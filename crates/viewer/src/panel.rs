@@ -10,7 +10,7 @@ use penumbra_scene::LightKind;
 
 use crate::state::{Layer, Overlay, Side, ViewerState, ao_techniques};
 use crate::taxonomy_view::legend;
-use crate::truth::Scored;
+use crate::truth::{Scored, TruthWorker};
 
 /// How many frames the frame-time graph keeps.
 pub const HISTORY: usize = 240;
@@ -40,6 +40,38 @@ pub enum TruthView<'a> {
     Failed(&'a str),
     /// Scores of side A and B where they are current.
     Ready([Option<&'a Scored>; 2]),
+}
+
+impl<'a> TruthView<'a> {
+    /// Where the truth stands, from the viewer's state and its worker.
+    pub fn of(
+        state: &ViewerState,
+        truth: Option<&TruthWorker>,
+        scored: &'a [Option<Scored>; 2],
+        error: Option<&'a str>,
+    ) -> TruthView<'a> {
+        if !state.compare {
+            return TruthView::Off;
+        }
+        if let Some(e) = error {
+            return TruthView::Failed(e);
+        }
+        if scored[0].is_some() {
+            return TruthView::Ready([scored[0].as_ref(), scored[1].as_ref()]);
+        }
+        let Some(w) = truth else {
+            return TruthView::Tracing(0.0);
+        };
+        // Hard and area references for a shadow technique (the taxonomy needs both), the AO
+        // one alone for an AO technique.
+        let passes = if state.a.technique.reference.is_ambient() {
+            1
+        } else {
+            2
+        };
+        let rows = (w.key.size.1 as u64 * passes).max(1);
+        TruthView::Tracing((w.rows() as f32 / rows as f32).min(0.99))
+    }
 }
 
 pub struct PanelInfo<'a> {

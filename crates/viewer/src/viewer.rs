@@ -14,7 +14,7 @@ use penumbra_render::{FrameRequest, Gpu, Renderer, SceneGpu, Technique, View};
 use serde_json::json;
 
 use crate::paint::{CANVAS_FORMAT, LayerPass, Target};
-use crate::panel::{PanelInfo, Timings, panel};
+use crate::panel::{PanelInfo, Timings, TruthView, panel};
 use crate::state::{Layer, Overlay, Side, ViewerState};
 use crate::truth::{Scored, TruthKey, TruthWorker};
 use crate::viewport::{ViewportInfo, snapped, viewport};
@@ -143,7 +143,7 @@ impl Viewer {
             bounds,
             labels: self.labels(),
         };
-        let truth = crate::viewer_truth::truth_view(
+        let truth = TruthView::of(
             &self.state,
             self.truth.as_ref(),
             &self.scored,

@@ -4,8 +4,7 @@
 
 use std::time::Duration;
 
-use crate::panel::TruthView;
-use crate::state::{Overlay, ViewerState};
+use crate::state::Overlay;
 use crate::truth::{ScoreRequest, Scored, TruthKey, TruthWorker};
 use crate::viewer::Viewer;
 
@@ -174,33 +173,3 @@ impl Viewer {
 
 /// How long `--frames` waits for the truth before giving up.
 pub const TRUTH_TIMEOUT: Duration = Duration::from_secs(600);
-
-/// Where the truth stands, for the panel.
-pub(crate) fn truth_view<'a>(
-    state: &ViewerState,
-    truth: Option<&TruthWorker>,
-    scored: &'a [Option<Scored>; 2],
-    error: Option<&'a str>,
-) -> TruthView<'a> {
-    if !state.compare {
-        return TruthView::Off;
-    }
-    if let Some(e) = error {
-        return TruthView::Failed(e);
-    }
-    if scored[0].is_some() {
-        return TruthView::Ready([scored[0].as_ref(), scored[1].as_ref()]);
-    }
-    let Some(w) = truth else {
-        return TruthView::Tracing(0.0);
-    };
-    // Hard and area references for a shadow technique (the taxonomy needs both), the AO
-    // one alone for an AO technique.
-    let passes = if state.a.technique.reference.is_ambient() {
-        1
-    } else {
-        2
-    };
-    let rows = (w.key.size.1 as u64 * passes).max(1);
-    TruthView::Tracing((w.rows() as f32 / rows as f32).min(0.99))
-}
