@@ -81,7 +81,7 @@ pub fn view(a: &ViewArgs, verbose: bool) -> Result<()> {
         if let Some(side) = &mut state.b {
             side.set_technique(penumbra_render::find_technique(b)?);
             side.params = side.technique.params_from(&a.sets_b)?;
-            side.revision += 1;
+            side.revision = penumbra_viewer::state::next_revision();
         }
     }
     if let Some(o) = overlay {

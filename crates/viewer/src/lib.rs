@@ -14,7 +14,7 @@ pub mod state;
 pub mod taxonomy_view;
 pub mod truth;
 pub mod viewer;
-mod viewer_truth;
+pub mod viewer_truth;
 pub mod viewport;
 pub mod window;
 

@@ -4,13 +4,14 @@
 use std::collections::VecDeque;
 
 use egui::{Color32, RichText, Ui};
+use penumbra_metrics::score::{VisibilityScore, mean_over_lights};
 use penumbra_render::params::ParamKind;
-use penumbra_render::{ParamValue, REGISTRY, StageTime};
+use penumbra_render::{ParamSpec, ParamValue, Params, REGISTRY, StageTime};
 use penumbra_scene::LightKind;
 
-use crate::state::{Layer, Overlay, Side, ViewerState, ao_techniques};
+use crate::state::{Layer, Overlay, Side, ViewerState, ao_techniques, next_revision};
 use crate::taxonomy_view::legend;
-use crate::truth::{Scored, TruthWorker};
+use crate::truth::{Scored, TruthWorker, references_needed};
 
 /// How many frames the frame-time graph keeps.
 pub const HISTORY: usize = 240;
@@ -43,11 +44,13 @@ pub enum TruthView<'a> {
 }
 
 impl<'a> TruthView<'a> {
-    /// Where the truth stands, from the viewer's state and its worker.
+    /// Where the truth stands, from the viewer's state, its worker and which sides' answers
+    /// are current (an answer to an older revision is not shown as this one's).
     pub fn of(
         state: &ViewerState,
         truth: Option<&TruthWorker>,
         scored: &'a [Option<Scored>; 2],
+        current: [bool; 2],
         error: Option<&'a str>,
     ) -> TruthView<'a> {
         if !state.compare {
@@ -56,19 +59,15 @@ impl<'a> TruthView<'a> {
         if let Some(e) = error {
             return TruthView::Failed(e);
         }
-        if scored[0].is_some() {
-            return TruthView::Ready([scored[0].as_ref(), scored[1].as_ref()]);
+        if current[0] {
+            let pick = |k: usize| scored[k].as_ref().filter(|_| current[k]);
+            return TruthView::Ready([pick(0), pick(1)]);
         }
         let Some(w) = truth else {
             return TruthView::Tracing(0.0);
         };
-        // Hard and area references for a shadow technique (the taxonomy needs both), the AO
-        // one alone for an AO technique.
-        let passes = if state.a.technique.reference.is_ambient() {
-            1
-        } else {
-            2
-        };
+        let taxonomy = state.overlay == Overlay::Taxonomy;
+        let passes = references_needed(state.a.technique, &state.a.params, taxonomy);
         let rows = (w.key.size.1 as u64 * passes).max(1);
         TruthView::Tracing((w.rows() as f32 / rows as f32).min(0.99))
     }
@@ -153,15 +152,38 @@ fn side_ui(ui: &mut Ui, id: &str, side: &mut Side) {
                 }
             });
         side.set_ao(ao.and_then(|n| ao_techniques().find(|t| t.name == n)));
+        let ao_id = format!("{id} ao");
+        if let Some((t, p)) = &mut side.ao {
+            let specs = t.params;
+            let changed = egui::CollapsingHeader::new(format!("{} parameters", t.name))
+                .id_salt(&ao_id)
+                .show(ui, |ui| params_grid(ui, &ao_id, specs, p))
+                .body_returned
+                .unwrap_or(false);
+            if changed {
+                side.revision = next_revision();
+            }
+        }
     }
 }
 
 /// A widget per declared parameter, with its range; `debug` is the debug-view drop-down's.
 fn params_ui(ui: &mut Ui, id: &str, side: &mut Side) {
+    if params_grid(ui, id, side.technique.params, &mut side.params) {
+        side.revision = next_revision();
+    }
+    if ui.button("Reset parameters").clicked() {
+        side.reset();
+    }
+}
+
+/// The widgets of `specs` over `params`; whether a value changed.
+fn params_grid(ui: &mut Ui, id: &str, specs: &[ParamSpec], params: &mut Params) -> bool {
+    let mut changed = false;
     egui::Grid::new(("params", id))
         .num_columns(2)
         .show(ui, |ui| {
-            for spec in side.technique.params {
+            for spec in specs {
                 if spec.name == "debug" {
                     continue;
                 }
@@ -171,7 +193,7 @@ fn params_ui(ui: &mut Ui, id: &str, side: &mut Side) {
                     spec.default,
                     spec.domain()
                 ));
-                let current = side.params.0.get(spec.name).cloned();
+                let current = params.0.get(spec.name).cloned();
                 let new = match (spec.kind, current) {
                     (ParamKind::Float { min, max }, Some(ParamValue::Float(mut x))) => {
                         let log = min > 0.0 && max / min > 100.0;
@@ -201,13 +223,14 @@ fn params_ui(ui: &mut Ui, id: &str, side: &mut Side) {
                     }
                     _ => continue,
                 };
-                side.set_value(spec.name, new);
+                if params.0.get(spec.name) != Some(&new) {
+                    params.0.insert(spec.name.to_string(), new);
+                    changed = true;
+                }
                 ui.end_row();
             }
         });
-    if ui.button("Reset parameters").clicked() {
-        side.reset();
-    }
+    changed
 }
 
 fn debug_ui(ui: &mut Ui, state: &mut ViewerState) {
@@ -310,8 +333,9 @@ fn lights_ui(ui: &mut Ui, state: &mut ViewerState) {
         l.color = rgb.into();
         ui.end_row();
     });
-    if l.kind != LightKind::Point {
-        l.direction_ws = l.direction_ws.normalize_or(glam::Vec3::NEG_Y);
+    // Normalised only when edited: a scene's own direction is left exactly as it was read.
+    if l.kind != LightKind::Point && l.direction_ws != before.direction_ws {
+        l.direction_ws = l.direction_ws.normalize_or(before.direction_ws);
     }
     let changed = {
         let a = &state.scene.lights[state.light];
@@ -369,37 +393,38 @@ fn truth_ui(ui: &mut Ui, state: &mut ViewerState, truth: &TruthView) {
 }
 
 fn scores_ui(ui: &mut Ui, side: &str, s: &Scored) {
-    ui.label(RichText::new(format!("{side}: {} vs {}", s.technique, s.reference.name())).strong());
+    let lights = s.scores.len();
+    let of = if lights > 1 {
+        format!(" (mean of {lights} lights, as compare's summary)")
+    } else {
+        String::new()
+    };
+    ui.label(
+        RichText::new(format!(
+            "{side}: {} vs {}{of}",
+            s.technique,
+            s.reference.name()
+        ))
+        .strong(),
+    );
     egui::Grid::new(("scores", side))
         .num_columns(2)
         .show(ui, |ui| {
-            let n = s.scores.len().max(1) as f64;
-            let mean = |f: &dyn Fn(&penumbra_metrics::score::VisibilityScore) -> f64| {
-                s.scores.iter().map(f).sum::<f64>() / n
+            let mean = |f: fn(&VisibilityScore) -> f64| mean_over_lights(&s.scores, f);
+            let opt_mean = |f: fn(&VisibilityScore) -> Option<f64>| {
+                let v: Vec<f64> = s.scores.iter().filter_map(f).collect();
+                (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
             };
-            let rows: [(&str, f64); 4] = [
-                ("wrong_pct", mean(&|v| v.wrong_pct)),
-                ("false_shadow_pct", mean(&|v| v.false_shadow_pct)),
-                ("false_light_pct", mean(&|v| v.false_light_pct)),
-                ("mae", mean(&|v| v.mae)),
+            let rows: [(&str, Option<f64>); 7] = [
+                ("wrong_pct", Some(mean(|v| v.wrong_pct))),
+                ("false_shadow_pct", Some(mean(|v| v.false_shadow_pct))),
+                ("false_light_pct", Some(mean(|v| v.false_light_pct))),
+                ("mae", Some(mean(|v| v.mae))),
+                ("penumbra mae", opt_mean(|v| v.penumbra_mae)),
+                ("inner penumbra mae", opt_mean(|v| v.inner_penumbra_mae)),
+                ("outer penumbra mae", opt_mean(|v| v.outer_penumbra_mae)),
             ];
             for (name, v) in rows {
-                ui.label(name);
-                ui.monospace(format!("{v:.3}"));
-                ui.end_row();
-            }
-            let zones = [
-                ("penumbra mae", s.scores.iter().find_map(|v| v.penumbra_mae)),
-                (
-                    "inner penumbra mae",
-                    s.scores.iter().find_map(|v| v.inner_penumbra_mae),
-                ),
-                (
-                    "outer penumbra mae",
-                    s.scores.iter().find_map(|v| v.outer_penumbra_mae),
-                ),
-            ];
-            for (name, v) in zones {
                 if let Some(v) = v {
                     ui.label(name);
                     ui.monospace(format!("{v:.3}"));

@@ -4,6 +4,8 @@
 //! GPU side rebuilds only what changed and the truth job restarts only when the view or the
 //! scene did.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use anyhow::{Result, anyhow};
 use penumbra_render::params::ParamKind;
 use penumbra_render::registry::find_ao_technique;
@@ -11,6 +13,15 @@ use penumbra_render::{ParamValue, Params, REGISTRY, TechniqueInfo, find_techniqu
 use penumbra_scene::Scene;
 
 use crate::orbit::Orbit;
+
+/// Revisions come from one counter for every side, so side B's numbers never repeat A's
+/// (a split turned on copies A, and a stale answer must not pass for a new revision's).
+static REVISIONS: AtomicU64 = AtomicU64::new(1);
+
+/// A revision no side has had before.
+pub fn next_revision() -> u64 {
+    REVISIONS.fetch_add(1, Ordering::Relaxed)
+}
 
 /// One side of the view: a technique (and an AO technique beside it) and their parameters.
 #[derive(Clone)]
@@ -28,7 +39,7 @@ impl Side {
             technique,
             params: defaults(technique),
             ao: None,
-            revision: 0,
+            revision: next_revision(),
         }
     }
 
@@ -39,7 +50,7 @@ impl Side {
             if t.reference.is_ambient() {
                 self.ao = None;
             }
-            self.revision += 1;
+            self.revision = next_revision();
         }
     }
 
@@ -59,7 +70,7 @@ impl Side {
     pub fn set_value(&mut self, key: &str, v: ParamValue) {
         if self.params.0.get(key) != Some(&v) {
             self.params.0.insert(key.to_string(), v);
-            self.revision += 1;
+            self.revision = next_revision();
         }
     }
 
@@ -67,7 +78,7 @@ impl Side {
         let d = defaults(self.technique);
         if d != self.params {
             self.params = d;
-            self.revision += 1;
+            self.revision = next_revision();
         }
     }
 
@@ -79,7 +90,7 @@ impl Side {
         };
         if !same {
             self.ao = ao.map(|t| (t, defaults(t)));
-            self.revision += 1;
+            self.revision = next_revision();
         }
     }
 
@@ -190,7 +201,11 @@ impl ViewerState {
     /// technique, or pick another) or off.
     pub fn set_split(&mut self, on: bool) {
         match (on, self.b.is_some()) {
-            (true, false) => self.b = Some(self.a.clone()),
+            (true, false) => {
+                let mut b = self.a.clone();
+                b.revision = next_revision();
+                self.b = Some(b);
+            }
             (false, true) => self.b = None,
             _ => {}
         }

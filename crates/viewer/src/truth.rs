@@ -37,8 +37,17 @@ pub struct ScoreRequest {
     pub revision: u64,
     pub info: &'static TechniqueInfo,
     pub params: Params,
+    /// Classify the taxonomy too (it traces the area reference: only when it is shown).
+    pub taxonomy: bool,
     /// The light the taxonomy classifies.
     pub light: usize,
+}
+
+/// A failed request: which side and revision, and why.
+pub struct Failed {
+    pub side: usize,
+    pub revision: u64,
+    pub message: String,
 }
 
 /// A side's scores and pictures for one technique revision.
@@ -60,16 +69,28 @@ pub struct TruthWorker {
     pub key: TruthKey,
     live: Live,
     requests: Option<Sender<ScoreRequest>>,
-    results: Receiver<Result<Scored, String>>,
+    results: Receiver<Result<Scored, Failed>>,
     thread: Option<JoinHandle<()>>,
+    /// The thread has ended (reported once).
+    ended: bool,
 }
 
-/// How many references (each one pass over the rows) scoring `info` traces.
-pub fn references_needed(info: &TechniqueInfo, params: &Params) -> u64 {
+/// How many references (each one pass over the rows) scoring `info` traces, with the
+/// taxonomy or not.
+pub fn references_needed(info: &TechniqueInfo, params: &Params, taxonomy: bool) -> u64 {
     match info.reference_for(params) {
         // The soft scores split the area reference's penumbra with the hard one.
         Reference::Area => 2,
-        _ => 1,
+        Reference::Ao => 1,
+        // The taxonomy classifies the area reference.
+        Reference::Hard => 1 + taxonomy as u64,
+    }
+}
+
+impl Scored {
+    /// Whether this answers `revision` as asked now (with the taxonomy of `light` if wanted).
+    pub fn answers(&self, revision: u64, taxonomy: bool, light: usize) -> bool {
+        self.revision == revision && (!taxonomy || (self.taxonomy.is_some() && self.light == light))
     }
 }
 
@@ -87,7 +108,12 @@ impl TruthWorker {
             let mut session = match Session::new(&gpu, &scene, opts) {
                 Ok(s) => s,
                 Err(e) => {
-                    let _ = res_tx.send(Err(format!("{e:#}")));
+                    let message = format!("{e:#}");
+                    let _ = res_tx.send(Err(Failed {
+                        side: 0,
+                        revision: 0,
+                        message,
+                    }));
                     return;
                 }
             };
@@ -100,10 +126,20 @@ impl TruthWorker {
                     latest[k] = Some(req);
                 }
                 for req in latest.into_iter().flatten() {
-                    let out =
-                        score(&mut session, &mut geometry, &req).map_err(|e| format!("{e:#}"));
-                    let stop = out.is_err();
-                    if res_tx.send(out).is_err() || stop {
+                    // A failed request (a technique that cannot run here) leaves the worker
+                    // for the next one; a cancelled trace ends it.
+                    let out = score(&mut session, &mut geometry, &req).map_err(|e| Failed {
+                        side: req.side,
+                        revision: req.revision,
+                        message: format!("{e:#}"),
+                    });
+                    if res_tx.send(out).is_err()
+                        || session
+                            .opts
+                            .live
+                            .as_ref()
+                            .is_some_and(|l| l.cancel.load(Ordering::Relaxed))
+                    {
                         return;
                     }
                 }
@@ -115,6 +151,7 @@ impl TruthWorker {
             requests: Some(req_tx),
             results: res_rx,
             thread: Some(thread),
+            ended: false,
         }
     }
 
@@ -129,18 +166,25 @@ impl TruthWorker {
         self.live.rows.load(Ordering::Relaxed)
     }
 
-    /// The next finished result, if any; Err(message) if the worker failed.
-    pub fn poll(&self) -> Option<Result<Scored, String>> {
+    /// The next finished result, if any. A worker that ended without a word (it panicked)
+    /// reads as a failure.
+    pub fn poll(&mut self) -> Option<Result<Scored, Failed>> {
         match self.results.try_recv() {
             Ok(r) => Some(r),
             Err(TryRecvError::Empty) => None,
-            Err(TryRecvError::Disconnected) => None,
+            Err(TryRecvError::Disconnected) if self.ended => None,
+            Err(TryRecvError::Disconnected) => Some(Err(Failed {
+                side: 0,
+                revision: 0,
+                message: "the truth's worker thread ended".into(),
+            }))
+            .inspect(|_| self.ended = true),
         }
     }
 
-    /// Waits for the next result (tests, `--frames`).
-    pub fn wait(&self) -> Option<Result<Scored, String>> {
-        self.results.recv().ok()
+    /// Whether the thread has ended (nothing more will be scored).
+    pub fn ended(&self) -> bool {
+        self.ended
     }
 }
 
@@ -160,7 +204,7 @@ fn score(
 ) -> Result<Scored> {
     let run = session.run(req.info, req.params.clone())?;
     let reference = req.info.reference_for(&req.params);
-    let taxonomy = if reference.is_ambient() || session.scene.lights.is_empty() {
+    let taxonomy = if !req.taxonomy || reference.is_ambient() || session.scene.lights.is_empty() {
         None
     } else {
         Some(taxonomy_of(session, geometry, &run.frame, req.light)?)

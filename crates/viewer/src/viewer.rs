@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 use egui::Rect;
 use penumbra_render::technique::WithAo;
-use penumbra_render::{FrameRequest, Gpu, Renderer, SceneGpu, Technique, View};
+use penumbra_render::{FrameLayouts, FrameRequest, Gpu, Renderer, SceneGpu, Technique, View};
 use serde_json::json;
 
 use crate::paint::{CANVAS_FORMAT, LayerPass, Target};
@@ -19,22 +19,29 @@ use crate::state::{Layer, Overlay, Side, ViewerState};
 use crate::truth::{Scored, TruthKey, TruthWorker};
 use crate::viewport::{ViewportInfo, snapped, viewport};
 
+pub(crate) type OverlaySig = (Overlay, [Option<(u64, usize)>; 2], (usize, usize));
+
 /// The side panel's width in points (fixed: the viewport is the rest of the window).
 pub const PANEL_WIDTH: f32 = 330.0;
 
 struct SideGpu {
-    renderer: Renderer,
     technique: Box<dyn Technique>,
     revision: u64,
     name: &'static str,
 }
 
-fn build(gpu: &Gpu, renderer: &Renderer, side: &Side) -> Result<Box<dyn Technique>> {
-    let mut t = side.technique.build(gpu, &renderer.layouts, &side.params)?;
+fn build(gpu: &Gpu, layouts: &FrameLayouts, side: &Side) -> Result<Box<dyn Technique>> {
+    let name = side.technique.name;
+    let mut t = side
+        .technique
+        .build(gpu, layouts, &side.params)
+        .with_context(|| format!("building {name}"))?;
     if let Some((ao, p)) = &side.ao {
         t = Box::new(WithAo {
             shadow: t,
-            ao: ao.build(gpu, &renderer.layouts, p)?,
+            ao: ao
+                .build(gpu, layouts, p)
+                .with_context(|| format!("building {}", ao.name))?,
         });
     }
     Ok(t)
@@ -60,16 +67,25 @@ pub struct Viewer {
     layer_pass: LayerPass,
     pub(crate) truth: Option<TruthWorker>,
     /// The key asked for last frame (a worker starts once the view holds still a frame).
-    pub(crate) last_key: Option<TruthKey>,
+    pub(crate) last_key: Option<(TruthKey, std::time::Instant)>,
+    /// The second device the truth renders on (opened on first use).
+    pub(crate) truth_device: Option<Arc<Gpu>>,
     pub(crate) scored: [Option<Scored>; 2],
-    pub(crate) pending: [Option<u64>; 2],
+    /// What each side has asked the worker for: revision, taxonomy, light.
+    pub(crate) pending: [Option<(u64, bool, usize)>; 2],
     pub(crate) truth_error: Option<String>,
     /// The overlay textures (heat map, taxonomy truth, taxonomy technique) of side A and B.
     pub(crate) overlays: Vec<egui::TextureHandle>,
     pub(crate) overlay_ids: [Option<egui::TextureId>; 2],
+    /// What the overlay textures show: the overlay, each side's (revision, light), the size.
+    pub(crate) overlay_sig: Option<OverlaySig>,
     /// The 3D view's rectangle in the canvas, in pixels: x, y, width, height.
     pub viewport_px: [u32; 4],
     pub frames: u64,
+    /// Each side's renderer (its targets are made on its first frame).
+    renderers: [Renderer; 2],
+    /// Per side, the revision whose technique failed to build or draw.
+    failed: [Option<u64>; 2],
 }
 
 impl Viewer {
@@ -78,7 +94,11 @@ impl Viewer {
         let mut egui = egui_wgpu::Renderer::new(
             &gpu.device,
             CANVAS_FORMAT,
-            egui_wgpu::RendererOptions::default(),
+            // No dithering: the pictures keep the renderer's bytes.
+            egui_wgpu::RendererOptions {
+                dithering: false,
+                ..Default::default()
+            },
         );
         let pictures = ["view A", "view B"].map(|label| {
             let target = Target::picture(&gpu, label, (1, 1));
@@ -88,6 +108,8 @@ impl Viewer {
         });
         let ctx = egui::Context::default();
         ctx.set_visuals(egui::Visuals::dark());
+        // The 3D view is drawn 1:1 at the window's own scale: no egui zoom on Ctrl +/-.
+        ctx.options_mut(|o| o.zoom_with_keyboard = false);
         Ok(Viewer {
             canvas: Target::canvas(&gpu, (1, 1)),
             layer_pass: LayerPass::new(&gpu),
@@ -98,13 +120,17 @@ impl Viewer {
             egui,
             truth: None,
             last_key: None,
+            truth_device: None,
             scored: [None, None],
             pending: [None, None],
             truth_error: None,
             overlays: Vec::new(),
             overlay_ids: [None, None],
+            overlay_sig: None,
             viewport_px: [0; 4],
             frames: 0,
+            renderers: [Renderer::new(&gpu), Renderer::new(&gpu)],
+            failed: [None, None],
             timings: Timings::default(),
             ctx,
             state,
@@ -142,11 +168,13 @@ impl Viewer {
             fly_speed: diag * crate::orbit::FLY_DIAGONALS_PER_S,
             bounds,
             labels: self.labels(),
+            split: self.state.b.is_some() || self.taxonomy_shown(),
         };
         let truth = TruthView::of(
             &self.state,
             self.truth.as_ref(),
             &self.scored,
+            [self.is_current(0), self.is_current(1)],
             self.truth_error.as_deref(),
         );
         let pinfo = PanelInfo {
@@ -224,35 +252,51 @@ impl Viewer {
                 self.timings.stages[k].clear();
                 continue;
             };
+            // A technique that failed to build or draw at this revision is not retried (the
+            // last one that worked stays on screen); a new revision tries again.
+            if self.failed[k] == Some(side.revision) {
+                continue;
+            }
             let fresh = self.sides[k]
                 .as_ref()
                 .is_none_or(|s| s.revision != side.revision || s.name != side.technique.name);
             if fresh {
-                let renderer = match self.sides[k].take() {
-                    Some(s) => s.renderer,
-                    None => Renderer::new(&self.gpu),
-                };
-                let technique = build(&self.gpu, &renderer, side)
-                    .with_context(|| format!("building {}", side.technique.name))?;
-                self.sides[k] = Some(SideGpu {
-                    renderer,
-                    technique,
-                    revision: side.revision,
-                    name: side.technique.name,
-                });
+                match build(&self.gpu, &self.renderers[k].layouts, side) {
+                    Ok(technique) => {
+                        self.sides[k] = Some(SideGpu {
+                            technique,
+                            revision: side.revision,
+                            name: side.technique.name,
+                        });
+                    }
+                    Err(e) => {
+                        self.failed[k] = Some(side.revision);
+                        self.state.status = format!("side {}: {e:#}", ["A", "B"][k]);
+                        continue;
+                    }
+                }
             }
             let Some(s) = &mut self.sides[k] else {
                 continue;
             };
-            let frame = s.renderer.render(
+            let renderer = &mut self.renderers[k];
+            let frame = match renderer.render(
                 &self.gpu,
                 &self.scene_gpu,
                 &view,
                 s.technique.as_mut(),
                 &FrameRequest::TIMED,
-            )?;
+            ) {
+                Ok(f) => f,
+                Err(e) => {
+                    self.failed[k] = Some(side.revision);
+                    self.state.status =
+                        format!("side {}: {} cannot draw: {e}", ["A", "B"][k], s.name);
+                    continue;
+                }
+            };
             self.timings.stages[k] = frame.stages;
-            let Some((color, visibility)) = s.renderer.frame_textures() else {
+            let Some((color, visibility)) = renderer.frame_textures() else {
                 continue;
             };
             let mut enc = self.gpu.device.create_command_encoder(&Default::default());
@@ -355,8 +399,15 @@ impl Viewer {
         ids
     }
 
+    /// Whether the taxonomy's pictures are there to show.
+    fn taxonomy_shown(&self) -> bool {
+        self.state.compare
+            && self.state.overlay == Overlay::Taxonomy
+            && self.overlay_ids.iter().all(|o| o.is_some())
+    }
+
     fn labels(&self) -> [Option<String>; 2] {
-        if !(self.state.compare && self.state.overlay == Overlay::Taxonomy) {
+        if !self.taxonomy_shown() {
             return [None, None];
         }
         let light = self.state.light;

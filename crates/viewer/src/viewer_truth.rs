@@ -2,7 +2,10 @@
 //! camera, size or lights, asking it to score each side's current technique, and turning its
 //! answers into the overlay textures.
 
-use std::time::Duration;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use penumbra_render::Gpu;
 
 use crate::state::Overlay;
 use crate::truth::{ScoreRequest, Scored, TruthKey, TruthWorker};
@@ -17,8 +20,17 @@ impl Viewer {
         }
     }
 
+    /// Whether side A's answer should carry the taxonomy (only when it is shown).
+    pub(crate) fn wants_taxonomy(&self, k: usize) -> bool {
+        k == 0 && self.state.overlay == Overlay::Taxonomy && !self.state.scene.lights.is_empty()
+    }
+
     /// Starts, restarts or stops the worker, and sends it what is not scored yet.
     pub(crate) fn sync_truth(&mut self) {
+        if self.state.b.is_none() {
+            self.scored[1] = None;
+            self.pending[1] = None;
+        }
         if !self.state.compare {
             self.truth = None;
             self.last_key = None;
@@ -28,45 +40,72 @@ impl Viewer {
         let key = self.truth_key();
         let current = self.truth.as_ref().is_some_and(|w| w.key == key);
         if !current {
-            // A moving view restarts nothing until it holds still for a frame.
-            if self.last_key.as_ref() == Some(&key) {
+            // A moving view restarts nothing until it has held still for STILL.
+            let still = match &self.last_key {
+                Some((k, since)) if *k == key => since.elapsed() >= STILL,
+                _ => false,
+            };
+            if still {
                 self.truth = Some(TruthWorker::start(
-                    self.gpu.clone(),
+                    self.truth_gpu(),
                     &self.state.scene,
                     key.clone(),
                 ));
-                self.clear_scores();
             } else {
                 self.truth = None;
-                self.clear_scores();
             }
+            self.clear_scores();
         }
-        self.last_key = Some(key);
+        if self.last_key.as_ref().is_none_or(|(k, _)| *k != key) {
+            self.last_key = Some((key, Instant::now()));
+        }
         let Some(worker) = &self.truth else { return };
+        if worker.ended() {
+            return;
+        }
         let sides = [Some(&self.state.a), self.state.b.as_ref()];
         for (k, side) in sides.into_iter().enumerate() {
             let Some(side) = side else { continue };
+            let taxonomy = self.wants_taxonomy(k);
+            let light = self.state.light;
             let scored = self.scored[k]
                 .as_ref()
-                .is_some_and(|s| s.revision == side.revision && s.light == self.state.light);
-            let asked = self.pending[k] == Some(side.revision);
+                .is_some_and(|s| s.answers(side.revision, taxonomy, light));
+            let asked = self.pending[k] == Some((side.revision, taxonomy, light));
             if !scored && !asked {
                 worker.request(ScoreRequest {
                     side: k,
                     revision: side.revision,
                     info: side.technique,
                     params: side.params.clone(),
-                    light: self.state.light,
+                    taxonomy,
+                    light,
                 });
-                self.pending[k] = Some(side.revision);
+                self.pending[k] = Some((side.revision, taxonomy, light));
+                self.truth_error = None;
             }
         }
+    }
+
+    /// The device the truth's sessions render on: a second one, opened once, so that its
+    /// errors and the frame's never meet in one device's error slot.
+    fn truth_gpu(&mut self) -> Arc<Gpu> {
+        if self.truth_device.is_none() {
+            match Gpu::new() {
+                Ok(g) => self.truth_device = Some(Arc::new(g)),
+                // No second device: share the frame's.
+                Err(_) => self.truth_device = Some(self.gpu.clone()),
+            }
+        }
+        self.truth_device
+            .clone()
+            .unwrap_or_else(|| self.gpu.clone())
     }
 
     /// Starts the worker for the current view now, without waiting for the view to hold
     /// still (`--frames`, whose view does not move), and asks for the scores.
     pub fn start_truth(&mut self) {
-        self.last_key = Some(self.truth_key());
+        self.last_key = Some((self.truth_key(), Instant::now() - STILL));
         self.sync_truth();
     }
 
@@ -75,49 +114,74 @@ impl Viewer {
         self.pending = [None, None];
         self.overlay_ids = [None, None];
         self.overlays.clear();
+        self.overlay_sig = None;
         self.truth_error = None;
     }
 
     /// Takes the worker's finished answers (those still current) and uploads their pictures.
     pub(crate) fn poll_truth(&mut self) {
-        let Some(worker) = &self.truth else { return };
+        let Some(worker) = &mut self.truth else {
+            return;
+        };
         while let Some(r) = worker.poll() {
             match r {
                 Ok(s) => {
-                    let k = s.side;
+                    let k = s.side.min(1);
                     let rev = [Some(&self.state.a), self.state.b.as_ref()][k].map(|s| s.revision);
-                    if self.pending[k] == Some(s.revision) {
+                    if self.pending[k].is_some_and(|(r, _, _)| r == s.revision) {
                         self.pending[k] = None;
                     }
                     if rev == Some(s.revision) {
                         self.scored[k] = Some(s);
                     }
                 }
-                Err(e) => self.truth_error = Some(e),
+                Err(f) => {
+                    let k = f.side.min(1);
+                    if self.pending[k].is_some_and(|(r, _, _)| r == f.revision) {
+                        self.pending[k] = None;
+                    }
+                    // The first word is the telling one ("the worker ended" follows it).
+                    if self.truth_error.is_none() {
+                        self.truth_error = Some(f.message);
+                    }
+                }
             }
         }
         self.upload_overlays();
     }
 
+    /// Whether side `k`'s answer is the one its current technique, parameters and (for the
+    /// taxonomy) light ask for.
+    pub(crate) fn is_current(&self, k: usize) -> bool {
+        let side = [Some(&self.state.a), self.state.b.as_ref()][k.min(1)];
+        match (side, &self.scored[k.min(1)]) {
+            (Some(side), Some(s)) => {
+                s.answers(side.revision, self.wants_taxonomy(k), self.state.light)
+            }
+            _ => false,
+        }
+    }
+
     /// Blocks until every side's current technique is scored (tests and `--frames`), or
-    /// `timeout` passes. Returns whether it is.
-    pub fn wait_for_truth(&mut self, timeout: Duration) -> bool {
-        let start = std::time::Instant::now();
+    /// `timeout` passes: Err says why not (the worker's own error, or the time).
+    pub fn wait_for_truth(&mut self, timeout: Duration) -> Result<(), String> {
+        let start = Instant::now();
         loop {
             self.poll_truth();
-            let sides = [Some(&self.state.a), self.state.b.as_ref()];
-            let done = sides.iter().enumerate().all(|(k, s)| {
-                s.is_none_or(|s| {
-                    self.scored[k]
-                        .as_ref()
-                        .is_some_and(|r| r.revision == s.revision)
-                })
-            });
-            if done || self.truth_error.is_some() {
-                return done;
+            let b = self.state.b.is_some();
+            if self.is_current(0) && (!b || self.is_current(1)) {
+                return Ok(());
             }
-            if self.truth.is_none() || start.elapsed() > timeout {
-                return false;
+            if let Some(e) = &self.truth_error {
+                return Err(e.clone());
+            }
+            if self.truth.is_none() {
+                return Err("the truth is not being traced (is the comparison on?)".into());
+            }
+            if start.elapsed() > timeout {
+                return Err(format!(
+                    "the ray-traced truth did not finish within {timeout:?}"
+                ));
             }
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -135,6 +199,16 @@ impl Viewer {
             Some(t) => (t.key.size.0 as usize, t.key.size.1 as usize),
             None => return,
         };
+        // Uploaded again only when the answers or the overlay changed.
+        let sig = (
+            self.state.overlay,
+            [0, 1].map(|k| self.scored[k].as_ref().map(|s| (s.revision, s.light))),
+            (w, h),
+        );
+        if self.overlay_sig == Some(sig) {
+            return;
+        }
+        self.overlay_sig = Some(sig);
         let image = |rgba: &[u8]| egui::ColorImage::from_rgba_unmultiplied([w, h], rgba);
         let opts = egui::TextureOptions::NEAREST;
         self.overlays.clear();
@@ -170,6 +244,9 @@ impl Viewer {
         }
     }
 }
+
+/// How long the view must hold still before the truth is traced for it.
+pub const STILL: Duration = Duration::from_millis(250);
 
 /// How long `--frames` waits for the truth before giving up.
 pub const TRUTH_TIMEOUT: Duration = Duration::from_secs(600);

@@ -7,7 +7,7 @@ use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2, pos2, vec2};
 use glam::{Mat4, Vec3, Vec4Swizzles};
 use penumbra_scene::LightKind;
 
-use crate::state::{Overlay, ViewerState};
+use crate::state::ViewerState;
 
 /// Points per line for wheels that report lines (egui's own convention is 50 points per
 /// line for scroll areas; the same feel here).
@@ -28,6 +28,8 @@ pub struct ViewportInfo {
     pub bounds: penumbra_scene::Aabb,
     /// Taxonomy: the truth left of the divider, the technique right of it.
     pub labels: [Option<String>; 2],
+    /// Two pictures side by side (the A/B split, or the taxonomy's two once it is there).
+    pub split: bool,
 }
 
 /// The viewport's rectangle, snapped to whole pixels (the 3D image is drawn 1:1).
@@ -44,7 +46,7 @@ pub fn viewport(ui: &mut egui::Ui, rect: Rect, state: &mut ViewerState, info: &V
         ui.scope_id().with("viewport"),
         Sense::click_and_drag(),
     );
-    let split = state.b.is_some() || state.overlay == Overlay::Taxonomy;
+    let split = info.split;
     let divider_x = rect.left() + rect.width() * state.divider;
     if split {
         let grab = Rect::from_x_y_ranges(

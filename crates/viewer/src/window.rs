@@ -48,8 +48,13 @@ pub fn run(state: ViewerState, opts: ViewOptions) -> Result<()> {
     if let Some(why) = missing_display() {
         bail!(why);
     }
-    // winit panics on some display failures instead of returning them: one line either way.
-    let event_loop = std::panic::catch_unwind(EventLoop::new)
+    // winit panics on some display failures instead of returning them: one line either way
+    // (the panic's own message silenced while it is caught).
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let event_loop = std::panic::catch_unwind(EventLoop::new);
+    std::panic::set_hook(hook);
+    let event_loop = event_loop
         .map_err(|_| anyhow!("cannot connect to the display (DISPLAY/WAYLAND_DISPLAY)"))?
         .map_err(|e| anyhow!("cannot connect to the display: {e}"))?;
     event_loop.set_control_flow(ControlFlow::Poll);
@@ -200,6 +205,13 @@ fn redraw(r: &mut Running, opts: &ViewOptions) -> Result<Step> {
     if size.width == 0 || size.height == 0 {
         return Ok(Step::Go);
     }
+    // The canvas follows the window's size; the surface must too (a resize may not have
+    // been reported yet).
+    if (r.config.width, r.config.height) != (size.width, size.height) {
+        r.config.width = size.width;
+        r.config.height = size.height;
+        r.surface.configure(&r.viewer.gpu.device, &r.config);
+    }
     let last = opts.frames.is_some_and(|n| r.viewer.frames + 1 >= n as u64);
     let truth = opts.wait_for_truth && r.viewer.state.compare;
     if last && truth && r.viewer.frames == 0 {
@@ -210,9 +222,9 @@ fn redraw(r: &mut Running, opts: &ViewOptions) -> Result<Step> {
     }
     if last && truth {
         r.viewer.start_truth();
-        if !r.viewer.wait_for_truth(TRUTH_TIMEOUT) {
-            bail!("the ray-traced truth did not finish within {TRUTH_TIMEOUT:?}");
-        }
+        r.viewer
+            .wait_for_truth(TRUTH_TIMEOUT)
+            .map_err(|e| anyhow!(e))?;
     }
     let input = r.egui.take_egui_input(&r.window);
     let ppp = egui_winit::pixels_per_point(&r.viewer.ctx, &r.window);
@@ -221,8 +233,14 @@ fn redraw(r: &mut Running, opts: &ViewOptions) -> Result<Step> {
     present(r)?;
     if r.viewer.state.screenshot_requested {
         r.viewer.state.screenshot_requested = false;
-        r.shots += 1;
-        let path = PathBuf::from(format!("penumbra-view-{:03}.png", r.shots));
+        // The next number with no file yet: earlier sessions' screenshots are kept.
+        let path = loop {
+            r.shots += 1;
+            let p = PathBuf::from(format!("penumbra-view-{:03}.png", r.shots));
+            if !p.exists() {
+                break p;
+            }
+        };
         r.viewer.screenshot(&path)?;
         r.viewer.state.status = format!("saved {}", path.display());
     }

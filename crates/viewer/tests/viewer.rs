@@ -199,15 +199,15 @@ fn the_truth_overlay_gives_compares_numbers() {
     v.state.compare = true;
     v.state.overlay = penumbra_viewer::state::Overlay::Error;
     let mut t = 0.0;
-    // The worker starts once the view has held still a frame.
-    for _ in 0..3 {
+    // The worker starts once the view has held still for STILL.
+    for _ in 0..2 {
         frame(&mut v, t, vec![]);
         t += 0.1;
     }
-    assert!(
-        v.wait_for_truth(Duration::from_secs(300)),
-        "the truth finished"
-    );
+    std::thread::sleep(penumbra_viewer::viewer_truth::STILL);
+    frame(&mut v, t, vec![]);
+    v.wait_for_truth(Duration::from_secs(300))
+        .expect("the truth finished");
     let viewer_scores = v.scored(0).expect("scored").scores.clone();
 
     let gpu = gpu();
@@ -230,7 +230,8 @@ fn the_truth_overlay_gives_compares_numbers() {
     let acne_free = viewer_scores[0].false_shadow_pct;
     v.state.a.set("bias", "0").expect("bias is a parameter");
     frame(&mut v, t, vec![]);
-    assert!(v.wait_for_truth(Duration::from_secs(300)), "rescored");
+    v.wait_for_truth(Duration::from_secs(300))
+        .expect("rescored");
     let some_acne = v.scored(0).expect("scored").scores[0].false_shadow_pct;
     assert!(
         some_acne > acne_free,
@@ -246,7 +247,8 @@ fn the_truth_overlay_gives_compares_numbers() {
         .set("normal_offset", "0")
         .expect("normal_offset is a parameter");
     frame(&mut v, t, vec![]);
-    assert!(v.wait_for_truth(Duration::from_secs(300)), "rescored");
+    v.wait_for_truth(Duration::from_secs(300))
+        .expect("rescored");
     let acne = v.scored(0).expect("scored").scores[0].false_shadow_pct;
     eprintln!("false_shadow_pct: every bias 0 {acne}");
     assert!(
