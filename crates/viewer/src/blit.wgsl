@@ -8,7 +8,23 @@ fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> 
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
 }
 
+// An sRGB surface encodes on write.
 @fragment
 fn fs_blit(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
     return textureLoad(canvas, vec2<i32>(p.xy), 0);
+}
+
+fn srgb_encode(x: f32) -> f32 {
+    let c = clamp(x, 0.0, 1.0);
+    if c <= 0.0031308 {
+        return 12.92 * c;
+    }
+    return 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+
+// A surface without an sRGB format stores what it is given: encode here.
+@fragment
+fn fs_blit_encode(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    let c = textureLoad(canvas, vec2<i32>(p.xy), 0);
+    return vec4<f32>(srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b), c.a);
 }

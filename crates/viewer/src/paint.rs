@@ -172,7 +172,8 @@ impl LayerPass {
     }
 }
 
-/// Copies the canvas onto a window's surface texture (any format the surface offers).
+/// Copies the canvas onto a window's surface texture (any format the surface offers: a
+/// surface without sRGB gets the values encoded by the shader).
 pub struct Blit {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
@@ -193,8 +194,13 @@ impl Blit {
         let module = gpu.shader("viewer blit", BLIT_WGSL);
         let pl = pipeline_layout(gpu, "viewer blit", &[Some(&layout)]);
         let targets = [target(format)];
+        let fragment = if format.is_srgb() {
+            "fs_blit"
+        } else {
+            "fs_blit_encode"
+        };
         let pipeline =
-            PipelineDesc::fullscreen("viewer blit", &pl, &module, "fs_blit", &targets).build(gpu);
+            PipelineDesc::fullscreen("viewer blit", &pl, &module, fragment, &targets).build(gpu);
         Blit {
             layout,
             pipeline,

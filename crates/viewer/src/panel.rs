@@ -275,6 +275,12 @@ fn debug_ui(ui: &mut Ui, state: &mut ViewerState) {
             state
                 .a
                 .set_value("debug", ParamValue::Choice(d.to_string()));
+            // Side B shows the same debug view where its technique has it.
+            if let Some(b) = &mut state.b
+                && b.debug_choices().contains(&d)
+            {
+                b.set_value("debug", ParamValue::Choice(d.to_string()));
+            }
         }
     }
 }
