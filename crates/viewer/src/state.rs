@@ -150,6 +150,15 @@ impl Overlay {
     }
 }
 
+/// What the pointer is holding in the view, besides the camera.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Grab {
+    /// The split's divider.
+    Divider,
+    /// Light `i`'s handle.
+    Light(usize),
+}
+
 /// Everything the viewer shows.
 pub struct ViewerState {
     pub scene: Scene,
@@ -167,6 +176,8 @@ pub struct ViewerState {
     pub light: usize,
     /// Bumped when the lights change.
     pub lights_revision: u64,
+    /// What a press in the view took hold of, until it is released.
+    pub grab: Option<Grab>,
     /// Set by `F12` (save a screenshot) and `P` (print the camera) for the frame loop.
     pub screenshot_requested: bool,
     /// Messages for the panel's status line (the last screenshot, errors).
@@ -192,6 +203,7 @@ impl ViewerState {
             compare: false,
             light: 0,
             lights_revision: 0,
+            grab: None,
             screenshot_requested: false,
             status: String::new(),
         })

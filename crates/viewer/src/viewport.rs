@@ -7,7 +7,7 @@ use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2, pos2, vec2};
 use glam::{Mat4, Vec3, Vec4Swizzles};
 use penumbra_scene::LightKind;
 
-use crate::state::ViewerState;
+use crate::state::{Grab, ViewerState};
 
 /// Points per line for wheels that report lines (egui's own convention is 50 points per
 /// line for scroll areas; the same feel here).
@@ -46,27 +46,53 @@ pub fn viewport(ui: &mut egui::Ui, rect: Rect, state: &mut ViewerState, info: &V
         ui.scope_id().with("viewport"),
         Sense::click_and_drag(),
     );
-    let split = info.split;
     let divider_x = rect.left() + rect.width() * state.divider;
-    if split {
-        let grab = Rect::from_x_y_ranges(
-            divider_x - DIVIDER_GRAB..=divider_x + DIVIDER_GRAB,
-            rect.y_range(),
-        );
-        let d = ui.interact(grab, ui.scope_id().with("divider"), Sense::drag());
-        if d.dragged() {
-            let x = d.interact_pointer_pos().map_or(divider_x, |p| p.x);
-            state.divider = ((x - rect.left()) / rect.width()).clamp(0.02, 0.98);
-        }
-        if d.hovered() || d.dragged() {
-            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
-        }
+    let handles = light_handles(state, info, rect);
+    // The light handles and the divider are grabbed by hand, not as egui widgets: egui gives
+    // a press over the viewport to the viewport's own response.
+    let (pressed, down, pos, delta) = ui.input(|i| {
+        (
+            i.pointer.primary_pressed(),
+            i.pointer.primary_down(),
+            i.pointer.interact_pos(),
+            i.pointer.delta(),
+        )
+    });
+    let near_divider = |p: Pos2| {
+        info.split && (p.x - divider_x).abs() <= DIVIDER_GRAB && rect.y_range().contains(p.y)
+    };
+    if pressed && let Some(p) = pos.filter(|p| rect.contains(*p)) {
+        state.grab = handles
+            .iter()
+            .rev()
+            .find(|(_, at)| (p - *at).length() <= GIZMO_RADIUS + 3.0)
+            .map(|(i, _)| Grab::Light(*i))
+            .or_else(|| near_divider(p).then_some(Grab::Divider));
+    } else if !down {
+        state.grab = None;
     }
-    let gizmo_dragged = gizmo(ui, rect, state, info);
-    if !gizmo_dragged {
-        camera_input(ui, &resp, rect, state, info);
+    if pos.is_some_and(near_divider) || state.grab == Some(Grab::Divider) {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
     }
-    paint(ui, rect, state, info, split);
+    match state.grab {
+        Some(Grab::Divider) => {
+            if let Some(p) = pos {
+                state.divider = ((p.x - rect.left()) / rect.width()).clamp(0.02, 0.98);
+            }
+        }
+        // The press frame's delta is the pointer's way there: only later frames move it.
+        Some(Grab::Light(i)) => {
+            if !pressed
+                && delta != Vec2::ZERO
+                && let Some((_, at)) = handles.iter().find(|(k, _)| *k == i)
+            {
+                move_light(state, info, rect, i, *at + delta);
+            }
+        }
+        None => camera_input(ui, &resp, rect, state, info),
+    }
+    paint(ui, rect, state, info, info.split);
+    draw_handles(ui, state, &handles, pos);
 }
 
 fn camera_input(
@@ -152,47 +178,57 @@ pub fn project(view_proj: &Mat4, rect: Rect, p: Vec3) -> Option<Pos2> {
     ))
 }
 
-/// The lights' handles: a disc at each point or spot light; dragging one moves the light in
-/// the plane facing the camera at its depth. Returns whether a handle is being dragged.
-fn gizmo(ui: &mut egui::Ui, rect: Rect, state: &mut ViewerState, info: &ViewportInfo) -> bool {
-    let mut dragged = false;
-    let inv = info.view_proj.inverse();
-    for (i, light) in state.scene.lights.iter_mut().enumerate() {
-        if light.kind == LightKind::Directional {
-            continue;
-        }
-        let Some(at) = project(&info.view_proj, rect, light.position_ws) else {
-            continue;
-        };
-        let handle = Rect::from_center_size(at, Vec2::splat(2.0 * GIZMO_RADIUS + 4.0));
-        let r = ui.interact(handle, ui.scope_id().with(("light", i)), Sense::drag());
-        if r.dragged() && r.drag_delta() != Vec2::ZERO {
-            let c = info.view_proj * light.position_ws.extend(1.0);
-            let to = at + r.drag_delta();
-            let ndc = Vec3::new(
-                (to.x - rect.left()) / rect.width() * 2.0 - 1.0,
-                1.0 - (to.y - rect.top()) / rect.height() * 2.0,
-                c.z / c.w,
-            );
-            let w = inv * ndc.extend(1.0);
-            light.position_ws = w.xyz() / w.w;
-            state.light = i;
-            state.lights_revision += 1;
-        }
-        dragged |= r.dragged();
-        let fill = Color32::from_rgb(
-            (light.color.x.clamp(0.0, 1.0) * 255.0) as u8,
-            (light.color.y.clamp(0.0, 1.0) * 255.0) as u8,
-            (light.color.z.clamp(0.0, 1.0) * 255.0) as u8,
-        );
-        let stroke = if r.hovered() || r.dragged() || state.light == i {
+/// Where each point or spot light's handle is (directional lights have none).
+fn light_handles(state: &ViewerState, info: &ViewportInfo, rect: Rect) -> Vec<(usize, Pos2)> {
+    state
+        .scene
+        .lights
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.kind != LightKind::Directional)
+        .filter_map(|(i, l)| project(&info.view_proj, rect, l.position_ws).map(|at| (i, at)))
+        .filter(|(_, at)| rect.expand(GIZMO_RADIUS).contains(*at))
+        .collect()
+}
+
+/// Moves light `i` so that it projects to `to`, at the depth it had (the plane facing the
+/// camera through it).
+fn move_light(state: &mut ViewerState, info: &ViewportInfo, rect: Rect, i: usize, to: Pos2) {
+    let light = &mut state.scene.lights[i];
+    let c = info.view_proj * light.position_ws.extend(1.0);
+    let ndc = Vec3::new(
+        (to.x - rect.left()) / rect.width() * 2.0 - 1.0,
+        1.0 - (to.y - rect.top()) / rect.height() * 2.0,
+        c.z / c.w,
+    );
+    let w = info.view_proj.inverse() * ndc.extend(1.0);
+    light.position_ws = w.xyz() / w.w;
+    state.light = i;
+    state.lights_changed();
+}
+
+/// The handles: a disc in the light's colour, outlined white when hovered, grabbed or chosen.
+fn draw_handles(
+    ui: &egui::Ui,
+    state: &ViewerState,
+    handles: &[(usize, Pos2)],
+    pointer: Option<Pos2>,
+) {
+    let painter = ui.painter();
+    for &(i, at) in handles {
+        let c = state.scene.lights[i].color;
+        let byte = |x: f32| (x.clamp(0.0, 1.0) * 255.0) as u8;
+        let fill = Color32::from_rgb(byte(c.x), byte(c.y), byte(c.z));
+        let hot = pointer.is_some_and(|p| (p - at).length() <= GIZMO_RADIUS + 3.0)
+            || state.grab == Some(Grab::Light(i))
+            || state.light == i;
+        let stroke = if hot {
             Stroke::new(2.0, Color32::WHITE)
         } else {
             Stroke::new(1.0, Color32::BLACK)
         };
-        ui.painter().circle(at, GIZMO_RADIUS, fill, stroke);
+        painter.circle(at, GIZMO_RADIUS, fill, stroke);
     }
-    dragged
 }
 
 fn paint(ui: &egui::Ui, rect: Rect, state: &ViewerState, info: &ViewportInfo, split: bool) {

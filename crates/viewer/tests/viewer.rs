@@ -9,7 +9,7 @@ use penumbra_eval::{Session, SessionOptions};
 use penumbra_metrics::score::flip_mean;
 use penumbra_render::{FrameRequest, Gpu, Renderer, SceneGpu, View, find_technique};
 use penumbra_scene::load_scene;
-use penumbra_viewer::orbit::{ORBIT_RAD_PER_POINT, ZOOM_PER_POINT};
+use penumbra_viewer::orbit::{ORBIT_RAD_PER_POINT, Orbit, ZOOM_PER_POINT};
 use penumbra_viewer::truth::TRUTH_SAMPLES;
 use penumbra_viewer::viewer::PANEL_WIDTH;
 use penumbra_viewer::{Viewer, ViewerState};
@@ -308,4 +308,122 @@ fn the_visibility_layer_view_is_the_layer_in_grey() {
         "hard: {} of {px} in between",
         px - black - white
     );
+}
+
+/// A light's handle in the view: zoomed out until the default scene's light is on screen, a
+/// drag on its disc moves the light in the plane facing the camera (its depth kept) and
+/// counts as a lights change (the truth restarts for it).
+#[test]
+fn dragging_a_light_handle_moves_the_light() {
+    let mut v = viewer("shadow-map");
+    let mut t = 0.0;
+    frame(&mut v, t, vec![]);
+    let wheel = |points: f32| Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: vec2(0.0, points),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Modifiers::NONE,
+    };
+    t += 0.1;
+    frame(
+        &mut v,
+        t,
+        vec![Event::PointerMoved(centre()), wheel(-800.0)],
+    );
+    let scene = load_scene("default").expect("scene");
+    let [x0, y0, w, h] = v.viewport_px;
+    let rect = egui::Rect::from_min_size(pos2(x0 as f32, y0 as f32), vec2(w as f32, h as f32));
+    let view = View::new(v.state.orbit.camera(), w, h);
+    let info = view.info(&scene.bounds_ws());
+    let view_proj = info.proj * info.view;
+    let before = v.state.scene.lights[0].position_ws;
+    let at = penumbra_viewer::viewport::project(&view_proj, rect, before).expect("in front");
+    assert!(
+        rect.contains(at),
+        "the light at {at:?} is in the view {rect:?}"
+    );
+    let revision = v.state.lights_revision;
+    let m = Modifiers::NONE;
+    t += 0.1;
+    frame_with(
+        &mut v,
+        t,
+        vec![Event::PointerMoved(at), button(at, true, m)],
+        m,
+    );
+    for i in 1..=6 {
+        t += 0.05;
+        frame(
+            &mut v,
+            t,
+            vec![Event::PointerMoved(at + vec2(5.0 * i as f32, 0.0))],
+        );
+    }
+    t += 0.05;
+    frame(&mut v, t, vec![button(at + vec2(30.0, 0.0), false, m)]);
+    let after = v.state.scene.lights[0].position_ws;
+    assert!(v.state.lights_revision > revision, "a lights change");
+    assert!(
+        (after - before).length() > 1e-3,
+        "the light moved: {before} → {after}"
+    );
+    let depth = |p: glam::Vec3| {
+        let c = view_proj * p.extend(1.0);
+        c.z / c.w
+    };
+    assert!(
+        (depth(after) - depth(before)).abs() < 1e-4,
+        "at the same depth"
+    );
+    // It moved right on screen, by up to the 30 points dragged (egui's drag threshold).
+    let moved = penumbra_viewer::viewport::project(&view_proj, rect, after).expect("in front") - at;
+    assert!(
+        moved.x > 15.0 && moved.x < 31.0 && moved.y.abs() < 1.0,
+        "moved {moved:?} on screen"
+    );
+    // The orbit did not turn: the gizmo took the drag.
+    assert!(
+        v.state.orbit.exact.is_none() || v.state.orbit.yaw == Orbit::from_camera(&scene.camera).yaw
+    );
+}
+
+/// The split's divider follows a drag that starts on it (and the camera stays put).
+#[test]
+fn dragging_the_divider_moves_the_split() {
+    let mut v = viewer("shadow-map");
+    v.state.set_split(true);
+    let mut t = 0.0;
+    frame(&mut v, t, vec![]);
+    let [x0, _, w, h] = v.viewport_px;
+    let at = pos2(x0 as f32 + w as f32 * 0.5, h as f32 * 0.5);
+    let m = Modifiers::NONE;
+    let yaw = v.state.orbit.yaw;
+    t += 0.1;
+    frame_with(
+        &mut v,
+        t,
+        vec![Event::PointerMoved(at), button(at, true, m)],
+        m,
+    );
+    for i in 1..=4 {
+        t += 0.05;
+        frame(
+            &mut v,
+            t,
+            vec![Event::PointerMoved(at + vec2(10.0 * i as f32, 0.0))],
+        );
+    }
+    frame(
+        &mut v,
+        t + 0.05,
+        vec![button(at + vec2(40.0, 0.0), false, m)],
+    );
+    let want = 0.5 + 40.0 / w as f32;
+    assert!(
+        (v.state.divider - want).abs() < 1e-4,
+        "divider {} (want {want})",
+        v.state.divider
+    );
+    assert_eq!(v.state.orbit.yaw, yaw, "the camera stayed");
 }
