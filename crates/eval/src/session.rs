@@ -229,8 +229,8 @@ impl<'g> Session<'g> {
                 l.rows.fetch_add(1, Ordering::Relaxed);
             }
         };
-        let never = Arc::new(AtomicBool::new(false));
-        let cancel = live.as_ref().map_or(&never, |l| &l.cancel);
+        let never = AtomicBool::new(false);
+        let cancel: &AtomicBool = live.as_ref().map_or(&never, |l| &l.cancel);
         let start = Instant::now();
         let (lights, t, s) = (&self.scene.lights, &self.tracer, self.surfaces());
         let traced = match reference {

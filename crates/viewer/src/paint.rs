@@ -7,10 +7,12 @@ use penumbra_render::pass::{
     PipelineDesc, bind_group_layout, colour_pass, pipeline_layout, target, texture_entry,
     uniform_entry,
 };
+use penumbra_render::shaders::compose;
 use penumbra_render::{Gpu, RenderError};
 
-pub const LAYER_WGSL: &str = include_str!("layer.wgsl");
-pub const BLIT_WGSL: &str = include_str!("blit.wgsl");
+const COMMON_WGSL: &str = include_str!("common.wgsl");
+const LAYER_WGSL: &str = include_str!("layer.wgsl");
+const BLIT_WGSL: &str = include_str!("blit.wgsl");
 
 /// The canvas and the views' format (sRGB-encoded, as the renderer's lit image).
 pub const CANVAS_FORMAT: wgpu::TextureFormat = COLOR_FORMAT;
@@ -115,7 +117,7 @@ impl LayerPass {
                 uniform_entry::<LayerUniform>(1, wgpu::ShaderStages::FRAGMENT),
             ],
         );
-        let module = gpu.shader("viewer layer", LAYER_WGSL);
+        let module = gpu.shader("viewer layer", &compose(&[COMMON_WGSL, LAYER_WGSL]));
         let pl = pipeline_layout(gpu, "viewer layer", &[Some(&layout)]);
         let targets = [target(PICTURE_FORMAT)];
         let pipeline =
@@ -191,7 +193,7 @@ impl Blit {
                 wgpu::TextureViewDimension::D2,
             )],
         );
-        let module = gpu.shader("viewer blit", BLIT_WGSL);
+        let module = gpu.shader("viewer blit", &compose(&[COMMON_WGSL, BLIT_WGSL]));
         let pl = pipeline_layout(gpu, "viewer blit", &[Some(&layout)]);
         let targets = [target(format)];
         let fragment = if format.is_srgb() {

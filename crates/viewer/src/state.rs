@@ -223,6 +223,14 @@ impl ViewerState {
         }
     }
 
+    /// Side `k`: A (0) or, while the split is on, B (1).
+    pub fn side(&self, k: usize) -> Option<&Side> {
+        match k {
+            0 => Some(&self.a),
+            _ => self.b.as_ref(),
+        }
+    }
+
     pub fn lights_changed(&mut self) {
         self.lights_revision += 1;
     }

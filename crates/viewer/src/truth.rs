@@ -7,7 +7,6 @@
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
-use std::thread::JoinHandle;
 
 use anyhow::Result;
 use penumbra_eval::session::Live;
@@ -68,9 +67,8 @@ pub struct Scored {
 pub struct TruthWorker {
     pub key: TruthKey,
     live: Live,
-    requests: Option<Sender<ScoreRequest>>,
+    requests: Sender<ScoreRequest>,
     results: Receiver<Result<Scored, Failed>>,
-    thread: Option<JoinHandle<()>>,
     /// The thread has ended (reported once).
     ended: bool,
 }
@@ -104,7 +102,9 @@ impl TruthWorker {
         scene.camera = key.camera.clone();
         let mut opts = SessionOptions::new(key.size.0, key.size.1, TRUTH_SAMPLES);
         opts.live = Some(live.clone());
-        let thread = std::thread::spawn(move || {
+        let cancel = live.cancel.clone();
+        // Detached: a cancelled trace ends at its next band, and nobody waits for it.
+        std::thread::spawn(move || {
             let mut session = match Session::new(&gpu, &scene, opts) {
                 Ok(s) => s,
                 Err(e) => {
@@ -133,13 +133,7 @@ impl TruthWorker {
                         revision: req.revision,
                         message: format!("{e:#}"),
                     });
-                    if res_tx.send(out).is_err()
-                        || session
-                            .opts
-                            .live
-                            .as_ref()
-                            .is_some_and(|l| l.cancel.load(Ordering::Relaxed))
-                    {
+                    if res_tx.send(out).is_err() || cancel.load(Ordering::Relaxed) {
                         return;
                     }
                 }
@@ -148,17 +142,15 @@ impl TruthWorker {
         TruthWorker {
             key,
             live,
-            requests: Some(req_tx),
+            requests: req_tx,
             results: res_rx,
-            thread: Some(thread),
             ended: false,
         }
     }
 
     pub fn request(&self, req: ScoreRequest) {
-        if let Some(tx) = &self.requests {
-            let _ = tx.send(req);
-        }
+        // A worker that has ended drops it (and `poll` has said so).
+        let _ = self.requests.send(req);
     }
 
     /// Rows traced so far (over every reference).
@@ -189,11 +181,10 @@ impl TruthWorker {
 }
 
 impl Drop for TruthWorker {
+    /// Cancels the trace under way; the request channel closes with the worker, which ends the
+    /// thread's loop.
     fn drop(&mut self) {
         self.live.cancel.store(true, Ordering::Relaxed);
-        self.requests = None;
-        // Not joined: a cancelled trace ends at its next band, and nobody waits for it.
-        drop(self.thread.take());
     }
 }
 

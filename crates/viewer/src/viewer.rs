@@ -26,8 +26,8 @@ pub const PANEL_WIDTH: f32 = 330.0;
 
 struct SideGpu {
     technique: Box<dyn Technique>,
+    /// The side's revision it was built at (a new technique is a new revision).
     revision: u64,
-    name: &'static str,
 }
 
 fn build(gpu: &Gpu, layouts: &FrameLayouts, side: &Side) -> Result<Box<dyn Technique>> {
@@ -245,9 +245,8 @@ impl Viewer {
     fn render_sides(&mut self) -> Result<()> {
         let vp = (self.viewport_px[2], self.viewport_px[3]);
         let view = View::new(self.state.orbit.camera(), vp.0, vp.1);
-        let sides = [Some(&self.state.a), self.state.b.as_ref()];
-        for (k, side) in sides.into_iter().enumerate() {
-            let Some(side) = side else {
+        for k in 0..2 {
+            let Some(side) = self.state.side(k) else {
                 self.sides[k] = None;
                 self.timings.stages[k].clear();
                 continue;
@@ -259,14 +258,13 @@ impl Viewer {
             }
             let fresh = self.sides[k]
                 .as_ref()
-                .is_none_or(|s| s.revision != side.revision || s.name != side.technique.name);
+                .is_none_or(|s| s.revision != side.revision);
             if fresh {
                 match build(&self.gpu, &self.renderers[k].layouts, side) {
                     Ok(technique) => {
                         self.sides[k] = Some(SideGpu {
                             technique,
                             revision: side.revision,
-                            name: side.technique.name,
                         });
                     }
                     Err(e) => {
@@ -276,6 +274,7 @@ impl Viewer {
                     }
                 }
             }
+            let name = side.technique.name;
             let Some(s) = &mut self.sides[k] else {
                 continue;
             };
@@ -290,8 +289,7 @@ impl Viewer {
                 Ok(f) => f,
                 Err(e) => {
                     self.failed[k] = Some(side.revision);
-                    self.state.status =
-                        format!("side {}: {} cannot draw: {e}", ["A", "B"][k], s.name);
+                    self.state.status = format!("side {}: {name} cannot draw: {e}", ["A", "B"][k]);
                     continue;
                 }
             };

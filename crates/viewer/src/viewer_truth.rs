@@ -63,9 +63,10 @@ impl Viewer {
         if worker.ended() {
             return;
         }
-        let sides = [Some(&self.state.a), self.state.b.as_ref()];
-        for (k, side) in sides.into_iter().enumerate() {
-            let Some(side) = side else { continue };
+        for k in 0..2 {
+            let Some(side) = self.state.side(k) else {
+                continue;
+            };
             let taxonomy = self.wants_taxonomy(k);
             let light = self.state.light;
             let scored = self.scored[k]
@@ -90,16 +91,14 @@ impl Viewer {
     /// The device the truth's sessions render on: a second one, opened once, so that its
     /// errors and the frame's never meet in one device's error slot.
     fn truth_gpu(&mut self) -> Arc<Gpu> {
-        if self.truth_device.is_none() {
-            match Gpu::new() {
-                Ok(g) => self.truth_device = Some(Arc::new(g)),
-                // No second device: share the frame's.
-                Err(_) => self.truth_device = Some(self.gpu.clone()),
-            }
-        }
+        let frame_gpu = &self.gpu;
         self.truth_device
+            .get_or_insert_with(|| match Gpu::new() {
+                Ok(g) => Arc::new(g),
+                // No second device: share the frame's.
+                Err(_) => frame_gpu.clone(),
+            })
             .clone()
-            .unwrap_or_else(|| self.gpu.clone())
     }
 
     /// Starts the worker for the current view now, without waiting for the view to hold
@@ -127,7 +126,7 @@ impl Viewer {
             match r {
                 Ok(s) => {
                     let k = s.side.min(1);
-                    let rev = [Some(&self.state.a), self.state.b.as_ref()][k].map(|s| s.revision);
+                    let rev = self.state.side(k).map(|s| s.revision);
                     if self.pending[k].is_some_and(|(r, _, _)| r == s.revision) {
                         self.pending[k] = None;
                     }
@@ -153,8 +152,7 @@ impl Viewer {
     /// Whether side `k`'s answer is the one its current technique, parameters and (for the
     /// taxonomy) light ask for.
     pub(crate) fn is_current(&self, k: usize) -> bool {
-        let side = [Some(&self.state.a), self.state.b.as_ref()][k.min(1)];
-        match (side, &self.scored[k.min(1)]) {
+        match (self.state.side(k), &self.scored[k.min(1)]) {
             (Some(side), Some(s)) => {
                 s.answers(side.revision, self.wants_taxonomy(k), self.state.light)
             }
@@ -209,39 +207,30 @@ impl Viewer {
             return;
         }
         self.overlay_sig = Some(sig);
-        let image = |rgba: &[u8]| egui::ColorImage::from_rgba_unmultiplied([w, h], rgba);
-        let opts = egui::TextureOptions::NEAREST;
-        self.overlays.clear();
-        self.overlay_ids = [None, None];
-        match self.state.overlay {
-            Overlay::None => {}
-            Overlay::Error => {
-                for k in 0..2 {
-                    if let Some(s) = &self.scored[k]
-                        && s.heat_map.len() == w * h * 4
-                    {
-                        let t =
-                            self.ctx
-                                .load_texture(format!("heat {k}"), image(&s.heat_map), opts);
-                        self.overlay_ids[k] = Some(t.id());
-                        self.overlays.push(t);
-                    }
-                }
-            }
-            Overlay::Taxonomy => {
-                if let Some(t) = self.scored[0].as_ref().and_then(|s| s.taxonomy.as_ref()) {
-                    for (k, rgba) in [&t.truth_rgba, &t.technique_rgba].into_iter().enumerate() {
-                        if rgba.len() == w * h * 4 {
-                            let tex =
-                                self.ctx
-                                    .load_texture(format!("taxonomy {k}"), image(rgba), opts);
-                            self.overlay_ids[k] = Some(tex.id());
-                            self.overlays.push(tex);
-                        }
-                    }
-                }
+        let pictures: [Option<&[u8]>; 2] = match self.state.overlay {
+            Overlay::None => [None, None],
+            Overlay::Error => [0, 1].map(|k| self.scored[k].as_ref().map(|s| &s.heat_map[..])),
+            Overlay::Taxonomy => match self.scored[0].as_ref().and_then(|s| s.taxonomy.as_ref()) {
+                Some(t) => [Some(&t.truth_rgba[..]), Some(&t.technique_rgba[..])],
+                None => [None, None],
+            },
+        };
+        let mut handles = Vec::new();
+        let mut ids = [None, None];
+        for (k, rgba) in pictures.into_iter().enumerate() {
+            if let Some(rgba) = rgba.filter(|p| p.len() == w * h * 4) {
+                let image = egui::ColorImage::from_rgba_unmultiplied([w, h], rgba);
+                let t = self.ctx.load_texture(
+                    format!("overlay {k}"),
+                    image,
+                    egui::TextureOptions::NEAREST,
+                );
+                ids[k] = Some(t.id());
+                handles.push(t);
             }
         }
+        self.overlays = handles;
+        self.overlay_ids = ids;
     }
 }
 

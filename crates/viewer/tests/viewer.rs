@@ -9,7 +9,7 @@ use penumbra_eval::{Session, SessionOptions};
 use penumbra_metrics::score::flip_mean;
 use penumbra_render::{FrameRequest, Gpu, Renderer, SceneGpu, View, find_technique};
 use penumbra_scene::load_scene;
-use penumbra_viewer::orbit::{ORBIT_RAD_PER_POINT, Orbit, ZOOM_PER_POINT};
+use penumbra_viewer::orbit::{ORBIT_RAD_PER_POINT, ZOOM_PER_POINT};
 use penumbra_viewer::truth::TRUTH_SAMPLES;
 use penumbra_viewer::viewer::PANEL_WIDTH;
 use penumbra_viewer::{Viewer, ViewerState};
@@ -75,19 +75,37 @@ fn centre() -> Pos2 {
     pos2(PANEL_WIDTH + W as f32 / 2.0, H as f32 / 2.0)
 }
 
-/// Drags from the view's centre by `dx` points over several frames.
-fn drag(v: &mut Viewer, t: &mut f64, dx: f32, modifiers: Modifiers) {
-    let p0 = centre();
-    let m = modifiers;
-    frame_with(v, *t, vec![Event::PointerMoved(p0), button(p0, true, m)], m);
-    for i in 1..=10 {
+/// A wheel of `points` (positive: away from the user).
+fn wheel(points: f32) -> Event {
+    Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: vec2(0.0, points),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: Modifiers::NONE,
+    }
+}
+
+/// Presses at `from`, moves right by `dx` points in `steps` frames 0.05 s apart, releases.
+fn drag_from(v: &mut Viewer, t: &mut f64, from: Pos2, dx: f32, steps: u32, m: Modifiers) {
+    frame_with(
+        v,
+        *t,
+        vec![Event::PointerMoved(from), button(from, true, m)],
+        m,
+    );
+    for i in 1..=steps {
         *t += 0.05;
-        let p = p0 + vec2(dx * i as f32 / 10.0, 0.0);
+        let p = from + vec2(dx * i as f32 / steps as f32, 0.0);
         frame_with(v, *t, vec![Event::PointerMoved(p)], m);
     }
     *t += 0.05;
-    let end = p0 + vec2(dx, 0.0);
-    frame_with(v, *t, vec![button(end, false, m)], m);
+    frame_with(v, *t, vec![button(from + vec2(dx, 0.0), false, m)], m);
+}
+
+/// Drags from the view's centre by `dx` points over ten frames.
+fn drag(v: &mut Viewer, t: &mut f64, dx: f32, modifiers: Modifiers) {
+    drag_from(v, t, centre(), dx, 10, modifiers);
 }
 
 #[test]
@@ -120,14 +138,7 @@ fn synthetic_input_moves_the_camera() {
     // A wheel of 120 points over the view zooms in by exp(-ZOOM_PER_POINT × 120).
     let d0 = v.state.orbit.distance;
     t += 0.1;
-    let wheel = Event::MouseWheel {
-        unit: egui::MouseWheelUnit::Point,
-        delta: vec2(0.0, 120.0),
-        phase: egui::TouchPhase::Move,
-        source: egui::MouseWheelSource::Wheel,
-        modifiers: Modifiers::NONE,
-    };
-    frame(&mut v, t, vec![Event::PointerMoved(centre()), wheel]);
+    frame(&mut v, t, vec![Event::PointerMoved(centre()), wheel(120.0)]);
     let want = d0 * (-ZOOM_PER_POINT * 120.0).exp();
     assert!((v.state.orbit.distance - want).abs() < 1e-4 * d0);
 
@@ -318,13 +329,6 @@ fn dragging_a_light_handle_moves_the_light() {
     let mut v = viewer("shadow-map");
     let mut t = 0.0;
     frame(&mut v, t, vec![]);
-    let wheel = |points: f32| Event::MouseWheel {
-        unit: egui::MouseWheelUnit::Point,
-        delta: vec2(0.0, points),
-        phase: egui::TouchPhase::Move,
-        source: egui::MouseWheelSource::Wheel,
-        modifiers: Modifiers::NONE,
-    };
     t += 0.1;
     frame(
         &mut v,
@@ -343,25 +347,9 @@ fn dragging_a_light_handle_moves_the_light() {
         rect.contains(at),
         "the light at {at:?} is in the view {rect:?}"
     );
-    let revision = v.state.lights_revision;
-    let m = Modifiers::NONE;
+    let (revision, yaw) = (v.state.lights_revision, v.state.orbit.yaw);
     t += 0.1;
-    frame_with(
-        &mut v,
-        t,
-        vec![Event::PointerMoved(at), button(at, true, m)],
-        m,
-    );
-    for i in 1..=6 {
-        t += 0.05;
-        frame(
-            &mut v,
-            t,
-            vec![Event::PointerMoved(at + vec2(5.0 * i as f32, 0.0))],
-        );
-    }
-    t += 0.05;
-    frame(&mut v, t, vec![button(at + vec2(30.0, 0.0), false, m)]);
+    drag_from(&mut v, &mut t, at, 30.0, 6, Modifiers::NONE);
     let after = v.state.scene.lights[0].position_ws;
     assert!(v.state.lights_revision > revision, "a lights change");
     assert!(
@@ -382,10 +370,8 @@ fn dragging_a_light_handle_moves_the_light() {
         moved.x > 15.0 && moved.x < 31.0 && moved.y.abs() < 1.0,
         "moved {moved:?} on screen"
     );
-    // The orbit did not turn: the gizmo took the drag.
-    assert!(
-        v.state.orbit.exact.is_none() || v.state.orbit.yaw == Orbit::from_camera(&scene.camera).yaw
-    );
+    // The orbit did not turn: the handle took the drag.
+    assert_eq!(v.state.orbit.yaw, yaw);
 }
 
 /// The split's divider follows a drag that starts on it (and the camera stays put).
@@ -397,28 +383,9 @@ fn dragging_the_divider_moves_the_split() {
     frame(&mut v, t, vec![]);
     let [x0, _, w, h] = v.viewport_px;
     let at = pos2(x0 as f32 + w as f32 * 0.5, h as f32 * 0.5);
-    let m = Modifiers::NONE;
     let yaw = v.state.orbit.yaw;
     t += 0.1;
-    frame_with(
-        &mut v,
-        t,
-        vec![Event::PointerMoved(at), button(at, true, m)],
-        m,
-    );
-    for i in 1..=4 {
-        t += 0.05;
-        frame(
-            &mut v,
-            t,
-            vec![Event::PointerMoved(at + vec2(10.0 * i as f32, 0.0))],
-        );
-    }
-    frame(
-        &mut v,
-        t + 0.05,
-        vec![button(at + vec2(40.0, 0.0), false, m)],
-    );
+    drag_from(&mut v, &mut t, at, 40.0, 4, Modifiers::NONE);
     let want = 0.5 + 40.0 / w as f32;
     assert!(
         (v.state.divider - want).abs() < 1e-4,
