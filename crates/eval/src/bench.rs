@@ -101,11 +101,8 @@ pub fn bench_scene(
     let start = Instant::now();
     let tracer = Tracer::new(&tris);
     let build_ms = start.elapsed().as_secs_f64() * 1e3;
-    let surfaces = Surfaces {
-        width: width as usize,
-        positions: &frame.position,
-        normals: &frame.normal,
-    };
+    let geometric = crate::session::geometric_surfaces(&tris, &view, &frame);
+    let surfaces = geometric.surfaces(width as usize);
     let lights = &scene.lights;
     if let Some(path) = rays_out {
         write_rays(path, scene, &tracer, &tris, surfaces)?;
@@ -147,7 +144,8 @@ pub fn bench_scene(
 }
 
 /// `bench reference --rays-out FILE`: every hard shadow ray the bench traces (each surface
-/// pixel, each light: origin p + n·ε, unit direction, t_max; 7 little-endian f32 per ray) into
+/// pixel, each light whose centre is above the pixel's facet: the geometric origin, unit
+/// direction, t_max; 7 little-endian f32 per ray) into
 /// FILE, the scene's triangles (9 f32 each, world space) into FILE.triangles, and a JSON header
 /// saying so into FILE.json, so that another tracer can be timed on exactly these rays. Each
 /// file is written to a temporary name and renamed.
@@ -164,9 +162,9 @@ pub fn write_rays(
         if p[0].is_nan() {
             continue;
         }
-        let o = tracer.origin(glam::Vec3::from(*p), glam::Vec3::from(*n));
+        let (p, n) = (glam::Vec3::from(*p), glam::Vec3::from(*n));
         for l in &scene.lights {
-            if let Some((d, tmax)) = penumbra_reference::lights::hard_ray(l, o, tracer.far) {
+            if let Ok((o, d, tmax)) = penumbra_reference::lights::hard_ray(l, p, n, tracer.far) {
                 rays.extend([o.x, o.y, o.z, d.x, d.y, d.z, tmax]);
             }
         }
@@ -202,7 +200,7 @@ pub fn write_rays(
             "triangles": tris.len(),
             "triangles_file": std::path::Path::new(&tri_path).file_name().map(|f| f.to_string_lossy().into_owned()),
             "triangle_format": "little-endian f32, 9 per triangle (v0, v1, v2 world xyz)",
-            "ray_epsilon": tracer.epsilon,
+            "origin": crate::session::ORIGIN,
             "occluded": occluded,
             "occluded_by": "penumbra's reference, one ray at a time (another tracer should agree up to edge grazes)",
         }),

@@ -86,6 +86,10 @@ pub struct ResultRow {
     pub light: Option<usize>,
     pub light_kind: Option<&'static str>,
     pub scored_pixels: &'static str,
+    /// Light layers: scored pixels in the terminator band (their shading normal faces the
+    /// light, their facet does not: the truth's facet shadow).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terminator_px: Option<usize>,
     pub params: Value,
     #[serde(flatten)]
     pub score: VisibilityScore,
@@ -125,6 +129,7 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
             light: (!ambient).then_some(l),
             light_kind: (!ambient).then(|| session.scene.lights[l].kind.name()),
             scored_pixels: run.info.scored.describe(),
+            terminator_px: (!ambient).then(|| session.terminator_px.get(l).copied().unwrap_or(0)),
             params: params_json(&run.params),
             score: *s,
             ao_mae: ambient.then_some(s.mae),
@@ -167,7 +172,10 @@ pub struct CompareJson {
     pub lights: usize,
     pub samples: u32,
     pub seed: u64,
-    pub ray_epsilon: f32,
+    /// How the truth's rays start: "geometric" ([`crate::session::ORIGIN`]).
+    pub origin: &'static str,
+    /// The origin's offset, in words (Wächter & Binder's integer-ULP bound).
+    pub ray_offset: &'static str,
     pub ao: AoJson,
     /// Time and rays of every reference traced (sums in `reference_ms`, `reference_rays`).
     pub references: Vec<ReferenceJson>,
@@ -195,7 +203,8 @@ pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
         lights: session.scene.lights.len(),
         samples: session.opts.samples,
         seed: SEED,
-        ray_epsilon: session.tracer.epsilon,
+        origin: crate::session::ORIGIN,
+        ray_offset: crate::session::RAY_OFFSET,
         ao: AoJson {
             radius: session.falloff.max_distance(),
             falloff: session.falloff.name(),

@@ -13,7 +13,8 @@ use penumbra_metrics::score::{
     VisibilityScore, ambient_only_image, facing_mask, flip_mean, heat_map, score, score_zones,
 };
 use penumbra_reference::{
-    AmbientOcclusion, Area, Falloff, Hard, Surfaces, Tracer, trace_frame_until,
+    AmbientOcclusion, Area, Falloff, GeometricSurfaces, Hard, Surfaces, Tracer, facet_planes,
+    in_terminator_band, trace_frame_until,
 };
 use penumbra_render::{
     FrameOutput, FrameRequest, Gpu, Params, Reference, Renderer, SceneGpu, Scored, TechniqueInfo,
@@ -28,6 +29,31 @@ use crate::progress::bar;
 pub const SEED: u64 = 0x5EED_5EED_0F5A_D0D0;
 
 pub use penumbra_scene::AO_RADIUS_FRACTION;
+
+/// How the truth's rays start, as every JSON header states it (`"origin"`): the rasterised
+/// point snapped onto the facet drawn there, the facet's normal turned toward the camera, the
+/// facet's own shadow where the light is below its plane, Wächter & Binder's offset
+/// (`penumbra_reference::geometric`).
+pub const ORIGIN: &str = "geometric";
+
+/// The origin's offset as the JSON header states it.
+pub const RAY_OFFSET: &str = "Wachter & Binder (Ray Tracing Gems ch. 6): 256 ULPs x the facet normal per coordinate, 1/65536 x normal where |coordinate| < 1/32";
+
+/// A frame's surfaces as the truth traces them ([`GeometricSurfaces`]): its points snapped onto
+/// the facets drawn there (`tris`: the scene's `triangles_ws()`, the G-buffer's triangle ids
+/// index it), seen from the view's camera.
+pub fn geometric_surfaces(
+    tris: &[[glam::Vec3; 3]],
+    view: &View,
+    frame: &FrameOutput,
+) -> GeometricSurfaces {
+    GeometricSurfaces::new(
+        &facet_planes(tris),
+        view.camera.position_ws,
+        &frame.position,
+        &frame.triangle,
+    )
+}
 
 /// How ambient occlusion is defined for a session (TECHNIQUES.md §6): the reference and every
 /// AO technique use the same radius and falloff. What the command line gives wins over the
@@ -148,10 +174,15 @@ pub struct Session<'g> {
     pub opts: SessionOptions,
     pub tracer: Tracer,
     pub falloff: Falloff,
-    /// The G-buffer every technique shares (same pre-pass): positions, normals, object ids.
+    /// The G-buffer every technique shares (same pre-pass): positions, normals, object ids,
+    /// triangle ids.
     pub base: FrameOutput,
-    /// Per light, the surface pixels facing it (N·L > 0).
+    /// The surfaces the truth traces from: `base`'s points on their facets, facet normals.
+    pub geometric: GeometricSurfaces,
+    /// Per light, the surface pixels facing it (shading N·L > 0): the pixels scored.
     pub masks: Vec<Vec<bool>>,
+    /// Per light, how many of those are in the terminator band (their facet turned away).
+    pub terminator_px: Vec<usize>,
     references: HashMap<Reference, Traced>,
 }
 
@@ -177,19 +208,26 @@ impl<'g> Session<'g> {
         let mut lit = GivenVisibility::lit(px, scene.lights.len());
         let base = renderer.render(gpu, &scene_gpu, &view, &mut lit, &FrameRequest::EVERYTHING)?;
         let start = Instant::now();
-        let tracer = Tracer::new(&scene.triangles_ws());
+        let tris = scene.triangles_ws();
+        let tracer = Tracer::new(&tris);
         if opts.verbose {
             eprintln!(
-                "reference: BVH over {} triangles in {:.0} ms, ray epsilon {:.2e}",
+                "reference: BVH over {} triangles in {:.0} ms, geometric ray origins",
                 scene.triangle_count(),
                 start.elapsed().as_secs_f64() * 1e3,
-                tracer.epsilon
             );
         }
-        let masks = scene
+        let geometric = geometric_surfaces(&tris, &view, &base);
+        let masks: Vec<Vec<bool>> = scene
             .lights
             .iter()
             .map(|l| facing_mask(&base.position, &base.normal, l))
+            .collect();
+        let terminator_px = scene
+            .lights
+            .iter()
+            .zip(&masks)
+            .map(|(l, m)| terminator_count(&base, &geometric, l, m))
             .collect();
         Ok(Session {
             gpu,
@@ -201,17 +239,16 @@ impl<'g> Session<'g> {
             tracer,
             falloff,
             base,
+            geometric,
             masks,
+            terminator_px,
             references: HashMap::new(),
         })
     }
 
+    /// The surfaces the truth traces from (geometric: points on facets, facet normals).
     pub fn surfaces(&self) -> Surfaces<'_> {
-        Surfaces {
-            width: self.opts.width as usize,
-            positions: &self.base.position,
-            normals: &self.base.normal,
-        }
+        self.geometric.surfaces(self.opts.width as usize)
     }
 
     fn trace(&self, reference: Reference) -> Result<(Vec<f32>, u64, f64)> {
@@ -515,4 +552,26 @@ impl<'g> Session<'g> {
             heat_map: heat,
         })
     }
+}
+
+/// The scored pixels (`mask`) of `frame` in light's terminator band: the shading normal faces
+/// the light, the facet under the pixel does not ([`in_terminator_band`]).
+pub fn terminator_count(
+    frame: &FrameOutput,
+    geometric: &GeometricSurfaces,
+    light: &penumbra_scene::Light,
+    mask: &[bool],
+) -> usize {
+    mask.iter()
+        .enumerate()
+        .filter(|&(i, &m)| {
+            let p = glam::Vec3::from(geometric.positions[i]);
+            m && p.is_finite()
+                && in_terminator_band(
+                    glam::Vec3::from(frame.normal[i]),
+                    geometric.normal(i),
+                    light.dir_to_light(p),
+                )
+        })
+        .count()
 }

@@ -6,8 +6,9 @@
 //!
 //! Two steps, so that the same zones can be drawn for any visibility:
 //! 1. [`ZoneGeometry`], once per frame from the truth's geometry: per pixel and light, whether
-//!    the surface faces the light and, where it does, which object the ray toward the light's
-//!    centre hits first (the hard reference's ray, from the same offset origin);
+//!    the surface faces the light (its shading normal, the scoring rule, and its facet: the
+//!    terminator band between them) and, where both do, which object the ray toward the
+//!    light's centre hits first (the hard reference's ray, from the same geometric origin);
 //! 2. [`classify`], per visibility: the area reference's values give the truth's zones, a
 //!    technique's visibility layer gives the zones that technique models (the same geometry,
 //!    its own idea of how much light arrives).
@@ -18,7 +19,7 @@
 use glam::Vec3;
 use penumbra_metrics::score::facing_mask;
 use penumbra_reference::lights::hard_ray;
-use penumbra_reference::{Surfaces, Tracer};
+use penumbra_reference::{Surfaces, Tracer, in_terminator_band};
 use penumbra_render::renderer::NO_OBJECT;
 use penumbra_scene::Scene;
 use rayon::prelude::*;
@@ -31,17 +32,6 @@ use crate::session::Session;
 /// layer is f32 from filtered maps, so its exact 0 and 1 may come back as 1e-6 off; 1e-3 is
 /// also below an 8-bit layer's step (1/255 ≈ 0.004), so one step of light is already penumbra.
 pub const VISIBILITY_TOLERANCE: f32 = 1e-3;
-
-/// A self-hit of the centre ray this close (in ray offsets ε, [`Tracer::epsilon`]) to the hit
-/// triangle's plane is the receiver's own tessellated surface turning away from the light,
-/// not a part of it casting a shadow: see [`Exposure::TurnedAway`]. The ray starts ε along the
-/// shading normal, so it is at most ε in front of the facet under the pixel, and (the mesh
-/// being locally convex there) of the neighbouring facets it can reach next; 2ε leaves room
-/// for the G-buffer position's f32 noise (~1e-6 m against ε = 1.4 mm in the default scene).
-/// The distance is taken either side of the plane (an origin just inside a solid, behind it).
-/// A real self-shadow's blocker is t · |cos| in front of the origin (t its distance): more than
-/// 2ε except within a millimetre or two of an inner crease.
-pub const TERMINATOR_EPSILONS: f32 = 2.0;
 
 /// What one pixel is, for one light.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -124,16 +114,11 @@ pub enum Exposure {
     NoSurface,
     /// N·L ≤ 0: the rule of [`facing_mask`] (the pixels a technique is not scored on).
     FacingAway,
-    /// N·L > 0 by the interpolated (shading) normal, but the ray toward the light's centre
-    /// goes straight back into the receiver's own flat facets (within
-    /// [`TERMINATOR_EPSILONS`] of them): the tessellated surface itself faces away, in the
-    /// band just past the smooth normal's terminator (the "shadow terminator" of a mesh).
-    /// The same test catches a solid's edge pixels where the fragment drawn belongs to a face
-    /// turned away from the light (and the camera: the G-buffer flips its normal toward the
-    /// camera, which puts the ray's origin just inside the solid), whose ray meets the
-    /// solid's next face from behind within a millimetre (a few pixels on the default
-    /// scene's pole and panel at 1280×720). Either way the surface under the pixel, as
-    /// traced, faces away: an attached shadow, not a self-shadow.
+    /// The terminator band: N·L > 0 by the interpolated (shading) normal, but the facet drawn
+    /// at the pixel is turned away from the light ([`penumbra_reference::in_terminator_band`],
+    /// the one test for it): the tessellated surface itself faces away, just past the smooth
+    /// normal's terminator (the "shadow terminator" of a mesh). The truth is the facet's own
+    /// shadow there: an attached shadow, not a self-shadow.
     TurnedAway,
     /// N·L > 0; `blocker` is the object the ray toward the light's centre hits first (an index
     /// into `scene.objects`), None where it reaches the centre: the hard reference's answer.
@@ -165,26 +150,23 @@ pub fn triangle_objects(scene: &Scene) -> Vec<u32> {
     out
 }
 
-/// What [`ZoneGeometry::new`] traces against: the tracer, each triangle's object and its
-/// world-space corners.
+/// What [`ZoneGeometry::new`] traces against: the tracer and each triangle's object.
 struct Truth<'a> {
     tracer: &'a Tracer,
     objects: Vec<u32>,
-    triangles: Vec<[Vec3; 3]>,
 }
 
 impl Truth<'_> {
-    /// The exposure of a surface point facing the light: the centre ray's first hit, as
-    /// [`penumbra_reference::lights::hard_from`] casts it (same origin, direction and length).
+    /// The exposure of a surface point whose facet faces the light: the centre ray's first
+    /// hit, as [`penumbra_reference::lights::hard_from`] casts it (same origin, direction and
+    /// length).
     fn facing(
         &self,
         rays: &mut penumbra_reference::Rays,
         light: &penumbra_scene::Light,
         (p, n): (Vec3, Vec3),
-        receiver: u32,
     ) -> Exposure {
-        let o = self.tracer.origin(p, n);
-        let Some((dir, tmax)) = hard_ray(light, o, self.tracer.far) else {
+        let Ok((o, dir, tmax)) = hard_ray(light, p, n, self.tracer.far) else {
             return Exposure::Facing { blocker: None };
         };
         let Some((_, tri)) = rays.closest_hit_triangle(o, dir, tmax) else {
@@ -193,15 +175,6 @@ impl Truth<'_> {
         // A triangle past the scene's (a tracer built from other triangles) blocks as an
         // unknown object: never the receiver.
         let blocker = self.objects.get(tri).copied().unwrap_or(NO_OBJECT);
-        if blocker == receiver
-            && receiver != NO_OBJECT
-            && let Some(&[a, b, c]) = self.triangles.get(tri)
-        {
-            let g = (b - a).cross(c - a).normalize_or_zero();
-            if g.dot(o - a).abs() < TERMINATOR_EPSILONS * self.tracer.epsilon {
-                return Exposure::TurnedAway;
-            }
-        }
         Exposure::Facing {
             blocker: Some(blocker),
         }
@@ -209,13 +182,15 @@ impl Truth<'_> {
 }
 
 impl ZoneGeometry {
-    /// The exposure of every pixel of `surfaces` (whose objects are `object_id`) to each of
-    /// `scene`'s lights, from `tracer` (built from `scene.triangles_ws()`, as a session's is).
-    /// Rows are traced in parallel.
+    /// The exposure of every pixel of `surfaces` (the truth's geometric surfaces, whose
+    /// objects are `object_id` and whose shading normals are `shading`) to each of `scene`'s
+    /// lights, from `tracer` (built from `scene.triangles_ws()`, as a session's is). Rows are
+    /// traced in parallel.
     pub fn new(
         tracer: &Tracer,
         scene: &Scene,
         surfaces: Surfaces,
+        shading: &[[f32; 3]],
         object_id: &[u32],
     ) -> ZoneGeometry {
         let Surfaces {
@@ -224,16 +199,15 @@ impl ZoneGeometry {
             normals,
         } = surfaces;
         let lights = scene.lights.len();
-        let px = positions.len().min(normals.len());
+        let px = positions.len().min(normals.len()).min(shading.len());
         let facing: Vec<Vec<bool>> = scene
             .lights
             .iter()
-            .map(|l| facing_mask(positions, normals, l))
+            .map(|l| facing_mask(positions, shading, l))
             .collect();
         let truth = Truth {
             tracer,
             objects: triangle_objects(scene),
-            triangles: scene.triangles_ws(),
         };
         let receiver: Vec<u32> = (0..px)
             .map(|i| object_id.get(i).copied().unwrap_or(NO_OBJECT))
@@ -248,12 +222,15 @@ impl ZoneGeometry {
                 for (k, e) in out.iter_mut().enumerate() {
                     let (i, l) = (y * width + k / lights, k % lights);
                     let (p, n) = (Vec3::from(positions[i]), Vec3::from(normals[i]));
+                    let light = &scene.lights[l];
                     *e = if !(p.is_finite() && n.is_finite()) {
                         Exposure::NoSurface
                     } else if !facing[l][i] {
                         Exposure::FacingAway
+                    } else if in_terminator_band(Vec3::from(shading[i]), n, light.dir_to_light(p)) {
+                        Exposure::TurnedAway
                     } else {
-                        truth.facing(&mut rays, &scene.lights[l], (p, n), receiver[i])
+                        truth.facing(&mut rays, light, (p, n))
                     };
                 }
                 rays.cast
@@ -274,6 +251,7 @@ impl ZoneGeometry {
             &session.tracer,
             &session.scene,
             session.surfaces(),
+            &session.base.normal,
             &session.base.object_id,
         )
     }

@@ -21,8 +21,6 @@ pub struct Tracer {
     /// Triangles in BVH primitive order.
     tris: Vec<RtTriangle>,
     pub bounds: Aabb,
-    /// Ray origin offset along the normal, world units.
-    pub epsilon: f32,
     /// Farther than anything in the scene (for directional lights).
     pub far: f32,
 }
@@ -30,7 +28,7 @@ pub struct Tracer {
 impl Tracer {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
         let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let (epsilon, far) = ray_extents(&bounds);
+        let far = ray_extents(&bounds);
         let tris = obvhs_triangles(triangles_ws);
         let (bvh, ordered) = if tris.is_empty() {
             (None, Vec::new())
@@ -52,7 +50,6 @@ impl Tracer {
             packets: PacketBvh::new(FlatBvh::new(triangles_ws)),
             tris: ordered,
             bounds,
-            epsilon,
             far,
         }
     }
@@ -104,9 +101,10 @@ impl Tracer {
         Some((hit.t, input as usize))
     }
 
-    /// Where rays from surface point `p` with normal `n` start: `p + n · epsilon`.
+    /// Where rays from surface point `p` on a facet with normal `n` (turned to the side the
+    /// rays leave) start: Wächter & Binder's offset ([`crate::geometric::offset_origin`]).
     pub fn origin(&self, p: Vec3, n: Vec3) -> Vec3 {
-        p + n * self.epsilon
+        crate::geometric::offset_origin(p, n)
     }
 
     /// A counting handle for one thread's rays.

@@ -24,7 +24,8 @@ pub struct TilePixel {
 pub trait Estimator: Sync {
     /// Values per pixel: one per light for visibility, one for ambient occlusion.
     fn channels(&self) -> usize;
-    /// Fills `out` (`channels()` values) for the surface point `p` with unit normal `n`;
+    /// Fills `out` (`channels()` values) for the surface point `p` on a facet whose unit
+    /// geometric normal, turned to its seen side, is `n` ([`crate::GeometricSurfaces`]);
     /// `pixel` seeds its samples.
     fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]);
     /// Fills the values of a tile's pixels (`out[slot × channels ..]` for each); by default
@@ -53,9 +54,8 @@ impl Estimator for Hard<'_> {
         self.lights.len()
     }
     fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, _pixel: usize, out: &mut [f32]) {
-        let o = rays.tracer.origin(p, n);
         for (v, light) in out.iter_mut().zip(self.lights) {
-            *v = hard_from(rays, light, o);
+            *v = hard_from(rays, light, p, n);
         }
     }
     /// One packet per light: the tile's rays to its centre traced together.
@@ -67,10 +67,9 @@ impl Estimator for Hard<'_> {
             for (l, light) in self.lights.iter().enumerate() {
                 packet.clear();
                 for t in chunk {
-                    let o = rays.tracer.origin(t.p, t.n);
-                    match hard_ray(light, o, rays.tracer.far) {
-                        Some((d, tmax)) => slots[packet.push(o, d, tmax)] = t.slot,
-                        None => out[t.slot * c + l] = 1.0,
+                    match hard_ray(light, t.p, t.n, rays.tracer.far) {
+                        Ok((o, d, tmax)) => slots[packet.push(o, d, tmax)] = t.slot,
+                        Err(v) => out[t.slot * c + l] = v,
                     }
                 }
                 let occluded = rays.occluded_packet(&packet);
@@ -95,12 +94,12 @@ impl Estimator for Area<'_> {
         self.lights.len()
     }
     fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]) {
-        let o = rays.tracer.origin(p, n);
         for (l, (v, light)) in out.iter_mut().zip(self.lights).enumerate() {
             *v = area_from(
                 rays,
                 light,
-                o,
+                p,
+                n,
                 self.samples,
                 pixel_seed(self.seed, pixel, l),
             );
@@ -188,7 +187,8 @@ impl Falloff {
 }
 
 /// Ambient occlusion as Zhukov obscurance: W(p) = (1/π) ∫ ρ(d(p, ω)) cos θ dω over the
-/// hemisphere around n, from `samples` cosine-weighted stratified rays (so W is the mean of ρ
+/// hemisphere around the facet's normal n (its seen side), from the same offset origin as the
+/// shadow rays, from `samples` cosine-weighted stratified rays (so W is the mean of ρ
 /// over them). 1 = unoccluded.
 pub struct AmbientOcclusion {
     pub falloff: Falloff,

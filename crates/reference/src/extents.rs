@@ -1,14 +1,11 @@
 //! What the reference's two BVHs (the eight-wide one of [`crate::Tracer`], the binary
 //! [`crate::FlatBvh`]) are built from and share: the triangles as obvhs takes them, and the
-//! rays' origin offset and far distance for a scene's bounds.
+//! rays' far distance for a scene's bounds.
 
 use glam::Vec3;
 use glam_bvh::Vec3A;
 use obvhs::triangle::Triangle;
 use penumbra_scene::Aabb;
-
-/// Ray origins are offset by this fraction of the scene's bounding-box diagonal.
-pub const EPSILON_FRACTION: f32 = 1e-4;
 
 /// The workspace's Vec3 as obvhs's Vec3A.
 pub(crate) fn a(v: Vec3) -> Vec3A {
@@ -27,17 +24,13 @@ pub(crate) fn obvhs_triangles(triangles_ws: &[[Vec3; 3]]) -> Vec<Triangle> {
         .collect()
 }
 
-/// The ray origin offset (ε, [`EPSILON_FRACTION`] of the bounding-box diagonal) and a
-/// distance farther than anything in the scene, for triangles within `bounds`: the GPU's rays
-/// (`FlatBvh`) use the same two.
-pub fn ray_extents(bounds: &Aabb) -> (f32, f32) {
+/// A distance farther than anything in the scene (the length of a ray toward a directional
+/// light), for triangles within `bounds`: the GPU's rays (`FlatBvh`) use the same.
+pub fn ray_extents(bounds: &Aabb) -> f32 {
     let diag = if bounds.is_empty() {
         1.0
     } else {
         bounds.extent().length().max(1e-6)
     };
-    (
-        diag * EPSILON_FRACTION,
-        diag * 4.0 + bounds.max.abs().max_element() * 2.0,
-    )
+    diag * 4.0 + bounds.max.abs().max_element() * 2.0
 }

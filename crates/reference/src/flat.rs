@@ -33,18 +33,16 @@ pub struct FlatBvh {
     pub triangles: Vec<[[f32; 4]; 3]>,
     /// Levels from the root to the deepest leaf (1: the root is a leaf).
     pub depth: u32,
-    /// The reference's ray origin offset and far distance for these triangles.
-    pub epsilon: f32,
+    /// The reference's far distance for these triangles (rays toward a directional light).
     pub far: f32,
 }
 
 impl FlatBvh {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> FlatBvh {
         let bounds = penumbra_scene::Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let (epsilon, far) = crate::extents::ray_extents(&bounds);
+        let far = crate::extents::ray_extents(&bounds);
         if triangles_ws.is_empty() {
             return FlatBvh {
-                epsilon,
                 far,
                 ..FlatBvh::default()
             };
@@ -75,7 +73,6 @@ impl FlatBvh {
             nodes,
             triangles,
             depth,
-            epsilon,
             far,
         }
     }

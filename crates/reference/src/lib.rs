@@ -13,9 +13,11 @@
 //!   a radius), one value per pixel. [`trace_frame`] is generic over them and hands them
 //!   whole tiles ([`Estimator::estimate_tile`]).
 //!
-//! Rays start at `p + n · epsilon`, with `epsilon` = 1e-4 × the scene's bounding-box diagonal
-//! (1.4 mm in the 14 m default scene): far below any modelled feature (the default scene's
-//! thinnest gap is 4 cm), far above f32 position noise. Everything is deterministic: the
+//! The origin is **geometric** ([`geometric`]): a surface point is the rasterised point
+//! snapped onto the facet drawn there, its normal that facet's geometric normal turned toward
+//! the camera; a direction below the facet's plane is blocked by the facet itself, and rays
+//! start on its lit side, offset by Wächter & Binder's integer-ULP bound (Ray Tracing Gems
+//! ch. 6; pbrt-v4's `OffsetRayOrigin` is the same idea). Everything is deterministic: the
 //! sample pattern depends only on the pixel, the light and the seed.
 
 pub mod aggregate;
@@ -23,6 +25,7 @@ pub mod estimator;
 pub mod extents;
 pub mod flat;
 pub mod frame;
+pub mod geometric;
 pub mod lights;
 pub mod packet;
 pub mod sampling;
@@ -32,22 +35,24 @@ use penumbra_scene::Light;
 
 pub use aggregate::{Rays, Tracer};
 pub use estimator::{AmbientOcclusion, Area, Estimator, Falloff, Hard, TilePixel};
-pub use extents::{EPSILON_FRACTION, ray_extents};
+pub use extents::ray_extents;
 pub use flat::{FlatBvh, FlatNode};
 pub use frame::{Surfaces, TILE, trace_frame, trace_frame_until};
+pub use geometric::{GeometricSurfaces, NO_TRIANGLE, facet_planes, in_terminator_band};
 pub use lights::has_extent;
 pub use packet::{LANES, Packet, PacketBvh};
 pub use sampling::{Rng, pixel_seed};
 
 impl Tracer {
-    /// One ray from surface point `p` (normal `n`) to the light's centre: 1 lit, 0 shadowed.
+    /// One ray from surface point `p` on a facet (normal `n`, its seen side) to the light's
+    /// centre: 1 lit, 0 shadowed (0 too where the light is below the facet's plane).
     pub fn hard_visibility(&self, light: &Light, p: Vec3, n: Vec3) -> f32 {
-        lights::hard_from(&mut self.rays(), light, self.origin(p, n))
+        lights::hard_from(&mut self.rays(), light, p, n)
     }
 
     /// The fraction of the emitter, by solid angle, that `p` sees (see [`Area`]).
     pub fn area_visibility(&self, light: &Light, p: Vec3, n: Vec3, samples: u32, seed: u64) -> f32 {
-        lights::area_from(&mut self.rays(), light, self.origin(p, n), samples, seed)
+        lights::area_from(&mut self.rays(), light, p, n, samples, seed)
     }
 
     /// Obscurance at `p` (see [`AmbientOcclusion`]).

@@ -108,6 +108,9 @@ pub struct FrameOutput {
     pub normal: Vec<[f32; 3]>,
     /// Per pixel, the index of the scene object seen there, or [`NO_OBJECT`].
     pub object_id: Vec<u32>,
+    /// Per pixel, the index of the triangle drawn there in `Scene::triangles_ws()` (the
+    /// G-buffer's primitive index), or [`NO_TRIANGLE`].
+    pub triangle: Vec<u32>,
     /// Visibility in [0, 1], `lights` values per pixel (pixel-major).
     pub visibility: Vec<f32>,
     /// The ambient layer in [0, 1], one value per pixel.
@@ -128,6 +131,7 @@ pub struct FrameOutput {
 }
 
 pub const NO_OBJECT: u32 = u32::MAX;
+pub use penumbra_reference::NO_TRIANGLE;
 
 impl FrameOutput {
     pub fn is_surface(&self, i: usize) -> bool {
@@ -208,7 +212,10 @@ pub fn shaders() -> Vec<(&'static str, String)> {
     vec![
         (
             "gbuffer",
-            crate::shaders::scene_pass(include_str!("shaders/gbuffer.wgsl")),
+            crate::shaders::compose(&[
+                "enable primitive_index;",
+                &crate::shaders::scene_pass(include_str!("shaders/gbuffer.wgsl")),
+            ]),
         ),
         (
             "lighting",
@@ -226,6 +233,8 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
         &[
             uniform_entry::<ViewUniform>(0, all),
             storage_entry::<LightGpu>(1, all, true),
+            // The scene's facet planes (`shaders::facet(0, 2)`).
+            storage_entry::<[f32; 4]>(2, all, true),
         ],
     );
     let uint = wgpu::TextureSampleType::Uint;
@@ -385,6 +394,7 @@ impl Renderer {
                 &[
                     self.view_buffer.as_entire_binding(),
                     scene.lights.as_entire_binding(),
+                    scene.facets.as_entire_binding(),
                 ],
             );
             self.bindings = Some(SceneBindings {

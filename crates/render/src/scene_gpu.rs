@@ -65,6 +65,10 @@ pub struct SceneGpu {
     pub indices: wgpu::Buffer,
     pub index_count: u32,
     pub lights: wgpu::Buffer,
+    /// Per triangle (in `Scene::triangles_ws()` order, the G-buffer's triangle ids): its plane
+    /// `[n, d]` (`penumbra_reference::geometric::facet_plane`, the truth's own), read by
+    /// `shaders/common/facet.wgsl`.
+    pub facets: wgpu::Buffer,
     /// Per object: its index range and world bounds, for culled draws.
     pub objects: Vec<(std::ops::Range<u32>, Aabb)>,
     /// Unique to this scene's geometry: techniques rebuild what they derived from the scene
@@ -107,6 +111,10 @@ impl SceneGpu {
             idx.push(0);
         }
         let storage = wgpu::BufferUsages::STORAGE;
+        let mut planes = penumbra_reference::facet_planes(&scene.triangles_ws());
+        if planes.is_empty() {
+            planes.push([0.0; 4]); // storage buffers may not be empty
+        }
         SceneGpu {
             scene: scene.clone(),
             bounds_ws: scene.bounds_ws(),
@@ -121,6 +129,7 @@ impl SceneGpu {
                 wgpu::BufferUsages::INDEX | storage,
             ),
             index_count,
+            facets: gpu.create_buffer_init("scene facets", bytemuck::cast_slice(&planes), storage),
             objects,
             lights: gpu.create_buffer_init(
                 "lights",

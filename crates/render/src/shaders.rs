@@ -7,6 +7,7 @@ pub const VERTEX_FORMAT: &str = include_str!("shaders/common/vertex_format.wgsl"
 pub const SCENE_VERTEX: &str = include_str!("shaders/common/scene_vertex.wgsl");
 pub const GBUFFER_READ: &str = include_str!("shaders/common/gbuffer_read.wgsl");
 const SCENE_STORAGE: &str = include_str!("shaders/common/scene_storage.wgsl");
+const FACET: &str = include_str!("shaders/common/facet.wgsl");
 
 pub fn compose(parts: &[&str]) -> String {
     parts.join("\n")
@@ -29,6 +30,14 @@ pub fn scene_storage(group: u32) -> String {
     SCENE_STORAGE.replace("SCENE_GROUP", &group.to_string())
 }
 
+/// The truth's geometric ray origins (`facet_at`, `offset_origin`, `above`) over the scene's
+/// facet planes (`SceneGpu::facets`), bound at `group` and `binding`.
+pub fn facet(group: u32, binding: u32) -> String {
+    FACET
+        .replace("FACET_GROUP", &group.to_string())
+        .replace("FACET_BINDING", &binding.to_string())
+}
+
 /// Parses and validates one module with naga: the module, or the error with its place in the
 /// source.
 #[cfg(test)]
@@ -37,7 +46,8 @@ pub fn validate(name: &str, src: &str) -> Result<naga::Module, String> {
         .map_err(|e| format!("{name}: {}", e.emit_to_string(src)))?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
+        // The G-buffer writes the primitive index (`Gpu` requires the feature).
+        naga::valid::Capabilities::PRIMITIVE_INDEX,
     )
     .validate(&m)
     .map_err(|e| format!("{name}: {}", e.emit_to_string(src)))?;

@@ -164,7 +164,16 @@ impl Gpu {
             | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
             | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
             | wgpu::Features::DEPTH_CLIP_CONTROL;
-        let required_features = features & want;
+        // The G-buffer records the triangle drawn at each pixel (the truth's geometric ray
+        // origins and the techniques' facet normals need it): required, not wanted.
+        if !features.contains(wgpu::Features::PRIMITIVE_INDEX) {
+            return Err(RenderError::Gpu(format!(
+                "adapter {} ({}) lacks wgpu's PRIMITIVE_INDEX feature (the fragment shader's primitive index), which penumbra's G-buffer needs",
+                info.name,
+                backend_name(info.backend)
+            )));
+        }
+        let required_features = (features & want) | wgpu::Features::PRIMITIVE_INDEX;
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("penumbra"),

@@ -7,7 +7,7 @@ use std::cell::{Cell, OnceCell};
 
 use glam::Vec3;
 
-use super::{FrameOutput, NO_OBJECT, Read, layer_readbacks, surface_points_of};
+use super::{FrameOutput, NO_OBJECT, NO_TRIANGLE, Read, layer_readbacks, surface_points_of};
 use crate::error::RenderError;
 use crate::frame::{COLOR_FORMAT, FrameLayouts, GBUFFER_FORMAT, VISIBILITY_FORMAT};
 use crate::gpu::{Gpu, Readback};
@@ -293,6 +293,7 @@ impl Targets {
             position: Vec::new(),
             normal: Vec::new(),
             object_id: Vec::new(),
+            triangle: Vec::new(),
             visibility: Vec::new(),
             ambient: Vec::new(),
             wall_ms: 0.0,
@@ -365,13 +366,20 @@ fn decode_positions<'d>(rows: impl Iterator<Item = &'d [u8]>, n: usize, out: &mu
     }
 }
 
-/// Unit normals from the G-buffer's normal bits, NaN where [`decode_positions`] found no
-/// surface (it runs first).
+/// Unit normals and triangle ids from the G-buffer's normal bits (the fourth word is the
+/// triangle's index + 1), NaN and [`NO_TRIANGLE`] where [`decode_positions`] found no surface
+/// (it runs first).
 fn decode_normals<'d>(rows: impl Iterator<Item = &'d [u8]>, n: usize, out: &mut FrameOutput) {
     out.normal = Vec::with_capacity(n);
+    out.triangle = Vec::with_capacity(n);
     for row in rows {
         for w in bytemuck::cast_slice::<u8, [u32; 4]>(row) {
             let i = out.normal.len();
+            let surface = out.object_id[i] != NO_OBJECT;
+            out.triangle.push(match w[3].checked_sub(1) {
+                Some(t) if surface => t,
+                _ => NO_TRIANGLE,
+            });
             out.normal.push(if out.object_id[i] != NO_OBJECT {
                 Vec3::from_array([0, 1, 2].map(|k| f32::from_bits(w[k])))
                     .normalize_or_zero()

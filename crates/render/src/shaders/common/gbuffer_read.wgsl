@@ -11,6 +11,9 @@ struct Surface {
     normal_ws: vec3<f32>,
     // 0 for background, object index + 1 otherwise
     object_id: u32,
+    // the triangle drawn (its index in the scene's triangles, `facet.wgsl`'s planes);
+    // 0xffffffff for background
+    triangle: u32,
 };
 
 fn load_surface(pixel: vec2<i32>) -> Surface {
@@ -21,6 +24,7 @@ fn load_surface(pixel: vec2<i32>) -> Surface {
     s.valid = p.w != 0u;
     s.position_ws = bitcast<vec3<f32>>(p.xyz);
     s.normal_ws = bitcast<vec3<f32>>(n.xyz);
+    s.triangle = n.w - 1u;
     return s;
 }
 

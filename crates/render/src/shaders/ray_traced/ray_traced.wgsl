@@ -9,7 +9,8 @@ struct RayTraced {
     // seed, frames accumulated before this one, denoise (0 none, 1 bilateral), mode (0 lights,
     // 1 ao, 2 hybrid: a ray only where the class is neither 0 nor 1)
     frame: vec4<u32>,
-    // ray origin offset ε, the far distance (directional lights), the AO radius, the falloff's τ
+    // 0 (origins are geometric: `facet.wgsl`), the far distance (directional lights), the AO
+    // radius, the falloff's τ
     dist: vec4<f32>,
     // the falloff (0 step, 1 linear, 2 sqrt, 3 exp), the first layer written, 0, 0
     ao: vec4<u32>,
@@ -76,11 +77,20 @@ fn ray_sphere_near(o: vec3<f32>, d: vec3<f32>, c: vec3<f32>, r: f32) -> f32 {
     return -b - sqrt(disc);
 }
 
-// One ray to the light's centre: 1 lit, 0 shadowed.
-fn hard_visibility(l: Light, o: vec3<f32>) -> f32 {
+// One ray from `p` on a facet with normal `n` to the light's centre: 1 lit, 0 shadowed (0
+// too where the centre is on or below the facet's plane: its own shadow).
+fn hard_visibility(l: Light, p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let point = light_kind(l) != LIGHT_DIRECTIONAL;
+    if point && all(l.position_ws.xyz == p) {
+        return 1.0;
+    }
+    if !above(n, dir_to_light(l, p)) {
+        return 0.0;
+    }
+    let o = offset_origin(p, n);
     var dir = -l.direction_ws.xyz;
     var tmax = rt.dist.y;
-    if light_kind(l) != LIGHT_DIRECTIONAL {
+    if point {
         let d = l.position_ws.xyz - o;
         tmax = length(d);
         if tmax <= 0.0 {
@@ -96,22 +106,23 @@ fn hard_visibility(l: Light, o: vec3<f32>) -> f32 {
 // `blockers`, the penumbra's width in world units there from the mean distance to what the
 // occluded rays hit (PCSS's similar triangles: the emitter's size × blocker distance over the
 // emitter's distance beyond it), 0 where no ray is occluded.
-fn area_visibility(l: Light, o: vec3<f32>, samples: u32, blockers: bool, state: ptr<function, u32>) -> vec2<f32> {
+fn area_visibility(l: Light, p: vec3<f32>, n: vec3<f32>, samples: u32, blockers: bool, state: ptr<function, u32>) -> vec2<f32> {
     var axis = -l.direction_ws.xyz;
     var sin_max = sin(atan(l.size.y));
     let sphere = light_kind(l) != LIGHT_DIRECTIONAL;
     if sphere {
-        let d = l.position_ws.xyz - o;
+        let d = l.position_ws.xyz - p;
         let dist = length(d);
         if l.size.x <= 0.0 || dist <= l.size.x {
-            return vec2<f32>(hard_visibility(l, o), 0.0);
+            return vec2<f32>(hard_visibility(l, p, n), 0.0);
         }
         axis = d / dist;
         sin_max = l.size.x / dist;
     }
     if sin_max <= 0.0 || samples <= 1u {
-        return vec2<f32>(hard_visibility(l, o), 0.0);
+        return vec2<f32>(hard_visibility(l, p, n), 0.0);
     }
+    let o = offset_origin(p, n);
     let cos_max = sqrt(max(1.0 - sin_max * sin_max, 0.0));
     let basis = orthonormal(axis);
     var lit = 0u;
@@ -123,6 +134,11 @@ fn area_visibility(l: Light, o: vec3<f32>, samples: u32, blockers: bool, state: 
         let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
         let phi = 2.0 * PI * uv.y;
         let dir = normalize(basis * vec3<f32>(sin_t * cos(phi), sin_t * sin(phi), cos_t));
+        // Below the facet's plane: the facet itself blocks it (its distance 0 for the blocker
+        // estimate).
+        if !above(n, dir) {
+            continue;
+        }
         var tmax = rt.dist.y;
         if sphere {
             let c = l.position_ws.xyz;
@@ -168,8 +184,10 @@ fn rho(hit: f32) -> f32 {
     }
 }
 
-// Obscurance: the mean of ρ over `samples` stratified cosine-weighted directions about n.
-fn obscurance(o: vec3<f32>, n: vec3<f32>, samples: u32, state: ptr<function, u32>) -> f32 {
+// Obscurance: the mean of ρ over `samples` stratified cosine-weighted directions about the
+// facet's normal n, from the offset origin of `p`.
+fn obscurance(p: vec3<f32>, n: vec3<f32>, samples: u32, state: ptr<function, u32>) -> f32 {
+    let o = offset_origin(p, n);
     let basis = orthonormal(n);
     var sum = 0.0;
     for (var i = 0u; i < samples; i++) {
@@ -192,28 +210,33 @@ fn trace_pass(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let pixel = gid.y * w + gid.x;
     let s = load_surface(vec2<i32>(gid.xy));
+    let f = facet_at(s.triangle, s.position_ws, view.camera_ws.xyz);
     let k = f32(rt.frame.y);
     let total = rt.counts.w * w * h;
     var unsure = false;
     for (var l = 0u; l < rt.counts.w; l++) {
         var v = vec2<f32>(1.0, 0.0);
-        if s.valid {
-            let o = s.position_ws + s.normal_ws * rt.dist.x;
+        if s.valid && f.valid {
+            let p = f.position_ws;
+            let n = f.normal_ws;
             var state = seed_of(pixel, l);
             if rt.frame.w == 2u {
                 let c = textureLoad(classes, vec2<i32>(gid.xy), i32(l), 0).r;
                 v.x = c;
-                // Unsure: the kernel disagrees, or the receiver is so steep in the map (N·L
-                // under `grazing`) that its own surface lies within a few texels' depth of it.
-                let nl = dot(s.normal_ws, dir_to_light(lights[l], s.position_ws));
-                if (c > 0.0 && c < 1.0) || (nl > 0.0 && nl < rt.pixel.y) {
-                    v.x = hard_visibility(lights[l], o);
+                // The facet's own shadow is exact without a ray. Unsure: the kernel
+                // disagrees, or the facet is so steep in the map (N·L under `grazing`) that
+                // its own surface lies within a few texels' depth of it.
+                let nl = dot(n, dir_to_light(lights[l], p));
+                if nl <= 0.0 {
+                    v.x = 0.0;
+                } else if (c > 0.0 && c < 1.0) || nl < rt.pixel.y {
+                    v.x = hard_visibility(lights[l], p, n);
                     unsure = true;
                 }
             } else if rt.frame.w == 1u {
-                v.x = obscurance(o, s.normal_ws, rt.counts.z, &state);
+                v.x = obscurance(p, n, rt.counts.z, &state);
             } else {
-                v = area_visibility(lights[l], o, rt.counts.z, rt.frame.z == 1u, &state);
+                v = area_visibility(lights[l], p, n, rt.counts.z, rt.frame.z == 1u, &state);
                 // The penumbra's width in pixels across the surface as the camera sees it
                 // (foreshortened: the narrower extent, so the filter never spans more).
                 let to_eye = view.camera_ws.xyz - s.position_ws;

@@ -47,10 +47,3 @@ fn fs_heat(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let c = clamp(vec3<f32>(2.0 * x - 0.5, 1.0 - abs(2.0 * x - 1.0) * 1.2, 1.0 - 2.0 * x), vec3<f32>(0.0), vec3<f32>(1.0));
     return vec4<f32>(c, 0.65);
 }
-
-// Accumulating (`multipass` counting lit samples): stencil test `equal 0` passes where the
-// point is in no volume, and one is added into the layer there.
-@fragment
-fn fs_lit_count() -> @location(0) vec4<f32> {
-    return vec4<f32>(1.0, 0.0, 0.0, 0.0);
-}

@@ -2,7 +2,9 @@
 //! ([`penumbra_reference::FlatBvh`], the same crate as the reference) uploaded to storage
 //! buffers when the scene changes, walked by a compute shader (`shaders/ray_traced/bvh.wgsl`:
 //! near child first, a stack of [`BVH_STACK`] entries, Woop et al.'s watertight triangle test)
-//! from the G-buffer's surface points, offset by the reference's own ε along the normal.
+//! from the G-buffer's surface points with the truth's geometric origins
+//! (`shaders/common/facet.wgsl`, the reference's `geometric` module line for line: the point
+//! snapped onto the facet drawn there, the facet's normal, Wächter & Binder's offset).
 //!
 //! A trace pass writes one estimate per pixel and layer into a storage buffer (the running
 //! mean over frames with `accumulate` while nothing moves); a resolve pass writes the layers,
@@ -41,6 +43,7 @@ pub(crate) fn source() -> String {
     crate::shaders::compose(&[
         crate::shaders::VIEW,
         crate::shaders::GBUFFER_READ,
+        &crate::shaders::facet(0, 2),
         BVH,
         SOURCE,
     ])
@@ -235,7 +238,7 @@ pub struct RtCore {
     resolve: wgpu::ComputePipeline,
     uniform: wgpu::Buffer,
     /// The scene generation the BVH is for, its buffers and its ray extents.
-    bvh: Option<(u64, wgpu::Buffer, wgpu::Buffer, f32, f32)>,
+    bvh: Option<(u64, wgpu::Buffer, wgpu::Buffer, f32)>,
     /// The estimates buffer, its length in values, and the group over it and the BVH.
     estimates: Option<(wgpu::Buffer, u64, wgpu::BindGroup)>,
     /// A hash of what the accumulated frames saw, and how many there are.
@@ -394,7 +397,7 @@ impl RtCore {
             flat.depth,
             start.elapsed().as_secs_f64() * 1e3
         )];
-        self.bvh = Some((generation, node_buf, tri_buf, flat.epsilon, flat.far));
+        self.bvh = Some((generation, node_buf, tri_buf, flat.far));
         self.estimates = None;
         Ok(())
     }
@@ -420,7 +423,7 @@ impl RtCore {
     pub fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         self.read_counter(ctx.gpu)?;
         self.upload_bvh(ctx)?;
-        let Some((_, nodes, tris, epsilon, far)) = &self.bvh else {
+        let Some((_, nodes, tris, far)) = &self.bvh else {
             return Ok(());
         };
         let (w, h) = (ctx.view.width, ctx.view.height);
@@ -468,7 +471,7 @@ impl RtCore {
         let u = RayTracedGpu {
             counts: [w, h, self.samples, layers],
             frame: [0x9E37_79B9, frames, self.denoise as u32, self.mode.code()],
-            dist: [*epsilon, *far, radius, tau],
+            dist: [0.0, *far, radius, tau],
             pixel: [
                 2.0 * (0.5 * ctx.camera.fov_y_deg.to_radians()).tan() / h.max(1) as f32,
                 self.grazing,

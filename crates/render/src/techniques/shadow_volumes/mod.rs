@@ -92,6 +92,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
 
 const EXTRUDE: &str = include_str!("../../shaders/shadow_volumes/extrude.wgsl");
 const STENCIL: &str = include_str!("../../shaders/shadow_volumes/stencil.wgsl");
+const FACET_SHADOW: &str = include_str!("../../shaders/shadow_volumes/facet_shadow.wgsl");
 
 fn extrude_source() -> String {
     crate::shaders::compose(&[&adjacency_source(1), EXTRUDE])
@@ -101,8 +102,20 @@ fn stencil_source() -> String {
     crate::shaders::compose(&[crate::shaders::VIEW, STENCIL])
 }
 
+/// The facet's own shadow (`facet_shadow.wgsl`): full-screen passes over the G-buffer.
+fn facet_shadow_source() -> String {
+    crate::shaders::compose(&[
+        &crate::shaders::fullscreen(&crate::shaders::facet(0, 2)),
+        FACET_SHADOW,
+    ])
+}
+
 fn shaders() -> Vec<(&'static str, String)> {
-    vec![("extrude", extrude_source()), ("stencil", stencil_source())]
+    vec![
+        ("extrude", extrude_source()),
+        ("stencil", stencil_source()),
+        ("facet shadow", facet_shadow_source()),
+    ]
 }
 
 /// Matches `ExtrudeParams` in `extrude.wgsl`.
@@ -227,13 +240,23 @@ impl Technique for ShadowVolumes {
                 pass.set_pipeline(if plan.zfail { &p.zfail } else { &p.zpass });
                 pass.set_stencil_reference(0);
                 self.volumes.draw(&mut pass, l);
-                pass.set_pipeline(if self.accumulating {
-                    &p.apply_add
-                } else {
-                    &p.apply
-                });
                 pass.set_stencil_reference(0);
-                pass.draw(0..3, 0..1);
+                if !self.accumulating {
+                    pass.set_pipeline(&p.apply);
+                    pass.draw(0..3, 0..1);
+                }
+                // The facet's own shadow (0 where it is turned away from the light), or the
+                // lit samples counted where the facet faces the light.
+                if let Some((light, offset)) = self.volumes.light_binding(l) {
+                    pass.set_pipeline(if self.accumulating {
+                        &p.apply_add
+                    } else {
+                        &p.facet
+                    });
+                    pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                    pass.set_bind_group(2, light, &[offset]);
+                    pass.draw(0..3, 0..1);
+                }
             }
             prof.end(enc, s);
             if let Some(o) = &self.overdraw

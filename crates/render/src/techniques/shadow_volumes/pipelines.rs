@@ -1,6 +1,7 @@
 //! The pipelines of `shadow-volumes`: the extrusion (a reset and the per-triangle compute
-//! pass), the two-sided stencil counts (z-pass and z-fail), the full-screen pass that writes
-//! visibility 0 where the count is not zero, and the overdraw debug view.
+//! pass), the two-sided stencil counts (z-pass and z-fail), the full-screen passes that write
+//! visibility 0 where the count is not zero and where the facet is turned away from the light,
+//! and the overdraw debug view.
 
 use super::ExtrudeParamsGpu;
 use crate::frame::{COLOR_FORMAT, FrameLayouts, VISIBILITY_FORMAT};
@@ -31,8 +32,13 @@ pub struct Pipelines {
     pub zpass: wgpu::RenderPipeline,
     pub zfail: wgpu::RenderPipeline,
     pub apply: wgpu::RenderPipeline,
-    /// Accumulating: one added into the layer where the stencil is 0 (lit).
+    /// Visibility 0 where the facet under the pixel is turned away from the light.
+    pub facet: wgpu::RenderPipeline,
+    /// Accumulating: one added into the layer where the stencil is 0 and the facet faces the
+    /// light (lit).
     pub apply_add: wgpu::RenderPipeline,
+    /// Group 2 of the facet passes: the light (`ExtrudeParams`, a dynamic offset per light).
+    pub light_layout: wgpu::BindGroupLayout,
     pub overdraw: wgpu::RenderPipeline,
     pub heat: wgpu::RenderPipeline,
     pub heat_layout: wgpu::BindGroupLayout,
@@ -145,19 +151,29 @@ fn debug_pipelines(
 }
 
 /// The full-screen passes after the volumes: visibility 0 where the stencil is not 0
-/// (`apply`), or one added where it is 0 (`apply_add`, accumulating lit samples).
+/// (`apply`), 0 where the facet is turned away from the light (`facet`, whatever the stencil),
+/// or one added where the stencil is 0 and the facet faces the light (`apply_add`, accumulating
+/// lit samples). The facet passes read the G-buffer (group 1) and the light (group 2).
 fn apply_pipelines(
     gpu: &Gpu,
     module: &wgpu::ShaderModule,
     frame_only: &wgpu::PipelineLayout,
-) -> (wgpu::RenderPipeline, wgpu::RenderPipeline) {
+    facet_layout: &wgpu::PipelineLayout,
+) -> [wgpu::RenderPipeline; 3] {
+    let facet_module = gpu.shader("shadow-volumes facet shadow", &super::facet_shadow_source());
     let keep = wgpu::StencilOperation::Keep;
-    let not_zero = wgpu::StencilFaceState {
-        compare: wgpu::CompareFunction::NotEqual,
+    let test = |compare| wgpu::StencilFaceState {
+        compare,
         fail_op: keep,
         depth_fail_op: keep,
         pass_op: keep,
     };
+    let (not_zero, zero) = (
+        test(wgpu::CompareFunction::NotEqual),
+        test(wgpu::CompareFunction::Equal),
+    );
+    let always = test(wgpu::CompareFunction::Always);
+    let write = [crate::pass::target(VISIBILITY_FORMAT)];
     let apply = PipelineDesc {
         label: "shadow volumes apply",
         layout: frame_only,
@@ -167,19 +183,25 @@ fn apply_pipelines(
         primitive: Default::default(),
         depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Always, not_zero, not_zero, 0),
         fragment: Some("fs_shadowed"),
-        targets: &[crate::pass::target(VISIBILITY_FORMAT)],
+        targets: &write,
     }
     .build(gpu);
-    let zero = wgpu::StencilFaceState {
-        compare: wgpu::CompareFunction::Equal,
-        fail_op: keep,
-        depth_fail_op: keep,
-        pass_op: keep,
-    };
+    let facet = PipelineDesc {
+        label: "shadow volumes facet shadow",
+        layout: facet_layout,
+        module: &facet_module,
+        vertex: "vs_fullscreen",
+        buffers: &[],
+        primitive: Default::default(),
+        depth_stencil: depth_stencil(gpu, wgpu::CompareFunction::Always, always, always, 0),
+        fragment: Some("fs_facet_shadow"),
+        targets: &write,
+    }
+    .build(gpu);
     let apply_add = PipelineDesc {
         label: "shadow volumes count lit",
-        layout: frame_only,
-        module,
+        layout: facet_layout,
+        module: &facet_module,
         vertex: "vs_fullscreen",
         buffers: &[],
         primitive: Default::default(),
@@ -192,7 +214,7 @@ fn apply_pipelines(
         })],
     }
     .build(gpu);
-    (apply, apply_add)
+    [apply, facet, apply_add]
 }
 
 impl Pipelines {
@@ -253,7 +275,24 @@ impl Pipelines {
         // Front faces (counter-clockwise on screen) enter a volume, back faces leave it.
         let zpass = volume("shadow volumes z-pass", face(inc, keep), face(dec, keep));
         let zfail = volume("shadow volumes z-fail", face(keep, dec), face(keep, inc));
-        let (apply, apply_add) = apply_pipelines(gpu, &module, &frame_only);
+        let light_layout = bind_group_layout(
+            gpu,
+            "shadow-volumes light",
+            &[dynamic_uniform_entry::<ExtrudeParamsGpu>(
+                0,
+                wgpu::ShaderStages::FRAGMENT,
+            )],
+        );
+        let facet_layout = pipeline_layout(
+            gpu,
+            "shadow-volumes facet",
+            &[
+                Some(&layouts.frame),
+                Some(&layouts.gbuffer),
+                Some(&light_layout),
+            ],
+        );
+        let [apply, facet, apply_add] = apply_pipelines(gpu, &module, &frame_only, &facet_layout);
         let (overdraw, heat) = debug_pipelines(gpu, &module, &frame_only, &with_heat);
         Pipelines {
             extrude_layout,
@@ -263,7 +302,9 @@ impl Pipelines {
             zpass,
             zfail,
             apply,
+            facet,
             apply_add,
+            light_layout,
             overdraw,
             heat,
             heat_layout,

@@ -45,6 +45,8 @@ pub struct HardVolumes {
     cast: Option<GrowBuffer>,
     /// Group 0 of the extrusion (rebuilt when a buffer under it is new).
     bind_group: Option<wgpu::BindGroup>,
+    /// Group 2 of the facet passes: the same parameters, read for their light.
+    light_bind_group: Option<wgpu::BindGroup>,
     cpu: Vec<CpuVolumes>,
 }
 
@@ -65,8 +67,17 @@ impl HardVolumes {
             gpu: None,
             cast: None,
             bind_group: None,
+            light_bind_group: None,
             cpu: Vec::new(),
         }
+    }
+
+    /// Group 2 of the facet passes (`Pipelines::facet`, `apply_add`) for light `l`: the bind
+    /// group and its dynamic offset; None before [`HardVolumes::prepare`].
+    pub fn light_binding(&self, l: usize) -> Option<(&wgpu::BindGroup, u32)> {
+        self.light_bind_group
+            .as_ref()
+            .map(|bg| (bg, self.params.offset(l)))
     }
 
     /// An error naming the feature when the adapter cannot draw volumes reaching infinity.
@@ -160,6 +171,13 @@ impl HardVolumes {
             }
         }
         let grew = self.params.write(gpu, &uniforms);
+        if grew || self.light_bind_group.is_none() {
+            self.light_bind_group = Some(gpu.bind_group(
+                "shadow-volumes light",
+                &self.p.light_layout,
+                &[self.params.binding()],
+            ));
+        }
         let st = wgpu::BufferUsages::STORAGE;
         let new_cast = GrowBuffer::write(&mut self.cast, gpu, "volume cast bits", st, &bits);
         if let (Some(v), Some(cast)) = (&self.gpu, &self.cast)

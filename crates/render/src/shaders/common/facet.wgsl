@@ -1,0 +1,65 @@
+// The truth's geometric ray origins on the GPU (`penumbra_reference::geometric`, line for
+// line): the G-buffer's point snapped onto the plane of the triangle drawn there, that plane's
+// normal turned toward the camera, directions below it blocked by the facet itself, and rays
+// leaving from Wächter & Binder's integer-ULP offset (Ray Tracing Gems ch. 6). The planes are
+// the renderer's `SceneGpu::facets`, computed once on the CPU, so both sides read the same
+// bits. Bind them at the group and binding the pass chooses (FACET_GROUP, FACET_BINDING are
+// replaced when composed).
+
+@group(FACET_GROUP) @binding(FACET_BINDING) var<storage, read> facets: array<vec4<f32>>;
+
+const OFFSET_ORIGIN: f32 = 0.03125;
+const OFFSET_FLOAT_SCALE: f32 = 1.52587890625e-5;
+const OFFSET_INT_SCALE: f32 = 256.0;
+
+struct Facet {
+    // false where the triangle id names no triangle, or a degenerate one
+    valid: bool,
+    // the point on the facet
+    position_ws: vec3<f32>,
+    // the facet's unit normal, on the side the camera sees
+    normal_ws: vec3<f32>,
+};
+
+fn offset_coordinate(p: f32, n: f32) -> f32 {
+    if abs(p) < OFFSET_ORIGIN {
+        return p + OFFSET_FLOAT_SCALE * n;
+    }
+    let ulps = i32(OFFSET_INT_SCALE * n);
+    let bits = bitcast<i32>(p);
+    return bitcast<f32>(select(bits + ulps, bits - ulps, p < 0.0));
+}
+
+// Where rays from `p` on a facet with normal `n` start.
+fn offset_origin(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(offset_coordinate(p.x, n.x), offset_coordinate(p.y, n.y), offset_coordinate(p.z, n.z));
+}
+
+// Does `dir` leave the facet above its plane?
+fn above(n: vec3<f32>, dir: vec3<f32>) -> bool {
+    return dot(n, dir) > 0.0;
+}
+
+// The facet under a G-buffer point `p` (triangle `triangle`), seen from `eye`.
+fn facet_at(triangle: u32, p: vec3<f32>, eye: vec3<f32>) -> Facet {
+    var f: Facet;
+    f.valid = false;
+    f.position_ws = p;
+    f.normal_ws = vec3<f32>(0.0);
+    if triangle >= arrayLength(&facets) {
+        return f;
+    }
+    let plane = facets[triangle];
+    let n = plane.xyz;
+    if dot(n, n) == 0.0 {
+        return f;
+    }
+    f.valid = true;
+    f.normal_ws = select(-n, n, dot(n, eye) - plane.w >= 0.0);
+    let ray = p - eye;
+    let across = dot(n, ray);
+    if abs(across) > 1.17549435e-38 {
+        f.position_ws = p + ray * ((plane.w - dot(n, p)) / across);
+    }
+    return f;
+}
