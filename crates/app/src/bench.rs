@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
-use penumbra_eval::bench::{bench_scene, bench_volumes as volumes_rows, bunny_scene_path};
+use penumbra_eval::bench::{RaysOut, bench_scene, bench_volumes as volumes_rows, bunny_scene_path};
 use penumbra_eval::output::write_json;
 use penumbra_render::techniques::shadow_volumes;
 use serde_json::json;
@@ -37,10 +37,15 @@ pub enum BenchWhat {
         #[arg(long, value_name = "FILE.json")]
         json: Option<PathBuf>,
         /// Write every hard shadow ray traced (7 f32 each: origin, direction, t_max) to FILE,
-        /// the triangles to FILE.triangles and a header to FILE.json, for timing another tracer
-        /// on exactly these rays (one scene only).
+        /// in groups of one 4x4 pixel block and light (sizes in FILE.groups), the triangles to
+        /// FILE.triangles and a header to FILE.json, for timing another tracer on exactly these
+        /// rays (one scene only; scripts/embree/run.sh times Embree on them).
         #[arg(long, value_name = "FILE.f32")]
         rays_out: Option<PathBuf>,
+        /// The same for the area reference's sample rays (--samples per light; a group is a
+        /// 4x4 block's rays for one light and sample index).
+        #[arg(long, value_name = "FILE.f32")]
+        area_rays_out: Option<PathBuf>,
     },
     /// Cost of shadow-volumes per light: the CPU silhouette search, the CPU and GPU (compute)
     /// extrusions and the stencil pass (GPU timestamps), medians over --frames. Default scene:
@@ -74,11 +79,18 @@ pub fn bench(what: &BenchWhat, verbose: bool) -> Result<()> {
             samples,
             json,
             rays_out,
+            area_rays_out,
         } => bench_reference(
             scene,
             (*width, *height),
             *samples,
-            (json.as_deref(), rays_out.as_deref()),
+            (
+                json.as_deref(),
+                RaysOut {
+                    hard: rays_out.as_deref(),
+                    area: area_rays_out.as_deref(),
+                },
+            ),
             verbose,
         ),
         BenchWhat::Volumes {
@@ -103,7 +115,7 @@ pub fn bench_reference(
     scenes: &[String],
     (width, height): (u32, u32),
     samples: u32,
-    (json, rays_out): (Option<&Path>, Option<&Path>),
+    (json, rays_out): (Option<&Path>, RaysOut),
     verbose: bool,
 ) -> Result<()> {
     check_dims(width, height)?;
@@ -121,11 +133,16 @@ pub fn bench_reference(
     if let Some(j) = json {
         check_output_file(j, "json")?;
     }
-    if let Some(r) = rays_out {
-        if specs.len() != 1 {
-            bail!("--rays-out: name exactly one --scene (the rays are one scene's)");
+    for (flag, r) in [
+        ("--rays-out", rays_out.hard),
+        ("--area-rays-out", rays_out.area),
+    ] {
+        if let Some(r) = r {
+            if specs.len() != 1 {
+                bail!("{flag}: name exactly one --scene (the rays are one scene's)");
+            }
+            check_output_file(r, "f32")?;
         }
-        check_output_file(r, "f32")?;
     }
     let gpu = open_gpu(verbose)?;
     println!(

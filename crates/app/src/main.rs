@@ -50,6 +50,14 @@ enum Command {
     /// or measure a steady-state frame loop first (--frames).
     Render(render::RenderArgs),
     /// Score techniques against the ray-traced reference on one scene (JSON, images, NPY).
+    ///
+    /// The truth is geometric (pbrt-v4's OffsetRayOrigin, Mitsuba 3, Cycles): each pixel's
+    /// point is snapped onto the triangle drawn there, rays leave along that facet's normal
+    /// (turned toward the camera) from Wächter & Binder's integer-ULP offset (Ray Tracing
+    /// Gems ch. 6), and where the light is below the facet's plane the facet shadows itself
+    /// (the terminator band of smooth-shaded meshes: `terminator_px` in the JSON). The JSON
+    /// header says `"origin": "geometric"`.
+    #[command(verbatim_doc_comment)]
     Compare(compare::CompareArgs),
     /// Score every technique on each scene, with what each teaches, as an offline HTML report.
     Report(report::ReportArgs),

@@ -90,7 +90,7 @@ pub fn bench_scene(
     height: u32,
     samples: u32,
     repeats: u32,
-    rays_out: Option<&std::path::Path>,
+    rays_out: RaysOut,
 ) -> Result<BenchRow> {
     let mut renderer = Renderer::new(gpu);
     let sg = SceneGpu::new(gpu, scene);
@@ -104,8 +104,13 @@ pub fn bench_scene(
     let geometric = crate::session::geometric_surfaces(&tris, &view, &frame);
     let surfaces = geometric.surfaces(width as usize);
     let lights = &scene.lights;
-    if let Some(path) = rays_out {
-        write_rays(path, scene, &tracer, &tris, surfaces)?;
+    if let Some(path) = rays_out.hard {
+        let groups = ray_groups(&tracer, &scene.lights, surfaces, None);
+        write_rays(path, scene, &tracer, &tris, &groups, "hard")?;
+    }
+    if let Some(path) = rays_out.area {
+        let groups = ray_groups(&tracer, &scene.lights, surfaces, Some((samples, 1)));
+        write_rays(path, scene, &tracer, &tris, &groups, "area")?;
     }
     // Best rate of at least `repeats` runs, more while under a second has been spent (up to
     // 200): a hard frame of the bunny is ~4 ms, so a few runs alone would mostly time the
@@ -143,32 +148,96 @@ pub fn bench_scene(
     })
 }
 
-/// `bench reference --rays-out FILE`: every hard shadow ray the bench traces (each surface
-/// pixel, each light whose centre is above the pixel's facet: the geometric origin, unit
-/// direction, t_max; 7 little-endian f32 per ray) into
-/// FILE, the scene's triangles (9 f32 each, world space) into FILE.triangles, and a JSON header
-/// saying so into FILE.json, so that another tracer can be timed on exactly these rays. Each
-/// file is written to a temporary name and renamed.
+/// Where `bench reference` writes the rays it traces, for timing another tracer on exactly
+/// them: the hard shadow rays (`--rays-out`) and the area-light sample rays
+/// (`--area-rays-out`).
+#[derive(Clone, Copy, Default)]
+pub struct RaysOut<'a> {
+    pub hard: Option<&'a std::path::Path>,
+    pub area: Option<&'a std::path::Path>,
+}
+
+/// The reference's rays in groups of at most 16: per 4 × 4 block of pixels (blocks in rows,
+/// pixels within a block in rows), per light, the block's rays to the light's centre (hard),
+/// or for each sample index the block's rays of that sample (area, `samples` > 1). A group is
+/// what a 16-wide packet call of another tracer takes. Pixels whose facet hides the light
+/// (and area samples below the facet's plane) cast no ray.
+pub fn ray_groups(
+    tracer: &Tracer,
+    lights: &[penumbra_scene::Light],
+    surfaces: Surfaces,
+    area_samples: Option<(u32, u64)>,
+) -> Vec<Vec<[f32; 7]>> {
+    use glam::Vec3;
+    let w = surfaces.width.max(1);
+    let h = surfaces.positions.len() / w;
+    let mut groups: Vec<Vec<[f32; 7]>> = Vec::new();
+    for by in (0..h).step_by(4) {
+        for bx in (0..w).step_by(4) {
+            let pixels: Vec<usize> = (by..(by + 4).min(h))
+                .flat_map(|y| (bx..(bx + 4).min(w)).map(move |x| y * w + x))
+                .filter(|&i| surfaces.positions[i][0].is_finite())
+                .collect();
+            for (l, light) in lights.iter().enumerate() {
+                let at = |i: usize| {
+                    (
+                        Vec3::from(surfaces.positions[i]),
+                        Vec3::from(surfaces.normals[i]),
+                    )
+                };
+                let ray = |o: Vec3, d: Vec3, t: f32| [o.x, o.y, o.z, d.x, d.y, d.z, t];
+                let hard = |i: usize| {
+                    let (p, n) = at(i);
+                    penumbra_reference::lights::hard_ray(light, p, n, tracer.far)
+                        .ok()
+                        .map(|(o, d, t)| ray(o, d, t))
+                };
+                let Some((samples, seed)) = area_samples else {
+                    groups.push(pixels.iter().filter_map(|&i| hard(i)).collect());
+                    continue;
+                };
+                let mut cones: Vec<_> = pixels
+                    .iter()
+                    .filter_map(|&i| {
+                        let (p, n) = at(i);
+                        let seed = penumbra_reference::pixel_seed(seed, i, l);
+                        penumbra_reference::lights::EmitterCone::new(light, p, n, samples, seed)
+                    })
+                    .collect();
+                for i in 0..samples {
+                    groups.push(
+                        cones
+                            .iter_mut()
+                            .filter_map(|c| {
+                                let o = c.origin;
+                                c.sample(i, samples, tracer.far).map(|(d, t)| ray(o, d, t))
+                            })
+                            .collect(),
+                    );
+                }
+            }
+        }
+    }
+    groups.retain(|g| !g.is_empty());
+    groups
+}
+
+/// `bench reference --rays-out FILE` (or `--area-rays-out`): the rays of [`ray_groups`]
+/// (7 little-endian f32 per ray: origin, unit direction, t_max) into FILE, each group's size
+/// (u32) into FILE.groups, the scene's triangles (9 f32 each, world space) into
+/// FILE.triangles, and a JSON header saying so into FILE.json, so that another tracer can be
+/// timed on exactly these rays. Each file is written to a temporary name and renamed.
 pub fn write_rays(
     path: &std::path::Path,
     scene: &Scene,
     tracer: &Tracer,
     tris: &[[glam::Vec3; 3]],
-    surfaces: Surfaces,
+    groups: &[Vec<[f32; 7]>],
+    kind: &str,
 ) -> Result<u64> {
     use std::io::Write;
-    let mut rays: Vec<f32> = Vec::new();
-    for (p, n) in surfaces.positions.iter().zip(surfaces.normals) {
-        if p[0].is_nan() {
-            continue;
-        }
-        let (p, n) = (glam::Vec3::from(*p), glam::Vec3::from(*n));
-        for l in &scene.lights {
-            if let Ok((o, d, tmax)) = penumbra_reference::lights::hard_ray(l, p, n, tracer.far) {
-                rays.extend([o.x, o.y, o.z, d.x, d.y, d.z, tmax]);
-            }
-        }
-    }
+    let rays: Vec<f32> = groups.iter().flatten().flatten().copied().collect();
+    let sizes: Vec<u32> = groups.iter().map(|g| g.len() as u32).collect();
     let count = (rays.len() / 7) as u64;
     let occluded = rays
         .chunks_exact(7)
@@ -181,24 +250,35 @@ pub fn write_rays(
         w.write_all(bytemuck::cast_slice(&rays))?;
         Ok(())
     })?;
+    let beside = |suffix: &str| {
+        let mut p = path.as_os_str().to_owned();
+        p.push(suffix);
+        std::path::PathBuf::from(p)
+    };
+    penumbra_metrics::write_atomic(&beside(".groups"), |w| {
+        w.write_all(bytemuck::cast_slice(&sizes))?;
+        Ok(())
+    })?;
     let flat: Vec<f32> = tris.iter().flatten().flat_map(|v| v.to_array()).collect();
-    let mut tri_path = path.as_os_str().to_owned();
-    tri_path.push(".triangles");
-    penumbra_metrics::write_atomic(std::path::Path::new(&tri_path), |w| {
+    let tri_path = beside(".triangles");
+    penumbra_metrics::write_atomic(&tri_path, |w| {
         w.write_all(bytemuck::cast_slice(&flat))?;
         Ok(())
     })?;
-    let mut json_path = path.as_os_str().to_owned();
-    json_path.push(".json");
+    let name = |p: &std::path::Path| p.file_name().map(|f| f.to_string_lossy().into_owned());
     crate::output::write_json(
-        std::path::Path::new(&json_path),
+        &beside(".json"),
         &json!({
             "scene": scene.name,
+            "kind": kind,
             "rays": count,
             "ray_layout": ["origin.x", "origin.y", "origin.z", "dir.x", "dir.y", "dir.z", "t_max"],
-            "ray_format": "little-endian f32, 7 per ray; occluded if any triangle is hit at 0 < t < t_max",
+            "ray_format": "little-endian f32, 7 per ray; occluded if any triangle is hit at 0 <= t < t_max",
+            "groups": sizes.len(),
+            "groups_file": name(&beside(".groups")),
+            "group_format": "little-endian u32 per group: its ray count (<= 16), in file order; a group is one 4x4 pixel block's rays to one light (hard) or for one sample index (area)",
             "triangles": tris.len(),
-            "triangles_file": std::path::Path::new(&tri_path).file_name().map(|f| f.to_string_lossy().into_owned()),
+            "triangles_file": name(&tri_path),
             "triangle_format": "little-endian f32, 9 per triangle (v0, v1, v2 world xyz)",
             "origin": crate::session::ORIGIN,
             "occluded": occluded,

@@ -176,6 +176,9 @@ pub struct CompareJson {
     pub origin: &'static str,
     /// The origin's offset, in words (Wächter & Binder's integer-ULP bound).
     pub ray_offset: &'static str,
+    /// Per light: scored pixels in the terminator band (shading normal toward the light, facet
+    /// away), where the truth is the facet's own shadow.
+    pub terminator_px: Vec<usize>,
     pub ao: AoJson,
     /// Time and rays of every reference traced (sums in `reference_ms`, `reference_rays`).
     pub references: Vec<ReferenceJson>,
@@ -205,6 +208,7 @@ pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
         seed: SEED,
         origin: crate::session::ORIGIN,
         ray_offset: crate::session::RAY_OFFSET,
+        terminator_px: session.terminator_px.clone(),
         ao: AoJson {
             radius: session.falloff.max_distance(),
             falloff: session.falloff.name(),

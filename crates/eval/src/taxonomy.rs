@@ -42,6 +42,9 @@ pub enum Zone {
     Lit,
     /// The surface faces away from the light (N·L ≤ 0): dark whatever lies between.
     Attached,
+    /// The terminator band: the shading normal faces the light, the facet drawn there does
+    /// not ([`Exposure::TurnedAway`]): the facet's own shadow, scored like every pixel.
+    Terminator,
     /// Umbra (v ≈ 0) whose blocker, the first hit toward the light's centre, is another object.
     CastShadow,
     /// Umbra whose blocker is the receiver itself.
@@ -53,11 +56,12 @@ pub enum Zone {
 }
 
 impl Zone {
-    pub const COUNT: usize = 7;
+    pub const COUNT: usize = 8;
     pub const ALL: [Zone; Zone::COUNT] = [
         Zone::NoSurface,
         Zone::Lit,
         Zone::Attached,
+        Zone::Terminator,
         Zone::CastShadow,
         Zone::SelfShadow,
         Zone::InnerPenumbra,
@@ -75,6 +79,7 @@ impl Zone {
             Zone::NoSurface => "no surface",
             Zone::Lit => "lit",
             Zone::Attached => "attached shadow",
+            Zone::Terminator => "terminator band",
             Zone::CastShadow => "cast shadow",
             Zone::SelfShadow => "self-shadow",
             Zone::InnerPenumbra => "inner penumbra",
@@ -85,12 +90,14 @@ impl Zone {
     /// An opaque sRGB colour for overlays and legends: the Okabe–Ito palette, whose colours
     /// stay apart under the common colour-vision deficiencies. Lit is the light yellow, the
     /// outer penumbra the orange next to it, the umbrae the dark blue and green, the inner
-    /// penumbra the sky blue between; background is black.
+    /// penumbra the sky blue between, attached shadow the reddish purple and the terminator
+    /// band beside it the vermillion; background is black.
     pub fn color(self) -> [u8; 4] {
         match self {
             Zone::NoSurface => [0, 0, 0, 255],
             Zone::Lit => [240, 228, 66, 255],
             Zone::Attached => [204, 121, 167, 255],
+            Zone::Terminator => [213, 94, 0, 255],
             Zone::CastShadow => [0, 114, 178, 255],
             Zone::SelfShadow => [0, 158, 115, 255],
             Zone::InnerPenumbra => [86, 180, 233, 255],
@@ -272,7 +279,8 @@ pub fn zone_of(e: Exposure, receiver: u32, v: f32) -> Zone {
     let v = if v.is_nan() { 0.0 } else { v };
     match e {
         Exposure::NoSurface => Zone::NoSurface,
-        Exposure::FacingAway | Exposure::TurnedAway => Zone::Attached,
+        Exposure::FacingAway => Zone::Attached,
+        Exposure::TurnedAway => Zone::Terminator,
         Exposure::Facing { .. } if v >= 1.0 - VISIBILITY_TOLERANCE => Zone::Lit,
         // Umbra whose centre ray reaches the light (a technique darker than the truth, or the
         // area samples all blocked around an open centre): cast by something, not by the

@@ -348,7 +348,8 @@ fn zones_have_distinct_labels_and_colours() {
 /// the interpolated normal does, and from the pixels in that band the centre ray goes back
 /// into the tube's own facets within a few centimetres. That is the tessellated surface's
 /// attached shadow (the "shadow terminator"), not the ring shadowing itself: those pixels
-/// are [`Exposure::TurnedAway`], classified Attached whatever the visibility, and all lie
+/// are [`Exposure::TurnedAway`], classified as the terminator band whatever the visibility,
+/// and all lie
 /// where the interpolated N·L is below sin 16° ≈ 0.28 (the facet's angle to its corners'
 /// normals, 15° around the tube and 5.6° along it, with margin).
 #[test]
@@ -371,7 +372,7 @@ fn the_tessellated_terminator_is_attached_not_self_shadow() {
             assert_eq!(f.geometry.receiver[i], id, "pixel {i}");
             for v in [0.0, 0.5, 1.0] {
                 let z = penumbra_eval::taxonomy::zone_of(f.geometry.at(i, 0), id, v);
-                assert_eq!(z, Zone::Attached, "pixel {i}, v {v}");
+                assert_eq!(z, Zone::Terminator, "pixel {i}, v {v}");
             }
         }
     });

@@ -1,25 +1,18 @@
-//! The aggregate: every scene triangle in an eight-wide compressed BVH (obvhs), answering
-//! "is anything on this segment?" and "where is the nearest hit?". [`Rays`] is the handle an
-//! estimator casts through: it counts every ray where it is cast.
-
-use std::time::Duration;
+//! The aggregate: every scene triangle in one binary BVH (obvhs's PLOC builder, the same tree
+//! the GPU walks), answering "is anything on this segment?" and "where is the nearest hit?"
+//! for packets of up to [`crate::LANES`] rays ([`crate::packet`]); a single ray is a packet of one.
+//! [`Rays`] is the handle an estimator casts through: it counts every ray where it is cast.
 
 use glam::Vec3;
-use obvhs::cwbvh::CwBvh;
-use obvhs::ray::Ray;
-use obvhs::rt_triangle::RtTriangle;
 use penumbra_scene::Aabb;
 
-use crate::extents::{a, obvhs_triangles, ray_extents};
+use crate::extents::ray_extents;
 use crate::flat::FlatBvh;
-use crate::packet::{Packet, PacketBvh};
+use crate::packet::{Nearest, Packet, PacketBvh};
 
 pub struct Tracer {
-    bvh: Option<CwBvh>,
-    /// The binary BVH the hard-shadow packets walk ([`crate::packet`]).
+    /// The binary BVH every query walks ([`crate::packet`]).
     packets: PacketBvh,
-    /// Triangles in BVH primitive order.
-    tris: Vec<RtTriangle>,
     pub bounds: Aabb,
     /// Farther than anything in the scene (for directional lights).
     pub far: f32,
@@ -28,39 +21,16 @@ pub struct Tracer {
 impl Tracer {
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
         let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
-        let far = ray_extents(&bounds);
-        let tris = obvhs_triangles(triangles_ws);
-        let (bvh, ordered) = if tris.is_empty() {
-            (None, Vec::new())
-        } else {
-            let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-                &tris,
-                obvhs::BvhBuildParams::medium_build(),
-                &mut Duration::default(),
-            );
-            let ordered = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| RtTriangle::from(&tris[i as usize]))
-                .collect();
-            (Some(bvh), ordered)
-        };
         Tracer {
-            bvh,
             packets: PacketBvh::new(FlatBvh::new(triangles_ws)),
-            tris: ordered,
             bounds,
-            far,
+            far: ray_extents(&bounds),
         }
     }
 
     /// Bytes held by the BVH and its triangles.
     pub fn memory_bytes(&self) -> usize {
-        let nodes = self.bvh.as_ref().map_or(0, |b| {
-            b.nodes.len() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
-                + b.primitive_indices.len() * 4
-        });
-        nodes + self.tris.len() * size_of::<RtTriangle>() + self.packets.memory_bytes()
+        self.packets.memory_bytes()
     }
 
     /// Which of the packet's rays are occluded (bit k: lane k), as [`Tracer::occluded`]
@@ -69,36 +39,32 @@ impl Tracer {
         self.packets.occluded(packet)
     }
 
-    /// True if anything lies on the ray within (0, tmax).
+    /// The nearest hit of each of the packet's rays, as [`Tracer::closest_hit_triangle`]
+    /// answers for each.
+    pub fn closest_packet(&self, packet: &Packet) -> Nearest {
+        self.packets.closest(packet)
+    }
+
+    /// True if anything lies on the ray within [0, tmax).
     pub fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
-        let Some(bvh) = &self.bvh else { return false };
-        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
-        !bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
+        let mut p = Packet::default();
+        p.push(origin, dir, tmax);
+        self.occluded_packet(&p) & 1 == 1
     }
 
-    /// Distance to the nearest hit within (0, tmax), if any.
+    /// Distance to the nearest hit within [0, tmax), if any.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
-        let bvh = self.bvh.as_ref()?;
-        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
-        let mut hit = obvhs::ray::RayHit::none();
-        bvh.ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r))
-            .then_some(hit.t)
+        self.closest_hit_triangle(origin, dir, tmax).map(|h| h.0)
     }
 
-    /// The nearest hit within (0, tmax), if any: its distance and the index of the triangle
+    /// The nearest hit within [0, tmax), if any: its distance and the index of the triangle
     /// hit, in the order of the triangles the tracer was built from (so a scene's
     /// `triangles_ws()` order, where each object's triangles follow the previous object's).
     pub fn closest_hit_triangle(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<(f32, usize)> {
-        let bvh = self.bvh.as_ref()?;
-        let ray = Ray::new(a(origin), a(dir), 0.0, tmax);
-        let mut hit = obvhs::ray::RayHit::none();
-        if !bvh.ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r)) {
-            return None;
-        }
-        // `primitive_id` indexes `tris` (BVH order); `primitive_indices` maps it back to the
-        // input order.
-        let input = *bvh.primitive_indices.get(hit.primitive_id as usize)?;
-        Some((hit.t, input as usize))
+        let mut p = Packet::default();
+        p.push(origin, dir, tmax);
+        let near = self.closest_packet(&p);
+        (near.triangle[0] != u32::MAX).then_some((near.t[0], near.triangle[0] as usize))
     }
 
     /// Where rays from surface point `p` on a facet with normal `n` (turned to the side the
@@ -133,6 +99,12 @@ impl Rays<'_> {
     pub fn occluded_packet(&mut self, packet: &Packet) -> u64 {
         self.cast += packet.len() as u64;
         self.tracer.occluded_packet(packet)
+    }
+
+    /// The packet's nearest hits ([`Tracer::closest_packet`]), each ray counted.
+    pub fn closest_packet(&mut self, packet: &Packet) -> Nearest {
+        self.cast += packet.len() as u64;
+        self.tracer.closest_packet(packet)
     }
 
     pub fn closest_hit(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {

@@ -6,7 +6,8 @@ use glam::Vec3;
 use penumbra_scene::Light;
 
 use crate::aggregate::Rays;
-use crate::lights::{area_from, hard_from, hard_ray};
+use crate::geometric::offset_origin;
+use crate::lights::{EmitterCone, area_from, hard_from, hard_ray};
 use crate::packet::{LANES, Packet};
 use crate::sampling::{Rng, pixel_seed, stratified};
 
@@ -61,23 +62,36 @@ impl Estimator for Hard<'_> {
     /// One packet per light: the tile's rays to its centre traced together.
     fn estimate_tile(&self, rays: &mut Rays, tile: &[TilePixel], out: &mut [f32]) {
         let c = self.lights.len();
-        let mut packet = Packet::default();
-        let mut slots = [0usize; LANES];
         for chunk in tile.chunks(LANES) {
             for (l, light) in self.lights.iter().enumerate() {
-                packet.clear();
-                for t in chunk {
-                    match hard_ray(light, t.p, t.n, rays.tracer.far) {
-                        Ok((o, d, tmax)) => slots[packet.push(o, d, tmax)] = t.slot,
-                        Err(v) => out[t.slot * c + l] = v,
-                    }
-                }
-                let occluded = rays.occluded_packet(&packet);
-                for (k, &slot) in slots[..packet.len()].iter().enumerate() {
-                    out[slot * c + l] = if occluded >> k & 1 == 1 { 0.0 } else { 1.0 };
-                }
+                hard_packet(rays, light, chunk, |slot, v| out[slot * c + l] = v);
             }
         }
+    }
+}
+
+/// The hard visibility of up to [`LANES`] pixels to one light, their rays traced as one packet;
+/// `put(slot, v)` receives each pixel's value.
+fn hard_packet<'a>(
+    rays: &mut Rays,
+    light: &Light,
+    pixels: impl IntoIterator<Item = &'a TilePixel>,
+    mut put: impl FnMut(usize, f32),
+) {
+    let mut packet = Packet::default();
+    let mut slots = [0usize; LANES];
+    for t in pixels {
+        match hard_ray(light, t.p, t.n, rays.tracer.far) {
+            Ok((o, d, tmax)) => slots[packet.push(o, d, tmax)] = t.slot,
+            Err(v) => put(t.slot, v),
+        }
+    }
+    if packet.is_empty() {
+        return;
+    }
+    let occluded = rays.occluded_packet(&packet);
+    for (k, &slot) in slots[..packet.len()].iter().enumerate() {
+        put(slot, if occluded >> k & 1 == 1 { 0.0 } else { 1.0 });
     }
 }
 
@@ -103,6 +117,48 @@ impl Estimator for Area<'_> {
                 self.samples,
                 pixel_seed(self.seed, pixel, l),
             );
+        }
+    }
+
+    /// Per light and sample index, one packet of the tile's rays (each pixel's sample i, drawn
+    /// from its own generator as [`area_from`] draws it): the same values as
+    /// [`Estimator::estimate`] pixel by pixel, bit for bit.
+    fn estimate_tile(&self, rays: &mut Rays, tile: &[TilePixel], out: &mut [f32]) {
+        let c = self.lights.len();
+        let far = rays.tracer.far;
+        let mut packet = Packet::default();
+        let mut lanes = [0usize; LANES];
+        for chunk in tile.chunks(LANES) {
+            for (l, light) in self.lights.iter().enumerate() {
+                let mut cones = Vec::with_capacity(chunk.len());
+                let mut hard = Vec::new();
+                for t in chunk {
+                    let seed = pixel_seed(self.seed, t.pixel, l);
+                    match EmitterCone::new(light, t.p, t.n, self.samples, seed) {
+                        Some(cone) => cones.push((t.slot, cone, 0u32)),
+                        None => hard.push(*t),
+                    }
+                }
+                hard_packet(rays, light, &hard, |slot, v| out[slot * c + l] = v);
+                for i in 0..self.samples {
+                    packet.clear();
+                    for (j, (_, cone, _)) in cones.iter_mut().enumerate() {
+                        if let Some((dir, tmax)) = cone.sample(i, self.samples, far) {
+                            lanes[packet.push(cone.origin, dir, tmax)] = j;
+                        }
+                    }
+                    if packet.is_empty() {
+                        continue;
+                    }
+                    let occluded = rays.occluded_packet(&packet);
+                    for (k, &j) in lanes[..packet.len()].iter().enumerate() {
+                        cones[j].2 += (occluded >> k & 1 == 0) as u32;
+                    }
+                }
+                for (slot, _, lit) in &cones {
+                    out[slot * c + l] = *lit as f32 / self.samples as f32;
+                }
+            }
         }
     }
 }
@@ -197,24 +253,56 @@ pub struct AmbientOcclusion {
 }
 
 impl AmbientOcclusion {
-    /// Obscurance at `p` (normal `n`) from rays seeded with `seed`.
+    /// Obscurance at `p` (facet normal `n`) from rays seeded with `seed`.
     pub fn obscurance(&self, rays: &mut Rays, p: Vec3, n: Vec3, seed: u64) -> f32 {
-        let o = rays.tracer.origin(p, n);
-        let (t, b) = n.any_orthonormal_pair();
-        let mut rng = Rng::new(seed);
+        let mut h = Hemisphere::new(p, n, seed);
         let samples = self.samples.max(1);
+        let l_max = self.falloff.max_distance();
         let mut sum = 0.0;
         for i in 0..samples {
-            let (u, v) = stratified(i, samples, &mut rng);
-            // Cosine-weighted: r = sqrt(u) on the disk, lifted to the hemisphere.
-            let r = u.sqrt();
-            let phi = std::f32::consts::TAU * v;
-            let z = (1.0 - u).max(0.0).sqrt();
-            let dir = (t * (r * phi.cos()) + b * (r * phi.sin()) + n * z).normalize();
-            let d = rays.closest_hit(o, dir, self.falloff.max_distance());
-            sum += self.falloff.rho(d);
+            let dir = h.sample(i, samples);
+            sum += self.falloff.rho(rays.closest_hit(h.origin, dir, l_max));
         }
         sum / samples as f32
+    }
+
+    /// The seed of pixel `pixel`'s rays: a channel index past any light's, so AO samples never
+    /// repeat a light's pattern.
+    fn seed_of(&self, pixel: usize) -> u64 {
+        pixel_seed(self.seed, pixel, usize::MAX >> 1)
+    }
+}
+
+/// One point's cosine-weighted stratified directions about its facet normal, from its offset
+/// origin: what [`AmbientOcclusion::obscurance`] and its packets draw, in the same order.
+struct Hemisphere {
+    origin: Vec3,
+    n: Vec3,
+    tangent: Vec3,
+    bitangent: Vec3,
+    rng: Rng,
+}
+
+impl Hemisphere {
+    fn new(p: Vec3, n: Vec3, seed: u64) -> Hemisphere {
+        let (tangent, bitangent) = n.any_orthonormal_pair();
+        Hemisphere {
+            origin: offset_origin(p, n),
+            n,
+            tangent,
+            bitangent,
+            rng: Rng::new(seed),
+        }
+    }
+
+    /// Direction `i` of `samples` (call in order, from 0).
+    fn sample(&mut self, i: u32, samples: u32) -> Vec3 {
+        let (u, v) = stratified(i, samples, &mut self.rng);
+        // Cosine-weighted: r = sqrt(u) on the disk, lifted to the hemisphere.
+        let r = u.sqrt();
+        let phi = std::f32::consts::TAU * v;
+        let z = (1.0 - u).max(0.0).sqrt();
+        (self.tangent * (r * phi.cos()) + self.bitangent * (r * phi.sin()) + self.n * z).normalize()
     }
 }
 
@@ -223,7 +311,35 @@ impl Estimator for AmbientOcclusion {
         1
     }
     fn estimate(&self, rays: &mut Rays, p: Vec3, n: Vec3, pixel: usize, out: &mut [f32]) {
-        // Channel index past any light's: AO samples never repeat a light's pattern.
-        out[0] = self.obscurance(rays, p, n, pixel_seed(self.seed, pixel, usize::MAX >> 1));
+        out[0] = self.obscurance(rays, p, n, self.seed_of(pixel));
+    }
+
+    /// Per sample index, one packet of the tile's rays (each pixel's direction i) for their
+    /// nearest hits: the same values as [`Estimator::estimate`], bit for bit.
+    fn estimate_tile(&self, rays: &mut Rays, tile: &[TilePixel], out: &mut [f32]) {
+        let samples = self.samples.max(1);
+        let l_max = self.falloff.max_distance();
+        let mut packet = Packet::default();
+        for chunk in tile.chunks(LANES) {
+            let mut points: Vec<(Hemisphere, f32)> = chunk
+                .iter()
+                .map(|t| (Hemisphere::new(t.p, t.n, self.seed_of(t.pixel)), 0.0))
+                .collect();
+            for i in 0..samples {
+                packet.clear();
+                for (h, _) in points.iter_mut() {
+                    let dir = h.sample(i, samples);
+                    packet.push(h.origin, dir, l_max);
+                }
+                let near = rays.closest_packet(&packet);
+                for (k, (_, sum)) in points.iter_mut().enumerate() {
+                    let hit = (near.triangle[k] != u32::MAX).then_some(near.t[k]);
+                    *sum += self.falloff.rho(hit);
+                }
+            }
+            for (t, (_, sum)) in chunk.iter().zip(&points) {
+                out[t.slot] = sum / samples as f32;
+            }
+        }
     }
 }

@@ -31,6 +31,8 @@ pub struct FlatBvh {
     pub nodes: Vec<FlatNode>,
     /// Every triangle's corners in leaf order (`w` 0).
     pub triangles: Vec<[[f32; 4]; 3]>,
+    /// Per triangle in leaf order, its index in the triangles the BVH was built from.
+    pub primitive_indices: Vec<u32>,
     /// Levels from the root to the deepest leaf (1: the root is a leaf).
     pub depth: u32,
     /// The reference's far distance for these triangles (rays toward a directional light).
@@ -72,6 +74,7 @@ impl FlatBvh {
         FlatBvh {
             nodes,
             triangles,
+            primitive_indices: bvh.primitive_indices.clone(),
             depth,
             far,
         }

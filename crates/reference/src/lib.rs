@@ -258,10 +258,14 @@ mod tests {
             "{r_umbra} {hard_edge} {r_pen}"
         );
 
+        // The rays to the light's centre run in the plane z = 0; the tessellation is turned by
+        // half a segment so that no mesh edge lies in that plane (a ray along an edge is a tie
+        // that the triangle test may break either way).
+        let half_segment = glam::Mat4::from_rotation_y(std::f32::consts::PI / 128.0);
         let tracer = Tracer::new(&tris_of(&[
             (
                 Mesh::sphere(ro, 128, 64),
-                glam::Mat4::from_translation(Vec3::new(0.0, ho, 0.0)),
+                glam::Mat4::from_translation(Vec3::new(0.0, ho, 0.0)) * half_segment,
             ),
             (Mesh::plane(20.0, 20.0, 1), glam::Mat4::IDENTITY),
         ]));
@@ -434,6 +438,98 @@ mod tests {
             }
         }
         assert!(shadowed > 20, "the sphere shadows the floor: {shadowed}");
+    }
+
+    /// The area and AO estimators trace whole tiles too (per sample index, one packet of the
+    /// tile's rays); their values equal the per-pixel path (`estimate`, one ray at a time) bit
+    /// for bit, on a frame whose size is not a multiple of the tile, with holes, an area
+    /// light, a sun with an angular radius and a light without extent (its pixels take the
+    /// hard packet), and a floor tilted so that part of each emitter is below some facets.
+    #[test]
+    fn tiled_area_and_ao_frames_equal_per_pixel_rays() {
+        let tracer = Tracer::new(&tris_of(&[
+            (
+                Mesh::sphere(0.5, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(0.0, 0.8, 0.0)),
+            ),
+            (
+                Mesh::torus(0.6, 0.15, 24, 12),
+                glam::Mat4::from_translation(Vec3::new(0.7, 0.3, -0.4)),
+            ),
+            (Mesh::plane(6.0, 6.0, 2), glam::Mat4::IDENTITY),
+        ]));
+        let sun = Light {
+            kind: LightKind::Directional,
+            direction_ws: Vec3::new(0.3, -1.0, 0.2).normalize(),
+            angular_radius_deg: 3.0,
+            ..point_light(Vec3::ZERO, 0.0)
+        };
+        let lights = [
+            point_light(Vec3::new(0.4, 3.0, 0.2), 0.4),
+            sun,
+            point_light(Vec3::new(-1.0, 2.0, 0.5), 0.0),
+        ];
+        let (w, h) = (21, 19);
+        let (mut positions, mut normals) = (Vec::new(), Vec::new());
+        for y in 0..h {
+            for x in 0..w {
+                let p = [
+                    x as f32 / w as f32 * 3.0 - 1.5,
+                    0.0,
+                    y as f32 / h as f32 * 3.0 - 1.5,
+                ];
+                let hole = (x * 5 + y) % 13 == 0;
+                positions.push(if hole { [f32::NAN; 3] } else { p });
+                // Every third pixel's facet leans 80° over: part of each emitter below it.
+                let n = if x % 3 == 0 {
+                    Vec3::new(80f32.to_radians().sin(), 80f32.to_radians().cos(), 0.0)
+                } else {
+                    Vec3::Y
+                };
+                normals.push(n.to_array());
+            }
+        }
+        let s = Surfaces {
+            width: w,
+            positions: &positions,
+            normals: &normals,
+        };
+        let area = Area {
+            lights: &lights,
+            samples: 16,
+            seed: 9,
+        };
+        let ao = AmbientOcclusion {
+            falloff: Falloff::Linear { l_max: 1.5 },
+            samples: 25,
+            seed: 9,
+        };
+        let check = |e: &dyn Fn(&mut Rays, usize, &mut [f32]), tiled: &[f32], c: usize| {
+            let mut partial = 0;
+            for i in 0..positions.len() {
+                let got = &tiled[i * c..(i + 1) * c];
+                if positions[i][0].is_nan() {
+                    assert!(got.iter().all(|v| v.is_nan()));
+                    continue;
+                }
+                let mut want = vec![0.0; c];
+                e(&mut tracer.rays(), i, &mut want);
+                assert_eq!(got, &want[..], "pixel {i}");
+                partial += want.iter().filter(|v| **v > 0.0 && **v < 1.0).count();
+            }
+            partial
+        };
+        let (v, _) = trace_frame(&tracer, s, &area, &|| {});
+        let pv = |i: usize| (Vec3::from(positions[i]), Vec3::from(normals[i]));
+        let partial = check(
+            &|r, i, out| area.estimate(r, pv(i).0, pv(i).1, i, out),
+            &v,
+            3,
+        );
+        assert!(partial > 30, "penumbrae and clipped emitters: {partial}");
+        let (v, _) = trace_frame(&tracer, s, &ao, &|| {});
+        let partial = check(&|r, i, out| ao.estimate(r, pv(i).0, pv(i).1, i, out), &v, 1);
+        assert!(partial > 30, "occluded surroundings: {partial}");
     }
 
     #[test]

@@ -62,51 +62,97 @@ pub fn hard_from(rays: &mut Rays, light: &Light, p: Vec3, n: Vec3) -> f32 {
 /// or below the facet's plane is blocked by the facet. Emitters without extent (or one
 /// sample) give the hard visibility.
 pub fn area_from(rays: &mut Rays, light: &Light, p: Vec3, n: Vec3, samples: u32, seed: u64) -> f32 {
-    let (axis, sin_max, sphere) = match light.kind {
-        LightKind::Directional => {
-            let a = light.angular_radius_deg.to_radians();
-            (-light.direction_ws, a.sin(), None)
-        }
-        _ => {
-            let d = light.position_ws - p;
-            let dist = d.length();
-            if light.radius <= 0.0 || dist <= light.radius {
-                return hard_from(rays, light, p, n);
-            }
-            (
-                d / dist,
-                light.radius / dist,
-                Some((light.position_ws, light.radius)),
-            )
-        }
-    };
-    if sin_max <= 0.0 || samples <= 1 {
+    let Some(mut cone) = EmitterCone::new(light, p, n, samples, seed) else {
         return hard_from(rays, light, p, n);
-    }
-    let o = offset_origin(p, n);
-    let cos_max = (1.0 - sin_max * sin_max).max(0.0).sqrt();
-    let (t, b) = axis.any_orthonormal_pair();
-    let mut rng = Rng::new(seed);
+    };
     let mut lit = 0u32;
     for i in 0..samples {
-        let (u, v) = stratified(i, samples, &mut rng);
-        // Uniform in solid angle over the cone: cos θ uniform in [cos_max, 1].
-        let cos_t = 1.0 - u * (1.0 - cos_max);
-        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let phi = std::f32::consts::TAU * v;
-        let dir = (t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t).normalize();
-        if !above(n, dir) {
-            continue;
-        }
-        let tmax = match sphere {
-            Some((c, r)) => ray_sphere_near(o, dir, c, r).unwrap_or_else(|| (c - o).dot(dir)),
-            None => rays.tracer.far,
-        };
-        if !rays.occluded(o, dir, tmax) {
+        if let Some((dir, tmax)) = cone.sample(i, samples, rays.tracer.far)
+            && !rays.occluded(cone.origin, dir, tmax)
+        {
             lit += 1;
         }
     }
     lit as f32 / samples as f32
+}
+
+/// The cone an emitter subtends from one surface point, and that point's stratified samples
+/// over it (uniform in solid angle): what [`area_from`] and the area estimator's packets
+/// ([`crate::Area`]) both draw, in the same order from the same generator.
+pub struct EmitterCone {
+    /// Where the rays start (the point's offset origin).
+    pub origin: Vec3,
+    n: Vec3,
+    axis: Vec3,
+    tangent: Vec3,
+    bitangent: Vec3,
+    cos_max: f32,
+    /// A sphere light's centre and radius (rays end on its near side); None for the sun.
+    sphere: Option<(Vec3, f32)>,
+    rng: Rng,
+}
+
+impl EmitterCone {
+    /// The cone of `light` from `p` (facet normal `n`) for `samples` samples seeded with
+    /// `seed`; None where the hard visibility answers instead (no extent, one sample, or the
+    /// point inside a sphere light).
+    pub fn new(light: &Light, p: Vec3, n: Vec3, samples: u32, seed: u64) -> Option<EmitterCone> {
+        let (axis, sin_max, sphere) = match light.kind {
+            LightKind::Directional => {
+                let a = light.angular_radius_deg.to_radians();
+                (-light.direction_ws, a.sin(), None)
+            }
+            _ => {
+                let d = light.position_ws - p;
+                let dist = d.length();
+                if light.radius <= 0.0 || dist <= light.radius {
+                    return None;
+                }
+                (
+                    d / dist,
+                    light.radius / dist,
+                    Some((light.position_ws, light.radius)),
+                )
+            }
+        };
+        if sin_max <= 0.0 || samples <= 1 {
+            return None;
+        }
+        let (tangent, bitangent) = axis.any_orthonormal_pair();
+        Some(EmitterCone {
+            origin: offset_origin(p, n),
+            n,
+            axis,
+            tangent,
+            bitangent,
+            cos_max: (1.0 - sin_max * sin_max).max(0.0).sqrt(),
+            sphere,
+            rng: Rng::new(seed),
+        })
+    }
+
+    /// Sample `i` of `samples` (call in order, from 0): the ray's direction and length, or
+    /// None where the direction is on or below the facet's plane (blocked by the facet).
+    pub fn sample(&mut self, i: u32, samples: u32, far: f32) -> Option<(Vec3, f32)> {
+        let (u, v) = stratified(i, samples, &mut self.rng);
+        // Uniform in solid angle over the cone: cos θ uniform in [cos_max, 1].
+        let cos_t = 1.0 - u * (1.0 - self.cos_max);
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let phi = std::f32::consts::TAU * v;
+        let dir = (self.tangent * (sin_t * phi.cos())
+            + self.bitangent * (sin_t * phi.sin())
+            + self.axis * cos_t)
+            .normalize();
+        if !above(self.n, dir) {
+            return None;
+        }
+        let o = self.origin;
+        let tmax = match self.sphere {
+            Some((c, r)) => ray_sphere_near(o, dir, c, r).unwrap_or_else(|| (c - o).dot(dir)),
+            None => far,
+        };
+        Some((dir, tmax))
+    }
 }
 
 fn ray_sphere_near(o: Vec3, d: Vec3, c: Vec3, r: f32) -> Option<f32> {

@@ -98,11 +98,22 @@ fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     ]
 }
 
-/// The binary BVH and its triangles, laid out for [`PacketBvh::occluded`].
+/// The binary BVH and its triangles, laid out for [`PacketBvh::occluded`] and
+/// [`PacketBvh::closest`].
 pub struct PacketBvh {
     nodes: Vec<FlatNode>,
     tris: Vec<Tri>,
+    /// Per triangle (leaf order), its index in the triangles the BVH was built from.
+    prims: Vec<u32>,
     depth: usize,
+}
+
+/// The nearest hits of a packet's rays: per lane the distance and the hit triangle's index in
+/// the input order (`f32::INFINITY` and `u32::MAX` where a ray hits nothing before its t_max).
+#[derive(Clone, Copy)]
+pub struct Nearest {
+    pub t: [f32; LANES],
+    pub triangle: [u32; LANES],
 }
 
 impl PacketBvh {
@@ -126,12 +137,91 @@ impl PacketBvh {
             depth: bvh.depth as usize,
             nodes: bvh.nodes,
             tris,
+            prims: bvh.primitive_indices,
         }
     }
 
-    /// Bytes held by the nodes and triangles.
+    /// Bytes held by the nodes, triangles and their input indices.
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * size_of::<FlatNode>() + self.tris.len() * size_of::<Tri>()
+        self.nodes.len() * size_of::<FlatNode>()
+            + self.tris.len() * size_of::<Tri>()
+            + self.prims.len() * 4
+    }
+
+    /// The nearest hit of each of the packet's rays at 0 ≤ t < t_max (obvhs's closest-hit
+    /// query, lane by lane: the same distance to the bit, as the minimum over the same
+    /// triangles' same arithmetic).
+    pub fn closest(&self, p: &Packet) -> Nearest {
+        let none = Nearest {
+            t: [f32::INFINITY; LANES],
+            triangle: [u32::MAX; LANES],
+        };
+        if p.is_empty() || self.nodes.is_empty() {
+            return none;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.closest_avx2(p) };
+        }
+        self.walk_closest(p)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_avx2(&self, p: &Packet) -> Nearest {
+        self.walk_closest(p)
+    }
+
+    /// The nearest-hit traversal: as [`PacketBvh::walk`], with each lane's t_max shrinking to
+    /// its nearest hit so far, and a popped node's box tested again against those.
+    #[inline(always)]
+    fn walk_closest(&self, p: &Packet) -> Nearest {
+        let mut near = Nearest {
+            t: [f32::INFINITY; LANES],
+            triangle: [u32::MAX; LANES],
+        };
+        let mut tmax = p.tmax;
+        let root = box_hits_within(&self.nodes[0], p, &tmax, p.lanes());
+        let mut stack: Vec<(u32, u64)> = Vec::with_capacity(self.depth + 2);
+        stack.push((0, root));
+        let d0 = [p.d[0][0], p.d[1][0], p.d[2][0]];
+        while let Some((i, mask)) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            let mask = box_hits_within(n, p, &tmax, mask);
+            if mask == 0 {
+                continue;
+            }
+            if n.count > 0 {
+                let first = n.first as usize;
+                for (j, t) in self.tris[first..first + n.count as usize]
+                    .iter()
+                    .enumerate()
+                {
+                    nearest_hits(t, p, mask, &mut tmax, &mut near, self.prims[first + j]);
+                }
+                continue;
+            }
+            let (a, b) = (n.first, n.first + 1);
+            let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+            let ma = box_hits_within(na, p, &tmax, mask);
+            let mb = box_hits_within(nb, p, &tmax, mask);
+            let toward_b: f32 = (0..3)
+                .map(|k| d0[k] * ((nb.min[k] + nb.max[k]) - (na.min[k] + na.max[k])))
+                .sum();
+            let (first, second) = if toward_b >= 0.0 {
+                ((a, ma), (b, mb))
+            } else {
+                ((b, mb), (a, ma))
+            };
+            if second.1 != 0 {
+                stack.push(second);
+            }
+            if first.1 != 0 {
+                stack.push(first);
+            }
+        }
+        near
     }
 
     /// Which of the packet's rays meet a triangle at 0 ≤ t < t_max (bit k: lane k).
@@ -241,9 +331,15 @@ fn lanes_where(mask: u64, hit: impl Fn(usize) -> bool) -> u64 {
 /// a ray grazes.
 #[inline(always)]
 fn box_hits(n: &FlatNode, p: &Packet, mask: u64) -> u64 {
+    box_hits_within(n, p, &p.tmax, mask)
+}
+
+/// [`box_hits`] with each lane's segment ending at `tmax` (the nearest-hit walk's).
+#[inline(always)]
+fn box_hits_within(n: &FlatNode, p: &Packet, tmax: &[f32; LANES], mask: u64) -> u64 {
     lanes_where(mask, |k| {
         let mut tn = 0.0f32;
-        let mut tf = p.tmax[k];
+        let mut tf = tmax[k];
         for a in 0..3 {
             let t0 = (n.min[a] - p.o[a][k]) * p.inv[a][k];
             let t1 = (n.max[a] - p.o[a][k]) * p.inv[a][k];
@@ -275,6 +371,65 @@ fn tri_hits(t: &Tri, p: &Packet, mask: u64) -> u64 {
     })
 }
 
+/// The nearest-hit walk's triangle test: each live lane that meets triangle `t` (input index
+/// `id`) nearer than its `tmax` takes it as its nearest hit so far (strictly nearer, as obvhs's
+/// traversal takes a hit).
+#[inline(always)]
+fn nearest_hits(
+    t: &Tri,
+    p: &Packet,
+    mask: u64,
+    tmax: &mut [f32; LANES],
+    near: &mut Nearest,
+    id: u32,
+) {
+    for chunk in 0..LANES / 8 {
+        if (mask >> (chunk * 8)) & 0xff == 0 {
+            continue;
+        }
+        let mut tt = [0.0f32; 8];
+        for (j, x) in tt.iter_mut().enumerate() {
+            *x = tri_distance(t, p, chunk * 8 + j);
+        }
+        for (j, &x) in tt.iter().enumerate() {
+            let k = chunk * 8 + j;
+            if mask >> k & 1 == 1 && x >= 0.0 && x < tmax[k] {
+                tmax[k] = x;
+                near.t[k] = x;
+                near.triangle[k] = id;
+            }
+        }
+    }
+}
+
+/// The distance along lane `k` to triangle `t` (obvhs's `RtTriangle::intersect`, operation for
+/// operation), or −1 where the ray misses it.
+#[inline(always)]
+fn tri_distance(t: &Tri, p: &Packet, k: usize) -> f32 {
+    let (tt, valid) = tri_test(t, p, k);
+    if valid && tt >= 0.0 { tt } else { -1.0 }
+}
+
+/// obvhs's `RtTriangle::intersect` on lane `k` without its branch: the plane distance, and
+/// whether the ray meets the triangle (inside all three edges, not parallel).
+#[inline(always)]
+fn tri_test(t: &Tri, p: &Packet, k: usize) -> (f32, bool) {
+    let d = [p.d[0][k], p.d[1][k], p.d[2][k]];
+    let c = [
+        t.v0[0] - p.o[0][k],
+        t.v0[1] - p.o[1][k],
+        t.v0[2] - p.o[2][k],
+    ];
+    let r = cross(d, c);
+    let inv_det = 1.0 / (t.ng[0] * d[0] + t.ng[1] * d[1] + t.ng[2] * d[2]);
+    let u = (r[0] * t.e2[0] + r[1] * t.e2[1] + r[2] * t.e2[2]) * inv_det;
+    let v = (r[0] * t.e1[0] + r[1] * t.e1[1] + r[2] * t.e1[2]) * inv_det;
+    let w = 1.0 - u - v;
+    let signs = (u.to_bits() | v.to_bits() | w.to_bits()) & 0x8000_0000;
+    let tt = (t.ng[0] * c[0] + t.ng[1] * c[1] + t.ng[2] * c[2]) * inv_det;
+    (tt, inv_det != 0.0 && signs == 0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -295,14 +450,57 @@ mod tests {
         out
     }
 
-    /// Packets answer exactly as single rays do: coherent packets (a tile of floor points
-    /// towards one light, the reference's case), incoherent ones (random segments), and
-    /// partly filled ones. Exact, not approximate: the per-lane triangle test is obvhs's.
+    /// obvhs's own eight-wide BVH and single-ray queries, built here as the oracle the packets
+    /// are held to (the reference itself keeps one BVH, the binary one).
+    struct Oracle {
+        bvh: obvhs::cwbvh::CwBvh,
+        tris: Vec<RtTriangle>,
+    }
+
+    impl Oracle {
+        fn new(triangles: &[[Vec3; 3]]) -> Oracle {
+            let tris = crate::extents::obvhs_triangles(triangles);
+            let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+                &tris,
+                obvhs::BvhBuildParams::medium_build(),
+                &mut std::time::Duration::default(),
+            );
+            let ordered = bvh
+                .primitive_indices
+                .iter()
+                .map(|&i| RtTriangle::from(&tris[i as usize]))
+                .collect();
+            Oracle { bvh, tris: ordered }
+        }
+
+        fn occluded(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
+            let ray = obvhs::ray::Ray::new(a(o), a(d), 0.0, tmax);
+            !self
+                .bvh
+                .ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
+        }
+
+        /// The nearest hit's distance and input-order triangle.
+        fn closest(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<(f32, u32)> {
+            let ray = obvhs::ray::Ray::new(a(o), a(d), 0.0, tmax);
+            let mut hit = obvhs::ray::RayHit::none();
+            self.bvh
+                .ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r))
+                .then(|| (hit.t, self.bvh.primitive_indices[hit.primitive_id as usize]))
+        }
+    }
+
+    /// Packets answer exactly as obvhs's single rays do: coherent packets (a tile of floor
+    /// points towards one light, the reference's case), incoherent ones (random segments), and
+    /// partly filled ones. Exact, not approximate: the per-lane triangle test is obvhs's. The
+    /// nearest hits too: the same distance to the bit (the same triangle, or one at exactly
+    /// the same distance: an edge shared by two).
     #[test]
     fn packets_agree_with_single_rays() {
         let tris = scene();
         let tracer = Tracer::new(&tris);
-        // The portable walk (what a CPU without AVX2 runs), beside the dispatching one.
+        let oracle = Oracle::new(&tris);
+        // The portable walks (what a CPU without AVX2 runs), beside the dispatching ones.
         let portable = PacketBvh::new(FlatBvh::new(&tris));
         let mut rng = Rng::new(3);
         let mut r = |s: f32| (rng.next_f32() * 2.0 - 1.0) * s;
@@ -310,6 +508,7 @@ mod tests {
         for case in 0..600 {
             let mut p = Packet::default();
             let mut want = 0u64;
+            let mut want_near = Vec::new();
             let light = Vec3::new(r(2.0), 3.0 + r(1.0), r(2.0));
             let centre = Vec3::new(r(2.5), 0.001, r(2.5));
             let n = match case % 3 {
@@ -327,11 +526,35 @@ mod tests {
                 let d = (target - o).normalize();
                 let tmax = o.distance(target);
                 let k = p.push(o, d, tmax);
-                want |= (tracer.occluded(o, d, tmax) as u64) << k;
+                want |= (oracle.occluded(o, d, tmax) as u64) << k;
+                want_near.push(oracle.closest(o, d, tmax));
             }
             let got = tracer.occluded_packet(&p);
             assert_eq!(got, want, "case {case}: {got:#x} vs {want:#x}");
             assert_eq!(portable.walk(&p), want, "case {case}, portable walk");
+            for (near, name) in [
+                (tracer.closest_packet(&p), "dispatching"),
+                (portable.walk_closest(&p), "portable"),
+            ] {
+                for (k, w) in want_near.iter().enumerate() {
+                    let got = (near.triangle[k] != u32::MAX).then_some(near.t[k]);
+                    assert_eq!(got, w.map(|w| w.0), "case {case}, lane {k}, {name} walk");
+                    if let Some((t, id)) = w
+                        && near.triangle[k] != *id
+                    {
+                        let other = RtTriangle::from(
+                            &crate::extents::obvhs_triangles(&[tris[near.triangle[k] as usize]])[0],
+                        );
+                        let ray = obvhs::ray::Ray::new(
+                            a(Vec3::new(p.o[0][k], p.o[1][k], p.o[2][k])),
+                            a(Vec3::new(p.d[0][k], p.d[1][k], p.d[2][k])),
+                            0.0,
+                            p.tmax[k],
+                        );
+                        assert_eq!(other.intersect(&ray), *t, "case {case}, lane {k}");
+                    }
+                }
+            }
             hits += want.count_ones();
             rays += n as u32;
         }

@@ -144,7 +144,7 @@ fn header(r: &SceneReport, html: &mut String) {
 
 fn scores_table(r: &SceneReport, html: &mut String) {
     html.push_str(
-        "<table class=\"sortable\"><thead><tr><th class=\"name\">technique</th><th class=\"name\">kind</th><th>light</th><th>wrong %</th><th>false shadow %</th><th>false light %</th><th>MAE</th><th>penumbra MAE</th><th>inner</th><th>outer</th><th>umbra lit %</th><th>FLIP</th><th>wall ms</th><th>GPU ms</th></tr></thead><tbody>",
+        "<table class=\"sortable\"><thead><tr><th class=\"name\">technique</th><th class=\"name\">kind</th><th>light</th><th title=\"scored pixels whose shading normal faces the light and whose facet does not: the truth is the facet's own shadow there\">terminator px</th><th>wrong %</th><th>false shadow %</th><th>false light %</th><th>MAE</th><th>penumbra MAE</th><th>inner</th><th>outer</th><th>umbra lit %</th><th>FLIP</th><th>wall ms</th><th>GPU ms</th></tr></thead><tbody>",
     );
     for run in &r.runs {
         for (l, s) in run.scores.iter().enumerate() {
@@ -156,9 +156,17 @@ fn scores_table(r: &SceneReport, html: &mut String) {
             let (om, omv) = opt(s.outer_penumbra_mae, 4);
             let (ul, ulv) = opt(s.umbra_false_light_pct, 2);
             let (g, gv) = opt(run.gpu_ms, 2);
+            let band = if run.info.reference.is_ambient() {
+                String::new()
+            } else {
+                r.json
+                    .terminator_px
+                    .get(l)
+                    .map_or(String::new(), |n| n.to_string())
+            };
             let _ = write!(
                 html,
-                "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td data-v=\"{imv}\">{im}</td><td data-v=\"{omv}\">{om}</td><td data-v=\"{ulv}\">{ul}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
+                "<tr><td class=\"name\">{}</td><td class=\"name\">{} (vs {})</td><td>{}</td><td>{band}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td data-v=\"{pmv}\">{pm}</td><td data-v=\"{imv}\">{im}</td><td data-v=\"{omv}\">{om}</td><td data-v=\"{ulv}\">{ul}</td><td>{}</td><td>{}</td><td data-v=\"{gv}\">{g}</td></tr>",
                 esc(run.info.name),
                 run.info.reference_for(&run.params).kind(),
                 reference_label(run),

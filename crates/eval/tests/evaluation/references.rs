@@ -8,20 +8,21 @@ use glam::Vec3;
 use penumbra_eval::compare::rows;
 use penumbra_eval::given::GivenVisibility;
 use penumbra_eval::{Session, SessionOptions};
+use penumbra_reference::geometric;
 use penumbra_render::{Reference, Scored, TechniqueInfo};
 
 use crate::common::{gpu, gpu_turn, with_session};
 
 /// 400 random surface pixels of the default scene: the BVH's hard reference agrees with a
-/// brute-force ray cast against every triangle from the same offset origin.
+/// brute-force ray cast against every triangle from the same geometric origin (the facet's
+/// own shadow where the light is below it, else Wächter & Binder's offset along the facet
+/// normal).
 #[test]
 fn reference_hard_agrees_with_a_brute_force_ray_cast() {
     with_session("default", |s| {
         let hard = s.reference(Reference::Hard).expect("hard").values.clone();
         let tris = s.scene.triangles_ws();
         let light = s.scene.lights[0].clone();
-        // Same ray offset as the reference documents: 1e-4 of the scene's diagonal.
-        let eps = s.scene.bounds_ws().extent().length() * 1e-4;
         let mut rng = 12345u64;
         let (mut checked, mut shadowed, mut disagree) = (0, 0, 0);
         while checked < 400 {
@@ -32,12 +33,15 @@ fn reference_hard_agrees_with_a_brute_force_ray_cast() {
             if hard[i].is_nan() {
                 continue;
             }
-            let p = Vec3::from_array(s.base.position[i]);
-            let n = Vec3::from_array(s.base.normal[i]);
-            let o = p + n * eps;
-            let to = light.position_ws - o;
-            let blocked =
-                penumbra_reference::brute_force_occluded(&tris, o, to.normalize(), to.length());
+            let p = Vec3::from_array(s.geometric.positions[i]);
+            let n = s.geometric.normal(i);
+            let blocked = if geometric::above(n, light.dir_to_light(p)) {
+                let o = geometric::offset_origin(p, n);
+                let to = light.position_ws - o;
+                penumbra_reference::brute_force_occluded(&tris, o, to.normalize(), to.length())
+            } else {
+                true
+            };
             checked += 1;
             shadowed += blocked as u32;
             disagree += (blocked != (hard[i] == 0.0)) as u32;
@@ -50,6 +54,141 @@ fn reference_hard_agrees_with_a_brute_force_ray_cast() {
         // exactly; 400 random pixels should not contain one.
         assert_eq!(disagree, 0, "{disagree} of {checked} pixels disagree");
     });
+}
+
+/// An icosphere of level 1 (80 facets, smooth normals: each vertex's normal is its direction
+/// from the centre), built here, alone in the scene and lit from the side by a point light.
+const ICO_SPHERE: &str = r#"
+name = "ico-sphere"
+[camera]
+position = [0.0, 0.4, 4.0]
+target = [0.0, 0.0, 0.0]
+fov_y_deg = 30.0
+[[light]]
+kind = "point"
+position = [6.0, 0.5, 0.5]
+# A placeholder (a TOML scene needs an object): replaced by the icosphere built below.
+[[object]]
+mesh = "plane"
+size = [0.01, 0.01]
+"#;
+
+fn icosphere_level_1() -> penumbra_scene::Mesh {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut positions: Vec<Vec3> = [
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|v| Vec3::from_array(*v).normalize())
+    .collect();
+    let faces: [[u32; 3]; 20] = [
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    // One subdivision: each face into four, the edge midpoints pushed onto the sphere (shared
+    // between the two faces of an edge).
+    let mut mid = std::collections::HashMap::new();
+    let mut midpoint = |a: u32, b: u32, positions: &mut Vec<Vec3>| {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            let m = ((positions[a as usize] + positions[b as usize]) * 0.5).normalize();
+            positions.push(m);
+            positions.len() as u32 - 1
+        })
+    };
+    let mut indices = Vec::new();
+    for [a, b, c] in faces {
+        let (ab, bc, ca) = (
+            midpoint(a, b, &mut positions),
+            midpoint(b, c, &mut positions),
+            midpoint(c, a, &mut positions),
+        );
+        indices.extend([a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca]);
+    }
+    let normals = positions.clone();
+    penumbra_scene::Mesh {
+        positions,
+        normals,
+        indices,
+    }
+}
+
+/// The closed form of the terminator: on a convex mesh nothing but the facet itself can hide
+/// the light, so the hard truth is dark on exactly the pixels whose facet faces away from the
+/// light — every one of them, the terminator band's (smooth normal toward the light) included
+/// — and lit everywhere else. The coarse sphere (80 facets, up to 20° between a facet and its
+/// corners' normals) has a wide band: tens of pixels at 320×180.
+#[test]
+fn the_coarse_spheres_dark_pixels_are_its_turned_away_facets() {
+    let source = penumbra_scene::load::Source {
+        label: "ico-sphere.toml",
+        dir: std::path::Path::new("."),
+    };
+    let mut scene = penumbra_scene::load::parse_scene_toml(ICO_SPHERE, &source).expect("scene");
+    let ico = icosphere_level_1();
+    assert_eq!(ico.triangle_count(), 80);
+    scene.objects = vec![penumbra_scene::Object {
+        name: "ico".into(),
+        mesh: std::sync::Arc::new(ico),
+        transform: glam::Mat4::IDENTITY,
+        color: Vec3::ONE,
+    }];
+    let _turn = gpu_turn();
+    let mut s = Session::new(gpu(), &scene, SessionOptions::new(320, 180, 1)).expect("session");
+    let hard = s.reference(Reference::Hard).expect("hard").values.clone();
+    let light = scene.lights[0].clone();
+    let (mut band, mut dark, mut lit) = (0, 0, 0);
+    for (i, v) in hard.iter().enumerate() {
+        if v.is_nan() {
+            continue;
+        }
+        // The facet drawn at the pixel, from the scene's own triangles (not the session's).
+        let tri = scene.triangles_ws()[s.base.triangle[i] as usize];
+        let facet = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+        let p = Vec3::from_array(s.base.position[i]);
+        let away = facet.dot(light.position_ws - p) <= 0.0;
+        let shading_toward = Vec3::from_array(s.base.normal[i]).dot(light.position_ws - p) > 0.0;
+        assert_eq!(
+            *v == 0.0,
+            away,
+            "pixel {i}: truth {v}, facet turned away {away}"
+        );
+        band += (away && shading_toward) as u32;
+        dark += away as u32;
+        lit += !away as u32;
+    }
+    eprintln!("ico-sphere: {dark} dark pixels ({band} in the terminator band), {lit} lit");
+    assert!(band > 20, "the band is tens of pixels wide: {band}");
+    assert!(dark > 1000 && lit > 1000, "{dark} dark, {lit} lit");
+    assert_eq!(s.terminator_px[0] as u32, band);
 }
 
 const OPEN_PLANE: &str = r#"

@@ -136,5 +136,6 @@ fn create(
         |_, _| Vec4::ZERO,
         MapAccess::Compare,
         projection,
+        crate::technique::Reference::Hard,
     )
 }

@@ -94,5 +94,6 @@ fn create(
         },
         MapAccess::Compare,
         super::map_family::fit::Projection::Cube,
+        crate::technique::Reference::Hard,
     )
 }

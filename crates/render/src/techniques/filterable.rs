@@ -213,5 +213,6 @@ fn create(
         },
         MapAccess::Moments,
         super::map_family::fit::Projection::Fitted,
+        crate::technique::Reference::Area,
     )
 }

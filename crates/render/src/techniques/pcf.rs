@@ -91,5 +91,6 @@ fn create(
         },
         access,
         super::map_family::fit::Projection::Fitted,
+        crate::technique::Reference::Area,
     )
 }

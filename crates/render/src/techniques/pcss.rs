@@ -109,5 +109,6 @@ fn create(
         },
         MapAccess::CompareAndDepths,
         super::map_family::fit::Projection::Fitted,
+        crate::technique::Reference::Area,
     )
 }

@@ -49,5 +49,6 @@ fn create(
         |_, _| Vec4::ZERO,
         MapAccess::Compare,
         super::map_family::fit::Projection::Fitted,
+        crate::technique::Reference::Hard,
     )
 }

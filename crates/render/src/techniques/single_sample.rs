@@ -108,5 +108,6 @@ fn create(
         },
         MapAccess::DepthsAndIds,
         super::map_family::fit::Projection::Fitted,
+        crate::technique::Reference::Area,
     )
 }

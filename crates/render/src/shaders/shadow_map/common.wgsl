@@ -33,10 +33,14 @@ struct ShadowLight {
     splits: array<vec4<f32>, 2>,
     // cascades: world size of a texel in each cascade
     cascade_texel: array<vec4<f32>, 2>,
-    // cascades: the camera's position (xyz) and forward direction (xyz of camera_fwd)
+    // cascades: the camera's position (xyz) and forward direction (xyz of camera_fwd);
+    // camera_fwd.w: the emitter's size for `facet_clip` (a sphere light's radius, the sine of
+    // the sun's angular radius; 0 for a technique scored as a point light's)
     camera_ws: vec4<f32>,
     camera_fwd: vec4<f32>,
 };
+
+@group(0) @binding(0) var<uniform> view: View;
 
 fn mode() -> u32 {
     return u32(shadow_light.faces.y + 0.5);
@@ -386,8 +390,38 @@ fn poisson_tap(i: u32, n: u32, angle: f32) -> vec2<f32> {
     return rotate(POISSON[i % 32u], angle + f32(i / 32u) * 1.9);
 }
 
-// The visibility pass of every technique in the family: background and points outside the
-// light's frustum are lit; the technique's `filter_visibility` decides the rest.
+// The facet's own shadow, the truth's rule (`facet.wgsl`): the share of the emitter above the
+// plane of the facet drawn at the pixel. A point light (size 0): 1 or 0 as its centre is above
+// the plane or not. An emitter of angular radius α whose centre is β above the plane: the
+// circular segment of its disc above it, (acos(−x) + x √(1 − x²)) / π with x = sin β / sin α
+// (the disc seen flat: small emitters). A map cannot see this where the facet turns away
+// just past the terminator of a smooth-shaded mesh: its depth there is its lit neighbour's,
+// which the bias puts in front.
+fn facet_clip(s: Surface) -> f32 {
+    let f = facet_at(s.triangle, s.position_ws, view.camera_ws.xyz);
+    if !f.valid {
+        return 1.0;
+    }
+    let l = shadow_light.light_ws;
+    var to_light = -l.xyz;
+    var sin_a = shadow_light.camera_fwd.w;
+    if l.w != 0.0 {
+        let d = l.xyz - f.position_ws;
+        let dist = length(d);
+        to_light = d / max(dist, 1e-30);
+        sin_a = select(1.0, sin_a / dist, dist > sin_a);
+    }
+    let sin_b = dot(f.normal_ws, normalize(to_light));
+    if sin_a <= 0.0 {
+        return select(0.0, 1.0, sin_b > 0.0);
+    }
+    let x = clamp(sin_b / sin_a, -1.0, 1.0);
+    return (acos(-x) + x * sqrt(max(1.0 - x * x, 0.0))) / 3.14159265358979;
+}
+
+// The visibility pass of every technique in the family: background is lit, points outside the
+// light's frustum get only the facet's own shadow (`facet_clip`); inside, the technique's
+// `filter_visibility` decides, times the facet's own shadow.
 @fragment
 fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let s = load_surface(vec2<i32>(frag.xy));
@@ -396,7 +430,7 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let lk = shadow_lookup(s);
     if !lk.inside {
-        return vec4<f32>(1.0);
+        return vec4<f32>(facet_clip(s), 1.0, 1.0, 1.0);
     }
     var v = filter_visibility(lk, frag.xy);
     // Cascades: cross-fade into the next cascade over the last `blend` of this one's range.
@@ -412,6 +446,7 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             }
         }
     }
+    v *= facet_clip(s);
     // Green, blue and alpha tint the lit image (1 = no tint): the debug view of the layers.
     var tint = vec3<f32>(1.0);
     if shadow_light.faces.w > 1.5 {

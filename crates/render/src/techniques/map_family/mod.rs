@@ -119,6 +119,7 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
 /// The module of a family member: the shared parts, then its own filter.
 pub fn source(own: &str) -> String {
     crate::shaders::fullscreen(&crate::shaders::compose(&[
+        &crate::shaders::facet(0, 2),
         include_str!("../../shaders/shadow_map/common.wgsl"),
         own,
     ]))
@@ -172,6 +173,9 @@ struct Faces {
 
 pub struct MapTechnique {
     params: Params,
+    /// Scored against the area reference: the facet's plane clips the emitter (its share above
+    /// the plane), else the facet's own shadow is all or nothing.
+    soft: bool,
     filter: FilterFn,
     p: Pipelines,
     access: MapAccess,
@@ -199,6 +203,9 @@ pub struct MapTechnique {
 }
 
 impl MapTechnique {
+    /// A family member: its module, filter, map access and projection; `scored_against` says
+    /// whether its visibility is a point light's (hard: the facet's own shadow is 0 or 1) or an
+    /// area light's (soft: the facet's plane clips the emitter).
     pub fn create(
         gpu: &Gpu,
         layouts: &FrameLayouts,
@@ -207,6 +214,7 @@ impl MapTechnique {
         filter: FilterFn,
         access: MapAccess,
         projection: Projection,
+        scored_against: crate::technique::Reference,
     ) -> Result<Box<dyn Technique>, RenderError> {
         let map_size = params.int("map_size");
         gpu.check_texture_size("map_size", map_size, map_size)?;
@@ -223,6 +231,7 @@ impl MapTechnique {
         let light_bg = light_bind_group(gpu, &p, &lights, &face_slots);
         Ok(Box::new(MapTechnique {
             params: params.clone(),
+            soft: scored_against == crate::technique::Reference::Area,
             filter,
             p,
             access,
@@ -310,9 +319,15 @@ impl MapTechnique {
             splits: pack8(&faces.splits),
             cascade_texel: pack8(&faces.cascade_texel),
             camera_ws: cam.position_ws.extend(1.0),
+            // w: the emitter's size for the facet's clip of it (`facet_clip` in common.wgsl):
+            // a sphere light's radius, the sine of the sun's angular radius; 0 when hard.
             camera_fwd: (cam.target_ws - cam.position_ws)
                 .normalize_or(glam::Vec3::NEG_Z)
-                .extend(0.0),
+                .extend(match (self.soft, light.kind) {
+                    (false, _) => 0.0,
+                    (true, LightKind::Directional) => light.angular_radius_deg.to_radians().sin(),
+                    (true, _) => light.radius,
+                }),
         }
     }
 
@@ -410,6 +425,7 @@ impl MapTechnique {
         } else {
             &self.p.visibility
         });
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
         pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
         let offsets = [
             self.lights.offset(l),

@@ -120,7 +120,7 @@ impl Pipelines {
             gpu,
             "shadow visibility",
             &[
-                None,
+                Some(&layouts.frame),
                 Some(&layouts.gbuffer),
                 Some(&light_layout),
                 Some(&map_layout),
