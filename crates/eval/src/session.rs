@@ -565,8 +565,9 @@ pub fn terminator_count(
     mask.iter()
         .enumerate()
         .filter(|&(i, &m)| {
-            let p = glam::Vec3::from(geometric.positions[i]);
-            m && p.is_finite()
+            // The direction from the G-buffer's own point, as the mask's test takes it.
+            let p = glam::Vec3::from(frame.position[i]);
+            m && geometric.normal(i).is_finite()
                 && in_terminator_band(
                     glam::Vec3::from(frame.normal[i]),
                     geometric.normal(i),

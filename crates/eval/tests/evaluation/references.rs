@@ -165,7 +165,8 @@ fn the_coarse_spheres_dark_pixels_are_its_turned_away_facets() {
     let mut s = Session::new(gpu(), &scene, SessionOptions::new(320, 180, 1)).expect("session");
     let hard = s.reference(Reference::Hard).expect("hard").values.clone();
     let light = scene.lights[0].clone();
-    let (mut band, mut dark, mut lit) = (0, 0, 0);
+    let eye = scene.camera.position_ws;
+    let (mut band, mut dark, mut lit, mut inside) = (0, 0, 0, 0);
     for (i, v) in hard.iter().enumerate() {
         if v.is_nan() {
             continue;
@@ -175,19 +176,34 @@ fn the_coarse_spheres_dark_pixels_are_its_turned_away_facets() {
         let facet = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
         let p = Vec3::from_array(s.base.position[i]);
         let away = facet.dot(light.position_ws - p) <= 0.0;
-        let shading_toward = Vec3::from_array(s.base.normal[i]).dot(light.position_ws - p) > 0.0;
-        assert_eq!(
-            *v == 0.0,
-            away,
-            "pixel {i}: truth {v}, facet turned away {away}"
-        );
-        band += (away && shading_toward) as u32;
-        dark += away as u32;
-        lit += !away as u32;
+        if facet.dot(eye - p) <= 0.0 {
+            // A facet seen from behind (the two-sided G-buffer lets a far-side triangle win a
+            // silhouette pixel whose centre passes outside the near side): the view inside the
+            // closed sphere, where the light is hidden whichever way the facet faces.
+            assert_eq!(*v, 0.0, "pixel {i}, seen from inside the sphere");
+            inside += 1;
+        } else {
+            assert_eq!(
+                *v == 0.0,
+                away,
+                "pixel {i}: truth {v}, facet turned away {away}"
+            );
+        }
+        // The band by its definition: the shading normal toward the light, the seen facet not.
+        let seen = s.geometric.normal(i);
+        let shading = Vec3::from_array(s.base.normal[i]);
+        let to_light = light.position_ws - p;
+        band += (shading.dot(to_light) > 0.0 && seen.dot(to_light) <= 0.0) as u32;
+        dark += (*v == 0.0) as u32;
+        lit += (*v != 0.0) as u32;
     }
-    eprintln!("ico-sphere: {dark} dark pixels ({band} in the terminator band), {lit} lit");
+    eprintln!(
+        "ico-sphere: {dark} dark pixels ({band} in the terminator band), {lit} lit, {inside} seen from inside"
+    );
     assert!(band > 20, "the band is tens of pixels wide: {band}");
     assert!(dark > 1000 && lit > 1000, "{dark} dark, {lit} lit");
+    // Silhouette pixels only: a few tens at most of some 20,000.
+    assert!(inside < 50, "{inside} pixels seen from inside");
     assert_eq!(s.terminator_px[0] as u32, band);
 }
 

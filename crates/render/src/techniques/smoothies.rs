@@ -134,7 +134,10 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
 const SOURCE: &str = include_str!("../shaders/smoothies/smoothies.wgsl");
 
 fn source() -> String {
-    crate::shaders::fullscreen(SOURCE)
+    crate::shaders::fullscreen(&crate::shaders::compose(&[
+        &crate::shaders::facet(0, 2),
+        SOURCE,
+    ]))
 }
 
 fn shaders() -> Vec<(&'static str, String)> {
@@ -151,10 +154,11 @@ pub struct SmoothieLightGpu {
     pub shape: [f32; 4],
     pub falloff: [f32; 4],
     pub corner: [f32; 4],
+    pub light_ws: [f32; 4],
 }
 
 pub const SMOOTHIE_LIGHT_STRUCT: SharedStruct = crate::shared::shared_struct!(SmoothieLightGpu as "SmoothieLight" {
-    view_proj, view, depth, shape, falloff, corner
+    view_proj, view, depth, shape, falloff, corner, light_ws
 });
 
 /// The linear depth map's bits, and the smoothie buffer (α', depth over far).
@@ -225,7 +229,7 @@ impl Pipelines {
         let camera_layout = layout(
             "smoothie visibility",
             &[
-                None,
+                Some(&layouts.frame),
                 Some(&layouts.gbuffer),
                 Some(&light_layout),
                 Some(&read_layout),
@@ -514,10 +518,11 @@ impl Technique for Smoothies {
                 falloff: [
                     if self.linear { 0.0 } else { 1.0 },
                     f.proj.y_axis.y,
-                    0.0,
+                    super::map_family::emitter_size(light, true),
                     0.0,
                 ],
                 corner,
+                light_ws: light.homogeneous_ws().to_array(),
             });
         }
         if self.params.write(gpu, &uniforms) {
@@ -572,6 +577,7 @@ impl Technique for Smoothies {
                 let colour = [colour_attachment(ctx.layer(l), None)];
                 let mut pass = render_pass(enc, "smoothie visibility", &colour, None);
                 pass.set_pipeline(&self.p.visibility);
+                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
                 pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
                 pass.set_bind_group(2, &self.light_group, &offset);
                 pass.set_bind_group(3, &t.read_group, &[]);

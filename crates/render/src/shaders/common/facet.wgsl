@@ -63,3 +63,35 @@ fn facet_at(triangle: u32, p: vec3<f32>, eye: vec3<f32>) -> Facet {
     }
     return f;
 }
+
+// The share of an emitter above the facet's plane (the truth's per-sample rule, in closed
+// form): `light` homogeneous (w = 1: the emitter's centre; w = 0: the direction the light
+// travels), `size` a sphere light's radius or the sine of the sun's angular radius, 0 for a
+// point (then 1 or 0 as its centre is above the plane or not). An emitter of angular radius α
+// whose centre is β above the plane keeps the circular segment of its disc above it,
+// (acos(−x) + x √(1 − x²)) / π with x = sin β / sin α (the disc seen flat: small emitters).
+fn emitter_above(f: Facet, light: vec4<f32>, size: f32) -> f32 {
+    var to_light = -light.xyz;
+    var sin_a = size;
+    if light.w != 0.0 {
+        let d = light.xyz - f.position_ws;
+        let dist = length(d);
+        to_light = d / max(dist, 1e-30);
+        sin_a = select(1.0, size / dist, dist > size);
+    }
+    let sin_b = dot(f.normal_ws, normalize(to_light));
+    if sin_a <= 0.0 {
+        return select(0.0, 1.0, sin_b > 0.0);
+    }
+    let x = clamp(sin_b / sin_a, -1.0, 1.0);
+    return (acos(-x) + x * sqrt(max(1.0 - x * x, 0.0))) / 3.14159265358979;
+}
+
+// `emitter_above` of the facet under a G-buffer surface, seen from `eye` (1 where no facet).
+fn facet_clip_at(s: Surface, eye: vec3<f32>, light: vec4<f32>, size: f32) -> f32 {
+    let f = facet_at(s.triangle, s.position_ws, eye);
+    if !f.valid {
+        return 1.0;
+    }
+    return emitter_above(f, light, size);
+}

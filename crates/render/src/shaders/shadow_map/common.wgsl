@@ -390,33 +390,13 @@ fn poisson_tap(i: u32, n: u32, angle: f32) -> vec2<f32> {
     return rotate(POISSON[i % 32u], angle + f32(i / 32u) * 1.9);
 }
 
-// The facet's own shadow, the truth's rule (`facet.wgsl`): the share of the emitter above the
-// plane of the facet drawn at the pixel. A point light (size 0): 1 or 0 as its centre is above
-// the plane or not. An emitter of angular radius α whose centre is β above the plane: the
-// circular segment of its disc above it, (acos(−x) + x √(1 − x²)) / π with x = sin β / sin α
-// (the disc seen flat: small emitters). A map cannot see this where the facet turns away
-// just past the terminator of a smooth-shaded mesh: its depth there is its lit neighbour's,
-// which the bias puts in front.
+// The facet's own shadow, the truth's rule (`facet.wgsl`'s `emitter_above`): the share of the
+// emitter above the plane of the facet drawn at the pixel (all or nothing for a technique scored
+// as a point light's). A map cannot see this where the facet turns away just past the
+// terminator of a smooth-shaded mesh: its depth there is its lit neighbour's, which the bias
+// puts in front.
 fn facet_clip(s: Surface) -> f32 {
-    let f = facet_at(s.triangle, s.position_ws, view.camera_ws.xyz);
-    if !f.valid {
-        return 1.0;
-    }
-    let l = shadow_light.light_ws;
-    var to_light = -l.xyz;
-    var sin_a = shadow_light.camera_fwd.w;
-    if l.w != 0.0 {
-        let d = l.xyz - f.position_ws;
-        let dist = length(d);
-        to_light = d / max(dist, 1e-30);
-        sin_a = select(1.0, sin_a / dist, dist > sin_a);
-    }
-    let sin_b = dot(f.normal_ws, normalize(to_light));
-    if sin_a <= 0.0 {
-        return select(0.0, 1.0, sin_b > 0.0);
-    }
-    let x = clamp(sin_b / sin_a, -1.0, 1.0);
-    return (acos(-x) + x * sqrt(max(1.0 - x * x, 0.0))) / 3.14159265358979;
+    return facet_clip_at(s, view.camera_ws.xyz, shadow_light.light_ws, shadow_light.camera_fwd.w);
 }
 
 // The visibility pass of every technique in the family: background is lit, points outside the

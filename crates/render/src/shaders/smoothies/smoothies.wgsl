@@ -16,11 +16,22 @@ struct SmoothieLight {
     // x: the sun's tan θ (0 for a point light); y: the smoothie's width at the occluder
     //    (world units); z: depth bias (a fraction of the depth); w: normal offset (texels)
     shape: vec4<f32>,
-    // x: falloff (0 linear, 1 disc); y: the projection's [1][1] (one texel's footprint)
+    // x: falloff (0 linear, 1 disc); y: the projection's [1][1] (one texel's footprint); z: the
+    // emitter's size for `emitter_above` (a sphere light's radius, the sine of the sun's
+    // angular radius)
     falloff: vec4<f32>,
     // `debug=smoothies`: the corner rectangle the buffer is shown in (x, y, width, height)
     corner: vec4<f32>,
+    // the light, homogeneous (w = 1 its centre, w = 0 the direction it travels)
+    light_ws: vec4<f32>,
 };
+
+@group(0) @binding(0) var<uniform> view: View;
+
+// The facet's own shadow (`facet.wgsl`): the share of the emitter above the facet's plane.
+fn facet_clip(s: Surface) -> f32 {
+    return facet_clip_at(s, view.camera_ws.xyz, sl.light_ws, sl.falloff.z);
+}
 
 @group(2) @binding(0) var<uniform> sl: SmoothieLight;
 // The map: linear depth along the light's axis, as f32 bits (GL renders no R32Float).
@@ -110,7 +121,7 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let ndc = c.xyz / c.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if any(uv < vec2<f32>(0.0)) || any(uv >= vec2<f32>(1.0)) || c.w <= 0.0 {
-        return vec4<f32>(1.0);
+        return vec4<f32>(facet_clip(s), 1.0, 1.0, 1.0);
     }
     let z = -(sl.view * vec4<f32>(q, 1.0)).z;
     // The four texels around the point, their results blended bilinearly: the map's and the
@@ -123,7 +134,7 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let v01 = texel_visibility(base + vec2<i32>(0, 1), z);
     let v11 = texel_visibility(base + vec2<i32>(1, 1), z);
     let v = mix(mix(v00, v10, f.x), mix(v01, v11, f.x), f.y);
-    return vec4<f32>(v, 1.0, 1.0, 1.0);
+    return vec4<f32>(v * facet_clip(s), 1.0, 1.0, 1.0);
 }
 
 // One texel's answer for a receiver at depth z: behind the map's surface 0, behind a smoothie

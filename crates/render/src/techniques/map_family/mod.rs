@@ -116,6 +116,17 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
     },
 ];
 
+/// The size `facet.wgsl`'s `emitter_above` takes for a light: a sphere light's radius, the sine
+/// of the sun's angular radius, or 0 for a technique scored as a point light's (`soft` false:
+/// the facet's own shadow is then all or nothing, as the hard reference's).
+pub fn emitter_size(light: &Light, soft: bool) -> f32 {
+    match (soft, light.kind) {
+        (false, _) => 0.0,
+        (true, LightKind::Directional) => light.angular_radius_deg.to_radians().sin(),
+        (true, _) => light.radius,
+    }
+}
+
 /// The module of a family member: the shared parts, then its own filter.
 pub fn source(own: &str) -> String {
     crate::shaders::fullscreen(&crate::shaders::compose(&[
@@ -319,15 +330,10 @@ impl MapTechnique {
             splits: pack8(&faces.splits),
             cascade_texel: pack8(&faces.cascade_texel),
             camera_ws: cam.position_ws.extend(1.0),
-            // w: the emitter's size for the facet's clip of it (`facet_clip` in common.wgsl):
-            // a sphere light's radius, the sine of the sun's angular radius; 0 when hard.
+            // w: the emitter's size for the facet's clip of it (`facet_clip` in common.wgsl).
             camera_fwd: (cam.target_ws - cam.position_ws)
                 .normalize_or(glam::Vec3::NEG_Z)
-                .extend(match (self.soft, light.kind) {
-                    (false, _) => 0.0,
-                    (true, LightKind::Directional) => light.angular_radius_deg.to_radians().sin(),
-                    (true, _) => light.radius,
-                }),
+                .extend(emitter_size(light, self.soft)),
         }
     }
 
