@@ -273,7 +273,7 @@ pub fn write_rays(
             "kind": kind,
             "rays": count,
             "ray_layout": ["origin.x", "origin.y", "origin.z", "dir.x", "dir.y", "dir.z", "t_max"],
-            "ray_format": "little-endian f32, 7 per ray; occluded if any triangle is hit at 0 <= t < t_max",
+            "ray_format": "little-endian f32, 7 per ray; occluded if any triangle is hit at 0 < t < t_max",
             "groups": sizes.len(),
             "groups_file": name(&beside(".groups")),
             "group_format": "little-endian u32 per group: its ray count (<= 16), in file order; a group is one 4x4 pixel block's rays to one light (hard) or for one sample index (area)",

@@ -45,19 +45,19 @@ impl Tracer {
         self.packets.closest(packet)
     }
 
-    /// True if anything lies on the ray within [0, tmax).
+    /// True if anything lies on the ray within (0, tmax).
     pub fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
         let mut p = Packet::default();
         p.push(origin, dir, tmax);
         self.occluded_packet(&p) & 1 == 1
     }
 
-    /// Distance to the nearest hit within [0, tmax), if any.
+    /// Distance to the nearest hit within (0, tmax), if any.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
         self.closest_hit_triangle(origin, dir, tmax).map(|h| h.0)
     }
 
-    /// The nearest hit within [0, tmax), if any: its distance and the index of the triangle
+    /// The nearest hit within (0, tmax), if any: its distance and the index of the triangle
     /// hit, in the order of the triangles the tracer was built from (so a scene's
     /// `triangles_ws()` order, where each object's triangles follow the previous object's).
     pub fn closest_hit_triangle(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<(f32, usize)> {

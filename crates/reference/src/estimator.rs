@@ -273,10 +273,16 @@ impl AmbientOcclusion {
     }
 }
 
+/// [`Hemisphere`] for the crate's tests.
+#[cfg(test)]
+pub(crate) fn hemisphere_for_test(p: Vec3, n: Vec3, seed: u64) -> Hemisphere {
+    Hemisphere::new(p, n, seed)
+}
+
 /// One point's cosine-weighted stratified directions about its facet normal, from its offset
 /// origin: what [`AmbientOcclusion::obscurance`] and its packets draw, in the same order.
-struct Hemisphere {
-    origin: Vec3,
+pub(crate) struct Hemisphere {
+    pub(crate) origin: Vec3,
     n: Vec3,
     tangent: Vec3,
     bitangent: Vec3,
@@ -296,7 +302,7 @@ impl Hemisphere {
     }
 
     /// Direction `i` of `samples` (call in order, from 0).
-    fn sample(&mut self, i: u32, samples: u32) -> Vec3 {
+    pub(crate) fn sample(&mut self, i: u32, samples: u32) -> Vec3 {
         let (u, v) = stratified(i, samples, &mut self.rng);
         // Cosine-weighted: r = sqrt(u) on the disk, lifted to the hemisphere.
         let r = u.sqrt();

@@ -202,6 +202,62 @@ mod tests {
         );
     }
 
+    /// Nearest hits of rays that start just off a surface and run along it (the AO bake's and
+    /// the obscurance reference's case: vertices of an upright cylinder, horizontal normals,
+    /// cosine-weighted directions, many with a zero component) agree with brute force.
+    #[test]
+    fn nearest_hits_from_surface_points_agree_with_brute_force() {
+        let tris = tris_of(&[
+            (
+                Mesh::cylinder(0.3, 2.0, 16),
+                glam::Mat4::from_translation(Vec3::new(0.0, 1.0, 0.0)),
+            ),
+            (
+                Mesh::cuboid(Vec3::new(2.0, 0.2, 2.0), 1),
+                glam::Mat4::from_translation(Vec3::new(0.0, 2.1, 0.0)),
+            ),
+            (Mesh::plane(6.0, 6.0, 1), glam::Mat4::IDENTITY),
+        ]);
+        let tracer = Tracer::new(&tris);
+        let cyl = Mesh::cylinder(0.3, 2.0, 16);
+        let (mut checked, mut hits, mut ties) = (0, 0, 0);
+        for (i, (p, n)) in cyl.positions.iter().zip(&cyl.normals).enumerate() {
+            let p = *p + Vec3::new(0.0, 1.0, 0.0) + *n * 1e-4;
+            let mut h = estimator::hemisphere_for_test(p, *n, i as u64);
+            for k in 0..16 {
+                let d = h.sample(k, 16);
+                let got = tracer.closest_hit(h.origin, d, 1.0);
+                let want = tris
+                    .iter()
+                    .filter_map(|t| penumbra_scene::mesh::ray_triangle(h.origin, d, *t))
+                    .filter(|&t| t < 1.0)
+                    .min_by(|a, b| a.total_cmp(b));
+                // A hit within 1e-5 of the origin is the surface the ray starts beside, where
+                // two triangle routines may break a tie either way: not compared.
+                if got.is_some_and(|t| t < 1e-5) || want.is_some_and(|t| t < 1e-5) {
+                    ties += 1;
+                    continue;
+                }
+                assert_eq!(
+                    got.is_some(),
+                    want.is_some(),
+                    "vertex {i}, ray {k}: {got:?} vs {want:?}"
+                );
+                if let (Some(a), Some(b)) = (got, want) {
+                    assert!((a - b).abs() < 1e-4, "vertex {i}, ray {k}: {a} vs {b}");
+                    hits += 1;
+                }
+                checked += 1;
+            }
+        }
+        // The ties are the top rim's rays into the slab resting on the cylinder (a contact, as
+        // a pillar's capital under its architrave): most rays are compared.
+        assert!(
+            hits > checked / 10 && ties < checked / 4,
+            "{hits} hits, {ties} ties of {checked}"
+        );
+    }
+
     #[test]
     fn ao_of_a_point_on_an_open_plane_is_one() {
         let tracer = Tracer::new(&tris_of(&[(

@@ -7,8 +7,10 @@
 //! AO) keep the eight-wide compressed BVH of [`crate::Tracer`].
 //!
 //! The triangle test is obvhs's `RtTriangle::intersect` (Möller–Trumbore in madmann91's layout)
-//! written out per lane with the same operations in the same order, so a packet's answer equals
-//! the single-ray query's bit for bit; a test holds it to that.
+//! written out per lane with the same operations in the same order, so a packet's distances
+//! equal obvhs's single-ray query's bit for bit (a test holds it to that), with one difference:
+//! a hit counts at 0 < t (obvhs takes t = 0, and −0: a ray starting on a triangle's plane
+//! would be stopped by it, as the GPU's watertight test, strict too, is not).
 
 use glam::Vec3;
 use obvhs::ray::safe_inverse;
@@ -148,7 +150,7 @@ impl PacketBvh {
             + self.prims.len() * 4
     }
 
-    /// The nearest hit of each of the packet's rays at 0 ≤ t < t_max (obvhs's closest-hit
+    /// The nearest hit of each of the packet's rays at 0 < t < t_max (obvhs's closest-hit
     /// query, lane by lane: the same distance to the bit, as the minimum over the same
     /// triangles' same arithmetic).
     pub fn closest(&self, p: &Packet) -> Nearest {
@@ -224,7 +226,7 @@ impl PacketBvh {
         near
     }
 
-    /// Which of the packet's rays meet a triangle at 0 ≤ t < t_max (bit k: lane k).
+    /// Which of the packet's rays meet a triangle at 0 < t < t_max (bit k: lane k).
     pub fn occluded(&self, p: &Packet) -> u64 {
         if p.is_empty() || self.nodes.is_empty() {
             return 0;
@@ -367,7 +369,7 @@ fn tri_hits(t: &Tri, p: &Packet, mask: u64) -> u64 {
         let w = 1.0 - u - v;
         let signs = (u.to_bits() | v.to_bits() | w.to_bits()) & 0x8000_0000;
         let tt = (t.ng[0] * c[0] + t.ng[1] * c[1] + t.ng[2] * c[2]) * inv_det;
-        inv_det != 0.0 && signs == 0 && tt >= 0.0 && tt < p.tmax[k]
+        inv_det != 0.0 && signs == 0 && tt > 0.0 && tt < p.tmax[k]
     })
 }
 
@@ -393,7 +395,7 @@ fn nearest_hits(
         }
         for (j, &x) in tt.iter().enumerate() {
             let k = chunk * 8 + j;
-            if mask >> k & 1 == 1 && x >= 0.0 && x < tmax[k] {
+            if mask >> k & 1 == 1 && x > 0.0 && x < tmax[k] {
                 tmax[k] = x;
                 near.t[k] = x;
                 near.triangle[k] = id;
@@ -407,7 +409,7 @@ fn nearest_hits(
 #[inline(always)]
 fn tri_distance(t: &Tri, p: &Packet, k: usize) -> f32 {
     let (tt, valid) = tri_test(t, p, k);
-    if valid && tt >= 0.0 { tt } else { -1.0 }
+    if valid && tt > 0.0 { tt } else { -1.0 }
 }
 
 /// obvhs's `RtTriangle::intersect` on lane `k` without its branch: the plane distance, and

@@ -16,7 +16,9 @@
 use glam::Vec4;
 
 use super::map_family::fit::{CascadeSettings, Projection};
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
+use super::map_family::{
+    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
@@ -132,10 +134,12 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(OWN),
-        |_, _| Vec4::ZERO,
-        MapAccess::Compare,
-        projection,
-        crate::technique::Reference::Hard,
+        Member {
+            module_src: &source(OWN),
+            filter: |_, _| Vec4::ZERO,
+            access: MapAccess::Compare,
+            projection: projection,
+            scored_against: crate::technique::Reference::Hard,
+        },
     )
 }

@@ -11,7 +11,9 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
+use super::map_family::{
+    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
@@ -87,13 +89,15 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(OWN),
-        |p, _| match p.choice("filter") {
-            "pcf" => Vec4::new(p.int("samples") as f32, p.float("radius"), 1.0, 0.0),
-            _ => Vec4::new(1.0, 0.0, 1.0, 0.0),
+        Member {
+            module_src: &source(OWN),
+            filter: |p, _| match p.choice("filter") {
+                "pcf" => Vec4::new(p.int("samples") as f32, p.float("radius"), 1.0, 0.0),
+                _ => Vec4::new(1.0, 0.0, 1.0, 0.0),
+            },
+            access: MapAccess::Compare,
+            projection: super::map_family::fit::Projection::Cube,
+            scored_against: crate::technique::Reference::Hard,
         },
-        MapAccess::Compare,
-        super::map_family::fit::Projection::Cube,
-        crate::technique::Reference::Hard,
     )
 }

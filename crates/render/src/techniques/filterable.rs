@@ -13,7 +13,9 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
+use super::map_family::{
+    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
@@ -206,13 +208,15 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(&own(moments)),
-        |p, _| {
-            let exponent = p.0.get("exponent").map_or(0.0, |_| p.float("exponent"));
-            Vec4::new(p.float("blur"), p.float("light_bleeding"), exponent, 0.0)
+        Member {
+            module_src: &source(&own(moments)),
+            filter: |p, _| {
+                let exponent = p.0.get("exponent").map_or(0.0, |_| p.float("exponent"));
+                Vec4::new(p.float("blur"), p.float("light_bleeding"), exponent, 0.0)
+            },
+            access: MapAccess::Moments,
+            projection: super::map_family::fit::Projection::Fitted,
+            scored_against: crate::technique::Reference::Area,
         },
-        MapAccess::Moments,
-        super::map_family::fit::Projection::Fitted,
-        crate::technique::Reference::Area,
     )
 }

@@ -8,7 +8,9 @@
 
 use glam::Vec4;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
+use super::map_family::{
+    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
@@ -80,17 +82,19 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(OWN),
-        |p, _| {
-            let pattern = match p.choice("pattern") {
-                "grid" => 0.0,
-                "poisson" => 1.0,
-                _ => 2.0,
-            };
-            Vec4::new(p.int("samples") as f32, p.float("radius"), pattern, 0.0)
+        Member {
+            module_src: &source(OWN),
+            filter: |p, _| {
+                let pattern = match p.choice("pattern") {
+                    "grid" => 0.0,
+                    "poisson" => 1.0,
+                    _ => 2.0,
+                };
+                Vec4::new(p.int("samples") as f32, p.float("radius"), pattern, 0.0)
+            },
+            access: access,
+            projection: super::map_family::fit::Projection::Fitted,
+            scored_against: crate::technique::Reference::Area,
         },
-        access,
-        super::map_family::fit::Projection::Fitted,
-        crate::technique::Reference::Area,
     )
 }

@@ -11,7 +11,9 @@
 use glam::Vec4;
 use penumbra_scene::LightKind;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
+use super::map_family::{
+    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
@@ -94,21 +96,23 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(OWN),
-        |p, light| {
-            let size = match light.kind {
-                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
-                _ => light.radius,
-            };
-            Vec4::new(
-                p.int("blocker_samples") as f32,
-                p.int("samples") as f32,
-                size,
-                p.float("max_radius"),
-            )
+        Member {
+            module_src: &source(OWN),
+            filter: |p, light| {
+                let size = match light.kind {
+                    LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
+                    _ => light.radius,
+                };
+                Vec4::new(
+                    p.int("blocker_samples") as f32,
+                    p.int("samples") as f32,
+                    size,
+                    p.float("max_radius"),
+                )
+            },
+            access: MapAccess::CompareAndDepths,
+            projection: super::map_family::fit::Projection::Fitted,
+            scored_against: crate::technique::Reference::Area,
         },
-        MapAccess::CompareAndDepths,
-        super::map_family::fit::Projection::Fitted,
-        crate::technique::Reference::Area,
     )
 }

@@ -6,7 +6,7 @@
 use glam::Vec4;
 
 use super::map_family::{
-    BIAS_ARTIFACTS, COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source,
+    BIAS_ARTIFACTS, COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
 };
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
@@ -45,10 +45,12 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(OWN),
-        |_, _| Vec4::ZERO,
-        MapAccess::Compare,
-        super::map_family::fit::Projection::Fitted,
-        crate::technique::Reference::Hard,
+        Member {
+            module_src: &source(OWN),
+            filter: |_, _| Vec4::ZERO,
+            access: MapAccess::Compare,
+            projection: super::map_family::fit::Projection::Fitted,
+            scored_against: crate::technique::Reference::Hard,
+        },
     )
 }

@@ -12,7 +12,9 @@
 use glam::Vec4;
 use penumbra_scene::LightKind;
 
-use super::map_family::{COMMON_PARAMS, MapAccess, MapTechnique, STRUCTS, shaders_of, source};
+use super::map_family::{
+    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
@@ -93,21 +95,23 @@ fn create(
         gpu,
         layouts,
         params,
-        &source(OWN),
-        |p, light| {
-            let size = match light.kind {
-                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
-                _ => light.radius,
-            };
-            Vec4::new(
-                p.int("rings") as f32,
-                p.int("samples") as f32,
-                size,
-                p.float("max_radius"),
-            )
+        Member {
+            module_src: &source(OWN),
+            filter: |p, light| {
+                let size = match light.kind {
+                    LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
+                    _ => light.radius,
+                };
+                Vec4::new(
+                    p.int("rings") as f32,
+                    p.int("samples") as f32,
+                    size,
+                    p.float("max_radius"),
+                )
+            },
+            access: MapAccess::DepthsAndIds,
+            projection: super::map_family::fit::Projection::Fitted,
+            scored_against: crate::technique::Reference::Area,
         },
-        MapAccess::DepthsAndIds,
-        super::map_family::fit::Projection::Fitted,
-        crate::technique::Reference::Area,
     )
 }

@@ -117,9 +117,24 @@ fn vs_resolve(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) 
     return ResolveOut(fullscreen_clip(vi), ii);
 }
 
+// The facet's own shadow (`facet.wgsl`): the share of the emitter above the plane of the facet
+// under the pixel, which the wedges of the mesh's own silhouette cannot give where the facet is
+// turned away just past a smooth-shaded terminator (its volume starts at that facet).
+fn facet_clip(clip: vec4<f32>) -> f32 {
+    let s = load_surface(vec2<i32>(clip.xy));
+    if !s.valid {
+        return 1.0;
+    }
+    var size = params.eye.w;
+    if params.light.w == 0.0 {
+        size = sin(size);
+    }
+    return facet_clip_at(s, view.camera_ws.xyz, params.light, size);
+}
+
 @fragment
 fn fs_resolve(in: ResolveOut) -> @location(0) vec4<f32> {
     let sum = f32(atomicLoad(&coverage[pixel_index(in.clip)])) / COVERAGE_SCALE;
     let v = 1.0 - clamp(f32(in.hard) + sum, 0.0, 1.0);
-    return vec4<f32>(v, 1.0, 1.0, 1.0);
+    return vec4<f32>(v * facet_clip(in.clip), 1.0, 1.0, 1.0);
 }

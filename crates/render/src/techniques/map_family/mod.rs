@@ -174,6 +174,18 @@ impl MapAccess {
 /// Per-technique filter settings for the `kernel` slot of `ShadowLight`.
 pub type FilterFn = fn(&Params, &Light) -> Vec4;
 
+/// What makes a family member itself: its module (the shared parts and its own filter), its
+/// `kernel` settings, how it reads its map, its light frusta, and the reference it is scored
+/// against (hard: the facet's own shadow is all or nothing; area: the facet's plane clips
+/// the emitter).
+pub struct Member<'a> {
+    pub module_src: &'a str,
+    pub filter: FilterFn,
+    pub access: MapAccess,
+    pub projection: Projection,
+    pub scored_against: crate::technique::Reference,
+}
+
 /// One light's faces this frame, as the depth passes and the debug view need them.
 struct Faces {
     view_proj: Vec<Mat4>,
@@ -214,19 +226,20 @@ pub struct MapTechnique {
 }
 
 impl MapTechnique {
-    /// A family member: its module, filter, map access and projection; `scored_against` says
-    /// whether its visibility is a point light's (hard: the facet's own shadow is 0 or 1) or an
-    /// area light's (soft: the facet's plane clips the emitter).
+    /// A family member's technique from its [`Member`] description.
     pub fn create(
         gpu: &Gpu,
         layouts: &FrameLayouts,
         params: &Params,
-        module_src: &str,
-        filter: FilterFn,
-        access: MapAccess,
-        projection: Projection,
-        scored_against: crate::technique::Reference,
+        member: Member,
     ) -> Result<Box<dyn Technique>, RenderError> {
+        let Member {
+            module_src,
+            filter,
+            access,
+            projection,
+            scored_against,
+        } = member;
         let map_size = params.int("map_size");
         gpu.check_texture_size("map_size", map_size, map_size)?;
         let debug = (debug_view(params) == "shadow-map").then(|| DebugOverlay::new(gpu));

@@ -115,6 +115,7 @@ fn coverage_source() -> String {
     crate::shaders::compose(&[
         crate::shaders::VIEW,
         crate::shaders::GBUFFER_READ,
+        &crate::shaders::facet(0, 2),
         WEDGE,
         COVERAGE,
     ])

@@ -21,6 +21,11 @@ use crate::params::{ParamKind, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
+/// How far a baked vertex's rays start along its normal, as a fraction of the scene's bounding-box
+/// diagonal (1.4 mm in the 14 m default scene: the reference's own offset before its origins
+/// became geometric).
+pub const VERTEX_LIFT: f32 = 1e-4;
+
 pub const PARAMS: &[ParamSpec] = &[
     ParamSpec {
         name: "samples",
@@ -133,12 +138,17 @@ impl PerVertexAo for AoObject {
         let tracer = Tracer::new(&tris);
         let (vertices, indices) = refined(scene, 0.5 * radius);
         let samples = self.samples;
+        // A vertex lies on several facets at once and its normal is the smooth one, so the
+        // truth's geometric origin (one facet's plane) does not exist there: its rays start
+        // lifted along the vertex normal by VERTEX_LIFT of the scene's diagonal, clear of the
+        // facets around it that bend below that normal.
+        let lift = VERTEX_LIFT * tracer.bounds.extent().length();
         let values: Vec<f32> = vertices
             .par_iter()
             .enumerate()
             .map(|(i, v)| {
                 let (p, n) = (Vec3::from(v.position_ws), Vec3::from(v.normal_ws));
-                tracer.ambient_occlusion(p, n, falloff, samples, i as u64)
+                tracer.ambient_occlusion(p + n * lift, n, falloff, samples, i as u64)
             })
             .collect();
         let total: usize = scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum();
