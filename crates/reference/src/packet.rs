@@ -175,6 +175,28 @@ impl PacketBvh {
         self.walk_closest(p)
     }
 
+    /// An inner node's two children, each with the rays `hits` says enter it, the nearer along
+    /// `d0` (the packet's first ray) first: both walks visit them in that order.
+    #[inline(always)]
+    fn children(
+        &self,
+        n: &FlatNode,
+        d0: [f32; 3],
+        hits: impl Fn(&FlatNode) -> u64,
+    ) -> [(u32, u64); 2] {
+        let (a, b) = (n.first, n.first + 1);
+        let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
+        let toward_b: f32 = (0..3)
+            .map(|k| d0[k] * ((nb.min[k] + nb.max[k]) - (na.min[k] + na.max[k])))
+            .sum();
+        let (ma, mb) = (hits(na), hits(nb));
+        if toward_b >= 0.0 {
+            [(a, ma), (b, mb)]
+        } else {
+            [(b, mb), (a, ma)]
+        }
+    }
+
     /// The nearest-hit traversal: as [`PacketBvh::walk`], with each lane's t_max shrinking to
     /// its nearest hit so far, and a popped node's box tested again against those.
     #[inline(always)]
@@ -204,23 +226,11 @@ impl PacketBvh {
                 }
                 continue;
             }
-            let (a, b) = (n.first, n.first + 1);
-            let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
-            let ma = box_hits_within(na, p, &tmax, mask);
-            let mb = box_hits_within(nb, p, &tmax, mask);
-            let toward_b: f32 = (0..3)
-                .map(|k| d0[k] * ((nb.min[k] + nb.max[k]) - (na.min[k] + na.max[k])))
-                .sum();
-            let (first, second) = if toward_b >= 0.0 {
-                ((a, ma), (b, mb))
-            } else {
-                ((b, mb), (a, ma))
-            };
-            if second.1 != 0 {
-                stack.push(second);
-            }
-            if first.1 != 0 {
-                stack.push(first);
+            let [near, far] = self.children(n, d0, |c| box_hits_within(c, p, &tmax, mask));
+            for child in [far, near] {
+                if child.1 != 0 {
+                    stack.push(child);
+                }
             }
         }
         near
@@ -276,23 +286,11 @@ impl PacketBvh {
                 }
                 continue;
             }
-            let (a, b) = (n.first, n.first + 1);
-            let (na, nb) = (&self.nodes[a as usize], &self.nodes[b as usize]);
-            let ma = box_hits(na, p, mask);
-            let mb = box_hits(nb, p, mask);
-            let toward_b: f32 = (0..3)
-                .map(|k| d0[k] * ((nb.min[k] + nb.max[k]) - (na.min[k] + na.max[k])))
-                .sum();
-            let (near, far) = if toward_b >= 0.0 {
-                ((a, ma), (b, mb))
-            } else {
-                ((b, mb), (a, ma))
-            };
-            if far.1 != 0 {
-                stack.push(far);
-            }
-            if near.1 != 0 {
-                stack.push(near);
+            let [near, far] = self.children(n, d0, |c| box_hits(c, p, mask));
+            for child in [far, near] {
+                if child.1 != 0 {
+                    stack.push(child);
+                }
             }
         }
         occluded

@@ -138,7 +138,7 @@ fn create(
             module_src: &source(OWN),
             filter: |_, _| Vec4::ZERO,
             access: MapAccess::Compare,
-            projection: projection,
+            projection,
             scored_against: crate::technique::Reference::Hard,
         },
     )

@@ -92,7 +92,7 @@ fn create(
                 };
                 Vec4::new(p.int("samples") as f32, p.float("radius"), pattern, 0.0)
             },
-            access: access,
+            access,
             projection: super::map_family::fit::Projection::Fitted,
             scored_against: crate::technique::Reference::Area,
         },
