@@ -607,6 +607,7 @@ impl Technique for Smoothies {
         let mut pass = colour_pass(enc, "smoothie buffer view", color, None);
         set_corner_viewport(&mut pass, rect, size);
         pass.set_pipeline(&self.p.debug);
+        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
         pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
         pass.set_bind_group(2, &self.light_group, &[self.params.offset(l)]);
         pass.set_bind_group(3, &t.read_group, &[]);
