@@ -351,6 +351,8 @@ fn box_hits_within(n: &FlatNode, p: &Packet, tmax: &[f32; LANES], mask: u64) -> 
 }
 
 /// obvhs's `RtTriangle::intersect` for every lane, then the occlusion query's `t < t_max`.
+/// The test is written out here rather than through [`tri_test`]: measured on
+/// `examples/models.toml`, the call (returning a pair) vectorised worse, 21 against 32 Mrays/s.
 #[inline(always)]
 fn tri_hits(t: &Tri, p: &Packet, mask: u64) -> u64 {
     lanes_where(mask, |k| {
