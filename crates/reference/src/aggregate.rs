@@ -63,14 +63,9 @@ impl Tracer {
     pub fn closest_hit_triangle(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<(f32, usize)> {
         let mut p = Packet::default();
         p.push(origin, dir, tmax);
-        let near = self.closest_packet(&p);
-        (near.triangle[0] != u32::MAX).then_some((near.t[0], near.triangle[0] as usize))
-    }
-
-    /// Where rays from surface point `p` on a facet with normal `n` (turned to the side the
-    /// rays leave) start: Wächter & Binder's offset ([`crate::geometric::offset_origin`]).
-    pub fn origin(&self, p: Vec3, n: Vec3) -> Vec3 {
-        crate::geometric::offset_origin(p, n)
+        self.closest_packet(&p)
+            .hit(0)
+            .map(|(t, tri)| (t, tri as usize))
     }
 
     /// A counting handle for one thread's rays.

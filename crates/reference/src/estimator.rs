@@ -273,12 +273,6 @@ impl AmbientOcclusion {
     }
 }
 
-/// [`Hemisphere`] for the crate's tests.
-#[cfg(test)]
-pub(crate) fn hemisphere_for_test(p: Vec3, n: Vec3, seed: u64) -> Hemisphere {
-    Hemisphere::new(p, n, seed)
-}
-
 /// One point's cosine-weighted stratified directions about its facet normal, from its offset
 /// origin: what [`AmbientOcclusion::obscurance`] and its packets draw, in the same order.
 pub(crate) struct Hemisphere {
@@ -290,7 +284,7 @@ pub(crate) struct Hemisphere {
 }
 
 impl Hemisphere {
-    fn new(p: Vec3, n: Vec3, seed: u64) -> Hemisphere {
+    pub(crate) fn new(p: Vec3, n: Vec3, seed: u64) -> Hemisphere {
         let (tangent, bitangent) = n.any_orthonormal_pair();
         Hemisphere {
             origin: offset_origin(p, n),
@@ -339,8 +333,7 @@ impl Estimator for AmbientOcclusion {
                 }
                 let near = rays.closest_packet(&packet);
                 for (k, (_, sum)) in points.iter_mut().enumerate() {
-                    let hit = (near.triangle[k] != u32::MAX).then_some(near.t[k]);
-                    *sum += self.falloff.rho(hit);
+                    *sum += self.falloff.rho(near.hit(k).map(|h| h.0));
                 }
             }
             for (t, (_, sum)) in chunk.iter().zip(&points) {

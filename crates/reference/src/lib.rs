@@ -223,7 +223,7 @@ mod tests {
         let (mut checked, mut hits, mut ties) = (0, 0, 0);
         for (i, (p, n)) in cyl.positions.iter().zip(&cyl.normals).enumerate() {
             let p = *p + Vec3::new(0.0, 1.0, 0.0) + *n * 1e-4;
-            let mut h = estimator::hemisphere_for_test(p, *n, i as u64);
+            let mut h = estimator::Hemisphere::new(p, *n, i as u64);
             for k in 0..16 {
                 let d = h.sample(k, 16);
                 let got = tracer.closest_hit(h.origin, d, 1.0);

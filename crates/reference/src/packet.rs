@@ -118,6 +118,19 @@ pub struct Nearest {
     pub triangle: [u32; LANES],
 }
 
+impl Nearest {
+    /// No lane hits anything.
+    pub const NONE: Nearest = Nearest {
+        t: [f32::INFINITY; LANES],
+        triangle: [u32::MAX; LANES],
+    };
+
+    /// Lane `k`'s nearest hit: its distance and input-order triangle, None where it hit nothing.
+    pub fn hit(&self, k: usize) -> Option<(f32, u32)> {
+        (self.triangle[k] != u32::MAX).then_some((self.t[k], self.triangle[k]))
+    }
+}
+
 impl PacketBvh {
     /// Takes over `bvh`'s nodes; each triangle is obvhs's `RtTriangle` of its corners.
     pub fn new(bvh: FlatBvh) -> PacketBvh {
@@ -154,12 +167,8 @@ impl PacketBvh {
     /// query, lane by lane: the same distance to the bit, as the minimum over the same
     /// triangles' same arithmetic).
     pub fn closest(&self, p: &Packet) -> Nearest {
-        let none = Nearest {
-            t: [f32::INFINITY; LANES],
-            triangle: [u32::MAX; LANES],
-        };
         if p.is_empty() || self.nodes.is_empty() {
-            return none;
+            return Nearest::NONE;
         }
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -201,10 +210,7 @@ impl PacketBvh {
     /// its nearest hit so far, and a popped node's box tested again against those.
     #[inline(always)]
     fn walk_closest(&self, p: &Packet) -> Nearest {
-        let mut near = Nearest {
-            t: [f32::INFINITY; LANES],
-            triangle: [u32::MAX; LANES],
-        };
+        let mut near = Nearest::NONE;
         let mut tmax = p.tmax;
         let root = box_hits_within(&self.nodes[0], p, &tmax, p.lanes());
         let mut stack: Vec<(u32, u64)> = Vec::with_capacity(self.depth + 2);
@@ -539,7 +545,7 @@ mod tests {
                 (portable.walk_closest(&p), "portable"),
             ] {
                 for (k, w) in want_near.iter().enumerate() {
-                    let got = (near.triangle[k] != u32::MAX).then_some(near.t[k]);
+                    let got = near.hit(k).map(|h| h.0);
                     assert_eq!(got, w.map(|w| w.0), "case {case}, lane {k}, {name} walk");
                     if let Some((t, id)) = w
                         && near.triangle[k] != *id

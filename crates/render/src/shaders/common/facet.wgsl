@@ -87,7 +87,8 @@ fn emitter_above(f: Facet, light: vec4<f32>, size: f32) -> f32 {
     return (acos(-x) + x * sqrt(max(1.0 - x * x, 0.0))) / 3.14159265358979;
 }
 
-// `emitter_above` of the facet under a G-buffer surface, seen from `eye` (1 where no facet).
+// `emitter_above` of the facet under a G-buffer surface, seen from `eye` (1 where no facet:
+// the background's triangle id is past every plane).
 fn facet_clip_at(s: Surface, eye: vec3<f32>, light: vec4<f32>, size: f32) -> f32 {
     let f = facet_at(s.triangle, s.position_ws, eye);
     if !f.valid {

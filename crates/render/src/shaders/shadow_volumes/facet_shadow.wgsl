@@ -14,28 +14,17 @@ struct VolumeLight {
 
 @group(2) @binding(0) var<uniform> volume: VolumeLight;
 
-// 0: no facet here (background, or no triangle id); 1: the facet faces the light; 2: it does
-// not (its own shadow).
-fn facet_side(frag: vec4<f32>) -> u32 {
+// 0 where the facet under the pixel has the light on or below its plane, 1 elsewhere (and
+// where there is no facet): `facet.wgsl`'s clip for a point light.
+fn facet_lit(frag: vec4<f32>) -> f32 {
     let s = load_surface(vec2<i32>(frag.xy));
-    if !s.valid {
-        return 0u;
-    }
-    let f = facet_at(s.triangle, s.position_ws, view.camera_ws.xyz);
-    if !f.valid {
-        return 0u;
-    }
-    var to_light = -volume.light.xyz;
-    if volume.light.w != 0.0 {
-        to_light = volume.light.xyz - f.position_ws;
-    }
-    return select(2u, 1u, above(f.normal_ws, to_light));
+    return facet_clip_at(s, view.camera_ws.xyz, volume.light, 0.0);
 }
 
 // Visibility 0 on facets turned away from the light, whatever the stencil says.
 @fragment
 fn fs_facet_shadow(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    if facet_side(frag) != 2u {
+    if facet_lit(frag) != 0.0 {
         discard;
     }
     return vec4<f32>(0.0, 1.0, 1.0, 1.0);
@@ -45,7 +34,7 @@ fn fs_facet_shadow(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32>
 // point is in no volume, and one is added there unless its facet is turned away.
 @fragment
 fn fs_lit_count(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
-    if facet_side(frag) == 2u {
+    if facet_lit(frag) == 0.0 {
         discard;
     }
     return vec4<f32>(1.0, 0.0, 0.0, 0.0);

@@ -122,9 +122,6 @@ fn vs_resolve(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) 
 // turned away just past a smooth-shaded terminator (its volume starts at that facet).
 fn facet_clip(clip: vec4<f32>) -> f32 {
     let s = load_surface(vec2<i32>(clip.xy));
-    if !s.valid {
-        return 1.0;
-    }
     var size = params.eye.w;
     if params.light.w == 0.0 {
         size = sin(size);
