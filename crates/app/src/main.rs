@@ -5,6 +5,7 @@ mod bench;
 mod bench_frames;
 mod common;
 mod compare;
+mod export;
 mod list;
 mod render;
 mod report;
@@ -59,6 +60,11 @@ enum Command {
     /// header says `"origin": "geometric"`.
     #[command(verbatim_doc_comment)]
     Compare(compare::CompareArgs),
+    /// Write a scene as glTF 2.0 (.glb or .gltf + .bin) for another renderer: meshes with
+    /// penumbra's normals, base colours, the camera, KHR_lights_punctual lights, and in the
+    /// scene's extras what glTF cannot say (light sizes, ambient, AO, the exact camera).
+    /// Loading the export back gives the same scene, bit for bit.
+    Export(export::ExportArgs),
     /// Score every technique on each scene, with what each teaches, as an offline HTML report.
     Report(report::ReportArgs),
     /// Search a shadow-map technique's bias, slope_bias and normal_offset for the lowest
@@ -99,6 +105,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Scenes { export } => list::scenes(export.as_deref()),
         Command::Render(a) => render::render(&a, v),
         Command::Compare(a) => compare::compare(&a, v),
+        Command::Export(a) => export::export(&a, v),
         Command::Report(a) => report::report(&a, v),
         Command::Tune(a) => tune::tune_cmd(&a, v),
         Command::Shimmer(a) => shimmer::shimmer_cmd(&a, v),

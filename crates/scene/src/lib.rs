@@ -2,6 +2,7 @@
 //! scenes with lights and a camera, loaders for TOML, OBJ and glTF, and the built-in scenes.
 
 pub mod builtin;
+pub mod export;
 pub mod fuzzing;
 pub mod halfedge;
 pub mod load;

@@ -7,11 +7,28 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 use super::{SceneError, auto_camera, err, finish_mesh, stem};
+use crate::export::{EXTRAS_KEY, LightExtras, PenumbraExtras};
 use crate::mesh::Mesh;
-use crate::scene::{Camera, Light, LightKind, Object, Scene};
+use crate::scene::{AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
 
-/// (mesh in world space, base colour, name).
-pub(super) fn gltf_primitives(path: &Path) -> Result<Vec<(Mesh, Vec3, String)>, SceneError> {
+/// One triangle primitive: its mesh in object space, the node's world transform, the base
+/// colour and a name.
+pub(super) struct Primitive {
+    pub mesh: Mesh,
+    pub world: Mat4,
+    pub color: Vec3,
+    pub name: String,
+}
+
+impl Primitive {
+    /// The mesh in world space.
+    pub fn baked(mut self) -> Mesh {
+        self.mesh.transform(&self.world);
+        self.mesh
+    }
+}
+
+pub(super) fn gltf_primitives(path: &Path) -> Result<Vec<Primitive>, SceneError> {
     let (doc, buffers) = open_gltf(path)?;
     let label = path.display().to_string();
     let mut out = Vec::new();
@@ -48,13 +65,17 @@ pub(super) fn gltf_primitives(path: &Path) -> Result<Vec<(Mesh, Vec3, String)>, 
                     mesh.index()
                 ));
             }
-            m.transform(&world);
             let c = prim.material().pbr_metallic_roughness().base_color_factor();
             let name = mesh
                 .name()
                 .map(str::to_string)
                 .unwrap_or_else(|| format!("mesh{}", mesh.index()));
-            out.push((m, Vec3::new(c[0], c[1], c[2]), format!("{name}.{pi}")));
+            out.push(Primitive {
+                mesh: m,
+                world,
+                color: Vec3::new(c[0], c[1], c[2]),
+                name: format!("{name}.{pi}"),
+            });
         }
         Ok(())
     })?;
@@ -109,17 +130,19 @@ fn visit_gltf_nodes(
 ) -> Result<(), SceneError> {
     fn walk(
         node: &gltf::Node,
-        parent: Mat4,
+        parent: Option<Mat4>,
         f: &mut dyn FnMut(&gltf::Node, Mat4) -> Result<(), SceneError>,
         depth: usize,
     ) -> Result<(), SceneError> {
         if depth > 256 {
             return err("glTF node hierarchy deeper than 256 levels (a cycle?)");
         }
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        // A root node's matrix as written (IDENTITY × M would turn a -0 into +0).
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        let world = parent.map_or(local, |p| p * local);
         f(node, world)?;
         for c in node.children() {
-            walk(&c, world, f, depth + 1)?;
+            walk(&c, Some(world), f, depth + 1)?;
         }
         Ok(())
     }
@@ -127,40 +150,118 @@ fn visit_gltf_nodes(
     match scene {
         Some(s) => {
             for n in s.nodes() {
-                walk(&n, Mat4::IDENTITY, f, 0)?;
+                walk(&n, None, f, 0)?;
             }
         }
         None => {
             for n in doc.nodes() {
-                walk(&n, Mat4::IDENTITY, f, 0)?;
+                walk(&n, None, f, 0)?;
             }
         }
     }
     Ok(())
 }
 
-/// A whole glTF file as a scene: every primitive an object, KHR_lights_punctual lights, the
-/// first camera (or an automatic one). glTF light intensities are photometric (cd, lx); they
-/// are normalised so the brightest light has intensity 1. With no light, one sun is added.
+/// The scene's `extras.penumbra`, when the file is penumbra's own export; a malformed one is
+/// an error (it names the file), one absent is None.
+fn penumbra_extras(doc: &gltf::Document, label: &str) -> Result<Option<PenumbraExtras>, SceneError> {
+    let scene = doc.default_scene().or_else(|| doc.scenes().next());
+    let Some(raw) = scene.and_then(|s| s.extras().as_ref().map(|r| r.get().to_string())) else {
+        return Ok(None);
+    };
+    let v: serde_json::Value = serde_json::from_str(&raw)
+        .map_err(|e| SceneError(format!("{label}: malformed scene extras: {e}")))?;
+    let Some(p) = v.get(EXTRAS_KEY) else {
+        return Ok(None);
+    };
+    let x: PenumbraExtras = serde_json::from_value(p.clone())
+        .map_err(|e| SceneError(format!("{label}: malformed extras.{EXTRAS_KEY}: {e}")))?;
+    let cam = &x.camera;
+    let cam_ok = cam
+        .position
+        .iter()
+        .chain(&cam.target)
+        .chain(&cam.up)
+        .chain(&[cam.fov_y_deg])
+        .chain(cam.near.iter())
+        .chain(cam.far.iter())
+        .all(|v| v.is_finite())
+        && (1.0..=170.0).contains(&cam.fov_y_deg);
+    if !cam_ok {
+        return err(format!(
+            "{label}: extras.{EXTRAS_KEY}.camera: values must be finite, fov_y_deg in 1..=170"
+        ));
+    }
+    if let Some(i) = x.lights.iter().position(|l| !l.is_valid() || l.light().is_none()) {
+        return err(format!(
+            "{label}: extras.{EXTRAS_KEY}.lights[{i}]: unknown kind or a non-finite, negative or zero value"
+        ));
+    }
+    if !(x.ambient.is_finite() && x.ambient >= 0.0)
+        || x.ao_radius.is_some_and(|r| !(r.is_finite() && r > 0.0))
+    {
+        return err(format!(
+            "{label}: extras.{EXTRAS_KEY}: ambient must be finite and >= 0, ao_radius finite and > 0"
+        ));
+    }
+    if let Some(f) = &x.ao_falloff
+        && !crate::scene::AO_FALLOFFS.contains(&f.as_str())
+    {
+        return err(format!(
+            "{label}: extras.{EXTRAS_KEY}.ao_falloff \"{f}\": valid falloffs are {}",
+            crate::scene::AO_FALLOFFS.join(", ")
+        ));
+    }
+    Ok(Some(x))
+}
+
+/// A whole glTF file as a scene: every primitive an object (its node's transform kept as the
+/// object's), KHR_lights_punctual lights, the first camera (or an automatic one). glTF light
+/// intensities are photometric (cd, lx); they are normalised so the brightest light has
+/// intensity 1. With no light, one sun is added.
+///
+/// A file penumbra exported ([`crate::export`]) carries what glTF cannot say in the scene's
+/// `extras.penumbra`: then the scene's name, ambient, AO definition, camera, lights and object
+/// names are those, and the meshes' normals are taken as written (they are penumbra's own),
+/// so that the scene loads back bit for bit.
 pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
     let label = path.display().to_string();
+    let (doc, _) = open_gltf(path)?;
+    let extras = penumbra_extras(&doc, &label)?;
     let prims = gltf_primitives(path)?;
+    let names = extras
+        .as_ref()
+        .map(|x| x.objects.clone())
+        .filter(|n| n.len() == prims.len());
     let mut objects = Vec::new();
-    for (mut m, color, name) in prims {
-        if finish_mesh(&mut m, &format!("{label}: {name}")).is_err() {
+    for (i, p) in prims.into_iter().enumerate() {
+        let Primitive {
+            mut mesh,
+            world,
+            color,
+            name,
+        } = p;
+        // A transform without an inverse (a zero scale) cannot carry normals: bake it.
+        let transform = if world.is_finite() && world.determinant().abs() > 1e-20 {
+            world
+        } else {
+            mesh.transform(&world);
+            Mat4::IDENTITY
+        };
+        let name = names.as_ref().map_or(name, |n| n[i].clone());
+        if finish_mesh(&mut mesh, &format!("{label}: {name}"), extras.is_none()).is_err() {
             continue; // an empty primitive among others is no reason to refuse the file
         }
         objects.push(Object {
             name,
-            mesh: Arc::new(m),
-            transform: Mat4::IDENTITY,
+            mesh: Arc::new(mesh),
+            transform,
             color,
         });
     }
     if objects.is_empty() {
         return err(format!("{label}: mesh has no triangles"));
     }
-    let (doc, _) = open_gltf(path)?;
     let mut lights = Vec::new();
     let mut camera = None;
     visit_gltf_nodes(&doc, &mut |node, world| {
@@ -236,5 +337,19 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
         });
     }
     scene.camera = camera.unwrap_or_else(|| auto_camera(&scene.bounds_ws()));
+    if let Some(x) = extras {
+        // penumbra's own export: what glTF could not say, exactly. The lights only when they
+        // are still the file's lights (an editor may have added or removed some).
+        scene.name = x.name;
+        scene.ambient = x.ambient;
+        scene.ambient_occlusion = AmbientOcclusion {
+            radius: x.ao_radius,
+            falloff: x.ao_falloff,
+        };
+        scene.camera = x.camera.camera();
+        if x.lights.len() == doc.lights().map_or(0, |l| l.len()) && !x.lights.is_empty() {
+            scene.lights = x.lights.iter().filter_map(LightExtras::light).collect();
+        }
+    }
     Ok(scene)
 }

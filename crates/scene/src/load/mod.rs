@@ -151,8 +151,8 @@ pub fn load_mesh_file(path: &Path) -> Result<Mesh, SceneError> {
         "gltf" | "glb" => {
             let mut all = Mesh::default();
             let prims = contain_panics(&label, "glTF", || gltf_scene::gltf_primitives(path))?;
-            for (m, _, _) in prims {
-                all.append(&m);
+            for p in prims {
+                all.append(&p.baked());
             }
             all
         }
@@ -162,12 +162,13 @@ pub fn load_mesh_file(path: &Path) -> Result<Mesh, SceneError> {
             ));
         }
     };
-    finish_mesh(&mut mesh, &label)?;
+    finish_mesh(&mut mesh, &label, true)?;
     Ok(mesh)
 }
 
-/// Common clean-up for loaded meshes: finite positions, no degenerate triangles, usable normals.
-fn finish_mesh(mesh: &mut Mesh, label: &str) -> Result<(), SceneError> {
+/// Common clean-up for loaded meshes: finite positions, no degenerate triangles, usable normals
+/// (made unit length when `renormalise`; penumbra's own export keeps its normals' bits).
+fn finish_mesh(mesh: &mut Mesh, label: &str, renormalise: bool) -> Result<(), SceneError> {
     if let Some(i) = mesh.positions.iter().position(|p| !p.is_finite()) {
         return err(format!(
             "{label}: vertex {} has a non-finite position",
@@ -184,7 +185,7 @@ fn finish_mesh(mesh: &mut Mesh, label: &str) -> Result<(), SceneError> {
             .iter()
             .all(|n| n.is_finite() && n.length_squared() > 1e-12);
     if normals_ok {
-        for n in &mut mesh.normals {
+        for n in mesh.normals.iter_mut().filter(|_| renormalise) {
             *n = n.normalize();
         }
     } else {
