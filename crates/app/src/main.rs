@@ -9,6 +9,7 @@ mod export;
 mod list;
 mod render;
 mod report;
+mod score;
 mod shimmer;
 mod tune;
 mod view;
@@ -65,6 +66,11 @@ enum Command {
     /// scene's extras what glTF cannot say (light sizes, ambient, AO, the exact camera).
     /// Loading the export back gives the same scene, bit for bit.
     Export(export::ExportArgs),
+    /// Score another renderer's shadows for a scene and camera: its per-pixel visibility (or
+    /// AO) and where its surface is (positions, or depth with its convention), aligned with
+    /// penumbra's G-buffer, snapped onto penumbra's facets and judged against the ray-traced
+    /// truth as `compare` judges penumbra's techniques. Rows: technique = "outside:NAME".
+    Score(score::ScoreArgs),
     /// Score every technique on each scene, with what each teaches, as an offline HTML report.
     Report(report::ReportArgs),
     /// Search a shadow-map technique's bias, slope_bias and normal_offset for the lowest
@@ -106,6 +112,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Render(a) => render::render(&a, v),
         Command::Compare(a) => compare::compare(&a, v),
         Command::Export(a) => export::export(&a, v),
+        Command::Score(a) => score::score_cmd(&a, v),
         Command::Report(a) => report::report(&a, v),
         Command::Tune(a) => tune::tune_cmd(&a, v),
         Command::Shimmer(a) => shimmer::shimmer_cmd(&a, v),

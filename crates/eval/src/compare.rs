@@ -75,7 +75,8 @@ pub fn run_all(
 /// One result: a technique's scores on one layer (a light's, or the ambient layer).
 #[derive(Clone, Debug, Serialize)]
 pub struct ResultRow {
-    pub technique: &'static str,
+    /// The technique's name, or `outside:<name>` for another renderer's output (`score`).
+    pub technique: String,
     /// hard, soft or ambient.
     pub kind: &'static str,
     /// The reference scored against: hard, area or ao.
@@ -110,9 +111,13 @@ pub struct ResultRow {
     /// What the technique reported (a bake's time and size); printed on `--verbose`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
-    /// The technique's own figures (`hybrid`: `traced_pct`), as fields of the row.
+    /// The technique's own figures (`hybrid`: `traced_pct`; an outside renderer's
+    /// `aligned_px`, `aligned_pct`), as fields of the row.
     #[serde(flatten)]
     pub measures: std::collections::BTreeMap<&'static str, f64>,
+    /// An outside renderer's settings (`score --meta key=value`).
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub meta: std::collections::BTreeMap<String, String>,
 }
 
 /// The result rows of one run: one per light, or one for the ambient layer.
@@ -122,7 +127,7 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
         .iter()
         .enumerate()
         .map(|(l, s)| ResultRow {
-            technique: run.info.name,
+            technique: run.info.name.to_string(),
             kind: run.info.reference_for(&run.params).kind(),
             reference: run.info.reference_for(&run.params).name(),
             layer: if ambient { "ambient" } else { "light" },
@@ -141,6 +146,7 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
             stages: stage_rows(&run.frame.stages),
             notes: run.frame.notes.clone(),
             measures: run.frame.measures.iter().copied().collect(),
+            meta: Default::default(),
         })
         .collect()
 }
@@ -188,6 +194,11 @@ pub struct CompareJson {
 }
 
 pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
+    json_of_rows(session, runs.iter().flat_map(|r| rows(session, r)).collect())
+}
+
+/// compare's JSON for any rows scored in the session (`score` writes an outside renderer's).
+pub fn json_of_rows(session: &Session, results: Vec<ResultRow>) -> CompareJson {
     let mut references: Vec<ReferenceJson> = session
         .traced()
         .map(|(r, t)| ReferenceJson {
@@ -217,7 +228,7 @@ pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
         reference_ms: references.iter().map(|r| r.ms).sum(),
         reference_rays: references.iter().map(|r| r.rays).sum(),
         references,
-        results: runs.iter().flat_map(|r| rows(session, r)).collect(),
+        results,
     }
 }
 

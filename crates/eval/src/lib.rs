@@ -15,6 +15,7 @@ pub mod bench_frames;
 pub mod compare;
 pub mod given;
 pub mod output;
+pub mod outside;
 pub mod progress;
 pub mod report;
 pub mod session;

@@ -339,6 +339,25 @@ impl<'g> Session<'g> {
         Ok(&self.references[&reference])
     }
 
+    /// Every surface pixel: the pixels an ambient layer is scored on.
+    pub fn masks_ambient(&self) -> Vec<bool> {
+        self.base.position.iter().map(|p| !p[0].is_nan()).collect()
+    }
+
+    /// The session's image lit with given visibilities (and AO) in place of a technique's.
+    pub fn image_with(&mut self, given: &mut GivenVisibility) -> Result<Vec<u8>> {
+        Ok(self
+            .renderer
+            .render(
+                self.gpu,
+                &self.scene_gpu,
+                &self.view,
+                given,
+                &FrameRequest::EVERYTHING,
+            )?
+            .color)
+    }
+
     /// The references traced so far.
     pub fn traced(&self) -> impl Iterator<Item = (Reference, &Traced)> {
         self.references.iter().map(|(r, t)| (*r, t))
@@ -349,7 +368,7 @@ impl<'g> Session<'g> {
     /// plane receivers only (`planar`), those of the scene's flat objects.
     pub fn masks_for(&self, info: &TechniqueInfo) -> Vec<Vec<bool>> {
         let masks = if info.reference.is_ambient() {
-            vec![self.base.position.iter().map(|p| !p[0].is_nan()).collect()]
+            vec![self.masks_ambient()]
         } else {
             self.masks.clone()
         };

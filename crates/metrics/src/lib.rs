@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use npyz::WriterBuilder;
 
+pub mod outside;
 pub mod score;
 
 /// Writes through `f` into `path.tmp`, then renames it to `path`.

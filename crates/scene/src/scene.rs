@@ -97,6 +97,15 @@ pub struct Light {
 }
 
 impl Light {
+    /// Whether the emitter has a size (a sphere of radius > 0, a sun of angular radius > 0):
+    /// its shadows have penumbrae, and the area reference is their truth.
+    pub fn has_extent(&self) -> bool {
+        match self.kind {
+            LightKind::Directional => self.angular_radius_deg > 0.0,
+            LightKind::Point | LightKind::Spot => self.radius > 0.0,
+        }
+    }
+
     /// Unit vector from `p_ws` towards the light's centre.
     pub fn dir_to_light(&self, p_ws: Vec3) -> Vec3 {
         match self.kind {
