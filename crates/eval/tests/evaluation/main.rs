@@ -5,6 +5,7 @@
 mod ambient;
 mod common;
 mod map_family;
+mod outside;
 mod ray_traced;
 mod references;
 mod report;
