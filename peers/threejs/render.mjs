@@ -4,7 +4,8 @@
 // size, the fraction of the light that reaches the surface seen through every pixel.
 //
 //   node peers/threejs/render.mjs --glb SCENE.glb --camera CAMERA.json --out DIR
-//        [--types basic,pcf,vsm] [--map-sizes 512,2048] [--width W --height H] [--screenshot]
+//        [--types basic,pcf,vsm] [--map-sizes 512,2048] [--width W --height H]
+//        [--light-offset X,Y,Z] [--screenshot]
 //
 // Writes
 //   DIR/position.npy                            (H, W, 3) float32: world position, NaN = background
@@ -31,7 +32,7 @@ const THREE_DIR = path.join( HERE, 'node_modules', 'three' );
 const PAGE_DIR = path.join( HERE, 'page' );
 const CHROMIUM = '/usr/bin/chromium';
 
-const USAGE = 'usage: node render.mjs --glb SCENE.glb --camera CAMERA.json --out DIR [--types basic,pcf,vsm] [--map-sizes 512,2048] [--width W --height H] [--screenshot]';
+const USAGE = 'usage: node render.mjs --glb SCENE.glb --camera CAMERA.json --out DIR [--types basic,pcf,vsm] [--map-sizes 512,2048] [--width W --height H] [--light-offset X,Y,Z] [--screenshot]';
 
 /** A failure with a one-line message for the user. */
 class Fail extends Error {}
@@ -55,6 +56,7 @@ function parseCli( argv ) {
 				'map-sizes': { type: 'string', default: '512,2048' },
 				width: { type: 'string' },
 				height: { type: 'string' },
+				'light-offset': { type: 'string' },
 				screenshot: { type: 'boolean', default: false },
 				help: { type: 'boolean', short: 'h', default: false },
 			},
@@ -89,7 +91,15 @@ function parseCli( argv ) {
 	for ( const s of mapSizes ) if ( ! Number.isInteger( s ) || s < 1 || s > 16384 ) throw new Fail( `--map-sizes: not a map size: ${s}` );
 	if ( mapSizes.length === 0 ) throw new Fail( '--map-sizes: no size given' );
 
-	return { ...values, types, mapSizes };
+	let lightOffset = null;
+	if ( values[ 'light-offset' ] !== undefined ) {
+
+		lightOffset = values[ 'light-offset' ].split( ',' ).map( Number );
+		if ( lightOffset.length !== 3 || ! lightOffset.every( Number.isFinite ) ) throw new Fail( `--light-offset: not 3 numbers: ${values[ 'light-offset' ]}` );
+
+	}
+
+	return { ...values, types, mapSizes, lightOffset };
 
 }
 
@@ -288,7 +298,7 @@ async function main() {
 		const loadError = await page.evaluate( () => window.penumbraLoadError || null );
 		if ( loadError ) throw new Fail( `the page failed to load: ${loadError}` );
 
-		const info = await call( page, pageErrors, 'init', { width: W, height: H, camera: cam, glbUrl: '/scene.glb' } );
+		const info = await call( page, pageErrors, 'init', { width: W, height: H, camera: cam, glbUrl: '/scene.glb', lightOffset: opts.lightOffset } );
 		for ( const w of info.warnings ) console.error( `render.mjs: warning: ${w}` );
 		console.log( `three r${info.three_revision} on ${info.renderer_string}; ${W}x${H}, ${info.mesh_count} meshes, ${info.triangle_count} triangles, ${info.lights.length} lights (${info.light_source}), ${info.render_target_type} target` );
 
@@ -384,6 +394,8 @@ async function main() {
 			shadow_camera_fit: 'directional: orthographic box around the 8 bounds corners in the light camera\'s space, +1 % of each extent on each side; spot and point: far = 1.01 x distance to the farthest bounds corner, near = 0.01 x far; spot fov = 2 x angle (shadow.focus 1)',
 			light_source: info.light_source,
 			lights: info.lights,
+			light_offset: info.light_offset,
+			light_plane_vertices: info.light_plane_vertices,
 			bounds: info.bounds,
 			camera: info.camera,
 			warnings: info.warnings,

@@ -284,7 +284,8 @@ pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
             positions_of(&l, p)?
         }
         (None, Some(d)) => {
-            let l = depth_values(&name_of(d), &read(d)?).with_context(|| d.display().to_string())?;
+            let l =
+                depth_values(&name_of(d), &read(d)?).with_context(|| d.display().to_string())?;
             check_size(&l, a.width, a.height).with_context(|| d.display().to_string())?;
             let conv = DepthConvention::parse(&a.depth_convention)
                 .context("--depth-convention: ndc01, ndc11 or linear")?;
@@ -346,7 +347,13 @@ pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
             .alignment
             .mask
             .iter()
-            .flat_map(|&m| if m { [255, 255, 255, 255] } else { [0, 0, 0, 255] })
+            .flat_map(|&m| {
+                if m {
+                    [255, 255, 255, 255]
+                } else {
+                    [0, 0, 0, 255]
+                }
+            })
             .collect();
         write_png_rgba8(&dir.join("aligned.png"), w, h, &mask)?;
     }

@@ -194,7 +194,10 @@ pub struct CompareJson {
 }
 
 pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
-    json_of_rows(session, runs.iter().flat_map(|r| rows(session, r)).collect())
+    json_of_rows(
+        session,
+        runs.iter().flat_map(|r| rows(session, r)).collect(),
+    )
 }
 
 /// compare's JSON for any rows scored in the session (`score` writes an outside renderer's).

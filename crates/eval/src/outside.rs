@@ -158,11 +158,22 @@ pub fn score_outside(session: &mut Session, o: &Outside) -> Result<OutsideRun> {
         let mask = scored_mask(&session.masks_ambient(), &alignment.mask, &values, 0, 1)?;
         let s = score(&values, &ao, &mask, 1, 0);
         let filled = fill(&values, &ao);
-        let mut given = GivenVisibility::new(vec![1.0; w as usize * h as usize * lights], Some(filled.clone()));
+        let mut given = GivenVisibility::new(
+            vec![1.0; w as usize * h as usize * lights],
+            Some(filled.clone()),
+        );
         image = session.image_with(&mut given)?;
         let reference_image = session.reference(Reference::Ao)?.image.clone();
         heat = heat_map(&image, &filled, &ao, &[mask], 1);
-        rows.push(row(session, o, &alignment, None, Reference::Ao, s, flip_mean(&reference_image, &image, w, h)));
+        rows.push(row(
+            session,
+            o,
+            &alignment,
+            None,
+            Reference::Ao,
+            s,
+            flip_mean(&reference_image, &image, w, h),
+        ));
     } else {
         let refs: Vec<Reference> = session
             .scene

@@ -57,7 +57,10 @@ pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
             npy.into_vec::<f32>()?
         }
         npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float && t.size_field() == 8 => {
-            npy.into_vec::<f64>()?.into_iter().map(|v| v as f32).collect()
+            npy.into_vec::<f64>()?
+                .into_iter()
+                .map(|v| v as f32)
+                .collect()
         }
         _ => bail!("npy dtype {}: expected float32 or float64", dtype.descr()),
     };
@@ -207,7 +210,10 @@ pub fn depth_values(name: &str, bytes: &[u8]) -> Result<Layers> {
         bail!("unknown file type (expected .npy or .png)")
     };
     if l.channels != 1 {
-        bail!("a depth buffer has one channel; this one has {}", l.channels);
+        bail!(
+            "a depth buffer has one channel; this one has {}",
+            l.channels
+        );
     }
     Ok(l)
 }
@@ -338,7 +344,10 @@ mod tests {
         let l = png_layers(&out).expect("8-bit rgb");
         assert_eq!(l.channels, 3);
         assert_eq!(l.values, vec![1.0, 0.2, 0.0]);
-        assert!(depth_values("d.png", &out).is_err(), "an 8-bit RGB PNG is no depth");
+        assert!(
+            depth_values("d.png", &out).is_err(),
+            "an 8-bit RGB PNG is no depth"
+        );
     }
 
     /// Window depth computed from a known point reconstructs that point, for each convention.

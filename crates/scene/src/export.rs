@@ -11,8 +11,8 @@
 //! glTF loader reads them back, so that loading an export gives the same scene bit for bit (the
 //! same `compare` scores); another engine ignores them.
 
-use std::collections::HashMap;
 use std::collections::BTreeMap;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -386,7 +386,11 @@ fn push_vec3(
     min_max: Option<(Vec3, Vec3)>,
 ) -> json::Index<json::Accessor> {
     let offset = bin.len();
-    bin.extend(v.iter().flat_map(|p| p.to_array()).flat_map(f32::to_le_bytes));
+    bin.extend(
+        v.iter()
+            .flat_map(|p| p.to_array())
+            .flat_map(f32::to_le_bytes),
+    );
     let view = root.push(json::buffer::View {
         buffer,
         byte_length: USize64::from(v.len() * 12),

@@ -36,7 +36,8 @@ fn assert_same(a: &Scene, b: &Scene, what: &str) {
             "{w}: transform"
         );
         assert_eq!(x.mesh.indices, y.mesh.indices, "{w}: indices");
-        let p = |m: &penumbra_scene::Mesh| m.positions.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
+        let p =
+            |m: &penumbra_scene::Mesh| m.positions.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
         let n = |m: &penumbra_scene::Mesh| m.normals.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
         assert!(p(&x.mesh) == p(&y.mesh), "{w}: positions differ");
         assert!(n(&x.mesh) == n(&y.mesh), "{w}: normals differ");
@@ -44,7 +45,10 @@ fn assert_same(a: &Scene, b: &Scene, what: &str) {
     let ta = a.triangles_ws();
     let tb = b.triangles_ws();
     assert!(
-        ta.iter().flatten().map(|v| bits3(*v)).eq(tb.iter().flatten().map(|v| bits3(*v))),
+        ta.iter()
+            .flatten()
+            .map(|v| bits3(*v))
+            .eq(tb.iter().flatten().map(|v| bits3(*v))),
         "{what}: world-space triangles differ"
     );
     assert_eq!(a.lights.len(), b.lights.len(), "{what}: lights");
@@ -52,7 +56,11 @@ fn assert_same(a: &Scene, b: &Scene, what: &str) {
         let w = format!("{what}: light {i}");
         assert_eq!(x.kind, y.kind, "{w}");
         assert_eq!(bits3(x.position_ws), bits3(y.position_ws), "{w}: position");
-        assert_eq!(bits3(x.direction_ws), bits3(y.direction_ws), "{w}: direction");
+        assert_eq!(
+            bits3(x.direction_ws),
+            bits3(y.direction_ws),
+            "{w}: direction"
+        );
         assert_eq!(bits3(x.color), bits3(y.color), "{w}: colour");
         for (f, u, v) in [
             ("radius", x.radius, y.radius),
@@ -132,13 +140,20 @@ fn plain_gltf_readers_see_the_lights_and_camera() {
     let fov = p.yfov().to_degrees();
     assert!((fov - scene.camera.fov_y_deg).abs() < 1e-4, "{fov}");
     // The camera node looks at the target: its -Z axis is the view direction.
-    let cnode = doc.nodes().find(|n| n.camera().is_some()).expect("camera node");
+    let cnode = doc
+        .nodes()
+        .find(|n| n.camera().is_some())
+        .expect("camera node");
     let (t, r, _) = cnode.transform().decomposed();
     let fwd = glam::Quat::from_array(r) * glam::Vec3::NEG_Z;
     let want = (scene.camera.target_ws - scene.camera.position_ws).normalize();
     assert!(fwd.dot(want) > 1.0 - 1e-5, "{fwd} vs {want}");
     assert!(glam::Vec3::from_array(t).distance(scene.camera.position_ws) < 1e-4);
-    let extras = doc.scenes().next().and_then(|s| s.extras().clone()).expect("extras");
+    let extras = doc
+        .scenes()
+        .next()
+        .and_then(|s| s.extras().clone())
+        .expect("extras");
     assert!(extras.get().contains(EXTRAS_KEY));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -153,7 +168,12 @@ fn malformed_penumbra_extras_are_one_line_naming_the_file() {
     let bad = text.replacen("\"fov_y_deg\":", "\"fov_y_deg\":1e9,\"x\":", 1);
     assert!(bad != text, "the extras hold the camera's fov");
     std::fs::write(&path, bad).expect("write");
-    let e = load_scene_file(&path).expect_err("a 1e9-degree fov is refused").0;
-    assert!(e.contains("bad.gltf") && e.contains("fov_y_deg") && !e.contains('\n'), "{e}");
+    let e = load_scene_file(&path)
+        .expect_err("a 1e9-degree fov is refused")
+        .0;
+    assert!(
+        e.contains("bad.gltf") && e.contains("fov_y_deg") && !e.contains('\n'),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -59,7 +59,7 @@ const S = {
  */
 export async function init( cfg ) {
 
-	const { width, height, camera: camJson, glbUrl } = cfg;
+	const { width, height, camera: camJson, glbUrl, lightOffset } = cfg;
 	S.width = width;
 	S.height = height;
 	const warnings = [];
@@ -174,6 +174,22 @@ export async function init( cfg ) {
 
 	if ( S.lights.length === 0 ) throw new Error( 'the scene has no lights' );
 
+	// --light-offset: point and spot lights moved by a fixed vector (the work-around below).
+	if ( lightOffset ) {
+
+		for ( const l of S.lights ) {
+
+			if ( l.kind === 'point' || l.kind === 'spot' ) {
+
+				l.position_exported = l.position.slice();
+				l.position = l.position.map( ( x, k ) => x + lightOffset[ k ] );
+
+			}
+
+		}
+
+	}
+
 	// Every drawable mesh: white Lambert, front faces only, casting and receiving shadows.
 	let meshCount = 0, triangleCount = 0;
 	const dropped = [];
@@ -203,6 +219,17 @@ export async function init( cfg ) {
 	if ( dropped.length ) warnings.push( `hid ${dropped.length} non-mesh drawables (${[ ...new Set( dropped ) ].join( ', ' )})` );
 	S.scene = scene;
 
+	// World-space vertex positions, for the w = 0 check in lightPlaneVertices().
+	const verts = [];
+	scene.traverse( ( o ) => {
+
+		if ( ! o.isMesh || ! o.visible ) return;
+		const a = o.geometry.attributes.position, v = new THREE.Vector3();
+		for ( let i = 0; i < a.count; i ++ ) verts.push( ...v.fromBufferAttribute( a, i ).applyMatrix4( o.matrixWorld ).toArray() );
+
+	} );
+	S.vertices = new Float64Array( verts );
+
 	// The box the shadow cameras are fitted to: penumbra's, else the meshes'.
 	if ( camJson.scene_bounds && camJson.scene_bounds.min && camJson.scene_bounds.max ) {
 
@@ -216,6 +243,15 @@ export async function init( cfg ) {
 		warnings.push( 'the camera JSON has no scene_bounds: fitting shadow cameras to the meshes\' box' );
 
 	}
+
+	const planeHits = S.lights.map( ( l ) => lightPlaneVertices( l ) );
+	planeHits.forEach( ( n, i ) => {
+
+		if ( n > 0 ) warnings.push( `light ${i} (${S.lights[ i ].kind}): ${n} mesh vertices lie on a plane through the light where its shadow camera has w = 0 ` +
+			'(for a point light: the same x, y or z as the light); this GL implementation (ANGLE on SwiftShader) mis-clips the triangles around such vertices in the shadow pass and casts false shadows ' +
+			'(e.g. on a ceiling right above the light); --light-offset 0.0013,0,0.0017 moves point and spot lights off those planes' );
+
+	} );
 
 	// --- camera ---------------------------------------------------------------------------
 	const camera = new THREE.PerspectiveCamera( camJson.fov_y_deg, width / height, camJson.near, camJson.far );
@@ -258,6 +294,8 @@ export async function init( cfg ) {
 		render_target_type: S.targetType === THREE.FloatType ? 'FloatType' : 'HalfFloatType',
 		light_source: S.lightSource,
 		lights: S.lights,
+		light_offset: lightOffset || null,
+		light_plane_vertices: planeHits,
 		mesh_count: meshCount,
 		triangle_count: triangleCount,
 		bounds: { source: S.boundsSource, min: S.bounds.min.toArray(), max: S.bounds.max.toArray() },
@@ -293,6 +331,31 @@ function specOfLoaderLight( l ) {
 		intensity: l.intensity,
 		color: l.color.toArray(),
 	};
+
+}
+
+/**
+ * How many mesh vertices lie (within 1e-6 of the bounds diagonal) on a plane through light `l`
+ * on which one of its perspective shadow cameras has clip w = 0: the three axis planes through a
+ * point light (its cube faces look down the axes), the plane through a spot light normal to its
+ * direction. Triangles with such a vertex are clipped wrongly by SwiftShader (see init()).
+ */
+function lightPlaneVertices( l ) {
+
+	if ( l.kind !== 'point' && l.kind !== 'spot' ) return 0;
+	const eps = 1e-6 * Math.max( S.bounds.getSize( new THREE.Vector3() ).length(), 1e-3 );
+	const [ px, py, pz ] = l.position;
+	const d = new THREE.Vector3().fromArray( l.direction ).normalize();
+	const V = S.vertices;
+	let n = 0;
+	for ( let i = 0; i < V.length; i += 3 ) {
+
+		const x = V[ i ] - px, y = V[ i + 1 ] - py, z = V[ i + 2 ] - pz;
+		if ( l.kind === 'point' ? ( Math.abs( x ) < eps || Math.abs( y ) < eps || Math.abs( z ) < eps ) : Math.abs( x * d.x + y * d.y + z * d.z ) < eps ) n ++;
+
+	}
+
+	return n;
 
 }
 

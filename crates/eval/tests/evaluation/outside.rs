@@ -74,7 +74,11 @@ fn round_trip(scene: &str) {
                 .expect("positions");
             let mut values = vec![0.0f32; (w * h) as usize * lights];
             for l in 0..lights {
-                let png = png_grey8(w, h, r.frame.visibility.iter().skip(l).step_by(lights).copied());
+                let png = png_grey8(
+                    w,
+                    h,
+                    r.frame.visibility.iter().skip(l).step_by(lights).copied(),
+                );
                 let layer = png_layers(&png).expect("png reads");
                 for (i, v) in layer.values.iter().enumerate() {
                     values[i * lights + l] = *v;
@@ -95,7 +99,11 @@ fn round_trip(scene: &str) {
                     meta: Default::default(),
                 };
                 let out = score_outside(s, &o).expect("scores");
-                assert!(out.alignment.aligned_pct > 99.0, "{scene}: {}", out.alignment.aligned_pct);
+                assert!(
+                    out.alignment.aligned_pct > 99.0,
+                    "{scene}: {}",
+                    out.alignment.aligned_pct
+                );
                 let got = &out.rows[l];
                 let dw = (got.score.wrong_pct - row.score.wrong_pct).abs();
                 assert!(
@@ -110,7 +118,10 @@ fn round_trip(scene: &str) {
                         "{scene}/{technique} light {l}: penumbra MAE {a} vs compare {b}"
                     );
                 }
-                assert_eq!(got.score.penumbra_mae.is_some(), row.score.penumbra_mae.is_some());
+                assert_eq!(
+                    got.score.penumbra_mae.is_some(),
+                    row.score.penumbra_mae.is_some()
+                );
                 eprintln!(
                     "{scene}/{technique} light {l}: wrong {:.4} vs {:.4}, pen.mae {:?} vs {:?}, aligned {:.2} %",
                     got.score.wrong_pct,

@@ -164,7 +164,10 @@ fn visit_gltf_nodes(
 
 /// The scene's `extras.penumbra`, when the file is penumbra's own export; a malformed one is
 /// an error (it names the file), one absent is None.
-fn penumbra_extras(doc: &gltf::Document, label: &str) -> Result<Option<PenumbraExtras>, SceneError> {
+fn penumbra_extras(
+    doc: &gltf::Document,
+    label: &str,
+) -> Result<Option<PenumbraExtras>, SceneError> {
     let scene = doc.default_scene().or_else(|| doc.scenes().next());
     let Some(raw) = scene.and_then(|s| s.extras().as_ref().map(|r| r.get().to_string())) else {
         return Ok(None);
@@ -192,7 +195,11 @@ fn penumbra_extras(doc: &gltf::Document, label: &str) -> Result<Option<PenumbraE
             "{label}: extras.{EXTRAS_KEY}.camera: values must be finite, fov_y_deg in 1..=170"
         ));
     }
-    if let Some(i) = x.lights.iter().position(|l| !l.is_valid() || l.light().is_none()) {
+    if let Some(i) = x
+        .lights
+        .iter()
+        .position(|l| !l.is_valid() || l.light().is_none())
+    {
         return err(format!(
             "{label}: extras.{EXTRAS_KEY}.lights[{i}]: unknown kind or a non-finite, negative or zero value"
         ));
