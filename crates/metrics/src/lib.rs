@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use npyz::WriterBuilder;
 
+pub mod fuzzing;
 pub mod outside;
 pub mod score;
 

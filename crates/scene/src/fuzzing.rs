@@ -176,3 +176,88 @@ pub fn halfedge(data: &[u8], break_twin: bool) {
         "two welded vertices at one position"
     );
 }
+
+fn bits3(v: glam::Vec3) -> [u32; 3] {
+    v.to_array().map(f32::to_bits)
+}
+
+/// Every field penumbra renders or scores with, compared by bits (an export loaded back
+/// must be the scene it was).
+pub fn assert_same_scene(a: &Scene, b: &Scene, what: &str) {
+    assert_eq!(a.name, b.name, "{what}: name");
+    assert_eq!(a.ambient.to_bits(), b.ambient.to_bits(), "{what}: ambient");
+    assert_eq!(a.ambient_occlusion, b.ambient_occlusion, "{what}: AO");
+    assert_eq!(a.camera, b.camera, "{what}: camera");
+    assert_eq!(a.objects.len(), b.objects.len(), "{what}: objects");
+    for (x, y) in a.objects.iter().zip(&b.objects) {
+        let w = format!("{what}/{}", x.name);
+        assert_eq!(x.name, y.name, "{w}: name");
+        assert_eq!(bits3(x.color), bits3(y.color), "{w}: colour");
+        assert_eq!(
+            x.transform.to_cols_array().map(f32::to_bits),
+            y.transform.to_cols_array().map(f32::to_bits),
+            "{w}: transform"
+        );
+        assert_eq!(x.mesh.indices, y.mesh.indices, "{w}: indices");
+        let p =
+            |m: &Mesh| m.positions.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
+        let n = |m: &Mesh| m.normals.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
+        assert!(p(&x.mesh) == p(&y.mesh), "{w}: positions differ");
+        assert!(n(&x.mesh) == n(&y.mesh), "{w}: normals differ");
+    }
+    let ta = a.triangles_ws();
+    let tb = b.triangles_ws();
+    assert!(
+        ta.iter()
+            .flatten()
+            .map(|v| bits3(*v))
+            .eq(tb.iter().flatten().map(|v| bits3(*v))),
+        "{what}: world-space triangles differ"
+    );
+    assert_eq!(a.lights.len(), b.lights.len(), "{what}: lights");
+    for (i, (x, y)) in a.lights.iter().zip(&b.lights).enumerate() {
+        let w = format!("{what}: light {i}");
+        assert_eq!(x.kind, y.kind, "{w}");
+        assert_eq!(bits3(x.position_ws), bits3(y.position_ws), "{w}: position");
+        assert_eq!(
+            bits3(x.direction_ws),
+            bits3(y.direction_ws),
+            "{w}: direction"
+        );
+        assert_eq!(bits3(x.color), bits3(y.color), "{w}: colour");
+        for (f, u, v) in [
+            ("radius", x.radius, y.radius),
+            ("angular radius", x.angular_radius_deg, y.angular_radius_deg),
+            ("cone", x.cone_angle_deg, y.cone_angle_deg),
+            ("intensity", x.intensity, y.intensity),
+        ] {
+            assert_eq!(u.to_bits(), v.to_bits(), "{w}: {f}");
+        }
+    }
+}
+
+
+/// The glTF export's round trip on a TOML scene decoded from `data` (see [`toml_scene`]):
+/// exported as `.glb` into `dir` and loaded back, it must be the same scene, bit for bit.
+pub fn export_round_trip(data: &[u8], dir: &Path) {
+    let Ok(src) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(scene) = parse_scene_toml(
+        src,
+        &Source {
+            label: "fuzz.toml",
+            dir,
+        },
+    ) else {
+        return;
+    };
+    let path = dir.join("export.glb");
+    crate::export::export_gltf(&scene, 16.0 / 9.0)
+        .write(&path)
+        .expect("a loaded scene exports");
+    match load_scene_file(&path) {
+        Ok(back) => assert_same_scene(&scene, &back, "export round trip"),
+        Err(e) => panic!("the export of a loaded scene does not load back: {e}"),
+    }
+}

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use penumbra_scene::export::{EXTRAS_KEY, export_gltf};
+use penumbra_scene::fuzzing::assert_same_scene;
 use penumbra_scene::load::load_scene_file;
 use penumbra_scene::{LightKind, Scene, load_scene};
 
@@ -15,71 +16,13 @@ fn tmp_dir(name: &str) -> PathBuf {
     d
 }
 
-fn bits3(v: glam::Vec3) -> [u32; 3] {
-    v.to_array().map(f32::to_bits)
-}
-
-/// Every field penumbra renders or scores with, compared by bits.
-fn assert_same(a: &Scene, b: &Scene, what: &str) {
-    assert_eq!(a.name, b.name, "{what}: name");
-    assert_eq!(a.ambient.to_bits(), b.ambient.to_bits(), "{what}: ambient");
-    assert_eq!(a.ambient_occlusion, b.ambient_occlusion, "{what}: AO");
-    assert_eq!(a.camera, b.camera, "{what}: camera");
-    assert_eq!(a.objects.len(), b.objects.len(), "{what}: objects");
-    for (x, y) in a.objects.iter().zip(&b.objects) {
-        let w = format!("{what}/{}", x.name);
-        assert_eq!(x.name, y.name, "{w}: name");
-        assert_eq!(bits3(x.color), bits3(y.color), "{w}: colour");
-        assert_eq!(
-            x.transform.to_cols_array().map(f32::to_bits),
-            y.transform.to_cols_array().map(f32::to_bits),
-            "{w}: transform"
-        );
-        assert_eq!(x.mesh.indices, y.mesh.indices, "{w}: indices");
-        let p =
-            |m: &penumbra_scene::Mesh| m.positions.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
-        let n = |m: &penumbra_scene::Mesh| m.normals.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
-        assert!(p(&x.mesh) == p(&y.mesh), "{w}: positions differ");
-        assert!(n(&x.mesh) == n(&y.mesh), "{w}: normals differ");
-    }
-    let ta = a.triangles_ws();
-    let tb = b.triangles_ws();
-    assert!(
-        ta.iter()
-            .flatten()
-            .map(|v| bits3(*v))
-            .eq(tb.iter().flatten().map(|v| bits3(*v))),
-        "{what}: world-space triangles differ"
-    );
-    assert_eq!(a.lights.len(), b.lights.len(), "{what}: lights");
-    for (i, (x, y)) in a.lights.iter().zip(&b.lights).enumerate() {
-        let w = format!("{what}: light {i}");
-        assert_eq!(x.kind, y.kind, "{w}");
-        assert_eq!(bits3(x.position_ws), bits3(y.position_ws), "{w}: position");
-        assert_eq!(
-            bits3(x.direction_ws),
-            bits3(y.direction_ws),
-            "{w}: direction"
-        );
-        assert_eq!(bits3(x.color), bits3(y.color), "{w}: colour");
-        for (f, u, v) in [
-            ("radius", x.radius, y.radius),
-            ("angular radius", x.angular_radius_deg, y.angular_radius_deg),
-            ("cone", x.cone_angle_deg, y.cone_angle_deg),
-            ("intensity", x.intensity, y.intensity),
-        ] {
-            assert_eq!(u.to_bits(), v.to_bits(), "{w}: {f}");
-        }
-    }
-}
-
 fn round_trip(scene: &Scene, dir: &Path) {
     let export = export_gltf(scene, 16.0 / 9.0);
     for ext in ["glb", "gltf"] {
         let path = dir.join(format!("{}.{ext}", scene.name));
         export.write(&path).expect("export writes");
         let back = load_scene_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_same(scene, &back, &format!("{} as .{ext}", scene.name));
+        assert_same_scene(scene, &back, &format!("{} as .{ext}", scene.name));
         // Written whole: no temporary file left beside it.
         let left: Vec<_> = std::fs::read_dir(dir)
             .expect("dir")

@@ -248,8 +248,9 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
             color,
             name,
         } = p;
-        // A transform without an inverse (a zero scale) cannot carry normals: bake it.
-        let transform = if world.is_finite() && world.determinant().abs() > 1e-20 {
+        // The node's transform kept as the object's (as a TOML scene keeps its own); one that
+        // overflowed to infinity is baked, and the mesh check refuses what that leaves.
+        let transform = if world.is_finite() {
             world
         } else {
             mesh.transform(&world);

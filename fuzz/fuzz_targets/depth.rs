@@ -1,0 +1,6 @@
+//! `penumbra score`'s depth reader on arbitrary bytes (penumbra_metrics::fuzzing::depth).
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| penumbra_metrics::fuzzing::depth(data));
