@@ -97,6 +97,43 @@ fin = [(0, 0, 0), (4, 0, 0), (0, 4, 0), (0, 0, 4), (0, 0, 252), (0, 0, 0)]
 put("halfedge", "fin-and-seam", bytes([len(fin) - 1]) + bytes(c & 255 for p in fin for c in p)
     + bytes([0, 1, 2, 1, 0, 3, 0, 1, 4, 5, 2, 3, 0, 0, 1]))
 
+# The glTF export's round trip starts from the same TOML scenes.
+for f in os.listdir(os.path.join(corpus, "toml_scene")):
+    put("gltf_export", f, open(os.path.join(corpus, "toml_scene", f), "rb").read())
+
+
+# score's readers: small NPY arrays (f4, f8, 2-d and 3-d), PNGs (8/16-bit grey, RGB, RGBA),
+# and depth files behind their mode byte (bit 0 PNG, bits 1-2 convention, bit 3 reversed).
+def npy_bytes(descr, shape, data):
+    header = "{'descr': '%s', 'fortran_order': False, 'shape': (%s), }" % (
+        descr, "".join(f"{d}, " for d in shape).rstrip(" ") if len(shape) > 1 else f"{shape[0]},")
+    header += " " * (-(10 + len(header) + 1) % 64) + "\n"
+    return b"\x93NUMPY\x01\x00" + struct.pack("<H", len(header)) + header.encode() + data
+
+
+def png_bytes(width, height, depth, colour, rows):
+    import zlib
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+    raw = b"".join(b"\0" + r for r in rows)
+    ihdr = struct.pack(">IIBBBBB", width, height, depth, colour, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b"")
+
+
+f4 = lambda vals: struct.pack(f"<{len(vals)}f", *vals)
+put("npy", "vis-2d.npy", npy_bytes("<f4", (2, 3), f4([0, 0.5, 1, 1, 0.25, 0])))
+put("npy", "pos-3d.npy", npy_bytes("<f4", (1, 2, 3), f4([0, 1, 2, float("nan"), 0, 0])))
+put("npy", "f8.npy", npy_bytes("<f8", (2, 2), struct.pack("<4d", 0, 1, 0.5, 0.25)))
+put("png", "grey8.png", png_bytes(2, 2, 8, 0, [b"\x00\xff", b"\x80\x40"]))
+put("png", "grey16.png", png_bytes(2, 1, 16, 0, [b"\x00\x00\xff\xff"]))
+put("png", "rgb8.png", png_bytes(1, 2, 8, 2, [b"\xff\x00\x80", b"\x00\x00\x00"]))
+put("png", "rgba8.png", png_bytes(1, 1, 8, 6, [b"\x01\x02\x03\x04"]))
+depth_npy = npy_bytes("<f4", (2, 2), f4([0.5, 0.99, 1.0, 0.0]))
+for mode in (0, 2, 4, 8):
+    put("depth", f"npy-mode{mode}", bytes([mode]) + depth_npy)
+put("depth", "png16", bytes([1]) + png_bytes(2, 1, 16, 0, [b"\x80\x00\xff\xff"]))
+put("depth", "png-f32", bytes([1]) + png_bytes(1, 1, 8, 6, [struct.pack("<f", 0.75)]))
+
 # --set lines: every parameter of every technique at its default, from `penumbra list`.
 sets = ["bias=0.002", "map_size=2048", "samples=16", "method=zfail", "radius_scale=1.5"]
 if os.path.exists(binary):

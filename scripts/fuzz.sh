@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every fuzz target (fuzz/fuzz_targets: toml_scene, obj, gltf, halfedge, set_params) for
+# Runs every fuzz target (fuzz/fuzz_targets: toml_scene, obj, gltf, halfedge, set_params, and
+# score's readers npy, png, depth, and the glTF export's round trip gltf_export) for
 # SECONDS each (default 60) with cargo fuzz (libFuzzer, nightly toolchain), from seed corpora
 # that scripts/fuzz-corpus.py builds, and prints executions, coverage and crashes per target.
 #
@@ -17,7 +18,7 @@ cd "$(dirname "$0")/.."
 secs="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(toml_scene obj gltf halfedge set_params)
+[ ${#targets[@]} -eq 0 ] && targets=(toml_scene obj gltf halfedge set_params npy png depth gltf_export)
 runs="${RUNS:--1}"
 
 if ! cargo +nightly --version >/dev/null 2>&1; then

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use penumbra_eval::compare::{compare_json, run_all, split_sets, write_dir};
+use penumbra_eval::compare::{Arrays, compare_json, run_all, split_sets, write_dir};
 use penumbra_eval::output::write_json;
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_render::parse_techniques;
@@ -60,7 +60,7 @@ pub fn compare(a: &CompareArgs, verbose: bool) -> Result<()> {
     let mut session = Session::new(&gpu, &scene, opts)?;
     let runs = run_all(&mut session, &techniques, &a.sets)?;
     if let Some(dir) = &a.out_dir {
-        write_dir(&mut session, &runs, dir)?;
+        write_dir(&mut session, &runs, dir, Arrays::PerTechnique)?;
     }
     write_json(&a.json, &compare_json(&session, &runs))?;
     print_summary(&session, &runs);

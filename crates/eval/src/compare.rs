@@ -235,9 +235,26 @@ pub fn json_of_rows(session: &Session, results: Vec<ResultRow>) -> CompareJson {
     }
 }
 
+/// What [`write_dir`] writes per technique besides its PNGs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arrays {
+    /// Each technique's whole dump (`compare --out-dir`): position, normal, visibility (and
+    /// ambient) NPY beside its image.
+    PerTechnique,
+    /// The report's: the G-buffer once for the scene (`position.npy`, `normal.npy`, the same
+    /// for every technique), each technique's PNGs only.
+    SceneOnly,
+}
+
 /// Writes every reference (`reference_<name>.npy` and `.png`: hard and area H×W×L, ao H×W)
-/// and every technique's image, heat map and dump into `dir/<technique>/`.
-pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Result<()> {
+/// and every technique's image, heat map and (with [`Arrays::PerTechnique`]) dump into
+/// `dir/<technique>/`.
+pub fn write_dir(
+    session: &mut Session,
+    runs: &[TechniqueRun],
+    dir: &Path,
+    arrays: Arrays,
+) -> Result<()> {
     create_dir(dir)?;
     let (w, h) = (session.opts.width, session.opts.height);
     let lights = session.scene.lights.len() as u64;
@@ -258,9 +275,21 @@ pub fn write_dir(session: &mut Session, runs: &[TechniqueRun], dir: &Path) -> Re
             write_png_rgba8(&dir.join("reference_ao_map.png"), w, h, &grey(&t.values))?;
         }
     }
+    if arrays == Arrays::SceneOnly {
+        let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+        let shape = [h as u64, w as u64, 3];
+        write_npy_f32(&dir.join("position.npy"), &shape, &flat(&session.base.position))?;
+        write_npy_f32(&dir.join("normal.npy"), &shape, &flat(&session.base.normal))?;
+    }
     for r in runs {
         let sub = dir.join(r.info.name);
-        write_dump(&sub, &r.frame)?;
+        match arrays {
+            Arrays::PerTechnique => write_dump(&sub, &r.frame)?,
+            Arrays::SceneOnly => {
+                create_dir(&sub)?;
+                write_png_rgba8(&sub.join("image.png"), w, h, &r.frame.color)?;
+            }
+        }
         write_png_rgba8(&sub.join("heatmap.png"), w, h, &r.heat_map)?;
         if r.info.reference.is_ambient() {
             let image = session.ambient_only(&r.frame, &r.frame.ambient);

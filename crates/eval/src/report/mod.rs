@@ -21,8 +21,8 @@ use penumbra_render::{
 use penumbra_scene::LightKind;
 use serde_json::{Value, json};
 
-use crate::compare::{CompareJson, compare_json, run_all, write_dir};
-use crate::output::{params_json, write_dump};
+use crate::compare::{Arrays, CompareJson, compare_json, run_all, write_dir};
+use crate::output::{create_dir, params_json};
 use crate::session::{Session, TechniqueRun};
 use crate::shimmer::{ShimmerResult, shimmer};
 use crate::tune::{TuneResult, tune};
@@ -269,9 +269,11 @@ fn run_views(
         }
         let run = session.run(info, view_params(info, view, tuned)?)?;
         let sub = dir.join(folder).join(view.slug);
-        write_dump(&sub, &run.frame)?;
+        // The page shows the images; the scene's G-buffer is beside them once.
+        create_dir(&sub)?;
+        let (w, h) = (run.frame.width, run.frame.height);
+        write_png_rgba8(&sub.join("image.png"), w, h, &run.frame.color)?;
         if view.section == ViewSection::Artifact {
-            let (w, h) = (run.frame.width, run.frame.height);
             write_png_rgba8(&sub.join("heatmap.png"), w, h, &run.heat_map)?;
         }
         out.push(ViewRun {
@@ -294,7 +296,7 @@ pub fn scene_report(
 ) -> Result<(SceneReport, Value)> {
     let runs = run_all(session, &REGISTRY.iter().collect::<Vec<_>>(), &[])?;
     let scene_out = out.join(&dir);
-    write_dir(session, &runs, &scene_out)?;
+    write_dir(session, &runs, &scene_out, Arrays::SceneOnly)?;
     let cj = compare_json(session, &runs);
     let mut j = serde_json::to_value(&cj)?;
     let profile = profile(session, &runs)?;
