@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use penumbra_eval::output::write_json;
 use penumbra_eval::report::{
-    BenchFile, SceneReport, Teach, cost_section, scene_dir, scene_report, view_scenes, write_index,
+    BenchFile, SceneReport, Teach, cost_section, peers_section, scene_dir, scene_report,
+    view_scenes, write_index,
 };
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_scene::Scene;
@@ -36,6 +37,10 @@ pub struct ReportArgs {
     /// Cost section, and a scene it measured plots quality against its steady-state costs.
     #[arg(long, value_name = "FILE.json")]
     pub bench: Vec<PathBuf>,
+    /// Other renderers' committed scores (`scripts/peers.sh` writes docs/peers/threejs-*.json
+    /// and heat maps): the section "Other renderers on the same scene" (no browser needed).
+    #[arg(long, value_name = "DIR", default_value = "docs/peers")]
+    pub peers: PathBuf,
 }
 
 pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
@@ -91,7 +96,8 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
     for (n, b) in benches.iter().enumerate() {
         cost.push_str(&cost_section(&a.out, n, b)?);
     }
-    write_index(&a.out, &done, &cost)?;
+    let peers = peers_section(&a.peers, &a.out)?;
+    write_index(&a.out, &done, &peers, &cost)?;
     eprintln!("wrote {}", a.out.join("index.html").display());
     Ok(())
 }

@@ -278,7 +278,11 @@ pub fn write_dir(
     if arrays == Arrays::SceneOnly {
         let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
         let shape = [h as u64, w as u64, 3];
-        write_npy_f32(&dir.join("position.npy"), &shape, &flat(&session.base.position))?;
+        write_npy_f32(
+            &dir.join("position.npy"),
+            &shape,
+            &flat(&session.base.position),
+        )?;
         write_npy_f32(&dir.join("normal.npy"), &shape, &flat(&session.base.normal))?;
     }
     for r in runs {

@@ -5,8 +5,7 @@
 use glam::{Mat4, Vec3};
 
 use crate::outside::{
-    DepthCamera, DepthConvention, Layers, depth_to_positions, depth_values, npy_layers,
-    png_layers,
+    DepthCamera, DepthConvention, Layers, depth_to_positions, depth_values, npy_layers, png_layers,
 };
 
 fn assert_one_line(e: &anyhow::Error) {
@@ -36,7 +35,10 @@ pub fn png(data: &[u8]) {
     match png_layers(data) {
         Ok(l) => {
             assert_whole(&l);
-            assert!(l.values.iter().all(|v| (0.0..=1.0).contains(v)), "PNG value out of [0, 1]");
+            assert!(
+                l.values.iter().all(|v| (0.0..=1.0).contains(v)),
+                "PNG value out of [0, 1]"
+            );
         }
         Err(e) => assert_one_line(&e),
     }
@@ -72,7 +74,8 @@ pub fn depth(data: &[u8]) {
         Ok(p) => {
             assert_eq!(p.len(), l.values.len(), "a position per pixel");
             assert!(
-                p.iter().all(|q| q.iter().all(|v| v.is_finite()) || q.iter().all(|v| v.is_nan())),
+                p.iter()
+                    .all(|q| q.iter().all(|v| v.is_finite()) || q.iter().all(|v| v.is_nan())),
                 "a position is finite or no surface"
             );
         }

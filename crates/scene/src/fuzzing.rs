@@ -199,8 +199,7 @@ pub fn assert_same_scene(a: &Scene, b: &Scene, what: &str) {
             "{w}: transform"
         );
         assert_eq!(x.mesh.indices, y.mesh.indices, "{w}: indices");
-        let p =
-            |m: &Mesh| m.positions.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
+        let p = |m: &Mesh| m.positions.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
         let n = |m: &Mesh| m.normals.iter().map(|v| bits3(*v)).collect::<Vec<_>>();
         assert!(p(&x.mesh) == p(&y.mesh), "{w}: positions differ");
         assert!(n(&x.mesh) == n(&y.mesh), "{w}: normals differ");
@@ -235,7 +234,6 @@ pub fn assert_same_scene(a: &Scene, b: &Scene, what: &str) {
         }
     }
 }
-
 
 /// The glTF export's round trip on a TOML scene decoded from `data` (see [`toml_scene`]):
 /// exported as `.glb` into `dir` and loaded back, it must be the same scene, bit for bit.

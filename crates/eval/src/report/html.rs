@@ -381,8 +381,9 @@ fn scene_section(r: &SceneReport, html: &mut String) {
 }
 
 /// Writes `out/index.html` for scene reports whose files are in `out/<dir>/`.
-/// The page, with `cost` (the sections of `--bench` files, HTML) after the scenes.
-pub fn write_index(out: &Path, reports: &[SceneReport], cost: &str) -> Result<()> {
+/// The page, with `peers` (other renderers' scores, HTML) and `cost` (the sections of
+/// `--bench` files, HTML) after the scenes.
+pub fn write_index(out: &Path, reports: &[SceneReport], peers: &str, cost: &str) -> Result<()> {
     let mut html = String::new();
     let _ = write!(
         html,
@@ -410,6 +411,7 @@ pub fn write_index(out: &Path, reports: &[SceneReport], cost: &str) -> Result<()
     for r in reports {
         scene_section(r, &mut html);
     }
+    html.push_str(peers);
     if !cost.is_empty() {
         let _ = write!(html, "<h2>Cost</h2>{cost}");
     }

@@ -8,6 +8,7 @@ mod convergence;
 mod cost;
 mod fmt;
 mod html;
+mod peers;
 mod svg;
 
 use std::path::Path;
@@ -30,6 +31,7 @@ use crate::tune::{TuneResult, tune};
 pub use convergence::{ConvergencePoint, ConvergenceRun};
 pub use cost::{BenchFile, cost_section, sweep_svg, write_sweep_svg};
 pub use html::write_index;
+pub use peers::peers_section;
 
 /// Frames of the camera path of the shimmer views.
 pub const SHIMMER_FRAMES: u32 = 60;

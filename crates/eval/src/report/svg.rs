@@ -57,10 +57,12 @@ pub fn tune_svg(t: &TuneResult) -> String {
     s
 }
 
-/// Mean absolute error (of visibility, or of the ambient layer: `y_label` says) against cost,
-/// one dot per technique and light.
+/// Mean absolute error (of visibility, or of the ambient layer: `y_label` says) against cost
+/// on a log axis (costs span three decades: `none` at a tenth of a millisecond, the
+/// multi-pass techniques at a second), one dot per technique and light, each label placed
+/// where it overlaps no other label or dot ([`place_labels`]).
 pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
-    let (w, h, pad) = (540.0, 300.0, 60.0);
+    let (w, h, pad) = (720.0, 380.0, 60.0);
     let pts: Vec<(String, f64, f64)> = runs
         .iter()
         .flat_map(|r| {
@@ -70,13 +72,13 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
                 } else {
                     r.info.name.to_string()
                 };
-                (label, r.cost_ms(), s.mae)
+                (label, r.cost_ms().max(1e-3), s.mae)
             })
         })
         .collect();
-    let xmax = pts.iter().map(|p| p.1).fold(0.0f64, f64::max).max(1e-3) * 1.15;
+    let (lo, hi) = decades(pts.iter().map(|p| p.1)).unwrap_or((-1.0, 1.0));
     let ymax = pts.iter().map(|p| p.2).fold(0.0f64, f64::max).max(1e-3) * 1.15;
-    let sx = |x: f64| pad + x / xmax * (w - 2.0 * pad);
+    let sx = |x: f64| pad + (x.log10() - lo) / (hi - lo) * (w - 2.0 * pad);
     let sy = |y: f64| h - pad - y / ymax * (h - 2.0 * pad);
     let mut s = String::new();
     let _ = write!(
@@ -93,15 +95,22 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
         y0 = h - pad,
         x1 = w - pad
     );
+    for d in (lo as i32)..=(hi as i32) {
+        let v = 10f64.powi(d);
+        let _ = write!(
+            s,
+            r##"<line x1="{x}" y1="{pad}" x2="{x}" y2="{y0}" stroke="#eee"/><text x="{x}" y="{}" text-anchor="middle">{}</text>"##,
+            h - pad + 16.0,
+            num(v, if d < 0 { (-d) as usize } else { 0 }),
+            x = sx(v),
+            y0 = h - pad,
+        );
+    }
     for k in 0..=4 {
-        let fx = xmax * k as f64 / 4.0;
         let fy = ymax * k as f64 / 4.0;
         let _ = write!(
             s,
-            r##"<text x="{}" y="{}" text-anchor="middle">{}</text><text x="{}" y="{}" text-anchor="end">{}</text>"##,
-            sx(fx),
-            h - pad + 16.0,
-            num(fx, 1),
+            r##"<text x="{}" y="{}" text-anchor="end">{}</text>"##,
             pad - 6.0,
             sy(fy) + 4.0,
             num(fy, 3)
@@ -109,7 +118,7 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
     }
     let _ = write!(
         s,
-        r##"<text x="{}" y="{}" text-anchor="middle">{}</text>"##,
+        r##"<text x="{}" y="{}" text-anchor="middle">{} (log scale)</text>"##,
         w / 2.0,
         h - 10.0,
         if runs.iter().all(|r| r.steady_ms.is_some()) {
@@ -125,22 +134,94 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
         h / 2.0,
         esc(y_label)
     );
-    for (label, x, y) in &pts {
+    let dots: Vec<(f64, f64)> = pts.iter().map(|(_, x, y)| (sx(*x), sy(*y))).collect();
+    let labels: Vec<&str> = pts.iter().map(|p| p.0.as_str()).collect();
+    let placed = place_labels(&dots, &labels, (w, h));
+    for (((label, x, y), (cx, cy)), (lx, ly, anchor)) in pts.iter().zip(&dots).zip(&placed) {
         let _ = write!(
             s,
-            r##"<circle cx="{}" cy="{}" r="5" fill="#c33"><title>{}: {} ms, MAE {}</title></circle><text x="{}" y="{}">{}</text>"##,
-            sx(*x),
-            sy(*y),
+            r##"<circle cx="{cx}" cy="{cy}" r="4" fill="#c33"><title>{}: {} ms, MAE {}</title></circle>"##,
             esc(label),
             num(*x, 2),
             num(*y, 4),
-            sx(*x) + 7.0,
-            sy(*y) - 6.0,
+        );
+        // A leader line when the label had to move away from its dot.
+        let far = (lx - cx).abs() > 16.0 || (ly - cy).abs() > 16.0;
+        if far {
+            let _ = write!(
+                s,
+                r##"<line x1="{cx}" y1="{cy}" x2="{lx}" y2="{}" stroke="#bbb"/>"##,
+                ly - 4.0
+            );
+        }
+        let _ = write!(
+            s,
+            r##"<text x="{lx}" y="{ly}" text-anchor="{anchor}">{}</text>"##,
             esc(label)
         );
     }
     s.push_str("</svg>");
     s
+}
+
+/// Label positions `(x, baseline y, text-anchor)` for dots, greedily: each label (in order of
+/// its dot from top to bottom) takes the first candidate spot, beside its dot and then
+/// farther out, whose box overlaps no label placed before, no dot and stays inside the chart.
+/// Boxes are estimated at 6.2 px per character, 12 px high (11 px type).
+pub(super) fn place_labels(
+    dots: &[(f64, f64)],
+    labels: &[&str],
+    (w, h): (f64, f64),
+) -> Vec<(f64, f64, &'static str)> {
+    type Box = (f64, f64, f64, f64);
+    let overlaps = |a: &Box, b: &Box| a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3;
+    let dot_boxes: Vec<Box> = dots
+        .iter()
+        .map(|&(x, y)| (x - 5.0, y - 5.0, x + 5.0, y + 5.0))
+        .collect();
+    let mut order: Vec<usize> = (0..dots.len()).collect();
+    order.sort_by(|&a, &b| dots[a].1.total_cmp(&dots[b].1));
+    let mut taken: Vec<Box> = Vec::new();
+    let mut out = vec![(0.0, 0.0, "start"); dots.len()];
+    for i in order {
+        let (x, y) = dots[i];
+        let tw = labels[i].chars().count() as f64 * 6.2;
+        let mut best = None;
+        'search: for ring in 0..8 {
+            let r = ring as f64 * 13.0;
+            for (dx, dy, anchor) in [
+                (7.0, -6.0 - r, "start"),
+                (7.0, 14.0 + r, "start"),
+                (-7.0, -6.0 - r, "end"),
+                (-7.0, 14.0 + r, "end"),
+            ] {
+                let (lx, ly) = (x + dx, y + dy);
+                let bx = if anchor == "start" {
+                    (lx, ly - 10.0, lx + tw, ly + 2.0)
+                } else {
+                    (lx - tw, ly - 10.0, lx, ly + 2.0)
+                };
+                let inside = bx.0 >= 2.0 && bx.2 <= w - 2.0 && bx.1 >= 2.0 && bx.3 <= h - 2.0;
+                if inside
+                    && !taken.iter().any(|t| overlaps(t, &bx))
+                    && !dot_boxes.iter().any(|d| overlaps(d, &bx))
+                {
+                    best = Some((lx, ly, anchor, bx));
+                    break 'search;
+                }
+            }
+        }
+        // Nowhere free within eight rings: beside the dot all the same.
+        let (lx, ly, anchor, bx) = best.unwrap_or((
+            x + 7.0,
+            y - 6.0,
+            "start",
+            (x + 7.0, y - 16.0, x + 7.0 + tw, y - 4.0),
+        ));
+        taken.push(bx);
+        out[i] = (lx, ly, anchor);
+    }
+    out
 }
 
 /// Visibility against position along the profile's row: the area reference (black), the hard
@@ -368,4 +449,38 @@ pub fn convergence_svg(c: &super::convergence::ConvergenceRun) -> String {
         by = h - 12.0
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    /// Twenty-three dots in a tight cluster (the report's case: most techniques cost a few
+    /// milliseconds with an MAE near 0.01): no two labels' boxes overlap.
+    #[test]
+    fn labels_of_a_cluster_do_not_overlap() {
+        let dots: Vec<(f64, f64)> = (0..23)
+            .map(|i| (300.0 + (i % 5) as f64 * 9.0, 200.0 + (i / 5) as f64 * 7.0))
+            .collect();
+        let names: Vec<String> = (0..23).map(|i| format!("technique-{i}")).collect();
+        let labels: Vec<&str> = names.iter().map(String::as_str).collect();
+        let placed = super::place_labels(&dots, &labels, (720.0, 380.0));
+        let boxes: Vec<(f64, f64, f64, f64)> = placed
+            .iter()
+            .zip(&labels)
+            .map(|(&(x, y, a), l)| {
+                let tw = l.len() as f64 * 6.2;
+                if a == "start" {
+                    (x, y - 10.0, x + tw, y + 2.0)
+                } else {
+                    (x - tw, y - 10.0, x, y + 2.0)
+                }
+            })
+            .collect();
+        for i in 0..boxes.len() {
+            for j in 0..i {
+                let (a, b) = (boxes[i], boxes[j]);
+                let hit = a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3;
+                assert!(!hit, "labels {i} and {j} overlap: {a:?} {b:?}");
+            }
+        }
+    }
 }

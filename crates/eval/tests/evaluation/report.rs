@@ -17,7 +17,7 @@ fn report_writes_an_offline_page_with_all_its_images() {
     let (r, j) = with_session_at("default", (320, 180), 4, |s| {
         scene_report(s, &out, "default".into(), Teach::All).expect("report")
     });
-    write_index(&out, &[r], "").expect("index");
+    write_index(&out, &[r], "", "").expect("index");
     let html = std::fs::read_to_string(out.join("index.html")).expect("index.html");
     assert!(
         !html.contains("src=\"http") && !html.contains("href=\"http"),
