@@ -10,6 +10,12 @@
 use anyhow::{Result, bail};
 use glam::{Mat4, Vec3, Vec4};
 
+/// A third-party parser's message on one line (npyz's header errors draw a caret diagram over
+/// several lines; the fuzzer found them).
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
 /// Values per pixel, pixel-major: `channels` per pixel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layers {
@@ -25,7 +31,8 @@ const MAX_VALUES: u64 = 8192 * 8192 * 4;
 
 /// An NPY array of floats (f4 or f8, either byte order) of shape (H, W) or (H, W, C).
 pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
-    let npy = npyz::NpyFile::new(bytes).map_err(|e| anyhow::anyhow!("not an npy file ({e})"))?;
+    let npy = npyz::NpyFile::new(bytes)
+        .map_err(|e| anyhow::anyhow!("not an npy file ({})", one_line(&e.to_string())))?;
     let shape = npy.shape().to_vec();
     let (h, w, c) = match shape[..] {
         [h, w] => (h, w, 1),
@@ -54,7 +61,8 @@ pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
     }
     let values: Vec<f32> = match &dtype {
         npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float && t.size_field() == 4 => {
-            npy.into_vec::<f32>()?
+            npy.into_vec::<f32>()
+                .map_err(|e| anyhow::anyhow!("npy data: {}", one_line(&e.to_string())))?
         }
         npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float && t.size_field() == 8 => {
             npy.into_vec::<f64>()?
@@ -99,11 +107,11 @@ enum Raw {
 fn png_raw(bytes: &[u8]) -> Result<(u32, u32, usize, Raw)> {
     use image::ImageDecoder;
     let mut dec = image::codecs::png::PngDecoder::new(std::io::Cursor::new(bytes))
-        .map_err(|e| anyhow::anyhow!("not a PNG ({e})"))?;
+        .map_err(|e| anyhow::anyhow!("not a PNG ({})", one_line(&e.to_string())))?;
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(MAX_VALUES * 2);
     dec.set_limits(limits)
-        .map_err(|e| anyhow::anyhow!("PNG too large ({e})"))?;
+        .map_err(|e| anyhow::anyhow!("PNG too large ({})", one_line(&e.to_string())))?;
     let (w, h) = dec.dimensions();
     let ct = dec.color_type();
     let c = ct.channel_count() as usize;
@@ -112,7 +120,7 @@ fn png_raw(bytes: &[u8]) -> Result<(u32, u32, usize, Raw)> {
     }
     let mut buf = vec![0u8; dec.total_bytes() as usize];
     dec.read_image(&mut buf)
-        .map_err(|e| anyhow::anyhow!("malformed PNG ({e})"))?;
+        .map_err(|e| anyhow::anyhow!("malformed PNG ({})", one_line(&e.to_string())))?;
     let raw = match ct.bytes_per_pixel() as usize / c {
         1 => Raw::U8(buf),
         2 => Raw::U16(
@@ -312,6 +320,17 @@ mod tests {
             w.finish().expect("npy");
         }
         out
+    }
+
+    /// The fuzzer's find: npyz's header error is a caret diagram over several lines.
+    #[test]
+    fn a_malformed_npy_header_is_one_line() {
+        let mut bytes = b"\x93NUMPY\x01\x00\x76\x00{'descr'<: 'f8', 'fortran_order': False, 'shape': (2, 2,), }".to_vec();
+        bytes.resize(128, b' ');
+        bytes[127] = b'\n';
+        let e = npy_layers(&bytes).expect_err("malformed");
+        let s = format!("{e:#}");
+        assert!(s.starts_with("not an npy file") && !s.contains('\n'), "{s:?}");
     }
 
     #[test]

@@ -51,7 +51,11 @@ fn every_finding_passes_its_target() {
         fuzzing::halfedge(&bytes(&p), false);
         n += 1;
     }
-    assert!(n >= 6, "the findings are checked in: {n}");
+    for p in inputs("gltf_export") {
+        fuzzing::export_round_trip(&bytes(&p), &dir);
+        n += 1;
+    }
+    assert!(n >= 7, "the findings are checked in: {n}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

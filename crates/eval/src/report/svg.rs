@@ -136,7 +136,7 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
     );
     let dots: Vec<(f64, f64)> = pts.iter().map(|(_, x, y)| (sx(*x), sy(*y))).collect();
     let labels: Vec<&str> = pts.iter().map(|p| p.0.as_str()).collect();
-    let placed = place_labels(&dots, &labels, (w, h));
+    let placed = place_labels(&dots, &labels, (w, h, pad));
     for (((label, x, y), (cx, cy)), (lx, ly, anchor)) in pts.iter().zip(&dots).zip(&placed) {
         let _ = write!(
             s,
@@ -166,12 +166,13 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
 
 /// Label positions `(x, baseline y, text-anchor)` for dots, greedily: each label (in order of
 /// its dot from top to bottom) takes the first candidate spot, beside its dot and then
-/// farther out, whose box overlaps no label placed before, no dot and stays inside the chart.
+/// farther out, whose box overlaps no label placed before, no dot and stays inside the plot's
+/// frame (`pad` from the left and bottom edges, where the axes' labels are).
 /// Boxes are estimated at 6.2 px per character, 12 px high (11 px type).
 pub(super) fn place_labels(
     dots: &[(f64, f64)],
     labels: &[&str],
-    (w, h): (f64, f64),
+    (w, h, pad): (f64, f64, f64),
 ) -> Vec<(f64, f64, &'static str)> {
     type Box = (f64, f64, f64, f64);
     let overlaps = |a: &Box, b: &Box| a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3;
@@ -201,7 +202,11 @@ pub(super) fn place_labels(
                 } else {
                     (lx - tw, ly - 10.0, lx, ly + 2.0)
                 };
-                let inside = bx.0 >= 2.0 && bx.2 <= w - 2.0 && bx.1 >= 2.0 && bx.3 <= h - 2.0;
+                // Inside the plot's frame: clear of the axes' tick labels and titles.
+                let inside = bx.0 >= pad + 2.0
+                    && bx.2 <= w - 2.0
+                    && bx.1 >= 2.0
+                    && bx.3 <= h - pad - 2.0;
                 if inside
                     && !taken.iter().any(|t| overlaps(t, &bx))
                     && !dot_boxes.iter().any(|d| overlaps(d, &bx))
@@ -462,7 +467,7 @@ mod tests {
             .collect();
         let names: Vec<String> = (0..23).map(|i| format!("technique-{i}")).collect();
         let labels: Vec<&str> = names.iter().map(String::as_str).collect();
-        let placed = super::place_labels(&dots, &labels, (720.0, 380.0));
+        let placed = super::place_labels(&dots, &labels, (720.0, 380.0, 60.0));
         let boxes: Vec<(f64, f64, f64, f64)> = placed
             .iter()
             .zip(&labels)

@@ -355,7 +355,8 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
             falloff: x.ao_falloff,
         };
         scene.camera = x.camera.camera();
-        if x.lights.len() == doc.lights().map_or(0, |l| l.len()) && !x.lights.is_empty() {
+        // A scene without lights stays without (the default sun is for files without extras).
+        if x.lights.len() == doc.lights().map_or(0, |l| l.len()) {
             scene.lights = x.lights.iter().filter_map(LightExtras::light).collect();
         }
     }
