@@ -103,14 +103,14 @@ fn read_visibility(a: &ScoreArgs, expect: usize) -> Result<Vec<f32>> {
         files.push((p, l));
     }
     let total: usize = files.iter().map(|(_, l)| l.channels).sum();
-    if files.len() > 1 {
-        if let Some((p, l)) = files.iter().find(|(_, l)| l.channels != 1) {
-            bail!(
-                "{}: has {} channels; with one file per light each has one",
-                p.display(),
-                l.channels
-            );
-        }
+    if files.len() > 1
+        && let Some((p, l)) = files.iter().find(|(_, l)| l.channels != 1)
+    {
+        bail!(
+            "{}: has {} channels; with one file per light each has one",
+            p.display(),
+            l.channels
+        );
     }
     if total != expect {
         let (p, l) = &files[0];

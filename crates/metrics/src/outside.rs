@@ -330,7 +330,10 @@ mod tests {
         bytes[127] = b'\n';
         let e = npy_layers(&bytes).expect_err("malformed");
         let s = format!("{e:#}");
-        assert!(s.starts_with("not an npy file") && !s.contains('\n'), "{s:?}");
+        assert!(
+            s.starts_with("not an npy file") && !s.contains('\n'),
+            "{s:?}"
+        );
     }
 
     #[test]

@@ -274,14 +274,12 @@ pub fn export_gltf(scene: &Scene, aspect: f32) -> GltfExport {
                 khr_lights_punctual: Some(khr::KhrLightsPunctual {
                     light: json::Index::new(i as u32),
                 }),
-                ..Default::default()
             }),
             ..Default::default()
         }));
     }
     root.extensions = Some(json::extensions::root::Root {
         khr_lights_punctual: Some(json::extensions::root::KhrLightsPunctual { lights }),
-        ..Default::default()
     });
 
     // The camera: the view's inverse is the node's transform.
@@ -432,7 +430,7 @@ impl GltfExport {
         let json = json::serialize::to_vec(&self.root)
             .map_err(|e| SceneError(format!("glTF export: {e}")))?;
         let mut bin = self.bin.clone();
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let glb = gltf::binary::Glb {

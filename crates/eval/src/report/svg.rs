@@ -203,10 +203,8 @@ pub(super) fn place_labels(
                     (lx - tw, ly - 10.0, lx, ly + 2.0)
                 };
                 // Inside the plot's frame: clear of the axes' tick labels and titles.
-                let inside = bx.0 >= pad + 2.0
-                    && bx.2 <= w - 2.0
-                    && bx.1 >= 2.0
-                    && bx.3 <= h - pad - 2.0;
+                let inside =
+                    bx.0 >= pad + 2.0 && bx.2 <= w - 2.0 && bx.1 >= 2.0 && bx.3 <= h - pad - 2.0;
                 if inside
                     && !taken.iter().any(|t| overlaps(t, &bx))
                     && !dot_boxes.iter().any(|d| overlaps(d, &bx))
