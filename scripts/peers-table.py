@@ -39,8 +39,8 @@ for f in sorted(glob.glob(os.path.join(work, "score-*.json"))):
             "heat_map": rel,
         })
 # penumbra's defaults by technique (for the "default" size column): shadow-map/pcf 2048, vsm 1024.
-family = {"basic": "shadow-map", "pcf": "pcf", "vsm": "vsm"}
-order = {"basic": 0, "shadow-map": 0, "pcf": 1, "vsm": 2}
+family = {"basic": ["shadow-map", "cube-shadow-map"], "pcf": ["pcf"], "vsm": ["vsm"]}
+order = {"basic": 0, "shadow-map": 0, "cube-shadow-map": 0, "pcf": 1, "vsm": 2}
 rows.sort(key=lambda r: (r["light"], order.get(r["technique"], 9), r["renderer"] != "three.js",
                          str(r["map_size"])))
 runs = meta["runs"]

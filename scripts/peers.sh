@@ -3,8 +3,8 @@
 # by three.js (peers/threejs: WebGLRenderer in Debian's chromium through puppeteer-core, WebGL
 # on SwiftShader) with every shadow-map type it has at 512² (as shipped) and 2048² (penumbra's
 # map size), one light at a time; then scored with `penumbra score` beside penumbra's own
-# techniques of the same family (shadow-map, pcf, vsm at 512² and at their defaults), all on
-# the pixels where three.js's surface aligns with penumbra's. Writes
+# techniques of the same family (shadow-map, cube-shadow-map, pcf, vsm at 512² and at their
+# defaults), all on the pixels where three.js's surface aligns with penumbra's. Writes
 # docs/peers/threejs-<scene>.json and the heat maps under docs/peers/<scene>/.
 #
 #   scripts/peers.sh [SCENE ...]     default: default room examples/models.toml
@@ -46,9 +46,9 @@ for scene in "${scenes[@]}"; do
     --out "$work/three" --types basic,pcf,vsm --map-sizes 512,2048 "${offset[@]}" >"$work/three.log"
   lights=$(python3 -c 'import json, sys; print(max(r["light"] for r in json.load(open(sys.argv[1]))["runs"]) + 1)' "$work/three/meta.json")
   # penumbra's own family at 512² and at its defaults, dumped for `score`.
-  "$bin" render --scene "$work/scene.glb" --technique shadow-map,pcf,vsm --width $W --height $H \
+  "$bin" render --scene "$work/scene.glb" --technique shadow-map,cube-shadow-map,pcf,vsm --width $W --height $H \
     --set map_size=512 --out "$work/pen-512.png" --dump "$work/pen-512" >/dev/null
-  "$bin" render --scene "$work/scene.glb" --technique shadow-map,pcf,vsm --width $W --height $H \
+  "$bin" render --scene "$work/scene.glb" --technique shadow-map,cube-shadow-map,pcf,vsm --width $W --height $H \
     --out "$work/pen-default.png" --dump "$work/pen-default" >/dev/null
   # Scores: three.js's runs (one visibility file per light), penumbra's (one file, a channel
   # per light); every one on three.js's positions, so on the same aligned pixels.
@@ -69,9 +69,9 @@ for scene in "${scenes[@]}"; do
       --json "$work/score-three-$run.json" --out-dir "$work/heat-three-$run" >/dev/null
   done
   for cfg in 512 default; do
-    for t in shadow-map pcf vsm; do
+    for t in shadow-map cube-shadow-map pcf vsm; do
       ref=()
-      [ "$t" = shadow-map ] && ref=(--reference hard)
+      case $t in shadow-map | cube-shadow-map) ref=(--reference hard) ;; esac
       "$bin" score --scene "$work/scene.glb" --width $W --height $H \
         --visibility "$work/pen-$cfg/$t/visibility.npy" --positions "$work/three/position.npy" \
         "${ref[@]}" --name "penumbra-$t" --meta technique="$t" --meta map_size="$cfg" \
