@@ -235,39 +235,12 @@ fn diagnose(
     }
 }
 
-pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
-    check_dims(a.width, a.height)?;
-    check_samples("--samples", a.samples)?;
-    let ao = a.ao.settings()?;
-    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance <= 1.0) {
-        bail!("--tolerance {}: must be in (0, 1]", a.tolerance);
-    }
-    let mut meta = BTreeMap::new();
-    for m in &a.meta {
-        let Some((k, v)) = m.split_once('=') else {
-            bail!("--meta {m}: expected key=value");
-        };
-        if k.trim().is_empty() {
-            bail!("--meta {m}: the key is empty");
-        }
-        meta.insert(k.trim().to_string(), v.trim().to_string());
-    }
-    if a.name.trim().is_empty() {
-        bail!("--name: must not be empty");
-    }
-    check_output_file(&a.json, "json")?;
-    let scene = load_scene_verbose(&a.scene, verbose)?;
-    let layer = if a.layer == "ambient" {
-        Layer::Ambient
-    } else {
-        Layer::Lights
-    };
-    let per_px = match layer {
-        Layer::Ambient => 1,
-        Layer::Lights => scene.lights.len(),
-    };
-    // Every input read and checked before the GPU opens.
-    let values = read_visibility(a, per_px)?;
+/// Where the outside surface is: its positions, or its depth turned into positions with the
+/// scene's camera (the depth kept, for the diagnosis); every position NaN is refused.
+fn read_surface(
+    a: &ScoreArgs,
+    scene: &penumbra_scene::Scene,
+) -> Result<(Vec<[f32; 3]>, Option<Layers>, DepthCamera)> {
     let bounds = scene.bounds_ws();
     let (near, far) = scene.camera.clip_planes(&bounds);
     let cam = DepthCamera {
@@ -306,6 +279,43 @@ pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
                 .unwrap_or_default()
         );
     }
+    Ok((positions, depth_layers, cam))
+}
+
+pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
+    check_dims(a.width, a.height)?;
+    check_samples("--samples", a.samples)?;
+    let ao = a.ao.settings()?;
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance <= 1.0) {
+        bail!("--tolerance {}: must be in (0, 1]", a.tolerance);
+    }
+    let mut meta = BTreeMap::new();
+    for m in &a.meta {
+        let Some((k, v)) = m.split_once('=') else {
+            bail!("--meta {m}: expected key=value");
+        };
+        if k.trim().is_empty() {
+            bail!("--meta {m}: the key is empty");
+        }
+        meta.insert(k.trim().to_string(), v.trim().to_string());
+    }
+    if a.name.trim().is_empty() {
+        bail!("--name: must not be empty");
+    }
+    check_output_file(&a.json, "json")?;
+    let scene = load_scene_verbose(&a.scene, verbose)?;
+    let layer = if a.layer == "ambient" {
+        Layer::Ambient
+    } else {
+        Layer::Lights
+    };
+    let per_px = match layer {
+        Layer::Ambient => 1,
+        Layer::Lights => scene.lights.len(),
+    };
+    // Every input read and checked before the GPU opens.
+    let values = read_visibility(a, per_px)?;
+    let (positions, depth_layers, cam) = read_surface(a, &scene)?;
     let gpu = open_gpu(verbose)?;
     let mut opts = SessionOptions::new(a.width, a.height, a.samples);
     opts.ao = ao;
@@ -359,6 +369,12 @@ pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
     }
     let json = json_of_rows(&session, run.rows.clone());
     penumbra_eval::output::write_json(&a.json, &json)?;
+    print_rows(&run);
+    Ok(())
+}
+
+/// The scores as a table on stdout.
+fn print_rows(run: &penumbra_eval::outside::OutsideRun) {
     println!(
         "{:<24} {:>7} {:>9} {:>8} {:>8} {:>8} {:>8} {:>7}",
         "renderer", "layer", "reference", "wrong%", "mae", "pen.mae", "aligned%", "flip"
@@ -378,5 +394,4 @@ pub fn score_cmd(a: &ScoreArgs, verbose: bool) -> Result<()> {
             r.flip_mean
         );
     }
-    Ok(())
 }

@@ -120,22 +120,7 @@ pub fn score_outside(session: &mut Session, o: &Outside) -> Result<OutsideRun> {
     }
     let lights = session.scene.lights.len();
     let per_px = if o.layer == Layer::Ambient { 1 } else { lights };
-    for (i, v) in o.values.iter().enumerate() {
-        if v.is_infinite() || (v.is_finite() && !(-1e-3..=1.0 + 1e-3).contains(v)) {
-            let px = i / per_px;
-            let w = session.opts.width as usize;
-            bail!(
-                "value {v} at pixel ({}, {}){}: a visibility is in [0, 1] (NaN: no value)",
-                px % w,
-                px / w,
-                if per_px > 1 {
-                    format!(", light {}", i % per_px)
-                } else {
-                    String::new()
-                }
-            );
-        }
-    }
+    check_values(&o.values, per_px, session.opts.width as usize)?;
     // The outside values where they are aligned; NaN (not scored) elsewhere.
     let values: Vec<f32> = o
         .values
@@ -150,76 +135,110 @@ pub fn score_outside(session: &mut Session, o: &Outside) -> Result<OutsideRun> {
         })
         .collect();
     session.reference(Reference::Hard)?;
-    let (w, h) = (session.opts.width, session.opts.height);
-    let mut rows = Vec::new();
-    let (image, heat);
-    if o.layer == Layer::Ambient {
-        let ao = session.reference(Reference::Ao)?.values.clone();
-        let mask = scored_mask(&session.masks_ambient(), &alignment.mask, &values, 0, 1)?;
-        let s = score(&values, &ao, &mask, 1, 0);
-        let filled = fill(&values, &ao);
-        let mut given = GivenVisibility::new(
-            vec![1.0; w as usize * h as usize * lights],
-            Some(filled.clone()),
-        );
-        image = session.image_with(&mut given)?;
-        let reference_image = session.reference(Reference::Ao)?.image.clone();
-        heat = heat_map(&image, &filled, &ao, &[mask], 1);
-        rows.push(row(
-            session,
-            o,
-            &alignment,
-            None,
-            Reference::Ao,
-            s,
-            flip_mean(&reference_image, &image, w, h),
-        ));
+    let (rows, image, heat_map) = if o.layer == Layer::Ambient {
+        score_ambient(session, o, &alignment, &values)?
     } else {
-        let refs: Vec<Reference> = session
-            .scene
-            .lights
-            .iter()
-            .map(|l| o.reference.unwrap_or_else(|| default_reference(l)))
-            .collect();
-        if refs.contains(&Reference::Area) {
-            session.reference(Reference::Area)?;
-        }
-        let hard = session.reference(Reference::Hard)?.values.clone();
-        let area = refs
-            .contains(&Reference::Area)
-            .then(|| session.reference(Reference::Area).map(|t| t.values.clone()))
-            .transpose()?;
-        // The truth each pixel and light is judged against, for the image and heat map.
-        let truth: Vec<f32> = (0..hard.len())
-            .map(|i| match refs[i % lights] {
-                Reference::Area => area.as_ref().map_or(hard[i], |a| a[i]),
-                _ => hard[i],
-            })
-            .collect();
-        let filled = fill(&values, &truth);
-        let mut given = GivenVisibility::new(filled.clone(), None);
-        image = session.image_with(&mut given)?;
-        let mut truth_given = GivenVisibility::new(truth.clone(), None);
-        let truth_image = session.image_with(&mut truth_given)?;
-        let flip = flip_mean(&truth_image, &image, w, h);
-        let mut masks = Vec::new();
-        for (l, r) in refs.iter().enumerate() {
-            let mask = scored_mask(&session.masks[l], &alignment.mask, &values, l, lights)?;
-            let s = match r {
-                Reference::Area => score_zones(&values, &truth, Some(&hard), &mask, lights, l),
-                _ => score_zones(&values, &hard, None, &mask, lights, l),
-            };
-            rows.push(row(session, o, &alignment, Some(l), *r, s, flip));
-            masks.push(mask);
-        }
-        heat = heat_map(&image, &filled, &truth, &masks, lights);
-    }
+        score_lights(session, o, &alignment, &values)?
+    };
     Ok(OutsideRun {
         rows,
         alignment,
         image,
-        heat_map: heat,
+        heat_map,
     })
+}
+
+/// Every value a visibility (in [0, 1], a thousandth of slack) or NaN.
+fn check_values(values: &[f32], per_px: usize, width: usize) -> Result<()> {
+    for (i, v) in values.iter().enumerate() {
+        if v.is_infinite() || (v.is_finite() && !(-1e-3..=1.0 + 1e-3).contains(v)) {
+            let px = i / per_px;
+            bail!(
+                "value {v} at pixel ({}, {}){}: a visibility is in [0, 1] (NaN: no value)",
+                px % width,
+                px / width,
+                if per_px > 1 {
+                    format!(", light {}", i % per_px)
+                } else {
+                    String::new()
+                }
+            );
+        }
+    }
+    Ok(())
+}
+
+type Scored = (Vec<ResultRow>, Vec<u8>, Vec<u8>);
+
+/// The ambient layer against the AO reference on the aligned surface pixels.
+fn score_ambient(
+    session: &mut Session,
+    o: &Outside,
+    alignment: &Alignment,
+    values: &[f32],
+) -> Result<Scored> {
+    let (w, h) = (session.opts.width, session.opts.height);
+    let lights = session.scene.lights.len();
+    let ao = session.reference(Reference::Ao)?.values.clone();
+    let mask = scored_mask(&session.masks_ambient(), &alignment.mask, values, 0, 1)?;
+    let s = score(values, &ao, &mask, 1, 0);
+    let filled = fill(values, &ao);
+    let mut given = GivenVisibility::new(
+        vec![1.0; w as usize * h as usize * lights],
+        Some(filled.clone()),
+    );
+    let image = session.image_with(&mut given)?;
+    let reference_image = session.reference(Reference::Ao)?.image.clone();
+    let heat = heat_map(&image, &filled, &ao, &[mask], 1);
+    let flip = flip_mean(&reference_image, &image, w, h);
+    let row = row(session, o, alignment, None, Reference::Ao, s, flip);
+    Ok((vec![row], image, heat))
+}
+
+/// Each light's layer against its truth (hard, or area with the penumbra zones).
+fn score_lights(
+    session: &mut Session,
+    o: &Outside,
+    alignment: &Alignment,
+    values: &[f32],
+) -> Result<Scored> {
+    let (w, h) = (session.opts.width, session.opts.height);
+    let lights = session.scene.lights.len();
+    let refs: Vec<Reference> = session
+        .scene
+        .lights
+        .iter()
+        .map(|l| o.reference.unwrap_or_else(|| default_reference(l)))
+        .collect();
+    let hard = session.reference(Reference::Hard)?.values.clone();
+    let area = refs
+        .contains(&Reference::Area)
+        .then(|| session.reference(Reference::Area).map(|t| t.values.clone()))
+        .transpose()?;
+    // The truth each pixel and light is judged against, for the image and heat map.
+    let truth: Vec<f32> = (0..hard.len())
+        .map(|i| match refs[i % lights] {
+            Reference::Area => area.as_ref().map_or(hard[i], |a| a[i]),
+            _ => hard[i],
+        })
+        .collect();
+    let filled = fill(values, &truth);
+    let image = session.image_with(&mut GivenVisibility::new(filled.clone(), None))?;
+    let truth_image = session.image_with(&mut GivenVisibility::new(truth.clone(), None))?;
+    let flip = flip_mean(&truth_image, &image, w, h);
+    let mut rows = Vec::new();
+    let mut masks = Vec::new();
+    for (l, r) in refs.iter().enumerate() {
+        let mask = scored_mask(&session.masks[l], &alignment.mask, values, l, lights)?;
+        let s = match r {
+            Reference::Area => score_zones(values, &truth, Some(&hard), &mask, lights, l),
+            _ => score_zones(values, &hard, None, &mask, lights, l),
+        };
+        rows.push(row(session, o, alignment, Some(l), *r, s, flip));
+        masks.push(mask);
+    }
+    let heat = heat_map(&image, &filled, &truth, &masks, lights);
+    Ok((rows, image, heat))
 }
 
 /// The pixels scored for one layer: the session's mask, aligned, with a value. A NaN value on

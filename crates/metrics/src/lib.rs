@@ -55,6 +55,25 @@ pub fn write_npy_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
     .with_context(|| format!("{}: writing npy", path.display()))
 }
 
+/// A float32 NumPy array of the given shape as the bytes of an `.npy` file.
+pub fn npy_f32_bytes(shape: &[u64], data: &[f32]) -> Result<Vec<u8>> {
+    let n: u64 = shape.iter().product();
+    anyhow::ensure!(
+        n as usize == data.len(),
+        "npy shape {shape:?} does not match {} values",
+        data.len()
+    );
+    let mut out = Vec::new();
+    let mut npy = npyz::WriteOptions::<f32>::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(&mut out)
+        .begin_nd()?;
+    npy.extend(data.iter().copied())?;
+    npy.finish()?;
+    Ok(out)
+}
+
 /// Reads a float32 NumPy array: (shape, data).
 pub fn read_npy_f32(path: &Path) -> Result<(Vec<u64>, Vec<f32>)> {
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;

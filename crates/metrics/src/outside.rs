@@ -307,19 +307,7 @@ mod tests {
     use super::*;
 
     fn npy_bytes(shape: &[u64], data: &[f32]) -> Vec<u8> {
-        let mut out = Vec::new();
-        {
-            use npyz::WriterBuilder;
-            let mut w = npyz::WriteOptions::<f32>::new()
-                .default_dtype()
-                .shape(shape)
-                .writer(&mut out)
-                .begin_nd()
-                .expect("npy");
-            w.extend(data.iter().copied()).expect("npy");
-            w.finish().expect("npy");
-        }
-        out
+        crate::npy_f32_bytes(shape, data).expect("npy")
     }
 
     /// The fuzzer's find: npyz's header error is a caret diagram over several lines.

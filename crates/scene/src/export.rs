@@ -168,9 +168,46 @@ pub fn export_gltf(scene: &Scene, aspect: f32) -> GltfExport {
         ..Default::default()
     };
     let mut bin: Vec<u8> = Vec::new();
-    let buffer = json::Index::new(0);
+    let mut nodes = object_nodes(&mut root, &mut bin, scene);
+    root.push(json::Buffer {
+        byte_length: USize64::from(bin.len()),
+        extensions: None,
+        extras: Default::default(),
+        name: None,
+        uri: None,
+    });
+    nodes.extend(light_nodes(&mut root, scene));
+    nodes.push(camera_node(&mut root, scene, aspect));
+    let c = &scene.camera;
+    let extras = PenumbraExtras {
+        version: 1,
+        name: scene.name.clone(),
+        ambient: scene.ambient,
+        ao_radius: scene.ambient_occlusion.radius,
+        ao_falloff: scene.ambient_occlusion.falloff.clone(),
+        camera: CameraExtras::of(c),
+        lights: scene.lights.iter().map(LightExtras::of).collect(),
+        objects: scene.objects.iter().map(|o| o.name.clone()).collect(),
+    };
+    let extras_json = serde_json::json!({ EXTRAS_KEY: extras }).to_string();
+    root.push(json::Scene {
+        extensions: None,
+        extras: serde_json::value::RawValue::from_string(extras_json).ok(),
+        name: Some(scene.name.clone()),
+        nodes,
+    });
+    root.scene = Some(json::Index::new(0));
+    GltfExport { root, bin }
+}
 
-    // Each mesh once, however many objects share it.
+/// A node per object (its transform's matrix as written), its mesh's accessors once however
+/// many objects share it, a material each (the object's colour).
+fn object_nodes(
+    root: &mut json::Root,
+    bin: &mut Vec<u8>,
+    scene: &Scene,
+) -> Vec<json::Index<json::Node>> {
+    let buffer = json::Index::new(0);
     let mut accessors: HashMap<*const Mesh, [json::Index<json::Accessor>; 3]> = HashMap::new();
     let mut nodes = Vec::new();
     for o in &scene.objects {
@@ -178,7 +215,7 @@ pub fn export_gltf(scene: &Scene, aspect: f32) -> GltfExport {
         let acc = match accessors.get(&key) {
             Some(a) => *a,
             None => {
-                let a = mesh_accessors(&mut root, &mut bin, buffer, &o.mesh);
+                let a = mesh_accessors(root, bin, buffer, &o.mesh);
                 accessors.insert(key, a);
                 a
             }
@@ -220,15 +257,13 @@ pub fn export_gltf(scene: &Scene, aspect: f32) -> GltfExport {
             ..Default::default()
         }));
     }
-    root.push(json::Buffer {
-        byte_length: USize64::from(bin.len()),
-        extensions: None,
-        extras: Default::default(),
-        name: None,
-        uri: None,
-    });
+    nodes
+}
 
-    // Lights: a node each, looking along the light's direction (glTF lights shine down -Z).
+/// A node per light, looking along its direction (glTF lights shine down -Z), and the
+/// lights themselves in the root's `KHR_lights_punctual`.
+fn light_nodes(root: &mut json::Root, scene: &Scene) -> Vec<json::Index<json::Node>> {
+    let mut nodes = Vec::new();
     let bounds = scene.bounds_ws();
     let mut lights = Vec::new();
     for (i, l) in scene.lights.iter().enumerate() {
@@ -282,9 +317,14 @@ pub fn export_gltf(scene: &Scene, aspect: f32) -> GltfExport {
         khr_lights_punctual: Some(json::extensions::root::KhrLightsPunctual { lights }),
     });
 
-    // The camera: the view's inverse is the node's transform.
+    nodes
+}
+
+/// The camera's node: the view's inverse is its transform; znear/zfar are penumbra's fitted
+/// planes, the aspect ratio the image's.
+fn camera_node(root: &mut json::Root, scene: &Scene, aspect: f32) -> json::Index<json::Node> {
     let c = &scene.camera;
-    let (near, far) = c.clip_planes(&bounds);
+    let (near, far) = c.clip_planes(&scene.bounds_ws());
     let camera = root.push(json::Camera {
         name: Some("camera".into()),
         orthographic: None,
@@ -301,33 +341,13 @@ pub fn export_gltf(scene: &Scene, aspect: f32) -> GltfExport {
         extras: Default::default(),
     });
     let (_, rot, pos) = c.view().inverse().to_scale_rotation_translation();
-    nodes.push(root.push(json::Node {
+    root.push(json::Node {
         name: Some("camera".into()),
         camera: Some(camera),
         translation: Some(pos.to_array()),
         rotation: Some(json::scene::UnitQuaternion(rot.normalize().to_array())),
         ..Default::default()
-    }));
-
-    let extras = PenumbraExtras {
-        version: 1,
-        name: scene.name.clone(),
-        ambient: scene.ambient,
-        ao_radius: scene.ambient_occlusion.radius,
-        ao_falloff: scene.ambient_occlusion.falloff.clone(),
-        camera: CameraExtras::of(c),
-        lights: scene.lights.iter().map(LightExtras::of).collect(),
-        objects: scene.objects.iter().map(|o| o.name.clone()).collect(),
-    };
-    let extras_json = serde_json::json!({ EXTRAS_KEY: extras }).to_string();
-    root.push(json::Scene {
-        extensions: None,
-        extras: serde_json::value::RawValue::from_string(extras_json).ok(),
-        name: Some(scene.name.clone()),
-        nodes,
-    });
-    root.scene = Some(json::Index::new(0));
-    GltfExport { root, bin }
+    })
 }
 
 /// The rotation that turns -Z (where glTF lights and cameras look) onto `dir`.

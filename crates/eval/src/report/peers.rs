@@ -41,7 +41,6 @@ pub fn peers_section(dir: &Path, out: &Path) -> Result<String> {
             std::fs::read_to_string(f).with_context(|| format!("{}: cannot read", f.display()))?;
         let j: Value = serde_json::from_str(&text)
             .with_context(|| format!("{}: malformed JSON", f.display()))?;
-        let scene = j["scene"].as_str().unwrap_or("?");
         let three = &j["three"];
         if first {
             let _ = write!(
@@ -61,68 +60,76 @@ pub fn peers_section(dir: &Path, out: &Path) -> Result<String> {
             );
             first = false;
         }
-        let rows = j["rows"].as_array().cloned().unwrap_or_default();
-        let aligned = rows
-            .first()
-            .and_then(|r| r["aligned_pct"].as_f64())
-            .unwrap_or(0.0);
+        html.push_str(&scene_table(&j, dir, out)?);
+    }
+    Ok(html)
+}
+
+/// One scene's table (a row per renderer, technique, map size and light) and its heat maps,
+/// copied to `out/peers/<scene>/`.
+fn scene_table(j: &Value, dir: &Path, out: &Path) -> Result<String> {
+    let mut html = String::new();
+    let scene = j["scene"].as_str().unwrap_or("?");
+    let rows = j["rows"].as_array().cloned().unwrap_or_default();
+    let aligned = rows
+        .first()
+        .and_then(|r| r["aligned_pct"].as_f64())
+        .unwrap_or(0.0);
+    let _ = write!(
+        html,
+        "<h3>{}</h3><p class=\"meta\">{} % of penumbra's surface pixels aligned.</p><table class=\"sortable\"><thead><tr>\
+         <th>light</th><th>renderer</th><th>type</th><th>map</th><th>truth</th><th>wrong %</th><th>false shadow %</th>\
+         <th>false light %</th><th>MAE</th><th>penumbra MAE</th><th>FLIP</th></tr></thead><tbody>",
+        esc(scene),
+        num(aligned, 2)
+    );
+    let sub = out.join("peers").join(scene);
+    std::fs::create_dir_all(&sub).with_context(|| format!("{}: cannot create", sub.display()))?;
+    let mut figures = String::new();
+    for r in &rows {
+        let f = |k: &str, d: usize| r[k].as_f64().map_or("-".to_string(), |v| num(v, d));
+        let s = |k: &str| {
+            r[k].as_str()
+                .map(str::to_string)
+                .unwrap_or_else(|| r[k].to_string())
+        };
         let _ = write!(
             html,
-            "<h3>{}</h3><p class=\"meta\">{} % of penumbra's surface pixels aligned.</p><table class=\"sortable\"><thead><tr>\
-             <th>light</th><th>renderer</th><th>type</th><th>map</th><th>truth</th><th>wrong %</th><th>false shadow %</th>\
-             <th>false light %</th><th>MAE</th><th>penumbra MAE</th><th>FLIP</th></tr></thead><tbody>",
-            esc(scene),
-            num(aligned, 2)
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            s("light"),
+            esc(&s("renderer")),
+            esc(&s("technique")),
+            esc(&s("map_size")),
+            esc(&s("reference")),
+            f("wrong_pct", 3),
+            f("false_shadow_pct", 3),
+            f("false_light_pct", 3),
+            f("mae", 4),
+            f("penumbra_mae", 4),
+            f("flip_mean", 4),
         );
-        let sub = out.join("peers").join(scene);
-        std::fs::create_dir_all(&sub)
-            .with_context(|| format!("{}: cannot create", sub.display()))?;
-        let mut figures = String::new();
-        for r in &rows {
-            let f = |k: &str, d: usize| r[k].as_f64().map_or("-".to_string(), |v| num(v, d));
-            let s = |k: &str| {
-                r[k].as_str()
-                    .map(str::to_string)
-                    .unwrap_or_else(|| r[k].to_string())
-            };
-            let _ = write!(
-                html,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                s("light"),
-                esc(&s("renderer")),
-                esc(&s("technique")),
-                esc(&s("map_size")),
-                esc(&s("reference")),
-                f("wrong_pct", 3),
-                f("false_shadow_pct", 3),
-                f("false_light_pct", 3),
-                f("mae", 4),
-                f("penumbra_mae", 4),
-                f("flip_mean", 4),
-            );
-            if let Some(heat) = r["heat_map"].as_str() {
-                let src = dir.join(heat);
-                let name = Path::new(heat)
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned());
-                if let Some(name) = name.filter(|_| src.exists()) {
-                    std::fs::copy(&src, sub.join(&name))
-                        .with_context(|| format!("{}: cannot copy", src.display()))?;
-                    let _ = write!(
-                        figures,
-                        "<figure><img src=\"peers/{}/{}\" alt=\"{} heat map\"><figcaption>{} {} {}, light {}</figcaption></figure>",
-                        esc(scene),
-                        esc(&name),
-                        esc(&name),
-                        esc(&s("renderer")),
-                        esc(&s("technique")),
-                        esc(&s("map_size")),
-                        s("light")
-                    );
-                }
+        if let Some(heat) = r["heat_map"].as_str() {
+            let src = dir.join(heat);
+            let name = Path::new(heat)
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned());
+            if let Some(name) = name.filter(|_| src.exists()) {
+                std::fs::copy(&src, sub.join(&name))
+                    .with_context(|| format!("{}: cannot copy", src.display()))?;
+                let _ = write!(
+                    figures,
+                    "<figure><img src=\"peers/{}/{}\" alt=\"{} heat map\"><figcaption>{} {} {}, light {}</figcaption></figure>",
+                    esc(scene),
+                    esc(&name),
+                    esc(&name),
+                    esc(&s("renderer")),
+                    esc(&s("technique")),
+                    esc(&s("map_size")),
+                    s("light")
+                );
             }
         }
-        let _ = write!(html, "</tbody></table><div class=\"row\">{figures}</div>");
     }
+    let _ = write!(html, "</tbody></table><div class=\"row\">{figures}</div>");
     Ok(html)
 }

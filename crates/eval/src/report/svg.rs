@@ -80,32 +80,7 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
     let ymax = pts.iter().map(|p| p.2).fold(0.0f64, f64::max).max(1e-3) * 1.15;
     let sx = |x: f64| pad + (x.log10() - lo) / (hi - lo) * (w - 2.0 * pad);
     let sy = |y: f64| h - pad - y / ymax * (h - 2.0 * pad);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-size="11">"#
-    );
-    let _ = write!(
-        s,
-        r##"<rect x="0" y="0" width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##
-    );
-    let _ = write!(
-        s,
-        r##"<line x1="{pad}" y1="{y0}" x2="{x1}" y2="{y0}" stroke="#333"/><line x1="{pad}" y1="{pad}" x2="{pad}" y2="{y0}" stroke="#333"/>"##,
-        y0 = h - pad,
-        x1 = w - pad
-    );
-    for d in (lo as i32)..=(hi as i32) {
-        let v = 10f64.powi(d);
-        let _ = write!(
-            s,
-            r##"<line x1="{x}" y1="{pad}" x2="{x}" y2="{y0}" stroke="#eee"/><text x="{x}" y="{}" text-anchor="middle">{}</text>"##,
-            h - pad + 16.0,
-            num(v, if d < 0 { (-d) as usize } else { 0 }),
-            x = sx(v),
-            y0 = h - pad,
-        );
-    }
+    let mut s = scatter_frame((w, h, pad), (lo, hi), &sx);
     for k in 0..=4 {
         let fy = ymax * k as f64 / 4.0;
         let _ = write!(
@@ -161,6 +136,41 @@ pub fn scatter_svg(runs: &[&RunSummary], y_label: &str) -> String {
         );
     }
     s.push_str("</svg>");
+    s
+}
+
+/// The chart's frame, axes and decade grid of the log cost axis `lo..hi` (log10).
+fn scatter_frame(
+    (w, h, pad): (f64, f64, f64),
+    (lo, hi): (f64, f64),
+    sx: &dyn Fn(f64) -> f64,
+) -> String {
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-size="11">"#
+    );
+    let _ = write!(
+        s,
+        r##"<rect x="0" y="0" width="{w}" height="{h}" fill="#fff" stroke="#ccc"/>"##
+    );
+    let _ = write!(
+        s,
+        r##"<line x1="{pad}" y1="{y0}" x2="{x1}" y2="{y0}" stroke="#333"/><line x1="{pad}" y1="{pad}" x2="{pad}" y2="{y0}" stroke="#333"/>"##,
+        y0 = h - pad,
+        x1 = w - pad
+    );
+    for d in (lo as i32)..=(hi as i32) {
+        let v = 10f64.powi(d);
+        let _ = write!(
+            s,
+            r##"<line x1="{x}" y1="{pad}" x2="{x}" y2="{y0}" stroke="#eee"/><text x="{x}" y="{}" text-anchor="middle">{}</text>"##,
+            h - pad + 16.0,
+            num(v, if d < 0 { (-d) as usize } else { 0 }),
+            x = sx(v),
+            y0 = h - pad,
+        );
+    }
     s
 }
 

@@ -26,17 +26,7 @@ fn png_grey8(w: u32, h: u32, v: impl Iterator<Item = f32>) -> Vec<u8> {
 }
 
 fn npy_f32(shape: &[u64], data: &[f32]) -> Vec<u8> {
-    use npyz::WriterBuilder;
-    let mut out = Vec::new();
-    let mut w = npyz::WriteOptions::<f32>::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(&mut out)
-        .begin_nd()
-        .expect("npy");
-    w.extend(data.iter().copied()).expect("npy");
-    w.finish().expect("npy");
-    out
+    penumbra_metrics::npy_f32_bytes(shape, data).expect("npy")
 }
 
 fn round_trip(scene: &str) {
@@ -145,4 +135,45 @@ fn score_of_penumbras_own_frames_matches_compare_on_models() {
     if let Some(s) = models_example("examples/models.toml") {
         round_trip(&s);
     }
+}
+
+/// `--layer ambient`: an AO technique's ambient layer, given as an outside renderer's (a
+/// 16-bit PNG, positions as penumbra's own), scores as `compare` scores it (AO MAE within
+/// 1/65535 of quantisation, far inside 0.001).
+#[test]
+fn an_ambient_layer_scores_as_compare_scores_it() {
+    with_session("default", |s| {
+        let (w, h) = (s.opts.width, s.opts.height);
+        let (r, rows) = run(s, "ssao", &[]);
+        let bytes: Vec<u16> = r
+            .frame
+            .ambient
+            .iter()
+            .map(|v| (v.clamp(0.0, 1.0) * 65535.0).round() as u16)
+            .collect();
+        let img = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(w, h, bytes).expect("size");
+        let mut png = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .expect("png");
+        let values = png_layers(&png).expect("reads").values;
+        let o = Outside {
+            name: "outside:ssao".into(),
+            layer: Layer::Ambient,
+            values,
+            positions: r.frame.position.clone(),
+            reference: None,
+            tolerance: TOLERANCE,
+            meta: Default::default(),
+        };
+        let out = score_outside(s, &o).expect("scores");
+        let (got, want) = (&out.rows[0], &rows[0]);
+        assert_eq!((got.layer, got.reference), ("ambient", "ao"));
+        let d = (got.score.mae - want.score.mae).abs();
+        assert!(
+            d < 1e-3,
+            "AO MAE {} vs compare {}",
+            got.score.mae,
+            want.score.mae
+        );
+    });
 }

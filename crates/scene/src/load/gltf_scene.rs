@@ -222,6 +222,58 @@ fn penumbra_extras(
     Ok(Some(x))
 }
 
+/// The file's KHR_lights_punctual lights (photometric intensities as written) and its first
+/// camera, placed by their nodes.
+fn lights_and_camera(doc: &gltf::Document) -> Result<(Vec<Light>, Option<Camera>), SceneError> {
+    let mut lights = Vec::new();
+    let mut camera = None;
+    visit_gltf_nodes(&doc, &mut |node, world| {
+        let (_, rot, pos) = world.to_scale_rotation_translation();
+        let fwd = (rot * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
+        if let Some(l) = node.light() {
+            use gltf::khr_lights_punctual::Kind;
+            let (kind, cone) = match l.kind() {
+                Kind::Directional => (LightKind::Directional, 30.0),
+                Kind::Point => (LightKind::Point, 30.0),
+                Kind::Spot {
+                    outer_cone_angle, ..
+                } => (
+                    LightKind::Spot,
+                    outer_cone_angle.to_degrees().clamp(1.0, 89.0),
+                ),
+            };
+            lights.push(Light {
+                kind,
+                position_ws: pos,
+                direction_ws: fwd,
+                radius: 0.0,
+                angular_radius_deg: 0.0,
+                cone_angle_deg: cone,
+                intensity: l.intensity().max(0.0),
+                color: Vec3::from_array(l.color()),
+            });
+        }
+        if camera.is_none()
+            && let Some(c) = node.camera()
+        {
+            let fov = match c.projection() {
+                gltf::camera::Projection::Perspective(p) => p.yfov().to_degrees(),
+                gltf::camera::Projection::Orthographic(_) => 45.0,
+            };
+            camera = Some(Camera {
+                position_ws: pos,
+                target_ws: pos + fwd,
+                up_ws: (rot * Vec3::Y).normalize_or(Vec3::Y),
+                fov_y_deg: fov.clamp(1.0, 170.0),
+                near: None,
+                far: None,
+            });
+        }
+        Ok(())
+    })?;
+    Ok((lights, camera))
+}
+
 /// A whole glTF file as a scene: every primitive an object (its node's transform kept as the
 /// object's), KHR_lights_punctual lights, the first camera (or an automatic one). glTF light
 /// intensities are photometric (cd, lx); they are normalised so the brightest light has
@@ -270,52 +322,7 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
     if objects.is_empty() {
         return err(format!("{label}: mesh has no triangles"));
     }
-    let mut lights = Vec::new();
-    let mut camera = None;
-    visit_gltf_nodes(&doc, &mut |node, world| {
-        let (_, rot, pos) = world.to_scale_rotation_translation();
-        let fwd = (rot * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
-        if let Some(l) = node.light() {
-            use gltf::khr_lights_punctual::Kind;
-            let (kind, cone) = match l.kind() {
-                Kind::Directional => (LightKind::Directional, 30.0),
-                Kind::Point => (LightKind::Point, 30.0),
-                Kind::Spot {
-                    outer_cone_angle, ..
-                } => (
-                    LightKind::Spot,
-                    outer_cone_angle.to_degrees().clamp(1.0, 89.0),
-                ),
-            };
-            lights.push(Light {
-                kind,
-                position_ws: pos,
-                direction_ws: fwd,
-                radius: 0.0,
-                angular_radius_deg: 0.0,
-                cone_angle_deg: cone,
-                intensity: l.intensity().max(0.0),
-                color: Vec3::from_array(l.color()),
-            });
-        }
-        if camera.is_none()
-            && let Some(c) = node.camera()
-        {
-            let fov = match c.projection() {
-                gltf::camera::Projection::Perspective(p) => p.yfov().to_degrees(),
-                gltf::camera::Projection::Orthographic(_) => 45.0,
-            };
-            camera = Some(Camera {
-                position_ws: pos,
-                target_ws: pos + fwd,
-                up_ws: (rot * Vec3::Y).normalize_or(Vec3::Y),
-                fov_y_deg: fov.clamp(1.0, 170.0),
-                near: None,
-                far: None,
-            });
-        }
-        Ok(())
-    })?;
+    let (mut lights, camera) = lights_and_camera(&doc)?;
     let max_i = lights.iter().map(|l| l.intensity).fold(0.0f32, f32::max);
     for l in &mut lights {
         l.intensity = if max_i > 0.0 {
