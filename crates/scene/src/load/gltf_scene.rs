@@ -227,7 +227,7 @@ fn penumbra_extras(
 fn lights_and_camera(doc: &gltf::Document) -> Result<(Vec<Light>, Option<Camera>), SceneError> {
     let mut lights = Vec::new();
     let mut camera = None;
-    visit_gltf_nodes(&doc, &mut |node, world| {
+    visit_gltf_nodes(doc, &mut |node, world| {
         let (_, rot, pos) = world.to_scale_rotation_translation();
         let fwd = (rot * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
         if let Some(l) = node.light() {
