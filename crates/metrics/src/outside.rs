@@ -29,8 +29,37 @@ pub struct Layers {
 /// four channels): a header that claims more is refused before any allocation.
 const MAX_VALUES: u64 = 8192 * 8192 * 4;
 
+/// The header of an NPY file, checked before npyz parses it: its parser of Python literals
+/// backtracks exponentially on nested brackets (the fuzzer found a one-second header of 50
+/// `[`). A plain float array's header has none: a dict of `descr`, `fortran_order` and a
+/// `shape` tuple, so more than one `{`, any `[`, or more than one `(` is refused here.
+fn check_npy_header(bytes: &[u8]) -> Result<()> {
+    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+        bail!("not an npy file (no \\x93NUMPY magic)");
+    }
+    let (len, start): (usize, usize) = match bytes[6] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        2 | 3 if bytes.len() >= 12 => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
+        v => bail!("not an npy file (format version {v})"),
+    };
+    let Some(header) = bytes.get(start..start.saturating_add(len)) else {
+        bail!("npy header truncated: it says {len} bytes");
+    };
+    let count = |c: u8| header.iter().filter(|&&b| b == c).count();
+    if count(b'[') > 0 || count(b'{') > 1 || count(b'(') > 1 {
+        bail!(
+            "npy header: only plain float arrays are read (no structured dtype, one shape tuple)"
+        );
+    }
+    Ok(())
+}
+
 /// An NPY array of floats (f4 or f8, either byte order) of shape (H, W) or (H, W, C).
 pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
+    check_npy_header(bytes)?;
     let npy = npyz::NpyFile::new(bytes)
         .map_err(|e| anyhow::anyhow!("not an npy file ({})", one_line(&e.to_string())))?;
     let shape = npy.shape().to_vec();
@@ -308,6 +337,22 @@ mod tests {
 
     fn npy_bytes(shape: &[u64], data: &[f32]) -> Vec<u8> {
         crate::npy_f32_bytes(shape, data).expect("npy")
+    }
+
+    /// The fuzzer's finds: headers of nested brackets that npyz's parser took over a second on
+    /// (an NPY file, and one behind the depth target's mode byte) are refused at once.
+    #[test]
+    fn nested_brackets_in_an_npy_header_are_refused_at_once() {
+        let mut bytes = b"\x93NUMPY\x01\x00\x76\x00{'descr':".to_vec();
+        bytes.extend(std::iter::repeat_n(b'[', 50));
+        bytes.extend(b" '<f8', 'fortran_order': False, 'shape': (0, 2, 3,), }");
+        bytes.resize(0x76 + 10, b' ');
+        bytes.extend([0, 0, 0, 0, 0, 0, 0xd0, 0x3f]);
+        let start = std::time::Instant::now();
+        let e = npy_layers(&bytes).expect_err("refused");
+        assert!(format!("{e:#}").contains("plain float arrays"), "{e:#}");
+        // A refusal before parsing, not after a second of backtracking (generous for CI).
+        assert!(start.elapsed().as_secs_f64() < 0.1);
     }
 
     /// The fuzzer's find: npyz's header error is a caret diagram over several lines.
