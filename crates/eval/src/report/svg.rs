@@ -176,7 +176,7 @@ fn scatter_frame(
 
 /// Label positions `(x, baseline y, text-anchor)` for dots, greedily: each label (in order of
 /// its dot from top to bottom) takes the first candidate spot, beside its dot and then
-/// farther out, whose box overlaps no label placed before, no dot and stays inside the plot's
+/// farther out (up, down and diagonally up), whose box overlaps no label placed before, no dot and stays inside the plot's
 /// frame (`pad` from the left and bottom edges, where the axes' labels are).
 /// Boxes are estimated at 6.2 px per character, 12 px high (11 px type).
 pub(super) fn place_labels(
@@ -198,13 +198,15 @@ pub(super) fn place_labels(
         let (x, y) = dots[i];
         let tw = labels[i].chars().count() as f64 * 6.2;
         let mut best = None;
-        'search: for ring in 0..8 {
+        'search: for ring in 0..16 {
             let r = ring as f64 * 13.0;
             for (dx, dy, anchor) in [
                 (7.0, -6.0 - r, "start"),
                 (7.0, 14.0 + r, "start"),
                 (-7.0, -6.0 - r, "end"),
                 (-7.0, 14.0 + r, "end"),
+                (7.0 + r, -6.0 - r, "start"),
+                (-7.0 - r, -6.0 - r, "end"),
             ] {
                 let (lx, ly) = (x + dx, y + dy);
                 let bx = if anchor == "start" {
@@ -224,7 +226,7 @@ pub(super) fn place_labels(
                 }
             }
         }
-        // Nowhere free within eight rings: beside the dot all the same.
+        // Nowhere free within sixteen rings: beside the dot all the same.
         let (lx, ly, anchor, bx) = best.unwrap_or((
             x + 7.0,
             y - 6.0,
@@ -470,8 +472,16 @@ mod tests {
     /// milliseconds with an MAE near 0.01): no two labels' boxes overlap.
     #[test]
     fn labels_of_a_cluster_do_not_overlap() {
+        // Half of them on the x axis, as zero-error techniques are (labels cannot go below).
         let dots: Vec<(f64, f64)> = (0..23)
-            .map(|i| (300.0 + (i % 5) as f64 * 9.0, 200.0 + (i / 5) as f64 * 7.0))
+            .map(|i| {
+                let y = if i % 2 == 0 {
+                    320.0
+                } else {
+                    200.0 + (i / 5) as f64 * 7.0
+                };
+                (300.0 + (i % 5) as f64 * 9.0, y)
+            })
             .collect();
         let names: Vec<String> = (0..23).map(|i| format!("technique-{i}")).collect();
         let labels: Vec<&str> = names.iter().map(String::as_str).collect();
