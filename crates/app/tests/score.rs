@@ -292,3 +292,27 @@ fn export_then_score_writes_compares_json_for_an_outside_renderer() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn export_refuses_bad_input_in_one_line() {
+    let d = tmpdir("export-bad");
+    for (args, needle) in [
+        (&["--out", "nodir/x.glb"][..], "does not exist"),
+        (&["--out", "x.obj"][..], "must end in .glb or .gltf"),
+        (
+            &["--scene", "nosuch", "--out", "x.glb"][..],
+            "valid built-in scenes",
+        ),
+        (&["--width", "0", "--out", "x.glb"][..], "--width 0"),
+    ] {
+        let mut full = vec!["export"];
+        full.extend_from_slice(args);
+        let (code, lines) = penumbra(&d, &full);
+        assert_ne!(code, 0, "{args:?}");
+        assert_eq!(lines.len(), 1, "{args:?}: {lines:?}");
+        assert!(lines[0].contains(needle), "{args:?}: {:?}", lines[0]);
+    }
+    let left: Vec<_> = std::fs::read_dir(&d).expect("dir").collect();
+    assert!(left.is_empty(), "nothing written: {left:?}");
+    std::fs::remove_dir_all(&d).ok();
+}
