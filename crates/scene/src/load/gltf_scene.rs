@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 
+use super::extras::{EXTRAS_KEY, LightExtras, PenumbraExtras};
 use super::{SceneError, auto_camera, err, finish_mesh, stem};
-use crate::export::{EXTRAS_KEY, LightExtras, PenumbraExtras};
 use crate::mesh::Mesh;
 use crate::scene::{AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
 

@@ -2,6 +2,7 @@
 //!
 //! Every error is one line that names the file and, where the parser tells, the line.
 
+pub mod extras;
 mod gltf_scene;
 mod obj;
 mod toml_scene;
