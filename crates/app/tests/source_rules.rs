@@ -93,9 +93,10 @@ fn the_command_line_names_no_technique() {
     }
 }
 
-/// The steady-state test counts creations through `Gpu`: nothing may go around it.
+/// The steady-state test and `tune --verbose` count creations through `Gpu`: nothing may go
+/// around it.
 #[test]
-fn buffers_textures_and_bind_groups_are_created_through_the_counting_gpu() {
+fn resources_pipelines_and_shader_modules_are_created_through_the_counting_gpu() {
     let gpu = crates().join("render/src/gpu/mod.rs");
     let this = crates().join("app/tests/source_rules.rs");
     for (p, text) in sources() {
@@ -107,6 +108,9 @@ fn buffers_textures_and_bind_groups_are_created_through_the_counting_gpu() {
             "device.create_texture",
             "device.create_bind_group(",
             "create_buffer_init(&",
+            "device.create_render_pipeline",
+            "device.create_compute_pipeline",
+            "device.create_shader_module",
         ] {
             assert!(
                 !text.contains(call),
@@ -115,6 +119,37 @@ fn buffers_textures_and_bind_groups_are_created_through_the_counting_gpu() {
             );
         }
     }
+}
+
+/// Techniques read their parameters as typed fields (`param_set!`), never by name: no
+/// string lookup is left in them.
+#[test]
+fn no_technique_looks_a_parameter_up_by_name() {
+    let techniques = crates().join("render/src/techniques");
+    let mut found = Vec::new();
+    for (p, text) in files(&techniques, &["rs"]) {
+        for (i, line) in text.lines().enumerate() {
+            for call in [
+                ".int(\"",
+                ".float(\"",
+                ".choice(\"",
+                ".0.get(\"",
+                ".get(\"",
+                ".get_int(\"",
+                ".get_float(\"",
+                ".field(\"",
+            ] {
+                if line.contains(call) {
+                    found.push(format!("{}:{}: {}", p.display(), i + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "parameters looked up by name:\n{}",
+        found.join("\n")
+    );
 }
 
 /// Function spans of a Rust file outside its `#[cfg(test)]` modules: (name, first line,

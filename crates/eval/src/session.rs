@@ -17,8 +17,8 @@ use penumbra_reference::{
     in_terminator_band, trace_frame_until,
 };
 use penumbra_render::{
-    FrameOutput, FrameRequest, Gpu, Params, Reference, Renderer, SceneGpu, Scored, TechniqueInfo,
-    View,
+    FrameOutput, FrameRequest, Gpu, Params, Reference, Renderer, SceneGpu, Scored, Technique,
+    TechniqueInfo, View,
 };
 use penumbra_scene::Scene;
 
@@ -184,6 +184,41 @@ pub struct Session<'g> {
     /// Per light, how many of those are in the terminator band (their facet turned away).
     pub terminator_px: Vec<usize>,
     references: HashMap<Reference, Traced>,
+}
+
+/// One technique's frames over a sweep of its parameters (`tune`, convergence): the instance
+/// is kept and given each point's parameters in place (a uniform write, new maps) where it can
+/// take them, else built anew; either way its next frame is a new instance's first.
+pub struct Sweep {
+    info: &'static TechniqueInfo,
+    kept: Option<Box<dyn Technique>>,
+}
+
+impl Sweep {
+    /// A sweep of `info`.
+    pub fn new(info: &'static TechniqueInfo) -> Sweep {
+        Sweep { info, kept: None }
+    }
+
+    /// [`Session::visibility_frame_timed`] of the sweep's technique with `params`.
+    pub fn frame(
+        &mut self,
+        session: &mut Session,
+        params: &Params,
+        timed: bool,
+    ) -> Result<FrameOutput> {
+        let layouts = &session.renderer.layouts;
+        let mut t = match self.kept.take() {
+            Some(mut t) => {
+                self.info.apply(session.gpu, layouts, &mut t, params)?;
+                t
+            }
+            None => self.info.build(session.gpu, layouts, params)?,
+        };
+        let frame = session.frame_of(self.info, t.as_mut(), timed);
+        self.kept = Some(t);
+        frame
+    }
 }
 
 impl<'g> Session<'g> {
@@ -471,17 +506,29 @@ impl<'g> Session<'g> {
         params: &Params,
         timed: bool,
     ) -> Result<FrameOutput> {
-        if info.reference.is_ambient() {
-            return self.frame(info, params);
-        }
         let mut t = info.build(self.gpu, &self.renderer.layouts, params)?;
-        let request = FrameRequest {
-            timings: timed,
-            ..FrameRequest::reading(penumbra_render::Read::Visibility)
+        self.frame_of(info, t.as_mut(), timed)
+    }
+
+    /// One frame of `t` (an instance of `info`): only what scoring needs read back, see
+    /// [`Session::visibility_frame`].
+    pub fn frame_of(
+        &mut self,
+        info: &TechniqueInfo,
+        t: &mut dyn Technique,
+        timed: bool,
+    ) -> Result<FrameOutput> {
+        let request = if info.reference.is_ambient() {
+            FrameRequest::EVERYTHING
+        } else {
+            FrameRequest {
+                timings: timed,
+                ..FrameRequest::reading(penumbra_render::Read::Visibility)
+            }
         };
         Ok(self
             .renderer
-            .render(self.gpu, &self.scene_gpu, &self.view, t.as_mut(), &request)?)
+            .render(self.gpu, &self.scene_gpu, &self.view, t, &request)?)
     }
 
     /// The ambient-only image of `ambient` (a technique's layer or the AO reference's values)

@@ -6,14 +6,14 @@
 //! rasteriser, and it gives the error curve along each parameter through the best point.
 
 use anyhow::{Result, bail};
-use penumbra_render::{Params, TechniqueInfo};
+use penumbra_render::{Created, ParamValue, Params, TechniqueInfo};
 use serde_json::{Value, json};
 
 use penumbra_metrics::score::mean_over_lights;
 
 use crate::output::params_json;
 use crate::progress::bar;
-use crate::session::Session;
+use crate::session::{Session, Sweep};
 
 pub const BIAS: &[f32] = &[0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
 pub const SLOPE_BIAS: &[f32] = &[0.0, 0.5, 1.0, 2.0, 4.0];
@@ -27,6 +27,9 @@ pub struct TuneResult {
     pub best: [f32; 3],
     pub best_wrong_pct: f64,
     pub best_params: Params,
+    /// What the GPU created over the whole grid (pipelines and shader modules once, where the
+    /// technique takes the biases as uniforms).
+    pub created: Created,
 }
 
 impl TuneResult {
@@ -90,17 +93,17 @@ pub fn tune(
     let pb = bar(total as u64, &format!("tuning {}", info.name));
     let mut grid = Vec::with_capacity(total);
     let mut best: Option<([f32; 3], f64, Params)> = None;
+    let base = info.params_from(sets)?;
+    let mut sweep = Sweep::new(info);
+    let before = session.gpu.created();
     for &b in BIAS {
         for &s in SLOPE_BIAS {
             for &n in NORMAL_OFFSET {
-                let mut all = sets.to_vec();
-                all.extend([
-                    format!("bias={b}"),
-                    format!("slope_bias={s}"),
-                    format!("normal_offset={n}"),
-                ]);
-                let params = info.params_from(&all)?;
-                let frame = session.visibility_frame(info, &params)?;
+                let params = base
+                    .with(info.params, "bias", ParamValue::Float(b))?
+                    .with(info.params, "slope_bias", ParamValue::Float(s))?
+                    .with(info.params, "normal_offset", ParamValue::Float(n))?;
+                let frame = sweep.frame(session, &params, false)?;
                 let scores = session.scores(info, &frame)?;
                 let wrong = mean_over_lights(&scores, |s| s.wrong_pct);
                 grid.push(([b, s, n], wrong));
@@ -113,6 +116,10 @@ pub fn tune(
         }
     }
     pb.finish_and_clear();
+    let created = session.gpu.created().since(&before);
+    if session.opts.verbose {
+        eprintln!("tune {}: {total} grid points, created {created}", info.name);
+    }
     let Some((best, best_wrong_pct, best_params)) = best else {
         bail!("empty tuning grid");
     };
@@ -122,5 +129,6 @@ pub fn tune(
         best,
         best_wrong_pct,
         best_params,
+        created,
     })
 }

@@ -135,7 +135,8 @@ pub fn tune_ao(
         .iter()
         .map(|(n, _)| {
             info.params_from(&[])
-                .map(|p| p.float(n))
+                .ok()
+                .and_then(|p| p.get_float(n))
                 .unwrap_or(f32::NAN)
         })
         .collect();

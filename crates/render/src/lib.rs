@@ -39,5 +39,5 @@ pub use registry::{REGISTRY, find_technique, parse_techniques};
 pub use renderer::{FrameOutput, FrameRequest, Read, Renderer};
 pub use scene_gpu::SceneGpu;
 pub use technique::{
-    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
+    Change, Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };

@@ -133,28 +133,27 @@ impl<'a> PipelineDesc<'a> {
     }
 
     pub fn build(&self, gpu: &Gpu) -> wgpu::RenderPipeline {
-        gpu.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(self.label),
-                layout: Some(self.layout),
-                vertex: wgpu::VertexState {
-                    module: self.module,
-                    entry_point: Some(self.vertex),
-                    compilation_options: Default::default(),
-                    buffers: self.buffers,
-                },
-                primitive: self.primitive,
-                depth_stencil: self.depth_stencil.clone(),
-                multisample: Default::default(),
-                fragment: self.fragment.map(|entry| wgpu::FragmentState {
-                    module: self.module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets: self.targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+        gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(self.label),
+            layout: Some(self.layout),
+            vertex: wgpu::VertexState {
+                module: self.module,
+                entry_point: Some(self.vertex),
+                compilation_options: Default::default(),
+                buffers: self.buffers,
+            },
+            primitive: self.primitive,
+            depth_stencil: self.depth_stencil.clone(),
+            multisample: Default::default(),
+            fragment: self.fragment.map(|entry| wgpu::FragmentState {
+                module: self.module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                targets: self.targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
     }
 }
 
@@ -226,15 +225,14 @@ pub fn compute_pipeline(
     module: &wgpu::ShaderModule,
     entry: &str,
 ) -> wgpu::ComputePipeline {
-    gpu.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(entry),
-            layout: Some(layout),
-            module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            cache: None,
-        })
+    gpu.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(entry),
+        layout: Some(layout),
+        module,
+        entry_point: Some(entry),
+        compilation_options: Default::default(),
+        cache: None,
+    })
 }
 
 /// The binding size of one `T`, for `min_binding_size`.

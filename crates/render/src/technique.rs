@@ -144,8 +144,7 @@ impl TechniqueInfo {
     /// What a run with `params` is scored against: `reference`, or the hard reference at one
     /// sample where the samples choose it.
     pub fn reference_for(&self, params: &Params) -> Reference {
-        if self.samples_choose_reference && self.has_param("samples") && params.int("samples") <= 1
-        {
+        if self.samples_choose_reference && params.get_int("samples").is_some_and(|n| n <= 1) {
             Reference::Hard
         } else {
             self.reference
@@ -165,6 +164,24 @@ impl TechniqueInfo {
         Ok(t)
     }
 
+    /// Gives `technique` (one of this info's) the parameters `params`: updated in place where
+    /// it can take them, else built again. Returns what the change needed.
+    pub fn apply(
+        &self,
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        technique: &mut Box<dyn Technique>,
+        params: &Params,
+    ) -> Result<Change, RenderError> {
+        match technique.update(gpu, params)? {
+            Change::Rebuild => {
+                *technique = self.build(gpu, layouts, params)?;
+                Ok(Change::Rebuild)
+            }
+            done => Ok(done),
+        }
+    }
+
     /// "hard", "soft" or "ambient".
     pub fn kind(&self) -> &'static str {
         self.reference.kind()
@@ -180,7 +197,25 @@ impl TechniqueInfo {
     }
 }
 
+/// What a change of a technique's parameters needed (see [`Technique::update`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Change {
+    /// Nothing but uniforms (written by the next `prepare`).
+    Uniforms,
+    /// New maps or targets (made by the next `prepare`), the same pipelines.
+    Maps,
+    /// Pipeline state changed: the technique must be built again.
+    Rebuild,
+}
+
 pub trait Technique {
+    /// Takes new parameters (of the same technique) in place where it can, and says what the
+    /// change needed; [`Change::Rebuild`] (the default) leaves the technique as it was and
+    /// the caller builds a new one ([`TechniqueInfo::apply`]). After an update the next
+    /// frame equals a new instance's first frame.
+    fn update(&mut self, _gpu: &Gpu, _params: &Params) -> Result<Change, RenderError> {
+        Ok(Change::Rebuild)
+    }
     /// Whether `prepare` needs the G-buffer's surface points (costs a read-back before the
     /// technique's passes). False by default.
     fn wants_surface_points(&self) -> bool {

@@ -199,7 +199,9 @@ fn view_params(
     let mut sets = Vec::new();
     let tuned_value = |k: &str| -> Result<f32> {
         let t = tuned.ok_or_else(|| anyhow!("view {} needs tuned biases", view.slug))?;
-        Ok(t.best_params.float(k))
+        t.best_params
+            .get_float(k)
+            .ok_or_else(|| anyhow!("view {}: {k} was not tuned", view.slug))
     };
     if view.from_tuned {
         for k in crate::tune::TUNED {

@@ -16,12 +16,43 @@ pub use readback::Readback;
 
 use crate::error::RenderError;
 
-/// How many buffers, textures and bind groups a [`Gpu`] has created so far (never decreases).
+/// How many buffers, textures, bind groups, pipelines (render and compute) and shader modules
+/// a [`Gpu`] has created so far (never decreases).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Created {
+    /// Buffers created.
     pub buffers: u64,
+    /// Textures created.
     pub textures: u64,
+    /// Bind groups created.
     pub bind_groups: u64,
+    /// Render and compute pipelines created.
+    pub pipelines: u64,
+    /// Shader modules created.
+    pub shader_modules: u64,
+}
+
+impl Created {
+    /// What was created between `before` and `self`.
+    pub fn since(&self, before: &Created) -> Created {
+        Created {
+            buffers: self.buffers - before.buffers,
+            textures: self.textures - before.textures,
+            bind_groups: self.bind_groups - before.bind_groups,
+            pipelines: self.pipelines - before.pipelines,
+            shader_modules: self.shader_modules - before.shader_modules,
+        }
+    }
+}
+
+impl std::fmt::Display for Created {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} pipelines, {} shader modules, {} buffers, {} textures, {} bind groups",
+            self.pipelines, self.shader_modules, self.buffers, self.textures, self.bind_groups
+        )
+    }
 }
 
 #[derive(Default)]
@@ -29,6 +60,8 @@ struct Counters {
     buffers: AtomicU64,
     textures: AtomicU64,
     bind_groups: AtomicU64,
+    pipelines: AtomicU64,
+    shader_modules: AtomicU64,
 }
 
 /// Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` probes Wayland when
@@ -184,6 +217,30 @@ impl Gpu {
             trace: wgpu::Trace::Off,
         }))
         .map_err(|e| RenderError::Gpu(format!("cannot open device on {}: {e}", info.name)))?;
+        Gpu::from_device(instance, adapter, device, queue)
+    }
+
+    /// A context over a device you opened yourself (your engine's): penumbra creates its
+    /// resources on `device` and submits to `queue`, and reads the features it can use from
+    /// what `device` was opened with. The device must have `PRIMITIVE_INDEX` (the G-buffer
+    /// records the triangle drawn at each pixel); `DEPTH32FLOAT_STENCIL8`, the timestamp
+    /// queries and `DEPTH_CLIP_CONTROL` are used where present. Installs an uncaptured-error
+    /// handler on `device` (see [`Gpu::check`]).
+    pub fn from_device(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+    ) -> Result<Gpu, RenderError> {
+        let info = adapter.get_info();
+        let required_features = device.features();
+        if !required_features.contains(wgpu::Features::PRIMITIVE_INDEX) {
+            return Err(RenderError::Gpu(format!(
+                "the device given to Gpu::from_device ({}, {}) was opened without wgpu's PRIMITIVE_INDEX feature, which penumbra's G-buffer needs",
+                info.name,
+                backend_name(info.backend)
+            )));
+        }
         let errors = std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
         let sink = errors.clone();
         device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
@@ -285,12 +342,32 @@ impl Gpu {
         })
     }
 
+    /// A render pipeline (counted).
+    pub fn create_render_pipeline(
+        &self,
+        desc: &wgpu::RenderPipelineDescriptor,
+    ) -> wgpu::RenderPipeline {
+        self.counters.pipelines.fetch_add(1, Ordering::Relaxed);
+        self.device.create_render_pipeline(desc)
+    }
+
+    /// A compute pipeline (counted).
+    pub fn create_compute_pipeline(
+        &self,
+        desc: &wgpu::ComputePipelineDescriptor,
+    ) -> wgpu::ComputePipeline {
+        self.counters.pipelines.fetch_add(1, Ordering::Relaxed);
+        self.device.create_compute_pipeline(desc)
+    }
+
     /// Everything created so far through this context.
     pub fn created(&self) -> Created {
         Created {
             buffers: self.counters.buffers.load(Ordering::Relaxed),
             textures: self.counters.textures.load(Ordering::Relaxed),
             bind_groups: self.counters.bind_groups.load(Ordering::Relaxed),
+            pipelines: self.counters.pipelines.load(Ordering::Relaxed),
+            shader_modules: self.counters.shader_modules.load(Ordering::Relaxed),
         }
     }
 
@@ -322,7 +399,9 @@ impl Gpu {
         Ok(())
     }
 
+    /// A WGSL module (counted).
     pub fn shader(&self, label: &str, source: &str) -> wgpu::ShaderModule {
+        self.counters.shader_modules.fetch_add(1, Ordering::Relaxed);
         self.device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),

@@ -17,68 +17,65 @@ use glam::Vec4;
 
 use super::map_family::fit::{CascadeSettings, Projection};
 use super::map_family::{
-    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+    MapAccess, MapDebug, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source,
 };
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "map_size",
-        kind: ParamKind::Int {
-            min: 16,
-            max: 16384,
-        },
-        default: "1024",
-        help: "width and height of each cascade's map in texels",
-    },
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    ParamSpec {
-        name: "cascades",
-        kind: ParamKind::Int { min: 1, max: 8 },
-        default: "4",
-        help: "number of cascades",
-    },
-    ParamSpec {
-        name: "lambda",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: "0.75",
-        help: "split scheme: 0 uniform, 1 logarithmic",
-    },
-    ParamSpec {
-        name: "stabilize",
-        kind: ParamKind::Choice(&["true", "false"]),
-        default: "true",
-        help: "cascade sizes held still (fit=slice: the slice's bounding sphere; scene, samples: sides rounded up to 1/16 steps, kept while they fit), snapped to whole texels (no shimmering)",
-    },
-    ParamSpec {
-        name: "fit",
-        kind: ParamKind::Choice(&["samples", "scene", "slice"]),
-        default: "samples",
-        help: "fit the cascades to the surface points the camera sees (SDSM: splits over their depth range, each cascade around its slice's points), to the part of each view slice inside the scene, or to the whole slice (stabilized: its bounding sphere)",
-    },
-    ParamSpec {
-        name: "blend",
-        kind: ParamKind::Float { min: 0.0, max: 0.5 },
-        default: "0.1",
-        help: "cross-fade width into the next cascade, as a fraction of a cascade's depth range",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "cascades", "shadow-map"]),
-        default: "none",
-        help: "cascades: tint each cascade in the image; shadow-map: show the cascades' depth maps in a corner",
-    },
-];
+crate::choice! {
+    /// Whether cascades are stabilised.
+    pub enum Stabilize {
+        /// Sizes held still, snapped to whole texels.
+        True = "true",
+        /// Refitted every frame.
+        False = "false",
+    }
+}
+
+crate::choice! {
+    /// What each cascade is fitted to.
+    pub enum Fit {
+        /// The surface points the camera sees (SDSM).
+        Samples = "samples",
+        /// The part of each view slice inside the scene.
+        Scene = "scene",
+        /// The whole slice.
+        Slice = "slice",
+    }
+}
+
+crate::choice! {
+    /// cascaded's debug views.
+    pub enum Debug {
+        /// None.
+        None = "none",
+        /// Each cascade tinted in the image.
+        Cascades = "cascades",
+        /// The cascades' depth maps in a corner.
+        ShadowMap = "shadow-map",
+    }
+}
+
+crate::param_set! {
+    /// cascaded's parameters (`map_size` per cascade).
+    pub struct CascadedParams {
+        @base map: MapParams { map_size = "1024" };
+        cascades: u32 = "4", Int(1, 8), "number of cascades";
+        lambda: f32 = "0.75", Float(0.0, 1.0), "split scheme: 0 uniform, 1 logarithmic";
+        stabilize: Stabilize = "true", Choice, "cascade sizes held still (fit=slice: the slice's bounding sphere; scene, samples: sides rounded up to 1/16 steps, kept while they fit), snapped to whole texels (no shimmering)";
+        fit: Fit = "samples", Choice, "fit the cascades to the surface points the camera sees (SDSM: splits over their depth range, each cascade around its slice's points), to the part of each view slice inside the scene, or to the whole slice (stabilized: its bounding sphere)";
+        blend: f32 = "0.1", Float(0.0, 0.5), "cross-fade width into the next cascade, as a fraction of a cascade's depth range";
+        debug: Debug = "none", Choice, "cascades: tint each cascade in the image; shadow-map: show the cascades' depth maps in a corner";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = CascadedParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cascaded",
@@ -117,29 +114,37 @@ fn shaders() -> Vec<(&'static str, String)> {
     shaders_of("cascaded", OWN)
 }
 
+fn member(params: &Params) -> Result<Member, RenderError> {
+    let p = CascadedParams::from_params(params)?;
+    let projection = Projection::Cascaded(CascadeSettings {
+        count: p.cascades,
+        lambda: p.lambda,
+        stabilize: p.stabilize == Stabilize::True,
+        to_scene: p.fit != Fit::Slice,
+        to_samples: p.fit == Fit::Samples,
+        blend: p.blend,
+    });
+    Ok(Member {
+        map: p.map,
+        module_src: source(OWN),
+        filter: Box::new(|_| Vec4::ZERO),
+        access: MapAccess::Compare,
+        projection,
+        // The tint of the layers: 1 (the shared shader's).
+        debug: match p.debug {
+            Debug::None => MapDebug::None,
+            Debug::Cascades => MapDebug::Tint(1.0),
+            Debug::ShadowMap => MapDebug::ShadowMap,
+        },
+        denoise: 0,
+        scored_against: crate::technique::Reference::Hard,
+    })
+}
+
 fn create(
     gpu: &Gpu,
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let projection = Projection::Cascaded(CascadeSettings {
-        count: params.int("cascades"),
-        lambda: params.float("lambda"),
-        stabilize: params.choice("stabilize") == "true",
-        to_scene: params.choice("fit") != "slice",
-        to_samples: params.choice("fit") == "samples",
-        blend: params.float("blend"),
-    });
-    MapTechnique::create(
-        gpu,
-        layouts,
-        params,
-        Member {
-            module_src: &source(OWN),
-            filter: |_, _| Vec4::ZERO,
-            access: MapAccess::Compare,
-            projection,
-            scored_against: crate::technique::Reference::Hard,
-        },
-    )
+    MapTechnique::create(gpu, layouts, params, member)
 }

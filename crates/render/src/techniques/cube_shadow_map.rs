@@ -11,53 +11,37 @@
 
 use glam::Vec4;
 
-use super::map_family::{
-    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
-};
+use super::map_family::{MapAccess, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source};
+use super::shadow_map::Debug;
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "map_size",
-        kind: ParamKind::Int {
-            min: 16,
-            max: 16384,
-        },
-        default: "1024",
-        help: "width and height of each cube face in texels",
-    },
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
-    ParamSpec {
-        name: "filter",
-        kind: ParamKind::Choice(&["none", "pcf"]),
-        default: "none",
-        help: "none: one comparison (hard); pcf: Poisson taps within radius texels",
-    },
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "16",
-        help: "PCF taps (filter=pcf)",
-    },
-    ParamSpec {
-        name: "radius",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 64.0,
-        },
-        default: "1.5",
-        help: "PCF radius in texels (filter=pcf)",
-    },
-];
+crate::choice! {
+    /// cube-shadow-map's filters.
+    pub enum Filter {
+        /// One comparison (hard).
+        None = "none",
+        /// Poisson taps within `radius` texels.
+        Pcf = "pcf",
+    }
+}
+
+crate::param_set! {
+    /// cube-shadow-map's parameters (`map_size` per face).
+    pub struct CubeParams {
+        @base map: MapParams { map_size = "1024" };
+        debug: Debug = "none", Choice, "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image";
+        filter: Filter = "none", Choice, "none: one comparison (hard); pcf: Poisson taps within radius texels";
+        samples: u32 = "16", Int(1, 64), "PCF taps (filter=pcf)";
+        radius: f32 = "1.5", Float(0.0, 64.0), "PCF radius in texels (filter=pcf)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = CubeParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cube-shadow-map",
@@ -80,24 +64,28 @@ fn shaders() -> Vec<(&'static str, String)> {
     shaders_of("cube_shadow_map", OWN)
 }
 
+fn member(params: &Params) -> Result<Member, RenderError> {
+    let p = CubeParams::from_params(params)?;
+    let kernel = match p.filter {
+        Filter::Pcf => Vec4::new(p.samples as f32, p.radius, 1.0, 0.0),
+        Filter::None => Vec4::new(1.0, 0.0, 1.0, 0.0),
+    };
+    Ok(Member {
+        map: p.map,
+        module_src: source(OWN),
+        filter: Box::new(move |_| kernel),
+        access: MapAccess::Compare,
+        projection: super::map_family::fit::Projection::Cube,
+        debug: p.debug.map_debug(),
+        denoise: 0,
+        scored_against: crate::technique::Reference::Hard,
+    })
+}
+
 fn create(
     gpu: &Gpu,
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    MapTechnique::create(
-        gpu,
-        layouts,
-        params,
-        Member {
-            module_src: &source(OWN),
-            filter: |p, _| match p.choice("filter") {
-                "pcf" => Vec4::new(p.int("samples") as f32, p.float("radius"), 1.0, 0.0),
-                _ => Vec4::new(1.0, 0.0, 1.0, 0.0),
-            },
-            access: MapAccess::Compare,
-            projection: super::map_family::fit::Projection::Cube,
-            scored_against: crate::technique::Reference::Hard,
-        },
-    )
+    MapTechnique::create(gpu, layouts, params, member)
 }

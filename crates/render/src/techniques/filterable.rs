@@ -14,100 +14,65 @@
 use glam::Vec4;
 
 use super::map_family::{
-    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+    MapAccess, MapDebug, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source,
 };
 use crate::error::RenderError;
-use crate::frame::FrameLayouts;
-use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
-use crate::technique::{
-    Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
-};
 
-const MAP_SIZE: ParamSpec = ParamSpec {
-    name: "map_size",
-    kind: ParamKind::Int {
-        min: 16,
-        max: 16384,
-    },
-    default: "1024",
-    help: "shadow map width and height in texels (the moments too)",
-};
+use crate::params::{ParamSet, ParamSpec, Params};
+use crate::technique::{Reference, Scored, TeachingView, TechniqueInfo, ViewSection, ViewSet};
 
-const BLUR: ParamSpec = ParamSpec {
-    name: "blur",
-    kind: ParamKind::Float {
-        min: 0.0,
-        max: 32.0,
-    },
-    default: "2",
-    help: "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)",
-};
-
-const fn bleeding(default: &'static str) -> ParamSpec {
-    ParamSpec {
-        name: "light_bleeding",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 0.95,
-        },
-        default,
-        help: "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)",
+crate::choice! {
+    /// The filterable maps' debug views.
+    pub enum Debug {
+        /// None.
+        None = "none",
+        /// The first light's depth maps in a corner.
+        ShadowMap = "shadow-map",
+        /// Its blurred moments there.
+        Moments = "moments",
     }
 }
 
-/// The family's `debug`, and the moments' own view.
-const MOMENTS_DEBUG: ParamSpec = ParamSpec {
-    name: "debug",
-    kind: ParamKind::Choice(&["none", "shadow-map", "moments"]),
-    default: "none",
-    help: "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)",
-};
+impl Debug {
+    fn map_debug(self) -> MapDebug {
+        match self {
+            Debug::None => MapDebug::None,
+            Debug::ShadowMap => MapDebug::ShadowMap,
+            Debug::Moments => MapDebug::Moments,
+        }
+    }
+}
 
-pub const VSM_PARAMS: &[ParamSpec] = &[
-    MAP_SIZE,
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    MOMENTS_DEBUG,
-    BLUR,
-    bleeding("0.2"),
-];
+crate::param_set! {
+    /// vsm's parameters (`map_size`: the moments' too).
+    pub struct VsmParams {
+        @base map: MapParams { map_size = "1024" };
+        debug: Debug = "none", Choice, "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)";
+        blur: f32 = "2", Float(0.0, 32.0), "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)";
+        light_bleeding: f32 = "0.2", Float(0.0, 0.95), "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)";
+    }
+}
 
-pub const EVSM_PARAMS: &[ParamSpec] = &[
-    MAP_SIZE,
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    MOMENTS_DEBUG,
-    BLUR,
-    bleeding("0"),
-    ParamSpec {
-        name: "exponent",
-        kind: ParamKind::Float {
-            min: 0.5,
-            max: 5.54,
-        },
-        default: "5.54",
-        help: "the warp's exponent c (both signs); 5.54 is the largest 16-bit floats hold (e^2c < 65504)",
-    },
-];
+crate::param_set! {
+    /// evsm's parameters.
+    pub struct EvsmParams {
+        @base map: MapParams { map_size = "1024" };
+        debug: Debug = "none", Choice, "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)";
+        blur: f32 = "2", Float(0.0, 32.0), "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)";
+        light_bleeding: f32 = "0", Float(0.0, 0.95), "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)";
+        exponent: f32 = "5.54", Float(0.5, 5.54), "the warp's exponent c (both signs); 5.54 is the largest 16-bit floats hold (e^2c < 65504)";
+    }
+}
 
-pub const MSM_PARAMS: &[ParamSpec] = &[
-    MAP_SIZE,
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    MOMENTS_DEBUG,
-    BLUR,
-    bleeding("0"),
-];
+crate::param_set! {
+    /// msm's parameters.
+    pub struct MsmParams {
+        @base map: MapParams { map_size = "1024" };
+        debug: Debug = "none", Choice, "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)";
+        blur: f32 = "2", Float(0.0, 32.0), "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)";
+        light_bleeding: f32 = "0", Float(0.0, 0.95), "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)";
+    }
+}
 
 /// Light bleeding on purpose and its cure. On the default scene the high torus and the lower
 /// sphere overlap as seen from the light: where a filter region holds both depths (the
@@ -167,24 +132,24 @@ const fn info(
 pub const VSM: TechniqueInfo = info(
     "vsm",
     "variance shadow maps: two blurred moments, Chebyshev's bound (soft, fixed width; light bleeding)",
-    VSM_PARAMS,
-    |g, l, p| create(g, l, p, VSM_WGSL),
+    VsmParams::SPECS,
+    |g, l, p| MapTechnique::create(g, l, p, vsm),
     || shaders_of("vsm", &own(VSM_WGSL)),
 );
 
 pub const EVSM: TechniqueInfo = info(
     "evsm",
     "exponential variance shadow maps: both signs of an exponential warp, four moments (soft, fixed width; less bleeding)",
-    EVSM_PARAMS,
-    |g, l, p| create(g, l, p, EVSM_WGSL),
+    EvsmParams::SPECS,
+    |g, l, p| MapTechnique::create(g, l, p, evsm),
     || shaders_of("evsm", &own(EVSM_WGSL)),
 );
 
 pub const MSM: TechniqueInfo = info(
     "msm",
     "moment shadow maps: four quantised moments, Hamburger 4MSM bound (soft, fixed width; little bleeding)",
-    MSM_PARAMS,
-    |g, l, p| create(g, l, p, MSM_WGSL),
+    MsmParams::SPECS,
+    |g, l, p| MapTechnique::create(g, l, p, msm),
     || shaders_of("msm", &own(MSM_WGSL)),
 );
 
@@ -198,25 +163,34 @@ fn own(moments: &str) -> String {
     crate::shaders::compose(&[moments, MOMENTS_WGSL])
 }
 
-fn create(
-    gpu: &Gpu,
-    layouts: &FrameLayouts,
-    params: &Params,
-    moments: &str,
-) -> Result<Box<dyn Technique>, RenderError> {
-    MapTechnique::create(
-        gpu,
-        layouts,
-        params,
-        Member {
-            module_src: &source(&own(moments)),
-            filter: |p, _| {
-                let exponent = p.0.get("exponent").map_or(0.0, |_| p.float("exponent"));
-                Vec4::new(p.float("blur"), p.float("light_bleeding"), exponent, 0.0)
-            },
-            access: MapAccess::Moments,
-            projection: super::map_family::fit::Projection::Fitted,
-            scored_against: crate::technique::Reference::Area,
-        },
-    )
+/// A filterable member: `moments` its WGSL, `kernel` (blur, light bleeding, exponent).
+fn member(map: MapParams, debug: Debug, moments: &str, kernel: Vec4) -> Member {
+    Member {
+        map,
+        module_src: source(&own(moments)),
+        filter: Box::new(move |_| kernel),
+        access: MapAccess::Moments,
+        projection: super::map_family::fit::Projection::Fitted,
+        debug: debug.map_debug(),
+        denoise: 0,
+        scored_against: crate::technique::Reference::Area,
+    }
+}
+
+fn vsm(params: &Params) -> Result<Member, RenderError> {
+    let p = VsmParams::from_params(params)?;
+    let kernel = Vec4::new(p.blur, p.light_bleeding, 0.0, 0.0);
+    Ok(member(p.map, p.debug, VSM_WGSL, kernel))
+}
+
+fn evsm(params: &Params) -> Result<Member, RenderError> {
+    let p = EvsmParams::from_params(params)?;
+    let kernel = Vec4::new(p.blur, p.light_bleeding, p.exponent, 0.0);
+    Ok(member(p.map, p.debug, EVSM_WGSL, kernel))
+}
+
+fn msm(params: &Params) -> Result<Member, RenderError> {
+    let p = MsmParams::from_params(params)?;
+    let kernel = Vec4::new(p.blur, p.light_bleeding, 0.0, 0.0);
+    Ok(member(p.map, p.debug, MSM_WGSL, kernel))
 }

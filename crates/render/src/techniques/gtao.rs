@@ -25,7 +25,7 @@ use bytemuck::{Pod, Zeroable};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{Choice, ParamSet, ParamSpec, Params};
 use crate::pass::{
     PipelineDesc, bind_group_layout, colour_pass, compute_pipeline, pipeline_layout,
     read_back_target, storage_texture_entry, target, texture_entry, uniform_entry,
@@ -41,61 +41,58 @@ pub const DEPTH_MIPS: u32 = 5;
 /// (slices, steps per side) of each `quality`.
 pub const PRESETS: &[(&str, u32, u32)] = &[("low", 1, 2), ("medium", 2, 2), ("high", 3, 3)];
 
-const DEBUG_VIEWS: &[&str] = &["none", "ao", "depth-mip", "horizons"];
+crate::choice! {
+    /// `quality` of GtaoParams.
+    pub enum GtaoQuality {
+        /// `low`.
+        Low = "low",
+        /// `medium`.
+        Medium = "medium",
+        /// `high`.
+        High = "high",
+    }
+}
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "quality",
-        kind: ParamKind::Choice(&["low", "medium", "high"]),
-        default: "medium",
-        help: "slices x steps per side: low 1x2, medium 2x2, high 3x3",
-    },
-    ParamSpec {
-        name: "slices",
-        kind: ParamKind::Int { min: 0, max: 16 },
-        default: "0",
-        help: "directions per pixel (0: the quality's)",
-    },
-    ParamSpec {
-        name: "steps",
-        kind: ParamKind::Int { min: 0, max: 16 },
-        default: "0",
-        help: "depth samples on each side of a direction (0: the quality's)",
-    },
-    ParamSpec {
-        name: "radius_scale",
-        kind: ParamKind::Float {
-            min: 0.05,
-            max: 8.0,
-        },
-        default: "1",
-        help: "the horizon search radius as a multiple of the scene's AO radius",
-    },
-    ParamSpec {
-        name: "power",
-        kind: ParamKind::Float { min: 0.1, max: 4.0 },
-        default: "1",
-        help: "the visibility's exponent (XeGTAO's final value power): above 1 darkens",
-    },
-    ParamSpec {
-        name: "falloff",
-        kind: ParamKind::Choice(&["rises", "horizon"]),
-        default: "rises",
-        help: "how the scene's falloff counts: rises (each rise of the horizon by 1 - rho at the distance where it rises: obscurance's integral along the slice) or horizon (XeGTAO's: the highest horizon, scaled by 1 - rho at its distance)",
-    },
-    ParamSpec {
-        name: "denoise",
-        kind: ParamKind::Int { min: 0, max: 3 },
-        default: "1",
-        help: "passes of the 5x5 edge-aware denoise",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(DEBUG_VIEWS),
-        default: "none",
-        help: "ao: the ambient layer, grey; depth-mip: the view-depth MIP chain, mip 0 to 4 in bands left to right; horizons: slice 0's two horizon angles (red +, green -) and its visibility (blue)",
-    },
-];
+crate::choice! {
+    /// `falloff` of GtaoParams.
+    pub enum GtaoFalloff {
+        /// `rises`.
+        Rises = "rises",
+        /// `horizon`.
+        Horizon = "horizon",
+    }
+}
+
+crate::choice! {
+    /// `debug` of GtaoParams.
+    pub enum GtaoDebug {
+        /// `none`.
+        None = "none",
+        /// `ao`.
+        Ao = "ao",
+        /// `depth-mip`.
+        DepthMip = "depth-mip",
+        /// `horizons`.
+        Horizons = "horizons",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct GtaoParams {
+        quality: GtaoQuality = "medium", Choice, "slices x steps per side: low 1x2, medium 2x2, high 3x3";
+        slices: u32 = "0", Int(0, 16), "directions per pixel (0: the quality's)";
+        steps: u32 = "0", Int(0, 16), "depth samples on each side of a direction (0: the quality's)";
+        radius_scale: f32 = "1", Float(0.05, 8.0), "the horizon search radius as a multiple of the scene's AO radius";
+        power: f32 = "1", Float(0.1, 4.0), "the visibility's exponent (XeGTAO's final value power): above 1 darkens";
+        falloff: GtaoFalloff = "rises", Choice, "how the scene's falloff counts: rises (each rise of the horizon by 1 - rho at the distance where it rises: obscurance's integral along the slice) or horizon (XeGTAO's: the highest horizon, scaled by 1 - rho at its distance)";
+        denoise: u32 = "1", Int(0, 3), "passes of the 5x5 edge-aware denoise";
+        debug: GtaoDebug = "none", Choice, "ao: the ambient layer, grey; depth-mip: the view-depth MIP chain, mip 0 to 4 in bands left to right; horizons: slice 0's two horizon angles (red +, green -) and its visibility (blue)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = GtaoParams::SPECS;
 
 pub const GTAO: TechniqueInfo = TechniqueInfo {
     name: "gtao",
@@ -298,13 +295,14 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let quality = params.choice("quality");
+    let p = GtaoParams::from_params(params)?;
+    let quality = p.quality.name();
     let &(_, slices, steps) = PRESETS
         .iter()
         .find(|p| p.0 == quality)
         .unwrap_or(&PRESETS[1]);
     let or = |v: u32, d: u32| if v == 0 { d } else { v };
-    let debug = params.choice("debug").to_string();
+    let debug = p.debug.name().to_string();
     let uniforms = (0..DEPTH_MIPS)
         .map(|_| {
             gpu.create_buffer(&wgpu::BufferDescriptor {
@@ -316,12 +314,12 @@ fn create(
         })
         .collect();
     Ok(Box::new(Gtao {
-        slices: or(params.int("slices"), slices),
-        steps: or(params.int("steps"), steps),
-        radius_scale: params.float("radius_scale"),
-        power: params.float("power"),
-        denoise: params.int("denoise"),
-        horizon_falloff: params.choice("falloff") == "horizon",
+        slices: or(p.slices, slices),
+        steps: or(p.steps, steps),
+        radius_scale: p.radius_scale,
+        power: p.power,
+        denoise: p.denoise,
+        horizon_falloff: p.falloff == GtaoFalloff::Horizon,
         p: Pipelines::new(gpu, layouts, &debug),
         debug,
         uniforms,
@@ -514,7 +512,7 @@ mod tests {
     /// Every preset named in the parameter's choices has its slices and steps, and they grow.
     #[test]
     fn every_quality_has_a_preset() {
-        let ParamKind::Choice(names) = PARAMS[0].kind else {
+        let crate::params::ParamKind::Choice(names) = PARAMS[0].kind else {
             panic!("quality is a choice");
         };
         assert_eq!(names.len(), PRESETS.len());

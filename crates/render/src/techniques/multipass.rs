@@ -17,7 +17,7 @@ use penumbra_scene::{Light, LightKind};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
     PipelineDesc, UniformRing, bind_group_layout, colour_pass, dynamic_uniform_entry,
     pipeline_layout, read_back_target, target, texture_entry,
@@ -29,29 +29,27 @@ use crate::technique::{
 };
 use crate::techniques::{shadow_map, shadow_volumes};
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 1024 },
-        default: "64",
-        help: "hard shadows per light, from points stratified over the emitter",
-    },
-    ParamSpec {
-        name: "base",
-        kind: ParamKind::Choice(&["shadow-volumes", "shadow-map"]),
-        default: "shadow-volumes",
-        help: "the hard technique drawn per sample: shadow-volumes (exact) or shadow-map",
-    },
-    ParamSpec {
-        name: "map_size",
-        kind: ParamKind::Int {
-            min: 16,
-            max: 16384,
-        },
-        default: "1024",
-        help: "base=shadow-map: the map's width and height in texels",
-    },
-];
+crate::choice! {
+    /// `base` of MultipassParams.
+    pub enum MultipassBase {
+        /// `shadow-volumes`.
+        ShadowVolumes = "shadow-volumes",
+        /// `shadow-map`.
+        ShadowMap = "shadow-map",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct MultipassParams {
+        samples: u32 = "64", Int(1, 1024), "hard shadows per light, from points stratified over the emitter";
+        base: MultipassBase = "shadow-volumes", Choice, "the hard technique drawn per sample: shadow-volumes (exact) or shadow-map";
+        map_size: u32 = "1024", Int(16, 16384), "base=shadow-map: the map's width and height in texels";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = MultipassParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "multipass",
@@ -252,14 +250,19 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let (base_info, base_sets) = match params.choice("base") {
-        "shadow-map" => (
-            &shadow_map::INFO,
-            vec![format!("map_size={}", params.int("map_size"))],
+    let p = MultipassParams::from_params(params)?;
+    let (base_info, base_params) = match p.base {
+        MultipassBase::ShadowMap => {
+            let mut sm = shadow_map::ShadowMapParams::defaults();
+            sm.map.map_size = p.map_size;
+            (&shadow_map::INFO, sm.to_params())
+        }
+        MultipassBase::ShadowVolumes => (
+            &shadow_volumes::INFO,
+            shadow_volumes::ShadowVolumesParams::defaults().to_params(),
         ),
-        _ => (&shadow_volumes::INFO, Vec::new()),
     };
-    let base = base_info.build(gpu, layouts, &base_info.params_from(&base_sets)?)?;
+    let base = base_info.build(gpu, layouts, &base_params)?;
     debug_assert!(base.accumulates());
     let layout = bind_group_layout(
         gpu,
@@ -288,7 +291,7 @@ fn create(
     }
     .build(gpu);
     Ok(Box::new(Multipass {
-        samples: params.int("samples"),
+        samples: p.samples,
         base_name: base_info.name,
         base,
         lights: Vec::new(),

@@ -8,45 +8,39 @@
 
 use glam::Vec4;
 
-use super::map_family::{
-    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
-};
+use super::map_family::{MapAccess, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source};
+use super::shadow_map::Debug;
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
-pub const PARAMS: &[ParamSpec] = &[
-    COMMON_PARAMS[0],
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "16",
-        help: "comparison taps per pixel (grid: rounded to a square)",
-    },
-    ParamSpec {
-        name: "radius",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 64.0,
-        },
-        default: "2",
-        help: "kernel radius in shadow-map texels",
-    },
-    ParamSpec {
-        name: "pattern",
-        kind: ParamKind::Choice(&["poisson", "grid", "hardware"]),
-        default: "poisson",
-        help: "tap pattern: rotated Poisson disk, regular grid, or the hardware 2x2 comparison filter",
-    },
-];
+crate::choice! {
+    /// pcf's tap patterns.
+    pub enum Pattern {
+        /// A Poisson disk rotated per pixel.
+        Poisson = "poisson",
+        /// A regular grid.
+        Grid = "grid",
+        /// The sampler's own 2x2 bilinear comparison.
+        Hardware = "hardware",
+    }
+}
+
+crate::param_set! {
+    /// pcf's parameters.
+    pub struct PcfParams {
+        @base map: MapParams {};
+        debug: Debug = "none", Choice, "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image";
+        samples: u32 = "16", Int(1, 64), "comparison taps per pixel (grid: rounded to a square)";
+        radius: f32 = "2", Float(0.0, 64.0), "kernel radius in shadow-map texels";
+        pattern: Pattern = "poisson", Choice, "tap pattern: rotated Poisson disk, regular grid, or the hardware 2x2 comparison filter";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = PcfParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcf",
@@ -68,33 +62,34 @@ fn shaders() -> Vec<(&'static str, String)> {
     shaders_of("pcf", OWN)
 }
 
+fn member(params: &Params) -> Result<Member, RenderError> {
+    let p = PcfParams::from_params(params)?;
+    let pattern = match p.pattern {
+        Pattern::Grid => 0.0,
+        Pattern::Poisson => 1.0,
+        Pattern::Hardware => 2.0,
+    };
+    let kernel = Vec4::new(p.samples as f32, p.radius, pattern, 0.0);
+    Ok(Member {
+        map: p.map,
+        module_src: source(OWN),
+        filter: Box::new(move |_| kernel),
+        access: if p.pattern == Pattern::Hardware {
+            MapAccess::CompareBilinear
+        } else {
+            MapAccess::Compare
+        },
+        projection: super::map_family::fit::Projection::Fitted,
+        debug: p.debug.map_debug(),
+        denoise: 0,
+        scored_against: crate::technique::Reference::Area,
+    })
+}
+
 fn create(
     gpu: &Gpu,
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let access = if params.choice("pattern") == "hardware" {
-        MapAccess::CompareBilinear
-    } else {
-        MapAccess::Compare
-    };
-    MapTechnique::create(
-        gpu,
-        layouts,
-        params,
-        Member {
-            module_src: &source(OWN),
-            filter: |p, _| {
-                let pattern = match p.choice("pattern") {
-                    "grid" => 0.0,
-                    "poisson" => 1.0,
-                    _ => 2.0,
-                };
-                Vec4::new(p.int("samples") as f32, p.float("radius"), pattern, 0.0)
-            },
-            access,
-            projection: super::map_family::fit::Projection::Fitted,
-            scored_against: crate::technique::Reference::Area,
-        },
-    )
+    MapTechnique::create(gpu, layouts, params, member)
 }

@@ -11,61 +11,33 @@
 use glam::Vec4;
 use penumbra_scene::LightKind;
 
-use super::map_family::{
-    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
-};
+use super::map_family::{MapAccess, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source};
+use super::shadow_map::Debug;
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
-/// pcss's own bias defaults: its taps follow the receiver's plane (`reference_depth_plane`),
-/// so it needs less constant and slope-scaled bias than a single comparison, and no normal
-/// offset (which moves the lookup off the surface the plane is fitted to). Measured on
-/// `default`, `examples/soft-cow.toml`, pillars, room, two-lights and the models: with the
-/// family's defaults (2 cm, 1, 0.5) the self-shadowed terminator bands of curved meshes come
-/// out lit.
-const fn with_default(p: ParamSpec, default: &'static str) -> ParamSpec {
-    ParamSpec { default, ..p }
+crate::param_set! {
+    /// pcss's parameters. Its own bias defaults: its taps follow the receiver's plane
+    /// (`reference_depth_plane`), so it needs less constant and slope-scaled bias than a single
+    /// comparison, and no normal offset (which moves the lookup off the surface the plane is
+    /// fitted to). Measured on `default`, `examples/soft-cow.toml`, pillars, room, two-lights
+    /// and the models: with the family's defaults (2 cm, 1, 0.5) the self-shadowed terminator
+    /// bands of curved meshes come out lit.
+    pub struct PcssParams {
+        @base map: MapParams { bias = "0.005", slope_bias = "0.3", normal_offset = "0" };
+        debug: Debug = "none", Choice, "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image";
+        blocker_samples: u32 = "32", Int(1, 64), "taps of the blocker search (rotated per pixel)";
+        samples: u32 = "64", Int(1, 64), "PCF taps of the filtering step (rotated per pixel; 16 leave visible noise in wide penumbrae)";
+        max_radius: f32 = "48", Float(1.0, 256.0), "largest search and filter radius, texels";
+        denoise: u32 = "0", Int(0, 4), "edge-aware blur of the visibility over (2r+1)² pixels of the same surface, against tap noise (0: off)";
+    }
 }
 
-pub const PARAMS: &[ParamSpec] = &[
-    COMMON_PARAMS[0],
-    with_default(COMMON_PARAMS[1], "0.005"),
-    with_default(COMMON_PARAMS[2], "0.3"),
-    COMMON_PARAMS[3],
-    with_default(COMMON_PARAMS[4], "0"),
-    COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
-    ParamSpec {
-        name: "blocker_samples",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "32",
-        help: "taps of the blocker search (rotated per pixel)",
-    },
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "64",
-        help: "PCF taps of the filtering step (rotated per pixel; 16 leave visible noise in wide penumbrae)",
-    },
-    ParamSpec {
-        name: "max_radius",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 256.0,
-        },
-        default: "48",
-        help: "largest search and filter radius, texels",
-    },
-    ParamSpec {
-        name: "denoise",
-        kind: ParamKind::Int { min: 0, max: 4 },
-        default: "0",
-        help: "edge-aware blur of the visibility over (2r+1)² pixels of the same surface, against tap noise (0: off)",
-    },
-];
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = PcssParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcss",
@@ -87,32 +59,35 @@ fn shaders() -> Vec<(&'static str, String)> {
     shaders_of("pcss", OWN)
 }
 
+fn member(params: &Params) -> Result<Member, RenderError> {
+    let p = PcssParams::from_params(params)?;
+    Ok(Member {
+        map: p.map,
+        module_src: source(OWN),
+        filter: Box::new(move |light| {
+            let size = match light.kind {
+                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
+                _ => light.radius,
+            };
+            Vec4::new(
+                p.blocker_samples as f32,
+                p.samples as f32,
+                size,
+                p.max_radius,
+            )
+        }),
+        access: MapAccess::CompareAndDepths,
+        projection: super::map_family::fit::Projection::Fitted,
+        debug: p.debug.map_debug(),
+        denoise: p.denoise,
+        scored_against: crate::technique::Reference::Area,
+    })
+}
+
 fn create(
     gpu: &Gpu,
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    MapTechnique::create(
-        gpu,
-        layouts,
-        params,
-        Member {
-            module_src: &source(OWN),
-            filter: |p, light| {
-                let size = match light.kind {
-                    LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
-                    _ => light.radius,
-                };
-                Vec4::new(
-                    p.int("blocker_samples") as f32,
-                    p.int("samples") as f32,
-                    size,
-                    p.float("max_radius"),
-                )
-            },
-            access: MapAccess::CompareAndDepths,
-            projection: super::map_family::fit::Projection::Fitted,
-            scored_against: crate::technique::Reference::Area,
-        },
-    )
+    MapTechnique::create(gpu, layouts, params, member)
 }

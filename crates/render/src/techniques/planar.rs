@@ -25,7 +25,7 @@ use glam::{Mat4, Quat, Vec3, Vec4};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
     PipelineDesc, UniformRing, bind_group_layout, dynamic_uniform_entry, pipeline_layout,
     stencil_pass,
@@ -36,20 +36,26 @@ use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "opacity",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: "1",
-        help: "how much of the light the shadow takes away (1: none left, the hard-shadow answer)",
-    },
-    ParamSpec {
-        name: "stencil",
-        kind: ParamKind::Choice(&["once", "off"]),
-        default: "once",
-        help: "once: stencil equal-then-increment darkens each pixel once; off: overlaps darken again (double blending)",
-    },
-];
+crate::choice! {
+    /// `stencil` of PlanarParams.
+    pub enum PlanarStencil {
+        /// `once`.
+        Once = "once",
+        /// `off`.
+        Off = "off",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct PlanarParams {
+        opacity: f32 = "1", Float(0.0, 1.0), "how much of the light the shadow takes away (1: none left, the hard-shadow answer)";
+        stencil: PlanarStencil = "once", Choice, "once: stencil equal-then-increment darkens each pixel once; off: overlaps darken again (double blending)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = PlanarParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "planar",
@@ -272,6 +278,7 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = PlanarParams::from_params(params)?;
     let layout = bind_group_layout(
         gpu,
         "planar",
@@ -280,12 +287,12 @@ fn create(
             wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
         )],
     );
-    let once = params.choice("stencil") == "once";
+    let once = p.stencil == PlanarStencil::Once;
     let (receiver, shadow) = pipelines(gpu, layouts, &layout, once);
     let uniforms = UniformRing::new(gpu, "planar uniforms", 4);
     let bind_group = gpu.bind_group("planar", &layout, &[uniforms.binding()]);
     Ok(Box::new(Planar {
-        opacity: params.float("opacity"),
+        opacity: p.opacity,
         layout,
         receiver,
         shadow,

@@ -26,7 +26,7 @@ use glam::Vec3;
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
     PipelineDesc, bind_group_layout, colour_pass, pipeline_layout, read_back_target, target,
     texture_entry, uniform_entry,
@@ -35,87 +35,36 @@ use crate::shared::SharedStruct;
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
+use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
 
-pub const SSAO_PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "32",
-        help: "kernel points per pixel in the normal's hemisphere",
-    },
-    ParamSpec {
-        name: "radius_scale",
-        kind: ParamKind::Float {
-            min: 0.05,
-            max: 8.0,
-        },
-        default: "1",
-        help: "the kernel's radius as a multiple of the scene's AO radius",
-    },
-    ParamSpec {
-        name: "bias",
-        kind: ParamKind::Float { min: 0.0, max: 0.5 },
-        default: "0.025",
-        help: "depth a surface must lie in front of a kernel point to occlude it, as a fraction of the radius",
-    },
-    ParamSpec {
-        name: "intensity",
-        kind: ParamKind::Float { min: 0.0, max: 4.0 },
-        default: "1",
-        help: "the occluded share's weight: AO = 1 − intensity × share",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "ao"]),
-        default: "none",
-        help: "ao: the raw ambient layer over the image, grey (black occluded, white open)",
-    },
-];
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct SsaoParams {
+        samples: u32 = "32", Int(1, 64), "kernel points per pixel in the normal's hemisphere";
+        radius_scale: f32 = "1", Float(0.05, 8.0), "the kernel's radius as a multiple of the scene's AO radius";
+        bias: f32 = "0.025", Float(0.0, 0.5), "depth a surface must lie in front of a kernel point to occlude it, as a fraction of the radius";
+        intensity: f32 = "1", Float(0.0, 4.0), "the occluded share's weight: AO = 1 − intensity × share";
+        debug: AoDebug = "none", Choice, ao_debug_help!();
+    }
+}
 
-pub const HEIGHT_PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "pairs",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "16",
-        help: "sample pairs per pixel, each on opposite sides of the centre",
-    },
-    ParamSpec {
-        name: "radius_scale",
-        kind: ParamKind::Float {
-            min: 0.05,
-            max: 8.0,
-        },
-        default: "1",
-        help: "the sampling radius (projected at the centre's depth) as a multiple of the scene's AO radius",
-    },
-    ParamSpec {
-        name: "min_height",
-        kind: ParamKind::Float { min: 0.0, max: 0.5 },
-        default: "0.02",
-        help: "how much deeper than its pair's mean the centre must lie to be obscured, as a fraction of the radius",
-    },
-    ParamSpec {
-        name: "separation",
-        kind: ParamKind::Float {
-            min: 0.05,
-            max: 8.0,
-        },
-        default: "0.5",
-        help: "height differences above this (a fraction of the radius) are another object in front: no obscurance",
-    },
-    ParamSpec {
-        name: "intensity",
-        kind: ParamKind::Float { min: 0.0, max: 4.0 },
-        default: "0.6",
-        help: "the mean weight's factor: AO = 1 − intensity × mean weight",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "ao"]),
-        default: "none",
-        help: "ao: the raw ambient layer over the image, grey (black occluded, white open)",
-    },
-];
+/// Its declarations.
+pub const SSAO_PARAMS: &[ParamSpec] = SsaoParams::SPECS;
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct HeightParams {
+        pairs: u32 = "16", Int(1, 64), "sample pairs per pixel, each on opposite sides of the centre";
+        radius_scale: f32 = "1", Float(0.05, 8.0), "the sampling radius (projected at the centre's depth) as a multiple of the scene's AO radius";
+        min_height: f32 = "0.02", Float(0.0, 0.5), "how much deeper than its pair's mean the centre must lie to be obscured, as a fraction of the radius";
+        separation: f32 = "0.5", Float(0.05, 8.0), "height differences above this (a fraction of the radius) are another object in front: no obscurance";
+        intensity: f32 = "0.6", Float(0.0, 4.0), "the mean weight's factor: AO = 1 − intensity × mean weight";
+        debug: AoDebug = "none", Choice, ao_debug_help!();
+    }
+}
+
+/// Its declarations.
+pub const HEIGHT_PARAMS: &[ParamSpec] = HeightParams::SPECS;
 
 const fn info(
     name: &'static str,
@@ -325,15 +274,16 @@ fn create_ssao(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = SsaoParams::from_params(params)?;
     let m = Method {
         name: "ssao",
         entry: "fs_ssao",
-        count: params.int("samples"),
-        radius_scale: params.float("radius_scale"),
-        bias: params.float("bias"),
+        count: p.samples,
+        radius_scale: p.radius_scale,
+        bias: p.bias,
         separation: 1.0,
-        intensity: params.float("intensity"),
-        debug: params.choice("debug") == "ao",
+        intensity: p.intensity,
+        debug: p.debug == AoDebug::Ao,
     };
     create(gpu, layouts, m)
 }
@@ -343,15 +293,16 @@ fn create_height(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = HeightParams::from_params(params)?;
     let m = Method {
         name: "ssao-height",
         entry: "fs_height",
-        count: params.int("pairs"),
-        radius_scale: params.float("radius_scale"),
-        bias: params.float("min_height"),
-        separation: params.float("separation"),
-        intensity: params.float("intensity"),
-        debug: params.choice("debug") == "ao",
+        count: p.pairs,
+        radius_scale: p.radius_scale,
+        bias: p.min_height,
+        separation: p.separation,
+        intensity: p.intensity,
+        debug: p.debug == AoDebug::Ao,
     };
     create(gpu, layouts, m)
 }

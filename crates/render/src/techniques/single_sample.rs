@@ -13,51 +13,41 @@ use glam::Vec4;
 use penumbra_scene::LightKind;
 
 use super::map_family::{
-    COMMON_PARAMS, MapAccess, MapTechnique, Member, STRUCTS, shaders_of, source,
+    MapAccess, MapDebug, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source,
 };
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
 
-pub const PARAMS: &[ParamSpec] = &[
-    COMMON_PARAMS[0],
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "shadow-map", "blockers"]),
-        default: "none",
-        help: "shadow-map: the depth map in a corner; blockers: tint each penumbra pixel by the object whose shadow edge the search found",
-    },
-    ParamSpec {
-        name: "rings",
-        kind: ParamKind::Int { min: 1, max: 64 },
-        default: "12",
-        help: "rings of the search for the nearest edge, out to pcss's blocker-search radius",
-    },
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 4, max: 128 },
-        default: "24",
-        help: "taps on the outermost ring (inner rings have proportionally fewer)",
-    },
-    ParamSpec {
-        name: "max_radius",
-        kind: ParamKind::Float {
-            min: 1.0,
-            max: 256.0,
-        },
-        default: "48",
-        help: "largest search radius, texels",
-    },
-];
+crate::choice! {
+    /// single-sample's debug views.
+    pub enum Debug {
+        /// None.
+        None = "none",
+        /// The depth map in a corner.
+        ShadowMap = "shadow-map",
+        /// Each penumbra pixel tinted by the object whose shadow edge the search found.
+        Blockers = "blockers",
+    }
+}
+
+crate::param_set! {
+    /// single-sample's parameters.
+    pub struct SingleSampleParams {
+        @base map: MapParams {};
+        debug: Debug = "none", Choice, "shadow-map: the depth map in a corner; blockers: tint each penumbra pixel by the object whose shadow edge the search found";
+        rings: u32 = "12", Int(1, 64), "rings of the search for the nearest edge, out to pcss's blocker-search radius";
+        samples: u32 = "24", Int(4, 128), "taps on the outermost ring (inner rings have proportionally fewer)";
+        max_radius: f32 = "48", Float(1.0, 256.0), "largest search radius, texels";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = SingleSampleParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "single-sample",
@@ -86,32 +76,35 @@ fn shaders() -> Vec<(&'static str, String)> {
     shaders_of("single_sample", OWN)
 }
 
+fn member(params: &Params) -> Result<Member, RenderError> {
+    let p = SingleSampleParams::from_params(params)?;
+    Ok(Member {
+        map: p.map,
+        module_src: source(OWN),
+        filter: Box::new(move |light| {
+            let size = match light.kind {
+                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
+                _ => light.radius,
+            };
+            Vec4::new(p.rings as f32, p.samples as f32, size, p.max_radius)
+        }),
+        access: MapAccess::DepthsAndIds,
+        projection: super::map_family::fit::Projection::Fitted,
+        // The filter's own tint: 2 (single_sample.wgsl's nearest-edge colours).
+        debug: match p.debug {
+            Debug::None => MapDebug::None,
+            Debug::ShadowMap => MapDebug::ShadowMap,
+            Debug::Blockers => MapDebug::Tint(2.0),
+        },
+        denoise: 0,
+        scored_against: crate::technique::Reference::Area,
+    })
+}
+
 fn create(
     gpu: &Gpu,
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    MapTechnique::create(
-        gpu,
-        layouts,
-        params,
-        Member {
-            module_src: &source(OWN),
-            filter: |p, light| {
-                let size = match light.kind {
-                    LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
-                    _ => light.radius,
-                };
-                Vec4::new(
-                    p.int("rings") as f32,
-                    p.int("samples") as f32,
-                    size,
-                    p.float("max_radius"),
-                )
-            },
-            access: MapAccess::DepthsAndIds,
-            projection: super::map_family::fit::Projection::Fitted,
-            scored_against: crate::technique::Reference::Area,
-        },
-    )
+    MapTechnique::create(gpu, layouts, params, member)
 }

@@ -28,7 +28,7 @@ use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
 use crate::light_space::{casters, fit_to_casters};
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
     GrowBuffer, PipelineDesc, UniformRing, bind_group_layout, colour_attachment, colour_pass,
     dynamic_uniform_entry, pipeline_layout, render_pass, target, texture_entry,
@@ -42,53 +42,40 @@ use crate::technique::{
 };
 use crate::techniques::map_family::debug::{corner_rect, set_corner_viewport};
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "width",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 16.0,
-        },
-        default: "1",
-        help: "the smoothies' width as a multiple of the light's size (1: the outer penumbra the light makes; more fakes a larger light)",
-    },
-    ParamSpec {
-        name: "falloff",
-        kind: ParamKind::Choice(&["disc", "linear"]),
-        default: "disc",
-        help: "visibility from α': disc (the outer half of a disc's penumbra, 1/2 at the hard edge) or linear (the paper's ramp from 0)",
-    },
-    ParamSpec {
-        name: "map_size",
-        kind: ParamKind::Int {
-            min: 16,
-            max: 16384,
-        },
-        default: "2048",
-        help: "depth map and smoothie buffer width and height in texels",
-    },
-    ParamSpec {
-        name: "bias",
-        kind: ParamKind::Float { min: 0.0, max: 0.5 },
-        default: "0.002",
-        help: "depth bias as a fraction of the depth from the light",
-    },
-    ParamSpec {
-        name: "normal_offset",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 16.0,
-        },
-        default: "1.5",
-        help: "the receiver point moved along its normal by this many texels before the lookup",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "smoothies"]),
-        default: "none",
-        help: "smoothies: the smoothie buffer's α' in a corner of the image (black 0 ... white 1, blue: no smoothie)",
-    },
-];
+crate::choice! {
+    /// `falloff` of SmoothiesParams.
+    pub enum SmoothiesFalloff {
+        /// `disc`.
+        Disc = "disc",
+        /// `linear`.
+        Linear = "linear",
+    }
+}
+
+crate::choice! {
+    /// `debug` of SmoothiesParams.
+    pub enum SmoothiesDebug {
+        /// `none`.
+        None = "none",
+        /// `smoothies`.
+        Smoothies = "smoothies",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct SmoothiesParams {
+        width: f32 = "1", Float(0.0, 16.0), "the smoothies' width as a multiple of the light's size (1: the outer penumbra the light makes; more fakes a larger light)";
+        falloff: SmoothiesFalloff = "disc", Choice, "visibility from α': disc (the outer half of a disc's penumbra, 1/2 at the hard edge) or linear (the paper's ramp from 0)";
+        map_size: u32 = "2048", Int(16, 16384), "depth map and smoothie buffer width and height in texels";
+        bias: f32 = "0.002", Float(0.0, 0.5), "depth bias as a fraction of the depth from the light";
+        normal_offset: f32 = "1.5", Float(0.0, 16.0), "the receiver point moved along its normal by this many texels before the lookup";
+        debug: SmoothiesDebug = "none", Choice, "smoothies: the smoothie buffer's α' in a corner of the image (black 0 ... white 1, blue: no smoothie)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = SmoothiesParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "smoothies",
@@ -392,18 +379,19 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
-    let map_size = params.int("map_size");
+    let sp = SmoothiesParams::from_params(params)?;
+    let map_size = sp.map_size;
     gpu.check_texture_size("smoothies map_size", map_size, map_size)?;
     let p = Pipelines::new(gpu, layouts);
     let params_ring = UniformRing::new(gpu, "smoothie lights", 1);
     let light_group = light_group(gpu, &p, &params_ring);
     Ok(Box::new(Smoothies {
-        width: params.float("width"),
-        linear: params.choice("falloff") == "linear",
+        width: sp.width,
+        linear: sp.falloff == SmoothiesFalloff::Linear,
         map_size,
-        bias: params.float("bias"),
-        normal_offset: params.float("normal_offset"),
-        debug: params.choice("debug") == "smoothies",
+        bias: sp.bias,
+        normal_offset: sp.normal_offset,
+        debug: sp.debug == SmoothiesDebug::Smoothies,
         p,
         params: params_ring,
         light_group,

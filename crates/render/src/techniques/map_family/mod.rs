@@ -34,13 +34,13 @@ use crate::gpu::Gpu;
 use crate::params::Params;
 use crate::pass::{UniformRing, colour_attachment, colour_pass, depth_pass};
 use crate::shared::SharedStruct;
-use crate::technique::{TeachingView, Technique, ViewSection, ViewSet};
+use crate::technique::{Change, TeachingView, Technique, ViewSection, ViewSet};
 use atlas::{LightMap, MapShape};
 use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay, corner_rect, set_corner_viewport};
 use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_cascades};
 use pipelines::Pipelines;
 
-pub use params::COMMON_PARAMS;
+pub use params::{Cull, MapParams};
 pub use pipelines::ADDITIVE;
 
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -171,19 +171,79 @@ impl MapAccess {
     }
 }
 
-/// Per-technique filter settings for the `kernel` slot of `ShadowLight`.
-pub type FilterFn = fn(&Params, &Light) -> Vec4;
+/// Per-technique filter settings for the `kernel` slot of `ShadowLight`, per light.
+pub type FilterFn = Box<dyn Fn(&Light) -> Vec4>;
 
-/// What makes a family member itself: its module (the shared parts and its own filter), its
-/// `kernel` settings, how it reads its map, its light frusta, and the reference it is scored
-/// against (hard: the facet's own shadow is all or nothing; area: the facet's plane clips
-/// the emitter).
-pub struct Member<'a> {
-    pub module_src: &'a str,
+/// A member's debug views, as the family draws them (the member chooses, by its own names).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MapDebug {
+    /// None.
+    None,
+    /// The first light's depth maps in a corner.
+    ShadowMap,
+    /// The first light's blurred moments in a corner (the filterable maps).
+    Moments,
+    /// The visibility pass's debug tint, by the member's filter (`faces.w` of `ShadowLight`).
+    Tint(f32),
+}
+
+/// What makes a family member itself: the family's parameters, its module (the shared parts
+/// and its own filter), its `kernel` settings, how it reads its map, its light frusta, its
+/// debug view and denoise radius, and the reference it is scored against (hard: the facet's
+/// own shadow is all or nothing; area: the facet's plane clips the emitter).
+pub struct Member {
+    /// The family's parameters as the member has them.
+    pub map: MapParams,
+    /// The WGSL module: [`source`] of the member's own filter.
+    pub module_src: String,
+    /// The `kernel` slot per light.
     pub filter: FilterFn,
+    /// How it reads its map.
     pub access: MapAccess,
+    /// Its light frusta.
     pub projection: Projection,
+    /// Its debug view.
+    pub debug: MapDebug,
+    /// pcss's edge-aware blur radius (0: off).
+    pub denoise: u32,
+    /// The reference it is scored against.
     pub scored_against: crate::technique::Reference,
+}
+
+/// A member from its parameters (what [`MapTechnique`] calls again when they change).
+pub type MemberFn = fn(&Params) -> Result<Member, RenderError>;
+
+/// What of a member is pipeline state: equal keys share pipelines, layouts, modules.
+#[derive(Clone, Debug, PartialEq)]
+struct PipelineKey {
+    module_src: String,
+    access: MapAccess,
+    cull: Cull,
+    raster_slope_bias: u32,
+    overlay: bool,
+    denoise: u32,
+}
+
+impl PipelineKey {
+    fn of(m: &Member) -> PipelineKey {
+        PipelineKey {
+            module_src: m.module_src.clone(),
+            access: effective_access(m),
+            cull: m.map.cull,
+            raster_slope_bias: m.map.raster_slope_bias.to_bits(),
+            overlay: m.debug == MapDebug::ShadowMap,
+            denoise: m.denoise,
+        }
+    }
+}
+
+/// The debug view reads depths too.
+fn effective_access(m: &Member) -> MapAccess {
+    if m.debug == MapDebug::ShadowMap && m.access == MapAccess::Compare {
+        MapAccess::CompareAndDepths
+    } else {
+        m.access
+    }
 }
 
 /// One light's faces this frame, as the depth passes and the debug view need them.
@@ -194,8 +254,11 @@ struct Faces {
     far: f32,
 }
 
+/// A member of the shadow-map family as a technique: its maps, pipelines and uniforms.
 pub struct MapTechnique {
-    params: Params,
+    make: MemberFn,
+    map: MapParams,
+    key: PipelineKey,
     /// Scored against the area reference: the facet's plane clips the emitter (its share above
     /// the plane), else the facet's own shadow is all or nothing.
     soft: bool,
@@ -204,7 +267,9 @@ pub struct MapTechnique {
     access: MapAccess,
     projection: Projection,
     debug: Option<DebugOverlay>,
-    /// `debug=moments` (the filterable maps): their first light's moments in a corner.
+    /// The visibility pass's tint (`MapDebug::Tint`), 0 for none.
+    tint: f32,
+    /// `MapDebug::Moments` (the filterable maps): their first light's moments in a corner.
     moments_debug: bool,
     /// pcss's `denoise` (radius > 0): each light's visibility blurred edge-aware.
     denoise: Option<denoise::Denoise>,
@@ -226,48 +291,41 @@ pub struct MapTechnique {
 }
 
 impl MapTechnique {
-    /// A family member's technique from its [`Member`] description.
+    /// A family member's technique: `make` describes the member for `params` (and again
+    /// for each change of them, see [`Technique::update`]).
     pub fn create(
         gpu: &Gpu,
         layouts: &FrameLayouts,
         params: &Params,
-        member: Member,
+        make: MemberFn,
     ) -> Result<Box<dyn Technique>, RenderError> {
-        let Member {
-            module_src,
-            filter,
-            access,
-            projection,
-            scored_against,
-        } = member;
-        let map_size = params.int("map_size");
+        let member = make(params)?;
+        let map_size = member.map.map_size;
         gpu.check_texture_size("map_size", map_size, map_size)?;
-        let debug = (debug_view(params) == "shadow-map").then(|| DebugOverlay::new(gpu));
-        // The debug view reads depths too.
-        let access = if debug.is_some() && access == MapAccess::Compare {
-            MapAccess::CompareAndDepths
-        } else {
-            access
-        };
-        let p = Pipelines::new(gpu, layouts, params, module_src, access);
+        let key = PipelineKey::of(&member);
+        let debug = key.overlay.then(|| DebugOverlay::new(gpu));
+        let access = key.access;
+        let p = Pipelines::new(gpu, layouts, &member.map, &member.module_src, access);
         let lights = UniformRing::new(gpu, "shadow lights", 1);
         let face_slots = UniformRing::new(gpu, "depth faces", MAX_FACES);
         let light_bg = light_bind_group(gpu, &p, &lights, &face_slots);
         Ok(Box::new(MapTechnique {
-            params: params.clone(),
-            soft: scored_against == crate::technique::Reference::Area,
-            filter,
+            make,
+            map: member.map,
+            key,
+            soft: member.scored_against == crate::technique::Reference::Area,
+            filter: member.filter,
             p,
             access,
-            projection,
+            projection: member.projection,
             debug,
-            moments_debug: debug_view(params) == "moments",
-            denoise: match params.0.get("denoise") {
-                Some(crate::params::ParamValue::Int(r)) if *r > 0 => {
-                    Some(denoise::Denoise::new(gpu, layouts, *r))
-                }
-                _ => None,
+            tint: match member.debug {
+                MapDebug::Tint(t) => t,
+                _ => 0.0,
             },
+            moments_debug: member.debug == MapDebug::Moments,
+            denoise: (member.denoise > 0)
+                .then(|| denoise::Denoise::new(gpu, layouts, member.denoise)),
             maps: Vec::new(),
             map_generation: Vec::new(),
             map_of: Vec::new(),
@@ -288,7 +346,7 @@ impl MapTechnique {
             bounds: &ctx.scene.bounds_ws,
             aspect: ctx.view.width as f32 / ctx.view.height as f32,
         };
-        let map_size = self.params.int("map_size");
+        let map_size = self.map.map_size;
         match (self.projection, ctx.surface_points) {
             (Projection::Cascaded(c), Some(points))
                 if c.to_samples && light.kind == LightKind::Directional && !points.is_empty() =>
@@ -304,32 +362,27 @@ impl MapTechnique {
 
     /// The `ShadowLight` uniform of one light.
     fn uniform(&self, light: &Light, faces: &LightFaces, ctx: &FrameContext) -> ShadowLightGpu {
-        let p = &self.params;
+        let p = &self.map;
         let cam = ctx.shadow_camera;
         let mut view_proj = [Mat4::IDENTITY; MAX_FACES];
         view_proj[..faces.view_proj.len()].copy_from_slice(&faces.view_proj);
-        // The debug tint: of the layers (cascaded's debug=cascades, 1), or the filter's own
-        // (single-sample's debug=blockers, 2).
-        let tint = match debug_view(p) {
-            "cascades" => 1.0,
-            "blockers" => 2.0,
-            _ => 0.0,
-        };
+        // The debug tint, as the member's filter reads it.
+        let tint = self.tint;
         ShadowLightGpu {
             view_proj,
             params: Vec4::new(
                 if faces.perspective { 1.0 } else { 0.0 },
                 faces.near,
                 faces.far,
-                p.float("bias"),
+                p.bias,
             ),
             texel: Vec4::new(
-                p.int("map_size") as f32,
-                p.float("slope_bias"),
-                p.float("normal_offset"),
+                p.map_size as f32,
+                p.slope_bias,
+                p.normal_offset,
                 faces.texel_unit,
             ),
-            kernel: (self.filter)(p, light),
+            kernel: (self.filter)(light),
             light_ws: match light.kind {
                 LightKind::Directional => light.direction_ws.extend(0.0),
                 _ => light.position_ws.extend(1.0),
@@ -460,14 +513,6 @@ impl MapTechnique {
     }
 }
 
-/// The member's `debug` choice ("none" where it has none): its views and tints.
-fn debug_view(p: &Params) -> &str {
-    match p.0.get("debug") {
-        Some(crate::params::ParamValue::Choice(s)) => s,
-        _ => "none",
-    }
-}
-
 fn light_bind_group(
     gpu: &Gpu,
     p: &Pipelines,
@@ -482,6 +527,31 @@ fn light_bind_group(
 }
 
 impl Technique for MapTechnique {
+    /// In place unless the pipeline state changed: the biases and the filter's settings are
+    /// uniforms, `map_size` makes the maps again in the next `prepare`; the frame after is
+    /// that of a new instance (temporal state, the sample-fitted cascades', is cleared).
+    fn update(&mut self, _gpu: &Gpu, params: &Params) -> Result<Change, RenderError> {
+        let member = (self.make)(params)?;
+        if PipelineKey::of(&member) != self.key {
+            return Ok(Change::Rebuild);
+        }
+        let change = if member.map.map_size != self.map.map_size {
+            Change::Maps
+        } else {
+            Change::Uniforms
+        };
+        self.map = member.map;
+        self.soft = member.scored_against == crate::technique::Reference::Area;
+        self.filter = member.filter;
+        self.projection = member.projection;
+        self.tint = match member.debug {
+            MapDebug::Tint(t) => t,
+            _ => 0.0,
+        };
+        self.sample_fits.clear();
+        Ok(change)
+    }
+
     fn wants_surface_points(&self) -> bool {
         matches!(self.projection, Projection::Cascaded(c) if c.to_samples)
     }
@@ -511,7 +581,7 @@ impl Technique for MapTechnique {
                 index: [f, 0, 0, 0],
             }));
             let shape = MapShape {
-                size: self.params.int("map_size"),
+                size: self.map.map_size,
                 faces: faces.view_proj.len() as u32,
                 access: self.access,
             };

@@ -1,65 +1,40 @@
 //! The parameters every member of the shadow-map family has, each of which can be zeroed to
-//! show its artifact on purpose (see the module notes of `map_family`).
+//! show its artifact on purpose (see the module notes of `map_family`): one declaration,
+//! embedded as the `base` of each member's own parameters.
 
-use crate::params::{ParamKind, ParamSpec};
+crate::choice! {
+    /// Faces culled in the family's depth pass (pipeline state).
+    pub enum Cull {
+        /// Both sides drawn.
+        None = "none",
+        /// Back faces culled: the map stores front faces.
+        Back = "back",
+        /// Front faces culled: the map stores back faces.
+        Front = "front",
+    }
+}
 
-/// The parameters every member of the family has.
-pub const COMMON_PARAMS: [ParamSpec; 7] = [
-    ParamSpec {
-        name: "map_size",
-        kind: ParamKind::Int {
-            min: 16,
-            max: 16384,
-        },
-        default: "2048",
-        help: "shadow map width and height in texels",
-    },
-    ParamSpec {
-        name: "bias",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 100.0,
-        },
-        default: "0.02",
-        help: "constant depth bias, world units along the light's view axis (0 shows acne; large values peter-panning)",
-    },
-    ParamSpec {
-        name: "slope_bias",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 100.0,
-        },
-        default: "1",
-        help: "slope-scaled bias in the shader: texels x tan(angle between normal and light)",
-    },
-    ParamSpec {
-        name: "raster_slope_bias",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 100.0,
-        },
-        default: "0",
-        help: "slope-scaled depth bias of the depth pass (pipeline depth-bias state)",
-    },
-    ParamSpec {
-        name: "normal_offset",
-        kind: ParamKind::Float {
-            min: 0.0,
-            max: 100.0,
-        },
-        default: "0.5",
-        help: "move the lookup this many texels along the surface normal (x sin of the angle to the light)",
-    },
-    ParamSpec {
-        name: "cull",
-        kind: ParamKind::Choice(&["none", "back", "front"]),
-        default: "none",
-        help: "faces culled in the depth pass; front stores back faces (fails on single-sided geometry: an open plane, the bunny's holes)",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "shadow-map"]),
-        default: "none",
-        help: "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image",
-    },
-];
+impl Cull {
+    /// The depth pass's cull mode.
+    pub fn face(self) -> Option<wgpu::Face> {
+        match self {
+            Cull::None => None,
+            Cull::Back => Some(wgpu::Face::Back),
+            Cull::Front => Some(wgpu::Face::Front),
+        }
+    }
+}
+
+crate::param_set! {
+    /// What every member of the shadow-map family has: the map's size and the biases.
+    /// `bias`, `slope_bias` and `normal_offset` are uniforms (a change writes one); `map_size`
+    /// makes the maps again; `cull` and `raster_slope_bias` are the depth pipeline's state.
+    pub struct MapParams {
+        map_size: u32 = "2048", Int(16, 16384), "shadow map width and height in texels (per cube face, per cascade)";
+        bias: f32 = "0.02", Float(0.0, 100.0), "constant depth bias, world units along the light's view axis (0 shows acne; large values peter-panning)";
+        slope_bias: f32 = "1", Float(0.0, 100.0), "slope-scaled bias in the shader: texels x tan(angle between normal and light)";
+        raster_slope_bias: f32 = "0", Float(0.0, 100.0), "slope-scaled depth bias of the depth pass (pipeline depth-bias state)";
+        normal_offset: f32 = "0.5", Float(0.0, 100.0), "move the lookup this many texels along the surface normal (x sin of the angle to the light)";
+        cull: Cull = "none", Choice, "faces culled in the depth pass; front stores back faces (fails on single-sided geometry: an open plane, the bunny's holes)";
+    }
+}

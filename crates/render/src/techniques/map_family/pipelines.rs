@@ -2,11 +2,11 @@
 //! slope bias from the parameters; a depth-bits colour target for techniques that read depths)
 //! and the full-screen visibility pass whose filter is the technique's own WGSL.
 
+use super::MapParams;
 use super::moments::{MomentPipelines, map_entries};
 use super::{DEPTH_FORMAT, DepthFaceGpu, MapAccess, ShadowLightGpu};
 use crate::frame::{FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
-use crate::params::Params;
 use crate::pass::{
     PipelineDesc, bind_group_layout, comparison_sampler_entry, dynamic_uniform_entry,
     pipeline_layout, target, texture_entry,
@@ -45,15 +45,11 @@ fn depth_pipeline(
     gpu: &Gpu,
     module: &wgpu::ShaderModule,
     light_layout: &wgpu::BindGroupLayout,
-    params: &Params,
+    params: &MapParams,
     access: MapAccess,
 ) -> wgpu::RenderPipeline {
     let layout = pipeline_layout(gpu, "shadow depth", &[None, None, Some(light_layout)]);
-    let cull_mode = match params.choice("cull") {
-        "back" => Some(wgpu::Face::Back),
-        "front" => Some(wgpu::Face::Front),
-        _ => None,
-    };
+    let cull_mode = params.cull.face();
     let bits = access.bits_format();
     let ids = access == MapAccess::DepthsAndIds;
     PipelineDesc {
@@ -73,7 +69,7 @@ fn depth_pipeline(
             stencil: Default::default(),
             bias: wgpu::DepthBiasState {
                 constant: 0,
-                slope_scale: params.float("raster_slope_bias"),
+                slope_scale: params.raster_slope_bias,
                 clamp: 0.0,
             },
         }),
@@ -87,7 +83,7 @@ impl Pipelines {
     pub fn new(
         gpu: &Gpu,
         layouts: &FrameLayouts,
-        params: &Params,
+        params: &MapParams,
         module_src: &str,
         access: MapAccess,
     ) -> Pipelines {

@@ -10,34 +10,25 @@
 //! 0.20 % of the models' pixels, all at terminators; with it 0.016 %. The share of surface pixels traced is `traced_pct` in the JSON (a
 //! GPU counter, read back one frame later: the frame after waits for it).
 
-use super::{BACKEND_PARAM, BVH_NODE_STRUCT, Mode, RAY_TRACED_STRUCT, RtCore};
+use super::{BVH_NODE_STRUCT, Backend, Mode, RAY_TRACED_STRUCT, RtCore, RtSettings, backend_help};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
-use crate::techniques::map_family::COMMON_PARAMS;
-use crate::techniques::pcf;
+use crate::techniques::pcf::{self, PcfParams};
 
-pub const PARAMS: &[ParamSpec] = &[
-    COMMON_PARAMS[0],
-    COMMON_PARAMS[1],
-    COMMON_PARAMS[2],
-    COMMON_PARAMS[3],
-    COMMON_PARAMS[4],
-    COMMON_PARAMS[5],
-    COMMON_PARAMS[6],
-    pcf::PARAMS[7],
-    pcf::PARAMS[8],
-    pcf::PARAMS[9],
-    ParamSpec {
-        name: "grazing",
-        kind: ParamKind::Float { min: 0.0, max: 1.0 },
-        default: "0.5",
-        help: "pixels facing the light at an N·L below this are traced too: so steep in the map that their own surface lies within a few texels' depth (the terminator, where bias errs)",
-    },
-    BACKEND_PARAM,
-];
+crate::param_set! {
+    /// hybrid's parameters: its PCF map's, then the trace's.
+    pub struct HybridParams {
+        @base pcf: PcfParams {};
+        grazing: f32 = "0.5", Float(0.0, 1.0), "pixels facing the light at an N·L below this are traced too: so steep in the map that their own surface lies within a few texels' depth (the terminator, where bias errs)";
+        backend: Backend = "auto", Choice, backend_help!();
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = HybridParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "hybrid",
@@ -69,9 +60,17 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = HybridParams::from_params(params)?;
+    let settings = RtSettings {
+        samples: 1,
+        grazing: p.grazing,
+        denoise: false,
+        accumulate: false,
+        backend: p.backend,
+    };
     Ok(Box::new(Hybrid {
         map: (pcf::INFO.create)(gpu, layouts, params)?,
-        core: RtCore::new(gpu, layouts, params, Mode::Hybrid, INFO.name)?,
+        core: RtCore::new(gpu, layouts, settings, Mode::Hybrid, INFO.name)?,
     }))
 }
 

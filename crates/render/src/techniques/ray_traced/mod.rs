@@ -25,7 +25,7 @@ use penumbra_reference::{FlatBvh, FlatNode};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
     bind_group_layout, compute_pipeline, pipeline_layout, storage_entry, uniform_entry,
 };
@@ -85,38 +85,93 @@ pub struct BvhNodeGpu {
 pub const BVH_NODE_STRUCT: SharedStruct =
     crate::shared::shared_struct!(BvhNodeGpu as "BvhNode" { min, count, max, first });
 
-pub const BACKEND_PARAM: ParamSpec = ParamSpec {
-    name: "backend",
-    kind: ParamKind::Choice(&["auto", "compute", "ray-query"]),
-    default: "auto",
-    help: "compute: the BVH walked by a compute shader; ray-query: hardware ray queries (where the adapter has them); auto: ray queries where present, else compute",
-};
+crate::choice! {
+    /// How the BVH is walked.
+    pub enum Backend {
+        /// Ray queries where present, else compute.
+        Auto = "auto",
+        /// A compute shader walks the BVH.
+        Compute = "compute",
+        /// Hardware ray queries.
+        RayQuery = "ray-query",
+    }
+}
 
-pub const DENOISE_PARAM: ParamSpec = ParamSpec {
-    name: "denoise",
-    kind: ParamKind::Choice(&["none", "bilateral"]),
-    default: "none",
-    help: "bilateral: a 5x5 edge-aware filter (depth and normal guided) for low sample counts",
-};
+crate::choice! {
+    /// The ray-traced layers' filter.
+    pub enum Denoise {
+        /// None.
+        None = "none",
+        /// A 5x5 edge-aware filter.
+        Bilateral = "bilateral",
+    }
+}
 
-pub const ACCUMULATE_PARAM: ParamSpec = ParamSpec {
-    name: "accumulate",
-    kind: ParamKind::Choice(&["false", "true"]),
-    default: "false",
-    help: "average the frames while the view, the scene and the lights stay still (new samples each frame)",
-};
+crate::choice! {
+    /// Whether still frames are averaged.
+    pub enum Accumulate {
+        /// Each frame alone.
+        False = "false",
+        /// Averaged while nothing moves.
+        True = "true",
+    }
+}
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 4096 },
-        default: "1",
-        help: "rays per pixel and light: 1 to the emitter's centre (hard), more stratified over the emitter (soft)",
-    },
-    DENOISE_PARAM,
-    ACCUMULATE_PARAM,
-    BACKEND_PARAM,
-];
+/// The help of every `backend` parameter.
+macro_rules! backend_help {
+    () => {
+        "compute: the BVH walked by a compute shader; ray-query: hardware ray queries (where the adapter has them); auto: ray queries where present, else compute"
+    };
+}
+pub(crate) use backend_help;
+
+crate::param_set! {
+    /// What `ray-traced` and `rtao` share: the filter, the accumulation and the walk.
+    pub struct RtShared {
+        denoise: Denoise = "none", Choice, "bilateral: a 5x5 edge-aware filter (depth and normal guided) for low sample counts";
+        accumulate: Accumulate = "false", Choice, "average the frames while the view, the scene and the lights stay still (new samples each frame)";
+        backend: Backend = "auto", Choice, backend_help!();
+    }
+}
+
+crate::param_set! {
+    /// ray-traced's parameters.
+    pub struct RayTracedParams {
+        @base rt: RtShared {};
+        samples: u32 = "1", Int(1, 4096), "rays per pixel and light: 1 to the emitter's centre (hard), more stratified over the emitter (soft)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = RayTracedParams::SPECS;
+
+/// What a trace takes from its technique's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct RtSettings {
+    /// Rays per pixel and light (or ambient rays).
+    pub samples: u32,
+    /// `hybrid`: pixels below this N·L are traced too.
+    pub grazing: f32,
+    /// The bilateral filter.
+    pub denoise: bool,
+    /// Still frames averaged.
+    pub accumulate: bool,
+    /// How the BVH is walked.
+    pub backend: Backend,
+}
+
+impl RtSettings {
+    /// `samples` rays with `shared`'s filter, accumulation and walk.
+    pub fn of(samples: u32, shared: &RtShared) -> RtSettings {
+        RtSettings {
+            samples,
+            grazing: 0.0,
+            denoise: shared.denoise == Denoise::Bilateral,
+            accumulate: shared.accumulate == Accumulate::True,
+            backend: shared.backend,
+        }
+    }
+}
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "ray-traced",
@@ -134,17 +189,17 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
 
 /// The backend `backend` names, on this GPU: compute, or an error for ray queries where the
 /// adapter has none (and, where it has them, until that path is built).
-pub fn check_backend(gpu: &Gpu, technique: &str, backend: &str) -> Result<(), RenderError> {
+pub fn check_backend(gpu: &Gpu, technique: &str, backend: Backend) -> Result<(), RenderError> {
     let has = gpu
         .device
         .features()
         .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
     match (backend, has) {
-        ("ray-query", false) => Err(RenderError::Input(format!(
+        (Backend::RayQuery, false) => Err(RenderError::Input(format!(
             "{technique}: backend=ray-query needs hardware ray queries (wgpu feature EXPERIMENTAL_RAY_QUERY), which adapter \"{}\" lacks; use backend=compute or auto",
             gpu.summary.name
         ))),
-        ("ray-query", true) => Err(RenderError::Input(format!(
+        (Backend::RayQuery, true) => Err(RenderError::Input(format!(
             "{technique}: backend=ray-query is not built yet; use backend=compute or auto"
         ))),
         _ => Ok(()),
@@ -256,11 +311,11 @@ impl RtCore {
     pub fn new(
         gpu: &Gpu,
         layouts: &FrameLayouts,
-        params: &Params,
+        settings: RtSettings,
         mode: Mode,
         technique: &str,
     ) -> Result<RtCore, RenderError> {
-        check_backend(gpu, technique, params.choice("backend"))?;
+        check_backend(gpu, technique, settings.backend)?;
         let Some(storage) = &layouts.visibility_storage else {
             return Err(RenderError::Input(format!(
                 "{technique}: writes the layers from compute, which needs Rgba16Float storage textures; adapter \"{}\" has none",
@@ -298,10 +353,10 @@ impl RtCore {
         let own = mode != Mode::Hybrid;
         Ok(RtCore {
             mode,
-            samples: if own { params.int("samples") } else { 1 },
-            grazing: if own { 0.0 } else { params.float("grazing") },
-            denoise: own && params.choice("denoise") == "bilateral",
-            accumulate: own && params.choice("accumulate") == "true",
+            samples: if own { settings.samples } else { 1 },
+            grazing: if own { 0.0 } else { settings.grazing },
+            denoise: own && settings.denoise,
+            accumulate: own && settings.accumulate,
             trace: compute_pipeline(gpu, &pl, &module, "trace_pass"),
             resolve: compute_pipeline(gpu, &pl, &module, "resolve_pass"),
             uniform: gpu.create_buffer(&wgpu::BufferDescriptor {
@@ -549,8 +604,10 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = RayTracedParams::from_params(params)?;
+    let settings = RtSettings::of(p.samples, &p.rt);
     Ok(Box::new(RayTraced {
-        core: RtCore::new(gpu, layouts, params, Mode::Lights, INFO.name)?,
+        core: RtCore::new(gpu, layouts, settings, Mode::Lights, INFO.name)?,
     }))
 }
 

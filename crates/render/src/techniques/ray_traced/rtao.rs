@@ -2,25 +2,25 @@
 //! the mean of ρ over `samples` stratified cosine-weighted directions, the scene's AO radius
 //! and falloff) through the same BVH walk as `ray-traced`, into the ambient layer.
 
-use super::{ACCUMULATE_PARAM, BACKEND_PARAM, DENOISE_PARAM, Mode, RtCore, shaders};
+use super::{Mode, RtCore, RtSettings, RtShared, shaders};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 4096 },
-        default: "64",
-        help: "cosine-weighted rays per pixel within the scene's AO radius",
-    },
-    DENOISE_PARAM,
-    ACCUMULATE_PARAM,
-    BACKEND_PARAM,
-    super::super::vertex_ao::DEBUG_PARAM,
-];
+crate::param_set! {
+    /// rtao's parameters.
+    pub struct RtaoParams {
+        @base rt: RtShared {};
+        samples: u32 = "64", Int(1, 4096), "cosine-weighted rays per pixel within the scene's AO radius";
+        debug: AoDebug = "none", Choice, ao_debug_help!();
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = RtaoParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "rtao",
@@ -52,9 +52,11 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = RtaoParams::from_params(params)?;
+    let settings = RtSettings::of(p.samples, &p.rt);
     Ok(Box::new(Rtao {
-        core: RtCore::new(gpu, layouts, params, Mode::Ambient, INFO.name)?,
-        debug: (params.choice("debug") == "ao")
+        core: RtCore::new(gpu, layouts, settings, Mode::Ambient, INFO.name)?,
+        debug: (p.debug == AoDebug::Ao)
             .then(|| super::super::screen_ao::debug_pipeline(gpu, layouts)),
     }))
 }

@@ -31,7 +31,7 @@ use bytemuck::{Pod, Zeroable};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{colour_pass, stencil_pass};
 use crate::shared::SharedStruct;
 use crate::silhouette::LightSource;
@@ -42,32 +42,60 @@ use crate::technique::{
 use geometry::{camera_count_cast, near_clip_may_be_shadowed, near_rectangle};
 use volumes::{HardVolumes, LightVolume, Overdraw};
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "method",
-        kind: ParamKind::Choice(&["auto", "zpass", "zfail"]),
-        default: "auto",
-        help: "stencil counting: z-pass (in front of the surface), z-fail (behind it, with caps), or auto per light",
-    },
-    ParamSpec {
-        name: "extrusion",
-        kind: ParamKind::Choice(&["gpu", "cpu"]),
-        default: "gpu",
-        help: "where the volumes are built: a compute shader over triangle adjacency, or the CPU reference",
-    },
-    ParamSpec {
-        name: "camera_count",
-        kind: ParamKind::Choice(&["on", "off"]),
-        default: "on",
-        help: "z-pass: start the stencil at the number of volumes containing the camera (off shows why it is needed)",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "volumes"]),
-        default: "none",
-        help: "volumes: the volumes' overdraw over the image as a heat map (blue 1 layer ... red 16 and more)",
-    },
-];
+crate::choice! {
+    /// `method` of ShadowVolumesParams.
+    pub enum ShadowVolumesMethod {
+        /// `auto`.
+        Auto = "auto",
+        /// `zpass`.
+        Zpass = "zpass",
+        /// `zfail`.
+        Zfail = "zfail",
+    }
+}
+
+crate::choice! {
+    /// `extrusion` of ShadowVolumesParams.
+    pub enum ShadowVolumesExtrusion {
+        /// `gpu`.
+        Gpu = "gpu",
+        /// `cpu`.
+        Cpu = "cpu",
+    }
+}
+
+crate::choice! {
+    /// `camera_count` of ShadowVolumesParams.
+    pub enum ShadowVolumesCameraCount {
+        /// `on`.
+        On = "on",
+        /// `off`.
+        Off = "off",
+    }
+}
+
+crate::choice! {
+    /// `debug` of ShadowVolumesParams.
+    pub enum ShadowVolumesDebug {
+        /// `none`.
+        None = "none",
+        /// `volumes`.
+        Volumes = "volumes",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct ShadowVolumesParams {
+        method: ShadowVolumesMethod = "auto", Choice, "stencil counting: z-pass (in front of the surface), z-fail (behind it, with caps), or auto per light";
+        extrusion: ShadowVolumesExtrusion = "gpu", Choice, "where the volumes are built: a compute shader over triangle adjacency, or the CPU reference";
+        camera_count: ShadowVolumesCameraCount = "on", Choice, "z-pass: start the stencil at the number of volumes containing the camera (off shows why it is needed)";
+        debug: ShadowVolumesDebug = "none", Choice, "volumes: the volumes' overdraw over the image as a heat map (blue 1 layer ... red 16 and more)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = ShadowVolumesParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "shadow-volumes",
@@ -164,16 +192,17 @@ fn create(
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
     HardVolumes::check_gpu(gpu, INFO.name)?;
-    let method = match params.choice("method") {
-        "zpass" => Method::ZPass,
-        "zfail" => Method::ZFail,
-        _ => Method::Auto,
+    let p = ShadowVolumesParams::from_params(params)?;
+    let method = match p.method {
+        ShadowVolumesMethod::Zpass => Method::ZPass,
+        ShadowVolumesMethod::Zfail => Method::ZFail,
+        ShadowVolumesMethod::Auto => Method::Auto,
     };
     Ok(Box::new(ShadowVolumes {
         method,
-        use_camera_count: params.choice("camera_count") == "on",
-        debug: params.choice("debug") == "volumes",
-        volumes: HardVolumes::new(gpu, layouts, params.choice("extrusion") == "gpu"),
+        use_camera_count: p.camera_count == ShadowVolumesCameraCount::On,
+        debug: p.debug == ShadowVolumesDebug::Volumes,
+        volumes: HardVolumes::new(gpu, layouts, p.extrusion == ShadowVolumesExtrusion::Gpu),
         plans: Vec::new(),
         overdraw: None,
         accumulating: false,

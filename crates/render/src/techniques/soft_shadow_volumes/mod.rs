@@ -34,7 +34,7 @@ use bytemuck::{Pod, Zeroable};
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{GrowBuffer, UniformRing, colour_pass, render_pass};
 use crate::shared::SharedStruct;
 use crate::silhouette::LightSource;
@@ -49,20 +49,36 @@ use crate::techniques::shadow_volumes::volumes::{
 use crate::wedges::{WEDGE_STRUCT, WedgeGpu, WedgeLight, build_wedges};
 use pipelines::Pipelines;
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "extrusion",
-        kind: ParamKind::Choice(&["gpu", "cpu"]),
-        default: "gpu",
-        help: "where the hard volumes and the wedges are built: compute shaders over triangle adjacency, or the CPU reference",
-    },
-    ParamSpec {
-        name: "debug",
-        kind: ParamKind::Choice(&["none", "wedges"]),
-        default: "none",
-        help: "wedges: the wedges' overdraw over the image as a heat map (blue 1 layer ... red 16 and more)",
-    },
-];
+crate::choice! {
+    /// `extrusion` of SoftShadowVolumesParams.
+    pub enum SoftShadowVolumesExtrusion {
+        /// `gpu`.
+        Gpu = "gpu",
+        /// `cpu`.
+        Cpu = "cpu",
+    }
+}
+
+crate::choice! {
+    /// `debug` of SoftShadowVolumesParams.
+    pub enum SoftShadowVolumesDebug {
+        /// `none`.
+        None = "none",
+        /// `wedges`.
+        Wedges = "wedges",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct SoftShadowVolumesParams {
+        extrusion: SoftShadowVolumesExtrusion = "gpu", Choice, "where the hard volumes and the wedges are built: compute shaders over triangle adjacency, or the CPU reference";
+        debug: SoftShadowVolumesDebug = "none", Choice, "wedges: the wedges' overdraw over the image as a heat map (blue 1 layer ... red 16 and more)";
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = SoftShadowVolumesParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "soft-shadow-volumes",
@@ -197,10 +213,15 @@ fn create(
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
     HardVolumes::check_gpu(gpu, INFO.name)?;
-    let volumes = HardVolumes::new(gpu, layouts, params.choice("extrusion") == "gpu");
+    let own = SoftShadowVolumesParams::from_params(params)?;
+    let volumes = HardVolumes::new(
+        gpu,
+        layouts,
+        own.extrusion == SoftShadowVolumesExtrusion::Gpu,
+    );
     let p = Pipelines::new(gpu, layouts, &volumes.p.adjacency_layout);
     Ok(Box::new(SoftShadowVolumes {
-        debug: params.choice("debug") == "wedges",
+        debug: own.debug == SoftShadowVolumesDebug::Wedges,
         volumes,
         p,
         params: UniformRing::new(gpu, "wedge params", 1),

@@ -13,37 +13,37 @@ use glam::Vec3;
 use penumbra_reference::Falloff;
 use penumbra_scene::{HalfEdgeMesh, Scene};
 
-use super::{
-    DEBUG_PARAM, PerVertexAo, PerVertexValues, VIEWS, VertexAoTechnique, refined, shaders,
-};
+use super::{PerVertexAo, PerVertexValues, VIEWS, VertexAoTechnique, refined, shaders};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "intensity",
-        kind: ParamKind::Float { min: 0.0, max: 8.0 },
-        default: "1",
-        help: "the occlusion's scale: AO = 1 - intensity x (the one-ring's mean sin² of elevation); 1 is exact for a cone",
-    },
-    ParamSpec {
-        name: "smooth",
-        kind: ParamKind::Int { min: 0, max: 16 },
-        default: "1",
-        help: "passes of smoothing over the one-ring (each vertex the mean of itself and its neighbours)",
-    },
-    ParamSpec {
-        name: "reach",
-        kind: ParamKind::Choice(&["radius", "ring"]),
-        default: "radius",
-        help: "radius: each neighbour's curvature carried out to the scene's AO radius, under its falloff (a paraboloid); ring: its elevation held (a cone), blind to the radius",
-    },
-    DEBUG_PARAM,
-];
+crate::choice! {
+    /// `reach` of AoSelfParams.
+    pub enum AoSelfReach {
+        /// `radius`.
+        Radius = "radius",
+        /// `ring`.
+        Ring = "ring",
+    }
+}
+
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct AoSelfParams {
+        intensity: f32 = "1", Float(0.0, 8.0), "the occlusion's scale: AO = 1 - intensity x (the one-ring's mean sin² of elevation); 1 is exact for a cone";
+        smooth: u32 = "1", Int(0, 16), "passes of smoothing over the one-ring (each vertex the mean of itself and its neighbours)";
+        reach: AoSelfReach = "radius", Choice, "radius: each neighbour's curvature carried out to the scene's AO radius, under its falloff (a paraboloid); ring: its elevation held (a cone), blind to the radius";
+        debug: AoDebug = "none", Choice, ao_debug_help!();
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = AoSelfParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "ao-self",
@@ -71,12 +71,13 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = AoSelfParams::from_params(params)?;
     let method = AoSelf {
-        intensity: params.float("intensity"),
-        smooth: params.int("smooth"),
-        radius_reach: params.choice("reach") == "radius",
+        intensity: p.intensity,
+        smooth: p.smooth,
+        radius_reach: p.reach == AoSelfReach::Radius,
     };
-    let debug = params.choice("debug") == "ao";
+    let debug = p.debug == AoDebug::Ao;
     Ok(Box::new(VertexAoTechnique::new(
         gpu, layouts, debug, method,
     )))

@@ -14,7 +14,7 @@ pub mod object;
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec};
+
 use crate::pass::{PipelineDesc, colour_attachment, keep, pipeline_layout, render_pass, target};
 use crate::scene_gpu::{VERTEX_LAYOUT, Vertex, object_vertices};
 use crate::technique::{TeachingView, Technique, ViewSection, ViewSet};
@@ -34,12 +34,23 @@ pub(crate) fn shaders() -> Vec<(&'static str, String)> {
     ]
 }
 
-pub(crate) const DEBUG_PARAM: ParamSpec = ParamSpec {
-    name: "debug",
-    kind: ParamKind::Choice(&["none", "ao"]),
-    default: "none",
-    help: "ao: the raw ambient layer over the image, grey (black occluded, white open)",
-};
+crate::choice! {
+    /// The AO techniques' debug view.
+    pub enum AoDebug {
+        /// None.
+        None = "none",
+        /// The raw ambient layer over the image, grey.
+        Ao = "ao",
+    }
+}
+
+/// The help of every AO technique's `debug`.
+macro_rules! ao_debug_help {
+    () => {
+        "ao: the raw ambient layer over the image, grey (black occluded, white open)"
+    };
+}
+pub(crate) use ao_debug_help;
 
 pub(crate) const VIEWS: &[TeachingView] = &[TeachingView {
     slug: "ambient-layer",

@@ -11,39 +11,31 @@ use penumbra_reference::{Falloff, Tracer};
 use penumbra_scene::{HalfEdgeMesh, Scene};
 use rayon::prelude::*;
 
-use super::{
-    DEBUG_PARAM, PerVertexAo, PerVertexValues, VIEWS, VertexAoTechnique, refined, shaders,
-};
+use super::{PerVertexAo, PerVertexValues, VIEWS, VertexAoTechnique, refined, shaders};
 use crate::error::RenderError;
 use crate::frame::FrameLayouts;
 use crate::gpu::Gpu;
-use crate::params::{ParamKind, ParamSpec, Params};
+use crate::params::{ParamSet, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
 
 /// How far a baked vertex's rays start along its normal, as a fraction of the scene's bounding-box
 /// diagonal (1.4 mm in the 14 m default scene: the reference's own offset before its origins
 /// became geometric).
 pub const VERTEX_LIFT: f32 = 1e-4;
 
-pub const PARAMS: &[ParamSpec] = &[
-    ParamSpec {
-        name: "samples",
-        kind: ParamKind::Int { min: 1, max: 4096 },
-        default: "256",
-        help: "cosine-weighted rays per vertex",
-    },
-    ParamSpec {
-        name: "simplify",
-        kind: ParamKind::Float {
-            min: 0.01,
-            max: 1.0,
-        },
-        default: "1",
-        help: "the share of each object's triangles the occluders keep (meshoptimizer); 1: the scene itself",
-    },
-    DEBUG_PARAM,
-];
+crate::param_set! {
+    /// The technique's parameters.
+    pub struct AoObjectParams {
+        samples: u32 = "256", Int(1, 4096), "cosine-weighted rays per vertex";
+        simplify: f32 = "1", Float(0.01, 1.0), "the share of each object's triangles the occluders keep (meshoptimizer); 1: the scene itself";
+        debug: AoDebug = "none", Choice, ao_debug_help!();
+    }
+}
+
+/// Its declarations.
+pub const PARAMS: &[ParamSpec] = AoObjectParams::SPECS;
 
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "ao-object",
@@ -70,11 +62,12 @@ fn create(
     layouts: &FrameLayouts,
     params: &Params,
 ) -> Result<Box<dyn Technique>, RenderError> {
+    let p = AoObjectParams::from_params(params)?;
     let method = AoObject {
-        samples: params.int("samples"),
-        simplify: params.float("simplify"),
+        samples: p.samples,
+        simplify: p.simplify,
     };
-    let debug = params.choice("debug") == "ao";
+    let debug = p.debug == AoDebug::Ao;
     Ok(Box::new(VertexAoTechnique::new(
         gpu, layouts, debug, method,
     )))
