@@ -28,6 +28,37 @@ struct SideGpu {
     technique: Box<dyn Technique>,
     /// The side's revision it was built at (a new technique is a new revision).
     revision: u64,
+    /// The technique it is (with an AO technique: rebuilt on every change).
+    name: &'static str,
+    with_ao: bool,
+}
+
+/// Brings a side's GPU technique to the side's revision: its new parameters given in place
+/// where the technique can take them (a slider's bias is a uniform write), else built again.
+fn refresh(
+    gpu: &Gpu,
+    layouts: &FrameLayouts,
+    slot: &mut Option<SideGpu>,
+    side: &Side,
+) -> Result<()> {
+    if let Some(s) = slot.as_mut()
+        && s.name == side.technique.name
+        && !s.with_ao
+        && side.ao.is_none()
+    {
+        side.technique
+            .apply(gpu, layouts, &mut s.technique, &side.params)
+            .with_context(|| format!("updating {}", s.name))?;
+        s.revision = side.revision;
+        return Ok(());
+    }
+    *slot = Some(SideGpu {
+        technique: build(gpu, layouts, side)?,
+        revision: side.revision,
+        name: side.technique.name,
+        with_ao: side.ao.is_some(),
+    });
+    Ok(())
 }
 
 fn build(gpu: &Gpu, layouts: &FrameLayouts, side: &Side) -> Result<Box<dyn Technique>> {
@@ -240,7 +271,7 @@ impl Viewer {
         }
     }
 
-    /// Renders each side (rebuilding a technique whose parameters changed) and copies its lit
+    /// Renders each side (updating or rebuilding a technique whose parameters changed) and copies its lit
     /// image, or the chosen layer drawn grey, into its picture.
     fn render_sides(&mut self) -> Result<()> {
         let vp = (self.viewport_px[2], self.viewport_px[3]);
@@ -259,20 +290,17 @@ impl Viewer {
             let fresh = self.sides[k]
                 .as_ref()
                 .is_none_or(|s| s.revision != side.revision);
-            if fresh {
-                match build(&self.gpu, &self.renderers[k].layouts, side) {
-                    Ok(technique) => {
-                        self.sides[k] = Some(SideGpu {
-                            technique,
-                            revision: side.revision,
-                        });
-                    }
-                    Err(e) => {
-                        self.failed[k] = Some(side.revision);
-                        self.state.status = format!("side {}: {e:#}", ["A", "B"][k]);
-                        continue;
-                    }
-                }
+            if fresh
+                && let Err(e) = refresh(
+                    &self.gpu,
+                    &self.renderers[k].layouts,
+                    &mut self.sides[k],
+                    side,
+                )
+            {
+                self.failed[k] = Some(side.revision);
+                self.state.status = format!("side {}: {e:#}", ["A", "B"][k]);
+                continue;
             }
             let name = side.technique.name;
             let Some(s) = &mut self.sides[k] else {

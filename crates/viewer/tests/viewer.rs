@@ -394,3 +394,54 @@ fn dragging_the_divider_moves_the_split() {
     );
     assert_eq!(v.state.orbit.yaw, yaw, "the camera stayed");
 }
+
+/// The bias sliders write uniforms: moving `bias`, `slope_bias` and `normal_offset` across
+/// their ranges (as the panel's sliders set them) creates no pipeline and no shader module;
+/// `cull`, pipeline state, does make new ones (so the counters can fail).
+#[test]
+fn moving_the_bias_sliders_creates_no_pipeline() {
+    let mut v = viewer("shadow-map");
+    let mut t = 0.0;
+    frame(&mut v, t, Vec::new());
+    let before = v.gpu.created();
+    for key in ["bias", "slope_bias", "normal_offset"] {
+        let spec = v
+            .state
+            .a
+            .technique
+            .params
+            .iter()
+            .find(|s| s.name == key)
+            .copied()
+            .expect("declared");
+        let penumbra_render::params::ParamKind::Float { min, max } = spec.kind else {
+            panic!("{key} is a real parameter");
+        };
+        // Across the slider's range: its ends and steps between (the panel's slider spans
+        // min..max).
+        for step in 0..=8 {
+            let x = min + (max - min) * step as f32 / 8.0;
+            v.state
+                .a
+                .set_value(key, penumbra_render::ParamValue::Float(x));
+            t += 0.1;
+            frame(&mut v, t, Vec::new());
+        }
+    }
+    let moved = v.gpu.created().since(&before);
+    assert_eq!(
+        (moved.pipelines, moved.shader_modules),
+        (0, 0),
+        "bias sliders: {moved}"
+    );
+    v.state
+        .a
+        .set_value("cull", penumbra_render::ParamValue::Choice("front".into()));
+    t += 0.1;
+    frame(&mut v, t, Vec::new());
+    let culled = v.gpu.created().since(&before);
+    assert!(
+        culled.pipelines > 0 && culled.shader_modules > 0,
+        "cull: {culled}"
+    );
+}
