@@ -2,6 +2,7 @@
 //! HTML page (`OUT/index.html`) with `results.json` and one folder of files per scene.
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use anyhow::{Context, Result};
 use penumbra_eval::output::write_json;
@@ -9,7 +10,7 @@ use penumbra_eval::report::{
     BenchFile, SceneReport, Teach, cost_section, peers_section, scene_dir, scene_report,
     view_scenes, write_index,
 };
-use penumbra_eval::{Session, SessionOptions};
+use penumbra_eval::{Session, SessionOptions, Spent};
 use penumbra_scene::Scene;
 
 use crate::common::{AoArgs, check_dims, check_samples, load_scene_verbose, open_gpu};
@@ -69,6 +70,8 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create directory", a.out.display()))?;
     let gpu = open_gpu(verbose)?;
+    let started = Instant::now();
+    let (mut stages, mut kinds) = (Spent::default(), Spent::default());
     let mut done: Vec<SceneReport> = Vec::new();
     let mut all_json = Vec::new();
     for (scene, teach) in &scenes {
@@ -76,7 +79,9 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
         let mut opts = SessionOptions::new(a.width, a.height, a.samples);
         opts.ao = ao.clone();
         opts.verbose = verbose;
+        let start = Instant::now();
         let mut session = Session::new(&gpu, scene, opts)?;
+        stages.add("sessions (G-buffer, BVH)", start);
         let mut dir = scene_dir(&scene.name);
         while done.iter().any(|r| r.dir == dir) {
             dir.push('_');
@@ -89,8 +94,11 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
         }
         write_json(&a.out.join(&dir).join("results.json"), &j)?;
         all_json.push(j);
+        stages.merge(&r.stages);
+        kinds.merge(&session.spent);
         done.push(r);
     }
+    let start = Instant::now();
     write_json(&a.out.join("results.json"), &all_json)?;
     let mut cost = String::new();
     for (n, b) in benches.iter().enumerate() {
@@ -98,6 +106,18 @@ pub fn report(a: &ReportArgs, verbose: bool) -> Result<()> {
     }
     let peers = peers_section(&a.peers, &a.out)?;
     write_index(&a.out, &done, &peers, &cost)?;
+    stages.add("the page", start);
     eprintln!("wrote {}", a.out.join("index.html").display());
+    if verbose {
+        let total = started.elapsed().as_secs_f64();
+        eprintln!("report: {total:.1} s after the GPU opened; by stage:");
+        for (p, s) in &stages.0 {
+            eprintln!("  {p:<28} {s:6.1} s");
+        }
+        eprintln!("by kind of work (over every stage):");
+        for (p, s) in &kinds.0 {
+            eprintln!("  {p:<28} {s:6.1} s");
+        }
+    }
     Ok(())
 }

@@ -65,7 +65,17 @@ pub fn run_all(
     let mut runs = Vec::new();
     for (info, p) in techniques.iter().zip(params) {
         pb.set_message(format!("rendering {}", info.name));
+        let start = std::time::Instant::now();
         runs.push(session.run(info, p)?);
+        if session.opts.verbose {
+            pb.suspend(|| {
+                eprintln!(
+                    "{}: run in {:.2} s",
+                    info.name,
+                    start.elapsed().as_secs_f64()
+                )
+            });
+        }
         pb.inc(1);
     }
     pb.finish_and_clear();

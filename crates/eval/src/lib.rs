@@ -18,10 +18,11 @@ pub mod output;
 pub mod outside;
 pub mod progress;
 pub mod report;
+pub mod run;
 pub mod session;
 pub mod shimmer;
 pub mod taxonomy;
 pub mod tune;
 pub mod tune_ao;
 
-pub use session::{AoSettings, SEED, Session, SessionOptions, TechniqueRun, Traced};
+pub use session::{AoSettings, SEED, Session, SessionOptions, Spent, Sweep, TechniqueRun, Traced};

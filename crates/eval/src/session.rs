@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use anyhow::{Result, bail};
 use penumbra_metrics::score::{
-    VisibilityScore, ambient_only_image, facing_mask, flip_mean, heat_map, score, score_zones,
+    VisibilityScore, ambient_only_image, facing_mask, score, score_zones,
 };
 use penumbra_reference::{
     AmbientOcclusion, Area, Falloff, GeometricSurfaces, Hard, Surfaces, Tracer, facet_planes,
@@ -183,7 +183,44 @@ pub struct Session<'g> {
     pub masks: Vec<Vec<bool>>,
     /// Per light, how many of those are in the terminator band (their facet turned away).
     pub terminator_px: Vec<usize>,
-    references: HashMap<Reference, Traced>,
+    pub(crate) references: HashMap<Reference, Traced>,
+    /// Where this session's time went (seconds by phase: references, builds, frames, scoring,
+    /// images), for the report's split.
+    pub spent: Spent,
+}
+
+/// Seconds spent by phase, in the order first spent.
+#[derive(Clone, Debug, Default)]
+pub struct Spent(pub Vec<(&'static str, f64)>);
+
+impl Spent {
+    /// Adds the time since `start` to `phase`.
+    pub fn add(&mut self, phase: &'static str, start: Instant) {
+        self.add_secs(phase, start.elapsed().as_secs_f64());
+    }
+
+    /// Adds `secs` to `phase`.
+    pub fn add_secs(&mut self, phase: &'static str, secs: f64) {
+        match self.0.iter_mut().find(|(p, _)| *p == phase) {
+            Some((_, s)) => *s += secs,
+            None => self.0.push((phase, secs)),
+        }
+    }
+
+    /// Everything of `other` added in.
+    pub fn merge(&mut self, other: &Spent) {
+        for (p, s) in &other.0 {
+            self.add_secs(p, *s);
+        }
+    }
+
+    /// Seconds spent on `phase`.
+    pub fn of(&self, phase: &str) -> f64 {
+        self.0
+            .iter()
+            .find(|(p, _)| *p == phase)
+            .map_or(0.0, |(_, s)| *s)
+    }
 }
 
 /// One technique's frames over a sweep of its parameters (`tune`, convergence): the instance
@@ -207,6 +244,7 @@ impl Sweep {
         params: &Params,
         timed: bool,
     ) -> Result<FrameOutput> {
+        let start = Instant::now();
         let layouts = &session.renderer.layouts;
         let mut t = match self.kept.take() {
             Some(mut t) => {
@@ -215,7 +253,10 @@ impl Sweep {
             }
             None => self.info.build(session.gpu, layouts, params)?,
         };
+        session.spent.add("technique builds", start);
+        let start = Instant::now();
         let frame = session.frame_of(self.info, t.as_mut(), timed);
+        session.spent.add("technique frames", start);
         self.kept = Some(t);
         frame
     }
@@ -278,6 +319,7 @@ impl<'g> Session<'g> {
             masks,
             terminator_px,
             references: HashMap::new(),
+            spent: Spent::default(),
         })
     }
 
@@ -334,6 +376,7 @@ impl<'g> Session<'g> {
     /// The reference, traced (and lit) the first time it is asked for.
     pub fn reference(&mut self, reference: Reference) -> Result<&Traced> {
         if !self.references.contains_key(&reference) {
+            let start = Instant::now();
             let (values, rays, ms) = self.trace(reference)?;
             if self.opts.verbose {
                 eprintln!(
@@ -370,6 +413,7 @@ impl<'g> Session<'g> {
                     rays,
                 },
             );
+            self.spent.add("references", start);
         }
         Ok(&self.references[&reference])
     }
@@ -545,78 +589,6 @@ impl<'g> Session<'g> {
             })
             .collect();
         ambient_only_image(&albedo, ambient)
-    }
-
-    /// A technique's full run: one frame read back and scored (it also compiles the
-    /// pipelines), then two timed frames without read-back (the best kept), FLIP and the heat
-    /// map.
-    pub fn run(&mut self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
-        if info.scored == Scored::PlaneReceivers
-            && self.scene.objects.iter().all(|o| o.flat_plane().is_none())
-        {
-            eprintln!(
-                "note: {}: scene {} has no flat receiver (a `plane` mesh): its visibility is 1 everywhere and no pixel is scored",
-                info.name, self.scene.name
-            );
-        }
-        let gpu = self.gpu;
-        let mut t = info.build(gpu, &self.renderer.layouts, &params)?;
-        let (sg, view) = (&self.scene_gpu, &self.view);
-        let mut frame =
-            self.renderer
-                .render(gpu, sg, view, t.as_mut(), &FrameRequest::EVERYTHING)?;
-        let (mut wall_ms, mut gpu_ms) = (f64::INFINITY, None::<f64>);
-        for _ in 0..2 {
-            let f = self
-                .renderer
-                .render(gpu, sg, view, t.as_mut(), &FrameRequest::TIMED)?;
-            wall_ms = wall_ms.min(f.wall_ms);
-            gpu_ms = match (gpu_ms, f.gpu_ms) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            };
-            frame.stages = f.stages;
-            // A technique's own figures may come a frame late (`hybrid`'s read-back counter):
-            // the last of the same frames has them.
-            frame.measures = f.measures;
-        }
-        if self.opts.verbose {
-            for note in &frame.notes {
-                eprintln!("{note}");
-            }
-        }
-        let scores = self.scores_for(info, &params, &frame)?;
-        let masks = self.masks_for(info);
-        let (w, h) = (self.opts.width, self.opts.height);
-        let lights = self.scene.lights.len();
-        let reference = self.reference(info.reference_for(&params))?;
-        let flip = flip_mean(&reference.image, &frame.color, w, h);
-        let heat = if info.reference.is_ambient() {
-            heat_map(&frame.color, &frame.ambient, &reference.values, &masks, 1)
-        } else {
-            heat_map(
-                &frame.color,
-                &frame.visibility,
-                &reference.values,
-                &masks,
-                lights,
-            )
-        };
-        let ao_flip = info.reference.is_ambient().then(|| {
-            let reference = self.ambient_only(&frame, &self.references[&Reference::Ao].values);
-            flip_mean(&reference, &self.ambient_only(&frame, &frame.ambient), w, h)
-        });
-        Ok(TechniqueRun {
-            info,
-            params,
-            frame,
-            wall_ms,
-            gpu_ms,
-            scores,
-            flip_mean: flip,
-            ao_flip,
-            heat_map: heat,
-        })
     }
 }
 

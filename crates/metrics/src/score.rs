@@ -220,20 +220,99 @@ pub fn ambient_only_image(albedo: &[Option<[f32; 3]>], ambient: &[f32]) -> Vec<u
 
 /// Mean FLIP error between two sRGB RGBA8 images (reference first).
 pub fn flip_mean(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u32) -> f64 {
-    let rgb = |img: &[u8]| -> Vec<u8> {
-        img.chunks_exact(4)
+    let err = flip_error(reference_rgba, test_rgba, width, height);
+    let image = nv_flip::FlipImageFloat::with_data(width, height, &err);
+    nv_flip::FlipPool::from_image(&image).mean() as f64
+}
+
+/// Rows of context each band of [`flip_error`] takes beyond its own on either side: more than
+/// the reach of FLIP's filters at the default pixels per degree (the feature detector's
+/// Gaussian, σ ≈ 2.8 px, is cut at 3σ; the colour pipeline's CSF is narrower), so a band's
+/// own rows come out as in the whole image (a test holds them equal, bit for bit).
+const FLIP_MARGIN: u32 = 32;
+
+/// FLIP's per-pixel error of `test` against `reference` (RGBA8, row-major), computed in
+/// horizontal bands in parallel, each with [`FLIP_MARGIN`] rows of context: the same values
+/// as one FLIP over the whole image.
+pub fn flip_error(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u32) -> Vec<f32> {
+    use rayon::prelude::*;
+    let bands = (rayon::current_num_threads() as u32)
+        .min(height / (4 * FLIP_MARGIN))
+        .max(1);
+    let rows_per = height.div_ceil(bands);
+    let rgb = |img: &[u8], y0: u32, y1: u32| -> Vec<u8> {
+        let (a, b) = ((y0 * width * 4) as usize, (y1 * width * 4) as usize);
+        img[a..b]
+            .chunks_exact(4)
             .flat_map(|p| [p[0], p[1], p[2]])
             .collect()
     };
-    let r = nv_flip::FlipImageRgb8::with_data(width, height, &rgb(reference_rgba));
-    let t = nv_flip::FlipImageRgb8::with_data(width, height, &rgb(test_rgba));
-    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    nv_flip::FlipPool::from_image(&err).mean() as f64
+    let parts: Vec<Vec<f32>> = (0..bands)
+        .into_par_iter()
+        .map(|k| {
+            let (y0, y1) = (k * rows_per, ((k + 1) * rows_per).min(height));
+            let (c0, c1) = (
+                y0.saturating_sub(FLIP_MARGIN),
+                (y1 + FLIP_MARGIN).min(height),
+            );
+            let h = c1 - c0;
+            let r = nv_flip::FlipImageRgb8::with_data(width, h, &rgb(reference_rgba, c0, c1));
+            let t = nv_flip::FlipImageRgb8::with_data(width, h, &rgb(test_rgba, c0, c1));
+            let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE).to_vec();
+            let skip = ((y0 - c0) * width) as usize;
+            err[skip..skip + ((y1 - y0) * width) as usize].to_vec()
+        })
+        .collect();
+    parts.concat()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The banded FLIP equals one FLIP over the whole image, bit for bit, on an image with
+    /// hard edges, gradients and noise everywhere (bands of a few threads' worth).
+    #[test]
+    fn banded_flip_equals_whole_image_flip() {
+        let (w, h) = (97u32, 301u32);
+        let mut seed = 12345u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 24) as u8
+        };
+        let mut a = Vec::new();
+        let mut b = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let edge = if (x / 9 + y / 13) % 2 == 0 { 200 } else { 30 };
+                a.extend([edge, (x * 2) as u8, (y % 256) as u8, 255]);
+                b.extend([edge.wrapping_add(next() % 40), (x * 2) as u8, next(), 255]);
+            }
+        }
+        let whole = {
+            let rgb = |img: &[u8]| -> Vec<u8> {
+                img.chunks_exact(4)
+                    .flat_map(|p| [p[0], p[1], p[2]])
+                    .collect()
+            };
+            let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(&a));
+            let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(&b));
+            nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE).to_vec()
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .expect("pool");
+        let banded = pool.install(|| flip_error(&a, &b, w, h));
+        assert_eq!(banded.len(), whole.len());
+        let differ = banded
+            .iter()
+            .zip(&whole)
+            .filter(|(x, y)| x.to_bits() != y.to_bits())
+            .count();
+        assert_eq!(differ, 0, "pixels whose banded FLIP differs");
+        assert!(whole.iter().any(|&e| e > 0.1), "the images differ visibly");
+    }
 
     #[test]
     fn counts_split_into_false_shadow_and_false_light() {

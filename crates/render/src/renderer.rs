@@ -42,13 +42,26 @@ pub enum Read {
     Surfaces,
     /// The lit image, the G-buffer, the lights' layers and the ambient layer.
     Everything,
+    /// What scoring a frame needs: the lit image, the lights' layers and the ambient layer,
+    /// not the G-buffer (the caller has it: the same view's).
+    Scored,
 }
 
 impl Read {
     /// Whether the frame draws the lit image (frames that read only the layers or the
     /// surfaces need none).
     pub fn shades(self) -> bool {
-        matches!(self, Read::Nothing | Read::Everything)
+        matches!(self, Read::Nothing | Read::Everything | Read::Scored)
+    }
+
+    /// Whether the G-buffer (positions, normals, ids) is read back.
+    pub fn surfaces(self) -> bool {
+        matches!(self, Read::Surfaces | Read::Everything)
+    }
+
+    /// Whether the lit image and the ambient layer are read back.
+    pub fn image(self) -> bool {
+        matches!(self, Read::Everything | Read::Scored)
     }
 }
 
@@ -524,7 +537,7 @@ impl Renderer {
         let lights = scene.light_count();
         // Every layer starts at 1; the ambient layer only where the frame uses it (lighting or
         // its read-back): frames of the lights' layers alone leave it as it is.
-        let uses_ambient = request.read.shades() || request.read == Read::Everything;
+        let uses_ambient = request.read.shades() || request.read.image();
         let cleared = if uses_ambient { lights + 1 } else { lights };
         for v in &t.layer_views[..cleared] {
             colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));

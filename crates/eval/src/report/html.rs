@@ -335,9 +335,8 @@ fn technique_sections(r: &SceneReport, html: &mut String) {
         }
         let _ = write!(
             html,
-            "<tr><td>FLIP</td><td>{}</td></tr><tr><td>cost</td><td>{} ms wall, {} ms GPU (technique passes)</td></tr></tbody></table></div>",
+            "<tr><td>FLIP</td><td>{}</td></tr><tr><td>cost</td><td>{} ms GPU (technique passes, in the scored frame)</td></tr></tbody></table></div>",
             num(run.flip_mean, 4),
-            num(run.wall_ms, 1),
             opt(run.gpu_ms, 2).0
         );
     }

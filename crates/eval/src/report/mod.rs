@@ -12,6 +12,7 @@ mod peers;
 mod svg;
 
 use std::path::Path;
+use std::time::Instant;
 
 use anyhow::{Result, anyhow};
 use penumbra_metrics::score::{VisibilityScore, mean_over_lights};
@@ -24,7 +25,7 @@ use serde_json::{Value, json};
 
 use crate::compare::{Arrays, CompareJson, compare_json, run_all, write_dir};
 use crate::output::{create_dir, params_json};
-use crate::session::{Session, TechniqueRun};
+use crate::session::{Session, Spent, TechniqueRun};
 use crate::shimmer::{ShimmerResult, shimmer};
 use crate::tune::{TuneResult, tune};
 
@@ -173,6 +174,8 @@ pub struct SceneReport {
     pub profile: Option<Profile>,
     /// Error and cost against a swept parameter (lit scenes only).
     pub convergence: Vec<ConvergenceRun>,
+    /// Seconds by stage of the scene's report (scoring every technique, tuning, views, ...).
+    pub stages: Spent,
 }
 
 /// A folder name for a scene (its name, made safe for a path).
@@ -271,7 +274,8 @@ fn run_views(
         if view.from_tuned && tuned.is_none() {
             continue;
         }
-        let run = session.run(info, view_params(info, view, tuned)?)?;
+        // A view is scored, not timed again: its cost is its scored frame's GPU time.
+        let run = session.run_untimed(info, view_params(info, view, tuned)?)?;
         let sub = dir.join(folder).join(view.slug);
         // The page shows the images; the scene's G-buffer is beside them once.
         create_dir(&sub)?;
@@ -298,9 +302,14 @@ pub fn scene_report(
     dir: String,
     teach: Teach,
 ) -> Result<(SceneReport, Value)> {
+    let mut stages = Spent::default();
+    let start = Instant::now();
     let runs = run_all(session, &REGISTRY.iter().collect::<Vec<_>>(), &[])?;
+    stages.add("every technique scored", start);
     let scene_out = out.join(&dir);
+    let start = Instant::now();
     write_dir(session, &runs, &scene_out, Arrays::SceneOnly)?;
+    stages.add("writing files", start);
     let cj = compare_json(session, &runs);
     let mut j = serde_json::to_value(&cj)?;
     let profile = profile(session, &runs)?;
@@ -315,16 +324,22 @@ pub fn scene_report(
     let mut convergence = Vec::new();
     let all = teach == Teach::All;
     for info in REGISTRY {
+        let start = Instant::now();
         let tuned = if all && lit && info.views.iter().any(|v| v.from_tuned) {
             Some(tune(session, info, &[])?)
         } else {
             None
         };
+        stages.add("tune", start);
         if lit {
+            let start = Instant::now();
             views.extend(run_views(session, info, tuned.as_ref(), &scene_out, teach)?);
+            stages.add("teaching views", start);
+            let start = Instant::now();
             for view in info.views.iter().filter(|_| all) {
                 convergence.extend(convergence::run_convergence(session, info, view)?);
             }
+            stages.add("convergence", start);
         }
         for view in info
             .views
@@ -332,8 +347,10 @@ pub fn scene_report(
             .filter(|v| v.section == ViewSection::Shimmer)
         {
             if sun && all {
+                let start = Instant::now();
                 let params = view_params(info, view, tuned.as_ref())?;
                 shimmers.push((view, shimmer(session, info, &params, SHIMMER_FRAMES)?));
+                stages.add("shimmer", start);
             }
         }
         tunes.extend(tuned);
@@ -373,6 +390,7 @@ pub fn scene_report(
         shimmer: shimmers,
         profile,
         convergence,
+        stages,
     };
     Ok((report, j))
 }

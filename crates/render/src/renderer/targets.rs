@@ -252,17 +252,17 @@ impl Targets {
             return;
         }
         let rb = self.readbacks(gpu);
-        let layers = lights + (read == Read::Everything) as usize;
+        let layers = lights + read.image() as usize;
         for (l, r) in rb.layers.iter().enumerate().take(layers) {
             r.record(enc, &self.visibility, l as u32);
         }
-        if matches!(read, Read::Surfaces | Read::Everything) {
+        if read.surfaces() {
             if !self.points_current.get() {
                 rb.position.record(enc, &self.position, 0);
             }
             rb.normal.record(enc, &self.normal, 0);
         }
-        if read == Read::Everything {
+        if read.image() {
             rb.color.record(enc, &self.color, 0);
         }
     }
@@ -308,14 +308,14 @@ impl Targets {
         }
         let rb = self.readbacks(gpu);
         let n_px = (self.width * self.height) as usize;
-        let surfaces = matches!(read, Read::Surfaces | Read::Everything);
-        // The ambient layer (index `lights`) only for Everything.
-        let layers = lights + (read == Read::Everything) as usize;
+        let surfaces = read.surfaces();
+        // The ambient layer (index `lights`) only with the image.
+        let layers = lights + read.image() as usize;
         let mut buffers: Vec<&Readback> = rb.layers.iter().take(layers).collect();
         if surfaces {
             buffers.extend([self.position_readback(rb), &rb.normal]);
         }
-        if read == Read::Everything {
+        if read.image() {
             buffers.push(&rb.color);
         }
         let raw: Vec<&wgpu::Buffer> = buffers.iter().map(|r| r.buffer()).collect();

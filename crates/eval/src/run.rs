@@ -1,0 +1,175 @@
+//! A technique's run on a session, in three steps: the scored frame ([`Session::start_run`]),
+//! one timed frame ([`Session::time_run`]), then the scores, FLIP and the heat map
+//! ([`Session::finish_run`]). A teaching view skips the timed frame.
+//!
+//! (FLIP on a thread of its own, overlapping the next technique's scored frame, was tried: on
+//! two cores lavapipe's frames already use both, and the report took as long.)
+
+use std::time::Instant;
+
+use anyhow::Result;
+use penumbra_metrics::score::{flip_mean, heat_map};
+use penumbra_render::{
+    FrameOutput, FrameRequest, Params, Reference, Scored, Technique, TechniqueInfo,
+};
+
+use crate::session::{Session, TechniqueRun};
+
+/// A run after its scored frame.
+pub struct StartedRun {
+    info: &'static TechniqueInfo,
+    params: Params,
+    technique: Box<dyn Technique>,
+    frame: FrameOutput,
+    wall_ms: f64,
+    gpu_ms: Option<f64>,
+}
+
+impl Session<'_> {
+    /// A technique's full run: one frame read back and scored (it also compiles the
+    /// pipelines), then one timed frame without read-back, the scores, FLIP and the heat map.
+    pub fn run(&mut self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
+        let mut started = self.start_run(info, params, false)?;
+        self.time_run(&mut started)?;
+        self.finish_run(started)
+    }
+
+    /// A run without the timed frame (a teaching view: its cost is the scored frame's GPU
+    /// time, the technique's passes by timestamp queries; `wall_ms` is NaN).
+    pub fn run_untimed(
+        &mut self,
+        info: &'static TechniqueInfo,
+        params: Params,
+    ) -> Result<TechniqueRun> {
+        let started = self.start_run(info, params, true)?;
+        self.finish_run(started)
+    }
+
+    /// The technique built and its scored frame: only what scoring needs read back, the
+    /// session's G-buffer kept and copied in. `timed`: with the GPU's timestamps.
+    pub fn start_run(
+        &mut self,
+        info: &'static TechniqueInfo,
+        params: Params,
+        timed: bool,
+    ) -> Result<StartedRun> {
+        if info.scored == Scored::PlaneReceivers
+            && self.scene.objects.iter().all(|o| o.flat_plane().is_none())
+        {
+            eprintln!(
+                "note: {}: scene {} has no flat receiver (a `plane` mesh): its visibility is 1 everywhere and no pixel is scored",
+                info.name, self.scene.name
+            );
+        }
+        let gpu = self.gpu;
+        let start = Instant::now();
+        let mut technique = info.build(gpu, &self.renderer.layouts, &params)?;
+        self.spent.add("technique builds", start);
+        let start = Instant::now();
+        let scored = FrameRequest {
+            reuse_gbuffer: true,
+            timings: timed,
+            ..FrameRequest::reading(penumbra_render::Read::Scored)
+        };
+        let (sg, view) = (&self.scene_gpu, &self.view);
+        let mut frame = self
+            .renderer
+            .render(gpu, sg, view, technique.as_mut(), &scored)?;
+        frame.position = self.base.position.clone();
+        frame.normal = self.base.normal.clone();
+        frame.object_id = self.base.object_id.clone();
+        frame.triangle = self.base.triangle.clone();
+        self.spent.add("scored frames", start);
+        let gpu_ms = frame.gpu_ms;
+        Ok(StartedRun {
+            info,
+            params,
+            technique,
+            frame,
+            wall_ms: f64::NAN,
+            gpu_ms,
+        })
+    }
+
+    /// One timed frame after the scored one (which also compiled and allocated): a steady
+    /// frame without read-back.
+    pub fn time_run(&mut self, run: &mut StartedRun) -> Result<()> {
+        let start = Instant::now();
+        let (sg, view) = (&self.scene_gpu, &self.view);
+        let timed = self.renderer.render(
+            self.gpu,
+            sg,
+            view,
+            run.technique.as_mut(),
+            &FrameRequest::TIMED,
+        )?;
+        (run.wall_ms, run.gpu_ms) = (timed.wall_ms, timed.gpu_ms);
+        run.frame.stages = timed.stages;
+        // A technique's own figures may come a frame late (`hybrid`'s read-back counter):
+        // the timed frame, the same view again, has them.
+        run.frame.measures = timed.measures;
+        self.spent.add("timed frames", start);
+        Ok(())
+    }
+
+    /// The scores, FLIP and the heat map.
+    pub fn finish_run(&mut self, run: StartedRun) -> Result<TechniqueRun> {
+        let StartedRun {
+            info,
+            params,
+            frame,
+            wall_ms,
+            gpu_ms,
+            ..
+        } = run;
+        if self.opts.verbose {
+            for note in &frame.notes {
+                eprintln!("{note}");
+            }
+        }
+        let start = Instant::now();
+        let before = self.spent.of("references");
+        let scores = self.scores_for(info, &params, &frame)?;
+        let masks = self.masks_for(info);
+        let (w, h) = (self.opts.width, self.opts.height);
+        let lights = self.scene.lights.len();
+        let reference = self.reference(info.reference_for(&params))?;
+        let heat = if info.reference.is_ambient() {
+            heat_map(&frame.color, &frame.ambient, &reference.values, &masks, 1)
+        } else {
+            heat_map(
+                &frame.color,
+                &frame.visibility,
+                &reference.values,
+                &masks,
+                lights,
+            )
+        };
+        let flip_start = Instant::now();
+        let flip = flip_mean(&reference.image, &frame.color, w, h);
+        let ao_flip = info.reference.is_ambient().then(|| {
+            let reference = self.ambient_only(&frame, &self.references[&Reference::Ao].values);
+            flip_mean(&reference, &self.ambient_only(&frame, &frame.ambient), w, h)
+        });
+        let flip_secs = flip_start.elapsed().as_secs_f64();
+        // Scoring and the heat map, less the references traced on the way and FLIP.
+        let traced = self.spent.of("references") - before;
+        self.spent.add_secs("FLIP", flip_secs);
+        self.spent.add_secs(
+            "scoring, heat maps",
+            start.elapsed().as_secs_f64() - traced - flip_secs,
+        );
+        let run = TechniqueRun {
+            info,
+            params,
+            frame,
+            wall_ms,
+            gpu_ms,
+            scores,
+            flip_mean: flip,
+            ao_flip,
+            heat_map: heat,
+        };
+        Ok(run)
+    }
+}
