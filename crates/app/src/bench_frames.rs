@@ -54,7 +54,7 @@ pub struct FramesArgs {
     #[arg(long, value_name = "FILE.json")]
     pub json: Option<PathBuf>,
     /// Write each sweep's plot (cost against the variable, one line per technique, log–log)
-    /// as DIR/<variable>.svg. `penumbra report --bench FILE.json` draws the same plots.
+    /// as `DIR/<variable>.svg`. `penumbra report --bench FILE.json` draws the same plots.
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
 }

@@ -39,7 +39,7 @@ pub struct CompareArgs {
     /// Where to write the scores (JSON).
     #[arg(long, value_name = "FILE.json")]
     pub json: PathBuf,
-    /// Also write each technique's image, heat map and dump (DIR/<technique>/), and
+    /// Also write each technique's image, heat map and dump (`DIR/<technique>/`), and
     /// reference_hard/area/ao .npy and .png (hard and area H×W×L, ao H×W; 1 = lit/open).
     #[arg(long, value_name = "DIR")]
     pub out_dir: Option<PathBuf>,

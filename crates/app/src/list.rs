@@ -1,11 +1,11 @@
 //! `penumbra list` and `penumbra scenes`: what there is to run.
 
 use anyhow::{Result, bail};
-use penumbra_render::REGISTRY;
+use penumbra_render::all_techniques;
 use penumbra_scene::BUILTIN_SCENES;
 
 pub fn list() {
-    for t in REGISTRY {
+    for t in all_techniques() {
         println!("{:<16} [{}] {}", t.name, t.kind(), t.description);
         for p in t.params {
             println!(

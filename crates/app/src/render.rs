@@ -23,7 +23,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "default")]
     pub scene: String,
     /// Technique name (see `penumbra list`) or a comma list (a,b,c: one image each, named
-    /// OUT-<technique>.png). `planar` shadows plane receivers only (visibility 1 elsewhere).
+    /// `OUT-<technique>.png`). `planar` shadows plane receivers only (visibility 1 elsewhere).
     #[arg(long, default_value = DEFAULT_TECHNIQUE)]
     pub technique: String,
     /// An ambient-occlusion technique to run in the same frame as each shadow technique (e.g.
@@ -48,13 +48,13 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE.png")]
     pub out: PathBuf,
     /// Write position.npy, normal.npy (H×W×3, world space, NaN where no surface),
-    /// visibility.npy (H×W×L), image.png and frame.json into DIR (DIR/<technique>/ for
+    /// visibility.npy (H×W×L), image.png and frame.json into DIR (`DIR/<technique>/` for
     /// several techniques).
     #[arg(long, value_name = "DIR")]
     pub dump: Option<PathBuf>,
 }
 
-/// Where technique `info`'s image goes: `out` itself for one technique, OUT-<name>.png for
+/// Where technique `info`'s image goes: `out` itself for one technique, `OUT-<name>.png` for
 /// several.
 fn out_path(out: &Path, info: &TechniqueInfo, several: bool) -> PathBuf {
     if !several {

@@ -5,7 +5,7 @@
 //!   once and traces each reference (hard, area, ambient occlusion) once, when first needed,
 //!   then scores any number of technique runs against them;
 //! - [`compare`]: runs scored per layer as result rows ([`compare::ResultRow`], serialisable)
-//!   and the files beside them; [`tune`] (and [`tune_ao`]), [`shimmer`], [`bench`], [`report`] build on it;
+//!   and the files beside them; [`tune`] (and [`tune_ao`]), [`shimmer`], [`bench`](mod@bench), [`report`] build on it;
 //! - [`given`]: visibility given from outside (the references lit by the same lighting pass);
 //! - [`taxonomy`]: each pixel's shadow zone for a light (lit, attached, cast, self-shadow,
 //!   inner and outer penumbra) by the truth's geometry, for the truth's or a technique's visibility.

@@ -232,7 +232,7 @@ pub fn flip_mean(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u3
 const FLIP_MARGIN: u32 = 32;
 
 /// FLIP's per-pixel error of `test` against `reference` (RGBA8, row-major), computed in
-/// horizontal bands in parallel, each with [`FLIP_MARGIN`] rows of context: the same values
+/// horizontal bands in parallel, each with `FLIP_MARGIN` rows of context: the same values
 /// as one FLIP over the whole image.
 pub fn flip_error(reference_rgba: &[u8], test_rgba: &[u8], width: u32, height: u32) -> Vec<f32> {
     use rayon::prelude::*;

@@ -150,6 +150,9 @@ pub struct FrameContext<'a> {
     /// The world positions of every pixel's surface, when the technique asked for them
     /// (`Technique::wants_surface_points`); None otherwise.
     pub surface_points: Option<&'a [Vec3]>,
+    /// The same points per pixel (row-major from the top, `view.width` × `view.height`),
+    /// NaN where no surface; None where `surface_points` is.
+    pub surface_pixels: Option<&'a [Vec3]>,
     /// Named scopes for the technique's passes.
     pub profiler: &'a Profiler,
 }

@@ -35,7 +35,7 @@ pub use frame::{FrameContext, FrameLayouts, View, ViewInfo};
 pub use gpu::{AdapterSummary, Created, Gpu};
 pub use params::{ParamSpec, ParamValue, Params};
 pub use profiler::StageTime;
-pub use registry::{REGISTRY, find_technique, parse_techniques};
+pub use registry::{REGISTRY, all_techniques, find_technique, parse_techniques, register};
 pub use renderer::{FrameOutput, FrameRequest, Read, Renderer};
 pub use scene_gpu::SceneGpu;
 pub use technique::{

@@ -43,28 +43,67 @@ pub const DEFAULT_TECHNIQUE: &str = shadow_map::INFO.name;
 /// The technique `shimmer` measures when none is named.
 pub const DEFAULT_SHIMMER: &str = cascaded::INFO.name;
 
+/// Techniques registered at run time ([`register`]): another crate's, beside the built-in ones.
+static REGISTERED: std::sync::RwLock<Vec<&'static TechniqueInfo>> =
+    std::sync::RwLock::new(Vec::new());
+
+/// Adds a technique defined outside penumbra (its [`TechniqueInfo`] and its
+/// [`Technique`](crate::Technique) implementation are the caller's): from then on `list`,
+/// [`find_technique`], [`parse_techniques`] (`all` included) and the evaluation see it beside
+/// the built-in ones. A name already taken is an error naming it.
+pub fn register(info: &'static TechniqueInfo) -> Result<(), RenderError> {
+    let mut extra = REGISTERED
+        .write()
+        .map_err(|_| RenderError::Input("the technique registry is poisoned".into()))?;
+    if REGISTRY
+        .iter()
+        .chain(extra.iter().copied())
+        .any(|t| t.name == info.name)
+    {
+        return Err(RenderError::Input(format!(
+            "register: a technique named \"{}\" exists already",
+            info.name
+        )));
+    }
+    extra.push(info);
+    Ok(())
+}
+
+/// Every technique: the built-in ones ([`REGISTRY`]), then those registered at run time.
+pub fn all_techniques() -> Vec<&'static TechniqueInfo> {
+    let mut v: Vec<&'static TechniqueInfo> = REGISTRY.iter().collect();
+    if let Ok(extra) = REGISTERED.read() {
+        v.extend(extra.iter().copied());
+    }
+    v
+}
+
 fn names() -> String {
-    REGISTRY
+    all_techniques()
         .iter()
         .map(|t| t.name)
         .collect::<Vec<_>>()
         .join(", ")
 }
 
+/// The technique named `name` (built in or registered); the error lists the valid names.
 pub fn find_technique(name: &str) -> Result<&'static TechniqueInfo, RenderError> {
-    REGISTRY.iter().find(|t| t.name == name).ok_or_else(|| {
-        RenderError::Input(format!(
-            "unknown technique \"{name}\": valid techniques are {}",
-            names()
-        ))
-    })
+    all_techniques()
+        .into_iter()
+        .find(|t| t.name == name)
+        .ok_or_else(|| {
+            RenderError::Input(format!(
+                "unknown technique \"{name}\": valid techniques are {}",
+                names()
+            ))
+        })
 }
 
 /// `all`, one name, or a comma list (`shadow-map,pcf`): the techniques in that order, each
 /// once. An unknown or empty name is an error listing the valid ones.
 pub fn parse_techniques(list: &str) -> Result<Vec<&'static TechniqueInfo>, RenderError> {
     if list.trim() == "all" {
-        return Ok(REGISTRY.iter().collect());
+        return Ok(all_techniques());
     }
     let mut out: Vec<&'static TechniqueInfo> = Vec::new();
     for name in list.split(',').map(str::trim) {

@@ -217,7 +217,7 @@ pub struct Renderer {
     profiler: Profiler,
     /// What the targets' G-buffer shows, and its surface points once read.
     gbuffer_of: Option<GBufferKey>,
-    points: Option<Vec<Vec3>>,
+    points: Option<SurfacePoints>,
 }
 
 /// The renderer's own WGSL modules (validated with every technique's by the unit tests).
@@ -531,9 +531,13 @@ impl Renderer {
         // cascades) get the G-buffer's surface points before they prepare.
         let wants_points = matches!(&technique, Run::Own(t) if t.wants_surface_points());
         if wants_points && self.points.is_none() {
-            self.points = Some(t.surface_points(gpu, &mut enc)?);
+            let pixels = t.surface_points(gpu, &mut enc)?;
+            let surfaces = pixels.iter().copied().filter(|p| p.is_finite()).collect();
+            self.points = Some(SurfacePoints { pixels, surfaces });
         }
-        let surface_points = self.points.as_deref().filter(|_| wants_points);
+        let points = self.points.as_ref().filter(|_| wants_points);
+        let surface_points = points.map(|p| p.surfaces.as_slice());
+        let surface_pixels = points.map(|p| p.pixels.as_slice());
         let lights = scene.light_count();
         // Every layer starts at 1; the ambient layer only where the frame uses it (lighting or
         // its read-back): frames of the lights' layers alone leave it as it is.
@@ -563,6 +567,7 @@ impl Renderer {
             visibility_storage: t.storage_bg.as_ref(),
             scene_geometry: &b.geometry,
             surface_points,
+            surface_pixels,
             profiler,
         };
         technique.run(&ctx, &mut enc)?;
@@ -661,21 +666,28 @@ fn lighting_pass(
     scene.draw(&mut pass);
 }
 
-/// World positions of the surface pixels in a position read-back (`Rgba32Uint`, the fourth
-/// word the object's index + 1, 0 where no surface).
-fn surface_points_of(bytes: &[u8]) -> Vec<Vec3> {
-    bytemuck::cast_slice::<u8, [u32; 4]>(bytes)
-        .iter()
-        .filter(|p| p[3] != 0)
-        .map(|p| {
+/// The G-buffer's points as a technique that asked for them gets them.
+struct SurfacePoints {
+    /// Per pixel, row-major from the top; NaN where no surface.
+    pixels: Vec<Vec3>,
+    /// The finite ones, in the same order.
+    surfaces: Vec<Vec3>,
+}
+
+/// World positions of every pixel in a position read-back row (`Rgba32Uint`, the fourth
+/// word the object's index + 1, 0 where no surface: NaN there).
+fn surface_points_of(bytes: &[u8]) -> impl Iterator<Item = Vec3> + '_ {
+    bytemuck::cast_slice::<u8, [u32; 4]>(bytes).iter().map(|p| {
+        if p[3] == 0 {
+            Vec3::NAN
+        } else {
             Vec3::new(
                 f32::from_bits(p[0]),
                 f32::from_bits(p[1]),
                 f32::from_bits(p[2]),
             )
-        })
-        .filter(|p| p.is_finite())
-        .collect()
+        }
+    })
 }
 
 /// A read-back of every layer of `texture`.

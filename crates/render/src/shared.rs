@@ -1,9 +1,9 @@
 //! One truth for the structs Rust and WGSL share: each `#[repr(C)]` Rust twin declares its
-//! WGSL name and every field with its offset ([`shared_struct!`]), and a unit test holds the
+//! WGSL name and every field with its offset (`shared_struct!`), and a unit test holds the
 //! declaration against naga's layout of the WGSL struct of that name, field by field (name and
 //! offset) and in size. Two fields swapped on either side fail it, even where the size agrees.
 
-/// A Rust struct shared with WGSL, as declared by [`shared_struct!`].
+/// A Rust struct shared with WGSL, as declared by `shared_struct!`.
 #[derive(Clone, Copy, Debug)]
 pub struct SharedStruct {
     /// The WGSL struct's name.

@@ -211,8 +211,8 @@ impl Targets {
         self.points_current.set(false);
     }
 
-    /// Submits the work so far (the G-buffer) and reads back the surface points; `enc` is a
-    /// fresh encoder afterwards.
+    /// Submits the work so far (the G-buffer) and reads back every pixel's surface point (NaN
+    /// where none); `enc` is a fresh encoder afterwards.
     pub fn surface_points(
         &self,
         gpu: &Gpu,

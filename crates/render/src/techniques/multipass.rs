@@ -335,6 +335,7 @@ fn base_context<'a>(
         visibility_storage: None,
         scene_geometry: ctx.scene_geometry,
         surface_points: None,
+        surface_pixels: None,
         profiler: silent,
     }
 }

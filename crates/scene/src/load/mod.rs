@@ -78,7 +78,7 @@ pub struct Source<'a> {
 }
 
 /// A whole `.gltf` / `.glb` as a scene (meshes, lights, camera); a panic inside the gltf crate
-/// is one error line ([`contain_panics`]).
+/// is one error line (`contain_panics`).
 pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
     let label = path.display().to_string();
     contain_panics(&label, "glTF", || gltf_scene::load_gltf_scene(path))
