@@ -164,6 +164,10 @@ pub fn all_shaders() -> Vec<(String, String)> {
         crate::silhouette::gpu::silhouette_source(),
     ));
     v.push(("frame-probe".into(), crate::frame::probe_source()));
+    v.push((
+        "gbuffer-from-depth".into(),
+        crate::renderer::from_depth_source(),
+    ));
     for t in REGISTRY {
         for (name, src) in (t.shaders)() {
             v.push((format!("{}/{name}", t.name), src));
@@ -180,6 +184,7 @@ pub fn all_shared_structs() -> Vec<(SharedStruct, Vec<String>)> {
         crate::scene_gpu::VERTEX_STRUCT,
         crate::silhouette::gpu::SILHOUETTE_PARAMS_STRUCT,
         crate::frame::PROBE_STRUCT,
+        crate::renderer::FROM_DEPTH_STRUCT,
     ];
     let every: Vec<String> = all_shaders().into_iter().map(|(n, _)| n).collect();
     let mut v: Vec<(SharedStruct, Vec<String>)> =

@@ -9,6 +9,7 @@
 //! count stay the same; the camera is the [`View`]'s, so moving it rebuilds nothing. What is
 //! read back is the [`FrameRequest`]'s choice: a real-time loop reads nothing.
 
+mod from_depth;
 mod targets;
 
 use std::time::Instant;
@@ -30,6 +31,8 @@ use crate::technique::Technique;
 use crate::uniforms::{LightGpu, ViewUniform};
 
 use targets::Targets;
+
+pub use from_depth::{DepthSource, FROM_DEPTH_STRUCT, FromDepthGpu, from_depth_source};
 
 /// What a frame reads back to the CPU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -218,6 +221,8 @@ pub struct Renderer {
     /// What the targets' G-buffer shows, and its surface points once read.
     gbuffer_of: Option<GBufferKey>,
     points: Option<SurfacePoints>,
+    /// Surfaces from another renderer's depth (`use_depth`) instead of the G-buffer pass.
+    from_depth: Option<from_depth::FromDepth>,
 }
 
 /// The renderer's own WGSL modules (validated with every technique's by the unit tests).
@@ -370,6 +375,7 @@ impl Renderer {
             profiler: Profiler::new(gpu),
             gbuffer_of: None,
             points: None,
+            from_depth: None,
         }
     }
 
@@ -518,7 +524,22 @@ impl Renderer {
             camera: view.camera.clone(),
             size: (view.width, view.height),
         };
-        if !(request.reuse_gbuffer && self.gbuffer_of.as_ref() == Some(&key)) {
+        if let Some(fd) = &self.from_depth {
+            // Another renderer's depth changes without penumbra's camera moving: every frame.
+            self.gbuffer_of = None;
+            self.points = None;
+            let u = from_depth::FromDepthGpu {
+                inv_view_proj: fd.inv_view_proj,
+                view_proj: info.proj * info.view,
+                eye: view.camera.position_ws.extend(1.0),
+                shape: [view.width, view.height, fd.reversed_z as u32, 0],
+            };
+            gpu.queue
+                .write_buffer(&fd.uniform, 0, bytemuck::bytes_of(&u));
+            let s = profiler.begin(&mut enc, "gbuffer from depth");
+            t.gbuffer_from_depth_pass(&mut enc, &fd.pipeline, &fd.bind_group);
+            profiler.end(&mut enc, s);
+        } else if !(request.reuse_gbuffer && self.gbuffer_of.as_ref() == Some(&key)) {
             // Claimed again only once this frame is submitted: a frame that fails on the way
             // leaves no G-buffer for a later frame to take as this camera's.
             self.gbuffer_of = None;

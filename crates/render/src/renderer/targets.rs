@@ -177,6 +177,40 @@ impl Targets {
         (self.width, self.height, self.lights) == (width, height, lights)
     }
 
+    /// The G-buffer and the depth from another renderer's depth buffer (`from_depth`).
+    pub fn gbuffer_from_depth_pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::RenderPipeline,
+        bind_group: &wgpu::BindGroup,
+    ) {
+        let clear = Some(wgpu::Color::TRANSPARENT);
+        let mut pass = render_pass(
+            enc,
+            "gbuffer from depth",
+            &[
+                colour_attachment(&self.position_view, clear),
+                colour_attachment(&self.normal_view, clear),
+            ],
+            Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0),
+                    store: wgpu::StoreOp::Store,
+                }),
+            }),
+        );
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.draw(0..3, 0..1);
+        drop(pass);
+        self.points_current.set(false);
+    }
+
     /// The depth pre-pass writing the G-buffer (world positions and normals as f32 bits).
     pub fn gbuffer_pass(
         &self,

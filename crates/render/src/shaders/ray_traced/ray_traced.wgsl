@@ -214,11 +214,20 @@ fn trace_pass(@builtin(global_invocation_id) gid: vec3<u32>) {
     let k = f32(rt.frame.y);
     let total = rt.counts.w * w * h;
     var unsure = false;
+    // A surface without a triangle id (another renderer's depth, `Renderer::use_depth`): its
+    // reconstructed point and normal, lifted off the surface by a thousandth of its distance
+    // (the depth buffer's precision, not the facet's ULPs).
+    var p = f.position_ws;
+    var n = f.normal_ws;
+    var on_surface = s.valid && f.valid;
+    if s.valid && s.triangle == 0xffffffffu {
+        n = s.normal_ws;
+        p = s.position_ws + n * (1e-3 * length(view.camera_ws.xyz - s.position_ws));
+        on_surface = true;
+    }
     for (var l = 0u; l < rt.counts.w; l++) {
         var v = vec2<f32>(1.0, 0.0);
-        if s.valid && f.valid {
-            let p = f.position_ws;
-            let n = f.normal_ws;
+        if on_surface {
             var state = seed_of(pixel, l);
             if rt.frame.w == 2u {
                 let c = textureLoad(classes, vec2<i32>(gid.xy), i32(l), 0).r;
