@@ -105,9 +105,14 @@ fn init(window: Arc<Window>, args: &Args) -> Result<State> {
         compatible_surface: Some(&surface),
         ..Default::default()
     }))?;
-    // penumbra's G-buffer needs the primitive index; the rest is the program's choice.
+    // penumbra's G-buffer needs the primitive index; shadow volumes want unclipped depth and
+    // the profiler timestamps, where the adapter has them. The rest is the program's choice.
+    let wanted = wgpu::Features::DEPTH_CLIP_CONTROL
+        | wgpu::Features::DEPTH32FLOAT_STENCIL8
+        | wgpu::Features::TIMESTAMP_QUERY
+        | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        required_features: wgpu::Features::PRIMITIVE_INDEX,
+        required_features: wgpu::Features::PRIMITIVE_INDEX | (adapter.features() & wanted),
         required_limits: adapter.limits(),
         ..Default::default()
     }))?;

@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use penumbra_metrics::score::{flip_mean, heat_map};
 use penumbra_render::{
     FrameOutput, FrameRequest, Params, Reference, Scored, Technique, TechniqueInfo,
@@ -19,7 +19,7 @@ use crate::session::{Session, TechniqueRun};
 pub struct StartedRun {
     info: &'static TechniqueInfo,
     params: Params,
-    technique: Box<dyn Technique>,
+    technique: Option<Box<dyn Technique>>,
     frame: FrameOutput,
     wall_ms: f64,
     gpu_ms: Option<f64>,
@@ -41,7 +41,20 @@ impl Session<'_> {
         info: &'static TechniqueInfo,
         params: Params,
     ) -> Result<TechniqueRun> {
-        let started = self.start_run(info, params, true)?;
+        self.run_untimed_kept(info, params, &mut None)
+    }
+
+    /// [`Session::run_untimed`] with the instance of the last such run of `info` kept in
+    /// `kept` and given these parameters in place where it can take them (a view that changes
+    /// a bias compiles nothing); its frame is a new instance's first either way.
+    pub fn run_untimed_kept(
+        &mut self,
+        info: &'static TechniqueInfo,
+        params: Params,
+        kept: &mut Option<Box<dyn Technique>>,
+    ) -> Result<TechniqueRun> {
+        let mut started = self.start_run_with(info, params, true, kept.take())?;
+        *kept = started.technique.take();
         self.finish_run(started)
     }
 
@@ -53,6 +66,16 @@ impl Session<'_> {
         params: Params,
         timed: bool,
     ) -> Result<StartedRun> {
+        self.start_run_with(info, params, timed, None)
+    }
+
+    fn start_run_with(
+        &mut self,
+        info: &'static TechniqueInfo,
+        params: Params,
+        timed: bool,
+        kept: Option<Box<dyn Technique>>,
+    ) -> Result<StartedRun> {
         if info.scored == Scored::PlaneReceivers
             && self.scene.objects.iter().all(|o| o.flat_plane().is_none())
         {
@@ -63,7 +86,13 @@ impl Session<'_> {
         }
         let gpu = self.gpu;
         let start = Instant::now();
-        let mut technique = info.build(gpu, &self.renderer.layouts, &params)?;
+        let mut technique = match kept {
+            Some(mut t) => {
+                info.apply(gpu, &self.renderer.layouts, &mut t, &params)?;
+                t
+            }
+            None => info.build(gpu, &self.renderer.layouts, &params)?,
+        };
         self.spent.add("technique builds", start);
         let start = Instant::now();
         let scored = FrameRequest {
@@ -84,7 +113,7 @@ impl Session<'_> {
         Ok(StartedRun {
             info,
             params,
-            technique,
+            technique: Some(technique),
             frame,
             wall_ms: f64::NAN,
             gpu_ms,
@@ -94,15 +123,17 @@ impl Session<'_> {
     /// One timed frame after the scored one (which also compiled and allocated): a steady
     /// frame without read-back.
     pub fn time_run(&mut self, run: &mut StartedRun) -> Result<()> {
+        let Some(technique) = run.technique.as_mut() else {
+            bail!(
+                "{}: the run's technique was taken before its timed frame",
+                run.info.name
+            );
+        };
         let start = Instant::now();
         let (sg, view) = (&self.scene_gpu, &self.view);
-        let timed = self.renderer.render(
-            self.gpu,
-            sg,
-            view,
-            run.technique.as_mut(),
-            &FrameRequest::TIMED,
-        )?;
+        let timed =
+            self.renderer
+                .render(self.gpu, sg, view, technique.as_mut(), &FrameRequest::TIMED)?;
         (run.wall_ms, run.gpu_ms) = (timed.wall_ms, timed.gpu_ms);
         run.frame.stages = timed.stages;
         // A technique's own figures may come a frame late (`hybrid`'s read-back counter):

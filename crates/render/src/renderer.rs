@@ -500,6 +500,56 @@ impl Renderer {
             .map(Some)
     }
 
+    /// This frame's surfaces (the G-buffer drawn again unless the last frame's is this view's
+    /// and the request lets it be kept; always from another renderer's depth), and the surface
+    /// points when the technique wants them. Returns the G-buffer's key.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_surfaces(
+        &mut self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        scene: &SceneGpu,
+        view: &View,
+        info: &ViewInfo,
+        request: &FrameRequest,
+        wants_points: bool,
+    ) -> Result<GBufferKey, RenderError> {
+        let (Some(t), Some(b)) = (&self.targets, &self.bindings) else {
+            unreachable!("prepare_frame makes both");
+        };
+        let key = GBufferKey {
+            generation: scene.generation,
+            camera: view.camera.clone(),
+            size: (view.width, view.height),
+        };
+        // Another renderer's depth changes without penumbra's camera moving: every frame.
+        if self.from_depth.is_some()
+            || !(request.reuse_gbuffer && self.gbuffer_of.as_ref() == Some(&key))
+        {
+            // Claimed again only once this frame is submitted: a frame that fails on the way
+            // leaves no G-buffer for a later frame to take as this camera's.
+            self.gbuffer_of = None;
+            self.points = None;
+            let surfaces = Surfaces {
+                t,
+                b,
+                scene,
+                view,
+                info,
+            };
+            let fd = self.from_depth.as_ref();
+            surfaces.draw(gpu, enc, &self.profiler, fd, &self.gbuffer_pipeline);
+        }
+        // Techniques that fit themselves to what the camera sees (sample-distribution
+        // cascades) get the G-buffer's surface points before they prepare.
+        if wants_points && self.points.is_none() {
+            let pixels = t.surface_points(gpu, enc)?;
+            let surfaces = pixels.iter().copied().filter(|p| p.is_finite()).collect();
+            self.points = Some(SurfacePoints { pixels, surfaces });
+        }
+        Ok(key)
+    }
+
     fn frame(
         &mut self,
         gpu: &Gpu,
@@ -512,50 +562,15 @@ impl Renderer {
         let start = Instant::now();
         let info = view.info(&scene.bounds_ws);
         self.prepare_frame(gpu, scene, view, &info);
+        self.profiler.start_frame();
+        let mut enc = gpu.device.create_command_encoder(&Default::default());
+        let frame_scope = self.profiler.begin(&mut enc, "frame");
+        let wants_points = matches!(&technique, Run::Own(t) if t.wants_surface_points());
+        let key = self.draw_surfaces(gpu, &mut enc, scene, view, &info, request, wants_points)?;
         let (Some(t), Some(b)) = (&self.targets, &self.bindings) else {
             unreachable!("prepare_frame makes both");
         };
         let profiler = &self.profiler;
-        profiler.start_frame();
-        let mut enc = gpu.device.create_command_encoder(&Default::default());
-        let frame_scope = profiler.begin(&mut enc, "frame");
-        let key = GBufferKey {
-            generation: scene.generation,
-            camera: view.camera.clone(),
-            size: (view.width, view.height),
-        };
-        if let Some(fd) = &self.from_depth {
-            // Another renderer's depth changes without penumbra's camera moving: every frame.
-            self.gbuffer_of = None;
-            self.points = None;
-            let u = from_depth::FromDepthGpu {
-                inv_view_proj: fd.inv_view_proj,
-                view_proj: info.proj * info.view,
-                eye: view.camera.position_ws.extend(1.0),
-                shape: [view.width, view.height, fd.reversed_z as u32, 0],
-            };
-            gpu.queue
-                .write_buffer(&fd.uniform, 0, bytemuck::bytes_of(&u));
-            let s = profiler.begin(&mut enc, "gbuffer from depth");
-            t.gbuffer_from_depth_pass(&mut enc, &fd.pipeline, &fd.bind_group);
-            profiler.end(&mut enc, s);
-        } else if !(request.reuse_gbuffer && self.gbuffer_of.as_ref() == Some(&key)) {
-            // Claimed again only once this frame is submitted: a frame that fails on the way
-            // leaves no G-buffer for a later frame to take as this camera's.
-            self.gbuffer_of = None;
-            self.points = None;
-            let s = profiler.begin(&mut enc, "gbuffer");
-            t.gbuffer_pass(&mut enc, &self.gbuffer_pipeline, &b.frame, scene);
-            profiler.end(&mut enc, s);
-        }
-        // Techniques that fit themselves to what the camera sees (sample-distribution
-        // cascades) get the G-buffer's surface points before they prepare.
-        let wants_points = matches!(&technique, Run::Own(t) if t.wants_surface_points());
-        if wants_points && self.points.is_none() {
-            let pixels = t.surface_points(gpu, &mut enc)?;
-            let surfaces = pixels.iter().copied().filter(|p| p.is_finite()).collect();
-            self.points = Some(SurfacePoints { pixels, surfaces });
-        }
         let points = self.points.as_ref().filter(|_| wants_points);
         let surface_points = points.map(|p| p.surfaces.as_slice());
         let surface_pixels = points.map(|p| p.pixels.as_slice());
@@ -619,6 +634,48 @@ impl Renderer {
             notes: technique.get().notes(),
             measures: technique.get().measures(),
         })
+    }
+}
+
+/// What a frame's surfaces are drawn into and from.
+struct Surfaces<'a> {
+    t: &'a Targets,
+    b: &'a SceneBindings,
+    scene: &'a SceneGpu,
+    view: &'a View,
+    info: &'a ViewInfo,
+}
+
+impl Surfaces<'_> {
+    /// The G-buffer: penumbra's own pre-pass, or the points of another renderer's depth.
+    fn draw(
+        &self,
+        gpu: &Gpu,
+        enc: &mut wgpu::CommandEncoder,
+        profiler: &Profiler,
+        from_depth: Option<&from_depth::FromDepth>,
+        gbuffer_pipeline: &wgpu::RenderPipeline,
+    ) {
+        let Some(fd) = from_depth else {
+            let s = profiler.begin(enc, "gbuffer");
+            self.t
+                .gbuffer_pass(enc, gbuffer_pipeline, &self.b.frame, self.scene);
+            profiler.end(enc, s);
+            return;
+        };
+        let (view, info) = (self.view, self.info);
+        let u = from_depth::FromDepthGpu {
+            inv_view_proj: fd.inv_view_proj,
+            view_proj: info.proj * info.view,
+            eye: view.camera.position_ws.extend(1.0),
+            shape: [view.width, view.height, fd.reversed_z as u32, 0],
+        };
+        gpu.queue
+            .write_buffer(&fd.uniform, 0, bytemuck::bytes_of(&u));
+        let s = profiler.begin(enc, "gbuffer from depth");
+        self.t
+            .gbuffer_from_depth_pass(enc, &fd.pipeline, &fd.bind_group);
+        profiler.end(enc, s);
     }
 }
 

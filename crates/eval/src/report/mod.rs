@@ -265,6 +265,9 @@ fn run_views(
 ) -> Result<Vec<ViewRun>> {
     let mut out = Vec::new();
     let scene = session.scene.name.clone();
+    // One instance for the technique's views, given each view's parameters in place where
+    // it can take them.
+    let mut kept = None;
     for view in info.views.iter().filter(|v| shows_on(v, &scene, teach)) {
         let folder = match view.section {
             ViewSection::Artifact => "artifacts",
@@ -275,7 +278,7 @@ fn run_views(
             continue;
         }
         // A view is scored, not timed again: its cost is its scored frame's GPU time.
-        let run = session.run_untimed(info, view_params(info, view, tuned)?)?;
+        let run = session.run_untimed_kept(info, view_params(info, view, tuned)?, &mut kept)?;
         let sub = dir.join(folder).join(view.slug);
         // The page shows the images; the scene's G-buffer is beside them once.
         create_dir(&sub)?;

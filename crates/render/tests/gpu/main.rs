@@ -5,6 +5,7 @@
 
 mod footprint;
 mod frame;
+mod from_depth;
 mod silhouettes;
 
 use std::path::Path;
