@@ -184,10 +184,24 @@ impl Targets {
         pipeline: &wgpu::RenderPipeline,
         bind_group: &wgpu::BindGroup,
     ) {
+        let mut pass = self.gbuffer_targets(enc, "gbuffer from depth");
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.draw(0..3, 0..1);
+        drop(pass);
+        self.points_current.set(false);
+    }
+
+    /// A pass into the G-buffer and the depth-stencil buffer, all cleared.
+    fn gbuffer_targets<'e>(
+        &self,
+        enc: &'e mut wgpu::CommandEncoder,
+        label: &str,
+    ) -> wgpu::RenderPass<'e> {
         let clear = Some(wgpu::Color::TRANSPARENT);
-        let mut pass = render_pass(
+        render_pass(
             enc,
-            "gbuffer from depth",
+            label,
             &[
                 colour_attachment(&self.position_view, clear),
                 colour_attachment(&self.normal_view, clear),
@@ -203,12 +217,7 @@ impl Targets {
                     store: wgpu::StoreOp::Store,
                 }),
             }),
-        );
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, bind_group, &[]);
-        pass.draw(0..3, 0..1);
-        drop(pass);
-        self.points_current.set(false);
+        )
     }
 
     /// The depth pre-pass writing the G-buffer (world positions and normals as f32 bits).
@@ -219,26 +228,7 @@ impl Targets {
         frame_bg: &wgpu::BindGroup,
         scene: &SceneGpu,
     ) {
-        let clear = Some(wgpu::Color::TRANSPARENT);
-        let mut pass = render_pass(
-            enc,
-            "gbuffer",
-            &[
-                colour_attachment(&self.position_view, clear),
-                colour_attachment(&self.normal_view, clear),
-            ],
-            Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(0),
-                    store: wgpu::StoreOp::Store,
-                }),
-            }),
-        );
+        let mut pass = self.gbuffer_targets(enc, "gbuffer");
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame_bg, &[]);
         scene.draw(&mut pass);

@@ -9,7 +9,6 @@
 //! neither self-shadow nor need a bias that lights whole penumbrae.
 
 use glam::Vec4;
-use penumbra_scene::LightKind;
 
 use super::map_family::{MapAccess, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source};
 use super::shadow_map::Debug;
@@ -65,10 +64,7 @@ fn member(params: &Params) -> Result<Member, RenderError> {
         map: p.map,
         module_src: source(OWN),
         filter: Box::new(move |light| {
-            let size = match light.kind {
-                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
-                _ => light.radius,
-            };
+            let size = super::map_family::search_extent(light);
             Vec4::new(
                 p.blocker_samples as f32,
                 p.samples as f32,

@@ -10,7 +10,6 @@
 //! Uses the light's `radius` (point, spot) or `angular_radius_deg` (sun), as pcss does.
 
 use glam::Vec4;
-use penumbra_scene::LightKind;
 
 use super::map_family::{
     MapAccess, MapDebug, MapParams, MapTechnique, Member, STRUCTS, shaders_of, source,
@@ -82,10 +81,7 @@ fn member(params: &Params) -> Result<Member, RenderError> {
         map: p.map,
         module_src: source(OWN),
         filter: Box::new(move |light| {
-            let size = match light.kind {
-                LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
-                _ => light.radius,
-            };
+            let size = super::map_family::search_extent(light);
             Vec4::new(p.rings as f32, p.samples as f32, size, p.max_radius)
         }),
         access: MapAccess::DepthsAndIds,

@@ -127,6 +127,15 @@ pub fn emitter_size(light: &Light, soft: bool) -> f32 {
     }
 }
 
+/// The emitter's size as the blocker searches scale it (pcss, single-sample): the tangent of
+/// the sun's angular radius, or a sphere light's radius.
+pub fn search_extent(light: &Light) -> f32 {
+    match light.kind {
+        LightKind::Directional => light.angular_radius_deg.to_radians().tan(),
+        _ => light.radius,
+    }
+}
+
 /// The module of a family member: the shared parts, then its own filter.
 pub fn source(own: &str) -> String {
     crate::shaders::fullscreen(&crate::shaders::compose(&[
