@@ -400,7 +400,12 @@ fn dragging_the_divider_moves_the_split() {
 /// `cull`, pipeline state, does make new ones (so the counters can fail).
 #[test]
 fn moving_the_bias_sliders_creates_no_pipeline() {
-    let mut v = viewer("shadow-map");
+    // A GPU of its own: the other tests of this binary run beside it on the shared one, and
+    // their creations would count here.
+    let gpu = Arc::new(Gpu::new().expect("a GPU adapter (lavapipe or llvmpipe)"));
+    let scene = load_scene("default").expect("built-in scene");
+    let state = ViewerState::new(scene, "shadow-map", None).expect("technique");
+    let mut v = Viewer::new(gpu, state).expect("viewer");
     let mut t = 0.0;
     frame(&mut v, t, Vec::new());
     let before = v.gpu.created();
