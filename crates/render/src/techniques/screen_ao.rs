@@ -35,7 +35,24 @@ use crate::shared::SharedStruct;
 use crate::technique::{
     Reference, Scored, TeachingView, Technique, TechniqueInfo, ViewSection, ViewSet,
 };
-use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
+
+crate::choice! {
+    /// The AO techniques' debug view.
+    pub enum AoDebug {
+        /// None.
+        None = "none",
+        /// The raw ambient layer over the image, grey.
+        Ao = "ao",
+    }
+}
+
+/// The help of every AO technique's `debug`.
+macro_rules! ao_debug_help {
+    () => {
+        "ao: the raw ambient layer over the image, grey (black occluded, white open)"
+    };
+}
+pub(crate) use ao_debug_help;
 
 crate::param_set! {
     /// The technique's parameters.

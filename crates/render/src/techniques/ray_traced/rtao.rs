@@ -8,7 +8,7 @@ use crate::frame::{FrameContext, FrameLayouts};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
-use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
+use crate::techniques::screen_ao::{AoDebug, ao_debug_help};
 
 crate::param_set! {
     /// rtao's parameters.

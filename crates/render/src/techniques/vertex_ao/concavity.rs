@@ -20,7 +20,7 @@ use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
-use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
+use crate::techniques::screen_ao::{AoDebug, ao_debug_help};
 
 crate::choice! {
     /// `reach` of AoSelfParams.

@@ -34,24 +34,6 @@ pub(crate) fn shaders() -> Vec<(&'static str, String)> {
     ]
 }
 
-crate::choice! {
-    /// The AO techniques' debug view.
-    pub enum AoDebug {
-        /// None.
-        None = "none",
-        /// The raw ambient layer over the image, grey.
-        Ao = "ao",
-    }
-}
-
-/// The help of every AO technique's `debug`.
-macro_rules! ao_debug_help {
-    () => {
-        "ao: the raw ambient layer over the image, grey (black occluded, white open)"
-    };
-}
-pub(crate) use ao_debug_help;
-
 pub(crate) const VIEWS: &[TeachingView] = &[TeachingView {
     slug: "ambient-layer",
     caption: "debug=ao: the per-vertex ambient layer, grey (black occluded, white open): it is as fine as the mesh's vertices",

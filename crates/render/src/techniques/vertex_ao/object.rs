@@ -18,7 +18,7 @@ use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::scene_gpu::object_vertices;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
-use crate::techniques::vertex_ao::{AoDebug, ao_debug_help};
+use crate::techniques::screen_ao::{AoDebug, ao_debug_help};
 
 /// How far a baked vertex's rays start along its normal, as a fraction of the scene's bounding-box
 /// diagonal (1.4 mm in the 14 m default scene: the reference's own offset before its origins
