@@ -96,6 +96,10 @@ struct State {
     scene: SceneGpu,
     view: View,
     technique: Box<dyn Technique>,
+    /// A stand-in for the layers during the depth pre-pass (which reads none): the program's
+    /// bind group needs a texture there, and penumbra's layers do not exist before its first
+    /// frame. Made once.
+    no_layers: wgpu::TextureView,
 }
 
 fn init(window: Arc<Window>, args: &Args) -> Result<State> {
@@ -316,8 +320,32 @@ fn init(window: Arc<Window>, args: &Args) -> Result<State> {
         view: View::new(camera, W, H),
         penumbra,
         technique,
+        no_layers: no_layers(&device),
         gpu,
     })
+}
+
+/// A 1 × 1, two-layer texture array in the layers' format.
+fn no_layers(device: &wgpu::Device) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some("no layers yet"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 2,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+        .create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        })
 }
 
 impl State {
@@ -346,7 +374,7 @@ impl State {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&self.dummy_layers()),
+                    resource: wgpu::BindingResource::TextureView(&self.no_layers),
                 },
             ],
         });
@@ -466,32 +494,6 @@ impl State {
         self.window.pre_present_notify();
         self.gpu.queue.present(frame);
         Ok(())
-    }
-
-    /// A stand-in for the layers during the depth pre-pass (which reads none): the program's
-    /// bind group needs a texture there, and penumbra's layers do not exist before its first
-    /// frame.
-    fn dummy_layers(&self) -> wgpu::TextureView {
-        self.gpu
-            .device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("no layers yet"),
-                size: wgpu::Extent3d {
-                    width: 1,
-                    height: 1,
-                    depth_or_array_layers: 2,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba16Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            })
-            .create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                ..Default::default()
-            })
     }
 }
 

@@ -86,13 +86,7 @@ impl Session<'_> {
         }
         let gpu = self.gpu;
         let start = Instant::now();
-        let mut technique = match kept {
-            Some(mut t) => {
-                info.apply(gpu, &self.renderer.layouts, &mut t, &params)?;
-                t
-            }
-            None => info.build(gpu, &self.renderer.layouts, &params)?,
-        };
+        let mut technique = info.reuse_or_build(gpu, &self.renderer.layouts, kept, &params)?;
         self.spent.add("technique builds", start);
         let start = Instant::now();
         let scored = FrameRequest {

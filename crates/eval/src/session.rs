@@ -246,13 +246,9 @@ impl Sweep {
     ) -> Result<FrameOutput> {
         let start = Instant::now();
         let layouts = &session.renderer.layouts;
-        let mut t = match self.kept.take() {
-            Some(mut t) => {
-                self.info.apply(session.gpu, layouts, &mut t, params)?;
-                t
-            }
-            None => self.info.build(session.gpu, layouts, params)?,
-        };
+        let mut t = self
+            .info
+            .reuse_or_build(session.gpu, layouts, self.kept.take(), params)?;
         session.spent.add("technique builds", start);
         let start = Instant::now();
         let frame = session.frame_of(self.info, t.as_mut(), timed);

@@ -182,6 +182,24 @@ impl TechniqueInfo {
         }
     }
 
+    /// An instance for `params`: `kept` (an earlier instance of this technique) given them
+    /// through [`TechniqueInfo::apply`], or a new one where there is none.
+    pub fn reuse_or_build(
+        &self,
+        gpu: &Gpu,
+        layouts: &FrameLayouts,
+        kept: Option<Box<dyn Technique>>,
+        params: &Params,
+    ) -> Result<Box<dyn Technique>, RenderError> {
+        match kept {
+            Some(mut t) => {
+                self.apply(gpu, layouts, &mut t, params)?;
+                Ok(t)
+            }
+            None => self.build(gpu, layouts, params),
+        }
+    }
+
     /// "hard", "soft" or "ambient".
     pub fn kind(&self) -> &'static str {
         self.reference.kind()
