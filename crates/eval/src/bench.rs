@@ -35,16 +35,28 @@ pub fn bunny_scene_path() -> Option<PathBuf> {
     })
 }
 
+/// One scene's figures from `penumbra bench reference`: the CPU reference's BVH and its shadow
+/// rays per second (best of the repeats), beside `ray-traced`'s on the GPU.
 pub struct BenchRow {
+    /// The scene's name.
     pub scene: String,
+    /// Triangles in the scene (world space), all of which go into the BVH.
     pub triangles: usize,
+    /// Wall time to build the reference's BVH, in milliseconds.
     pub build_ms: f64,
+    /// The BVH's memory, in MiB.
     pub bvh_mb: f64,
+    /// Hard visibility on the CPU: millions of shadow rays per second (one ray per surface
+    /// pixel and light, to the light's centre).
     pub hard_mrays: f64,
+    /// Area visibility on the CPU: millions of shadow rays per second (`samples` rays per
+    /// surface pixel and light).
     pub area_mrays: f64,
     /// The same rays cast by `ray-traced` on the GPU (its compute BVH walk), from the same
     /// surface points: Mrays/s over the trace pass's GPU time (best of the repeats).
     pub gpu_hard_mrays: Option<f64>,
+    /// The same for the area rays (`ray-traced` at `samples` per pixel and light); None
+    /// without GPU timestamps.
     pub gpu_area_mrays: Option<f64>,
 }
 
@@ -153,7 +165,10 @@ pub fn bench_scene(
 /// (`--area-rays-out`).
 #[derive(Clone, Copy, Default)]
 pub struct RaysOut<'a> {
+    /// Where to write the hard shadow rays (one per surface pixel and light); None: not written.
     pub hard: Option<&'a std::path::Path>,
+    /// Where to write the area-light sample rays (`samples` per surface pixel and light); None:
+    /// not written.
     pub area: Option<&'a std::path::Path>,
 }
 
@@ -289,6 +304,8 @@ pub fn write_rays(
 }
 
 impl BenchRow {
+    /// The row as the JSON object `bench reference --json` writes (rates in Mrays/s, the BVH's
+    /// build time in ms and its size in MiB; a missing GPU rate is null).
     pub fn to_json(&self) -> Value {
         json!({
             "scene": self.scene,
@@ -305,17 +322,28 @@ impl BenchRow {
 
 /// One light's figures from `penumbra bench volumes`.
 pub struct VolumeBenchRow {
+    /// The light's index in the scene.
     pub light: usize,
+    /// The light's kind by name (`point`, `spot`, `directional`, …).
     pub light_kind: &'static str,
+    /// The stencil method the technique chose for this light (`z-pass` or `z-fail`), as its stage
+    /// name says; `?` when no stencil stage was timed.
     pub method: String,
+    /// Triangles that cast a volume for this light (under the hard volumes' rule), as the
+    /// silhouette search found them.
     pub casting_triangles: usize,
+    /// Silhouette edges the extrusion emitted, each a side quad (a two-sided object's edges
+    /// count twice).
     pub silhouette_edges: usize,
+    /// Triangles of the CPU-extruded shadow volume, sides and caps together.
     pub volume_triangles: usize,
     /// Median CPU times: the silhouette search alone, and search plus extrusion.
     pub cpu_silhouette_ms: f64,
+    /// Median CPU time of the silhouette search and the extrusion together, in milliseconds.
     pub cpu_extrusion_ms: f64,
     /// Median GPU times (timestamps): the compute extrusion, and the stencil pass.
     pub gpu_extrusion_ms: Option<f64>,
+    /// Median GPU time of the light's stencil pass, in milliseconds; None without timestamps.
     pub stencil_ms: Option<f64>,
 }
 
@@ -408,6 +436,8 @@ pub fn bench_volumes(
 }
 
 impl VolumeBenchRow {
+    /// The row as one entry of the `lights` array `bench volumes --json` writes (times in ms,
+    /// a missing GPU time null).
     pub fn to_json(&self) -> Value {
         json!({
             "light": self.light,
@@ -427,18 +457,25 @@ impl VolumeBenchRow {
 /// What a steady-state loop measured.
 #[derive(Clone, Debug, Serialize)]
 pub struct LoopStats {
+    /// Timed frames in the loop (the untimed first frame not counted).
     pub frames: u32,
-    /// Medians over the loop's frames.
+    /// Medians over the loop's frames: wall time from submission to the GPU's end, in ms.
     pub wall_ms: f64,
+    /// Median GPU time of the whole frame (timestamps), in ms; None without timestamps.
     pub gpu_ms: Option<f64>,
     /// Buffers, textures and bind groups created after the first frame.
     pub created_after_first: CreatedJson,
 }
 
+/// GPU objects created between two points of a run, as [`LoopStats`] serialises them: a
+/// steady-state loop should create none.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct CreatedJson {
+    /// Buffers created.
     pub buffers: u64,
+    /// Textures created.
     pub textures: u64,
+    /// Bind groups created.
     pub bind_groups: u64,
 }
 

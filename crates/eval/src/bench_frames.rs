@@ -13,13 +13,17 @@ use serde::{Deserialize, Serialize};
 /// The median and the 10th and 90th percentiles of a series.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Spread {
+    /// The median (the middle value; the upper of the two middle ones for an even count).
     pub median: f64,
+    /// The 10th percentile (nearest rank).
     pub p10: f64,
+    /// The 90th percentile (nearest rank).
     pub p90: f64,
 }
 
 impl Spread {
-    pub fn of(mut v: Vec<f64>) -> Option<Spread> {
+    /// The spread of `v`'s values (nearest-rank order statistics); None for an empty series.
+    fn of(mut v: Vec<f64>) -> Option<Spread> {
         if v.is_empty() {
             return None;
         }
@@ -37,7 +41,9 @@ impl Spread {
 /// JSON).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FrameCost {
+    /// The technique's registered name.
     pub technique: String,
+    /// Timed frames the figures are over (the warm-up frames not counted).
     pub frames: u32,
     /// Wall time per frame (start to the end of its GPU work).
     pub wall_ms: Spread,
@@ -45,8 +51,9 @@ pub struct FrameCost {
     pub gpu_ms: Option<Spread>,
     /// Median GPU ms of every timed scope (the renderer's and the technique's).
     pub stages: Vec<(String, f64)>,
-    /// Medians over `none`'s in the same run (`none`'s own: 1).
+    /// Medians over `none`'s in the same run (`none`'s own: 1): the wall time's ratio.
     pub wall_ratio: f64,
+    /// The GPU time's ratio to `none`'s; None without timestamps.
     pub gpu_ratio: Option<f64>,
 }
 
@@ -200,8 +207,12 @@ pub fn growth_exponent(points: &[(f64, f64)]) -> Option<f64> {
 /// sweep's values (None where it was not measured) and the fitted exponent.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepSeries {
+    /// The technique's registered name.
     pub technique: String,
+    /// Its cost in ms at each of the sweep's values, in the order of [`Sweep::values`].
     pub ms: Vec<Option<f64>>,
+    /// The fitted growth exponent k of cost ∝ size^k ([`growth_exponent`]); None with fewer
+    /// than two measured points.
     pub exponent: Option<f64>,
 }
 
@@ -209,8 +220,12 @@ pub struct SweepSeries {
 /// series per technique.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Sweep {
+    /// What was swept: `pixels`, `map_texels`, `triangles` or `lights`.
     pub variable: String,
+    /// The variable's value at each point of the sweep (pixels of the output, texels of a
+    /// shadow map, triangles of the scene, or lights), in the order measured.
     pub values: Vec<f64>,
+    /// One series per technique, in the order of the first point's run.
     pub series: Vec<SweepSeries>,
 }
 

@@ -95,28 +95,41 @@ pub struct ResultRow {
     pub layer: &'static str,
     /// The light's index (light layers only).
     pub light: Option<usize>,
+    /// The light's kind by name (`point`, `spot`, `directional`; light layers only).
     pub light_kind: Option<&'static str>,
+    /// Which pixels were scored, in words (`surface pixels facing the light`, or the plane
+    /// receivers' for a technique defined on them only).
     pub scored_pixels: &'static str,
     /// Light layers: scored pixels in the terminator band (their shading normal faces the
     /// light, their facet does not: the truth's facet shadow).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub terminator_px: Option<usize>,
+    /// Every parameter of the run, as a JSON object (empty for an outside renderer).
     pub params: Value,
+    /// The layer's scores against its reference on the scored pixels; its fields are the
+    /// row's in the JSON.
     #[serde(flatten)]
     pub score: VisibilityScore,
     /// The ambient layer's row only: its MAE and mean signed error against `reference_ao`
     /// (positive: too bright, too little occlusion).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ao_mae: Option<f64>,
+    /// The ambient layer's mean signed error against `reference_ao` (the second of the two
+    /// above); None on light rows.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ao_bias: Option<f64>,
+    /// Mean FLIP of the run's lit image against the reference's (the same for every row of
+    /// the run: the image has every light).
     pub flip_mean: f64,
     /// AO techniques: mean FLIP of the ambient-only image (colour × ambient layer, no direct
     /// light) against the reference's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ao_flip: Option<f64>,
+    /// Wall time of the run's timed frame, in ms (NaN where none was timed: an outside
+    /// renderer, a teaching view).
     pub wall_ms: f64,
-    pub gpu_ms: Option<f64>,
+    pub(crate) gpu_ms: Option<f64>,
+    /// The frame's timed stages (the renderer's and the technique's scopes).
     pub stages: Vec<StageRow>,
     /// What the technique reported (a bake's time and size); printed on `--verbose`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -164,30 +177,30 @@ pub fn rows(session: &Session, run: &TechniqueRun) -> Vec<ResultRow> {
 /// How the session defined ambient occlusion.
 #[derive(Clone, Debug, Serialize)]
 pub struct AoJson {
-    pub radius: f32,
-    pub falloff: &'static str,
-    pub samples: u32,
+    pub(crate) radius: f32,
+    pub(crate) falloff: &'static str,
+    pub(crate) samples: u32,
 }
 
 /// One traced reference's cost.
 #[derive(Clone, Debug, Serialize)]
 pub struct ReferenceJson {
-    pub reference: &'static str,
-    pub ms: f64,
-    pub rays: u64,
+    pub(crate) reference: &'static str,
+    pub(crate) ms: f64,
+    pub(crate) rays: u64,
 }
 
 /// The whole of `compare`'s JSON.
 #[derive(Clone, Debug, Serialize)]
 pub struct CompareJson {
-    pub scene: String,
-    pub width: u32,
-    pub height: u32,
-    pub backend: String,
-    pub adapter: String,
-    pub lights: usize,
-    pub samples: u32,
-    pub seed: u64,
+    pub(crate) scene: String,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) backend: String,
+    pub(crate) adapter: String,
+    pub(crate) lights: usize,
+    pub(crate) samples: u32,
+    pub(crate) seed: u64,
     /// How the truth's rays start: "geometric" ([`crate::session::ORIGIN`]).
     pub origin: &'static str,
     /// The origin's offset, in words (Wächter & Binder's integer-ULP bound).
@@ -195,14 +208,16 @@ pub struct CompareJson {
     /// Per light: scored pixels in the terminator band (shading normal toward the light, facet
     /// away), where the truth is the facet's own shadow.
     pub terminator_px: Vec<usize>,
-    pub ao: AoJson,
+    pub(crate) ao: AoJson,
     /// Time and rays of every reference traced (sums in `reference_ms`, `reference_rays`).
     pub references: Vec<ReferenceJson>,
-    pub reference_ms: f64,
-    pub reference_rays: u64,
-    pub results: Vec<ResultRow>,
+    pub(crate) reference_ms: f64,
+    pub(crate) reference_rays: u64,
+    pub(crate) results: Vec<ResultRow>,
 }
 
+/// `compare`'s JSON for the session and its runs: the header (scene, size, adapter, samples,
+/// how the truth was traced and what it cost) and every run's [`rows`].
 pub fn compare_json(session: &Session, runs: &[TechniqueRun]) -> CompareJson {
     json_of_rows(
         session,

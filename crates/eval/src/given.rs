@@ -5,6 +5,9 @@
 use penumbra_render::frame::{FrameContext, VISIBILITY_FORMAT};
 use penumbra_render::{RenderError, Technique};
 
+/// A [`Technique`] whose visibility layers (and ambient layer) are given values rather than
+/// computed: the traced references, an outside renderer's visibility, or every light fully
+/// visible for the G-buffer pass.
 pub struct GivenVisibility {
     /// `lights` values per pixel, pixel-major, as in `FrameOutput::visibility`.
     visibility: Vec<f32>,
@@ -16,6 +19,8 @@ pub struct GivenVisibility {
 }
 
 impl GivenVisibility {
+    /// Gives `visibility` (one value per pixel and light, pixel-major, in [0, 1]; NaN reads
+    /// as 1) and, where Some, the ambient layer (one value per pixel); uploaded on the next frame.
     pub fn new(visibility: Vec<f32>, ambient: Option<Vec<f32>>) -> GivenVisibility {
         GivenVisibility {
             visibility,

@@ -9,7 +9,28 @@
 //! - [`given`]: visibility given from outside (the references lit by the same lighting pass);
 //! - [`taxonomy`]: each pixel's shadow zone for a light (lit, attached, cast, self-shadow,
 //!   inner and outer penumbra) by the truth's geometry, for the truth's or a technique's visibility.
+//!
+//! A technique scored against the truth from code (compiled here, run by the `score-arrays`
+//! and `own-technique` examples and the tests, which need a GPU adapter):
+//!
+//! ```no_run
+//! use penumbra_eval::{Session, SessionOptions};
+//! use penumbra_render::{Gpu, find_technique};
+//!
+//! # fn main() -> anyhow::Result<()> {
+//! let gpu = Gpu::new()?;
+//! let scene = penumbra_scene::load_scene("default")?;
+//! let mut session = Session::new(&gpu, &scene, SessionOptions::new(320, 180, 64))?;
+//! let info = find_technique("pcf")?;
+//! let run = session.run(info, info.params_from(&["radius=3".to_string()])?)?;
+//! for (light, s) in run.scores.iter().enumerate() {
+//!     println!("light {light}: {} % wrong, MAE {:.4}", s.wrong_pct, s.mae);
+//! }
+//! # Ok(())
+//! # }
+//! ```
 
+#![deny(missing_docs)]
 pub mod bench;
 pub mod bench_frames;
 pub mod compare;

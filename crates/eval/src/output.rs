@@ -9,6 +9,7 @@ use penumbra_render::{FrameOutput, ParamValue, Params, StageTime};
 use serde::Serialize;
 use serde_json::{Value, json};
 
+/// Creates `dir` and its parents where missing; an Err names the directory.
 pub fn create_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("{}: cannot create directory", dir.display()))
@@ -65,11 +66,13 @@ pub fn params_json(p: &Params) -> Value {
 /// One timed stage of a frame.
 #[derive(Clone, Debug, Serialize)]
 pub struct StageRow {
+    /// The stage's scope name (`light 0: stencil pass (z-fail)`, …).
     pub stage: String,
-    pub gpu_ms: Option<f64>,
-    pub cpu_ms: Option<f64>,
+    pub(crate) gpu_ms: Option<f64>,
+    pub(crate) cpu_ms: Option<f64>,
 }
 
+/// A frame's timed stages as rows for the JSON, in the frame's order.
 pub fn stage_rows(stages: &[StageTime]) -> Vec<StageRow> {
     stages
         .iter()

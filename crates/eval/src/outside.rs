@@ -34,7 +34,10 @@ pub const MIN_ALIGNED_PCT: f64 = 90.0;
 /// What is scored: the lights' layers, or the ambient (AO) layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Layer {
+    /// One visibility per pixel and light, each light's layer scored against its hard or area
+    /// reference.
     Lights,
+    /// One ambient-occlusion value per pixel, scored against the AO reference.
     Ambient,
 }
 
@@ -42,6 +45,7 @@ pub enum Layer {
 pub struct Outside {
     /// `outside:<name>`.
     pub name: String,
+    /// Which layer `values` holds.
     pub layer: Layer,
     /// Pixel-major, one value per light (`Layer::Lights`) or one per pixel (`Ambient`); NaN
     /// where the renderer gives no value.
@@ -50,14 +54,19 @@ pub struct Outside {
     pub positions: Vec<[f32; 3]>,
     /// Forced reference for every light, or per light: hard for a zero-size light, else area.
     pub reference: Option<Reference>,
+    /// Alignment tolerance, as a fraction of the distance from the camera ([`TOLERANCE`] by
+    /// default; in (0, 1]).
     pub tolerance: f32,
+    /// The outside renderer's settings (`score --meta key=value`), copied into every row.
     pub meta: BTreeMap<String, String>,
 }
 
 /// Which of penumbra's surface pixels the outside points align with.
 pub struct Alignment {
+    /// Per pixel (row-major, the session's size): true where penumbra has a surface and the
+    /// outside point lies within the tolerance of it.
     pub mask: Vec<bool>,
-    pub aligned_px: usize,
+    pub(crate) aligned_px: usize,
     /// Of penumbra's surface pixels.
     pub aligned_pct: f64,
 }
@@ -90,11 +99,15 @@ pub fn align(session: &Session, positions: &[[f32; 3]], tolerance: f32) -> Align
 
 /// The scored rows, with what `--out-dir` writes.
 pub struct OutsideRun {
+    /// One row per light, or one for the ambient layer, as `compare` writes them.
     pub rows: Vec<ResultRow>,
+    /// Which pixels aligned, and how many.
     pub alignment: Alignment,
     /// penumbra's lighting with the outside visibility on aligned pixels (the reference's
     /// elsewhere), and its heat map against the reference.
     pub image: Vec<u8>,
+    /// RGBA8 error heat map of `image` against the reference (false shadow magenta, false light
+    /// cyan), over the scored pixels.
     pub heat_map: Vec<u8>,
 }
 

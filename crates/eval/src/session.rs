@@ -104,13 +104,20 @@ impl AoSettings {
     }
 }
 
+/// What a [`Session`] is made with: the view's size, the references' sampling, the AO
+/// definition, and how it reports progress.
 #[derive(Clone, Debug)]
 pub struct SessionOptions {
+    /// The view's width in pixels (every frame, reference and image of the session).
     pub width: u32,
+    /// The view's height in pixels.
     pub height: u32,
     /// Stratified samples per light for the area reference.
     pub samples: u32,
+    /// How ambient occlusion is defined for the reference and every AO technique.
     pub ao: AoSettings,
+    /// Details on stderr: the BVH's build time, each reference's rays and time, each run's
+    /// time and the technique's notes.
     pub verbose: bool,
     /// A live session's progress and cancel (the viewer's truth on a background thread);
     /// None: a terminal progress bar, never cancelled.
@@ -127,6 +134,8 @@ pub struct Live {
 }
 
 impl SessionOptions {
+    /// Options for a `width` × `height` view with `samples` per light for the area reference,
+    /// the default AO definition, quiet, with a terminal progress bar.
     pub fn new(width: u32, height: u32, samples: u32) -> SessionOptions {
         SessionOptions {
             width,
@@ -143,36 +152,47 @@ impl SessionOptions {
 pub struct Traced {
     /// Pixel-major: one value per light (hard, area) or one per pixel (AO); NaN off surfaces.
     pub values: Vec<f32>,
-    pub image: Vec<u8>,
-    pub ms: f64,
-    pub rays: u64,
+    pub(crate) image: Vec<u8>,
+    pub(crate) ms: f64,
+    pub(crate) rays: u64,
 }
 
 /// One technique's run: a frame read back and scored, and its cost.
 pub struct TechniqueRun {
+    /// The technique run.
     pub info: &'static TechniqueInfo,
-    pub params: Params,
+    pub(crate) params: Params,
+    /// The scored frame as read back: its visibility layers (and ambient layer), lit image and
+    /// timings; the G-buffer is the session's.
     pub frame: FrameOutput,
     /// Best of the timed frames (the first frame, which compiles pipelines, is not timed).
     pub wall_ms: f64,
-    pub gpu_ms: Option<f64>,
+    pub(crate) gpu_ms: Option<f64>,
     /// One per light, or one for the ambient layer.
     pub scores: Vec<VisibilityScore>,
-    pub flip_mean: f64,
+    pub(crate) flip_mean: f64,
     /// AO techniques: mean FLIP of the ambient-only image (colour × ambient layer, no direct
     /// light) against the same image with the reference's obscurance.
     pub ao_flip: Option<f64>,
+    /// RGBA8 error heat map against the reference on the scored pixels (false shadow magenta,
+    /// false light cyan, smaller errors as faint tints over the lit image in grey).
     pub heat_map: Vec<u8>,
 }
 
+/// One evaluation session on a scene and view (see the module's text): what every technique
+/// run shares and the references scored against, traced once each when first needed.
 pub struct Session<'g> {
-    pub gpu: &'g Gpu,
-    pub renderer: Renderer,
-    pub scene_gpu: SceneGpu,
+    pub(crate) gpu: &'g Gpu,
+    pub(crate) renderer: Renderer,
+    pub(crate) scene_gpu: SceneGpu,
+    /// The scene, its AO definition resolved to the session's (as the techniques read it).
     pub scene: Scene,
-    pub view: View,
+    pub(crate) view: View,
+    /// The options the session was made with.
     pub opts: SessionOptions,
-    pub tracer: Tracer,
+    pub(crate) tracer: Tracer,
+    /// The session's AO falloff and radius (world units), resolved from `opts.ao` and the
+    /// scene: the AO reference and every AO technique use it.
     pub falloff: Falloff,
     /// The G-buffer every technique shares (same pre-pass): positions, normals, object ids,
     /// triangle ids.
@@ -259,6 +279,9 @@ impl Sweep {
 }
 
 impl<'g> Session<'g> {
+    /// Draws the scene's G-buffer, builds the reference's BVH and the scored masks; traces
+    /// nothing yet. Err: zero samples, an invalid AO radius or falloff, a view larger than the
+    /// GPU allows, or a GPU error creating the renderer or drawing the G-buffer.
     pub fn new(gpu: &'g Gpu, scene: &Scene, opts: SessionOptions) -> Result<Session<'g>> {
         if opts.samples == 0 {
             bail!("--samples 0: need at least 1 sample per light");

@@ -35,16 +35,24 @@ pub const STEP_FRACTION: f32 = 3e-4;
 /// …and turns by this many degrees about the vertical.
 pub const TURN_DEG: f32 = 0.05;
 
+/// One technique's flicker along the camera path (see the module's text for the two numbers).
 pub struct ShimmerResult {
-    pub technique: &'static str,
-    pub params: Params,
+    pub(crate) technique: &'static str,
+    pub(crate) params: Params,
+    /// Frames of the camera path (at least 2; flips are counted between consecutive ones).
     pub frames: u32,
+    /// % of (pixel, light) pairs facing the light in two consecutive frames, at the still
+    /// points, whose hard visibility (v > 0.5) flips where the reference's does not.
     pub flicker_pct: f64,
+    /// The same with the image moving too: shimmer plus pixels sliding across a technique's
+    /// misplaced shadow edges.
     pub screen_flicker_pct: f64,
-    pub wall_ms: f64,
+    pub(crate) wall_ms: f64,
 }
 
 impl ShimmerResult {
+    /// The result as the JSON `shimmer --json` and the report write: both percentages, the
+    /// parameters, and the path's step and turn per frame.
     pub fn to_json(&self) -> Value {
         json!({
             "technique": self.technique,

@@ -56,7 +56,9 @@ pub enum Zone {
 }
 
 impl Zone {
+    /// How many zones there are: the length of [`Zone::ALL`] and of [`ZoneCounts`].
     pub const COUNT: usize = 8;
+    /// Every zone, in the order of [`Zone::index`] (legends and tables list them so).
     pub const ALL: [Zone; Zone::COUNT] = [
         Zone::NoSurface,
         Zone::Lit,
@@ -105,6 +107,7 @@ impl Zone {
         }
     }
 
+    /// Inner or outer penumbra: partly visible.
     pub fn is_penumbra(self) -> bool {
         matches!(self, Zone::InnerPenumbra | Zone::OuterPenumbra)
     }
@@ -118,6 +121,7 @@ impl Zone {
 /// What the truth's geometry says about one pixel and one light, whatever the visibility.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Exposure {
+    /// Background: no surface drawn at the pixel.
     NoSurface,
     /// N·L ≤ 0: the rule of [`facing_mask`] (the pixels a technique is not scored on).
     FacingAway,
@@ -130,6 +134,8 @@ pub enum Exposure {
     /// N·L > 0; `blocker` is the object the ray toward the light's centre hits first (an index
     /// into `scene.objects`), None where it reaches the centre: the hard reference's answer.
     Facing {
+        /// The first object hit toward the light's centre (its index in `scene.objects`);
+        /// None: the centre is visible.
         blocker: Option<u32>,
     },
 }
@@ -137,8 +143,9 @@ pub enum Exposure {
 /// The per-pixel, per-light precomputation [`classify`] reads.
 #[derive(Clone, Debug)]
 pub struct ZoneGeometry {
+    /// The frame's width in pixels (rows of `receiver` and `exposure` are this long).
     pub width: usize,
-    pub lights: usize,
+    pub(crate) lights: usize,
     /// Per pixel, the object seen there (the G-buffer's id), or [`NO_OBJECT`].
     pub receiver: Vec<u32>,
     /// Pixel-major, `lights` per pixel.
@@ -263,6 +270,7 @@ impl ZoneGeometry {
         )
     }
 
+    /// Pixels in the frame (width × height).
     pub fn pixels(&self) -> usize {
         self.receiver.len()
     }
@@ -348,6 +356,7 @@ pub fn zone_image(zones: &[Zone]) -> Vec<u8> {
 pub struct ZoneCounts(pub [usize; Zone::COUNT]);
 
 impl ZoneCounts {
+    /// Pixels in `zone`.
     pub fn get(&self, zone: Zone) -> usize {
         self.0[zone.index()]
     }

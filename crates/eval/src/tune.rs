@@ -15,18 +15,27 @@ use crate::output::params_json;
 use crate::progress::bar;
 use crate::session::{Session, Sweep};
 
-pub const BIAS: &[f32] = &[0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
-pub const SLOPE_BIAS: &[f32] = &[0.0, 0.5, 1.0, 2.0, 4.0];
-pub const NORMAL_OFFSET: &[f32] = &[0.0, 0.25, 0.5, 1.0, 2.0];
+/// The grid's `bias` values: world units along the light's view axis.
+const BIAS: &[f32] = &[0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
+/// The grid's `slope_bias` values: texels × tan θ.
+const SLOPE_BIAS: &[f32] = &[0.0, 0.5, 1.0, 2.0, 4.0];
+/// The grid's `normal_offset` values: texels along the normal, × sin θ.
+const NORMAL_OFFSET: &[f32] = &[0.0, 0.25, 0.5, 1.0, 2.0];
+/// The parameters `tune` searches, in the order of [`TuneResult::best`] and its grid points; a
+/// technique must declare all three.
 pub const TUNED: [&str; 3] = ["bias", "slope_bias", "normal_offset"];
 
+/// The bias grid of one shadow-map technique, scored by `wrong_pct` against the hard reference.
 pub struct TuneResult {
-    pub technique: &'static str,
+    pub(crate) technique: &'static str,
     /// (bias, slope_bias, normal_offset, wrong_pct averaged over lights).
     pub grid: Vec<([f32; 3], f64)>,
+    /// The grid point with the lowest `wrong_pct` (bias, slope_bias, normal_offset; ties to
+    /// the smaller biases).
     pub best: [f32; 3],
+    /// Its `wrong_pct` (% of scored pixels wrong by more than 0.5), averaged over the lights.
     pub best_wrong_pct: f64,
-    pub best_params: Params,
+    pub(crate) best_params: Params,
     /// What the GPU created over the whole grid (pipelines and shader modules once, where the
     /// technique takes the biases as uniforms).
     pub created: Created,
@@ -43,6 +52,8 @@ impl TuneResult {
             .collect()
     }
 
+    /// The result as `tune --json` and the report write it: the best point and its
+    /// parameters, the three curves through it, and the whole grid.
     pub fn to_json(&self) -> Value {
         json!({
             "technique": self.technique,

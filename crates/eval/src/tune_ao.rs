@@ -21,16 +21,22 @@ pub const AO_KNOBS: &[(&str, &[f32])] = &[
     ("power", &[0.5, 0.75, 1.0, 1.25, 1.5, 2.0]),
 ];
 
+/// The knob grid of one ambient-occlusion technique, scored by `ao_mae` against the AO reference.
 pub struct AoTuneResult {
+    /// The technique's registered name.
     pub technique: &'static str,
     /// The knobs searched and their values.
     pub axes: Vec<(&'static str, Vec<f32>)>,
     /// Every grid point (one value per axis) and its ao_mae.
     pub grid: Vec<(Vec<f32>, f64)>,
+    /// The grid point with the lowest `ao_mae`, one value per axis (ties to the earlier point).
     pub best: Vec<f32>,
+    /// Its `ao_mae`: mean absolute error of the ambient layer against the traced obscurance,
+    /// in [0, 1].
     pub best_ao_mae: f64,
     /// ao_mae at the technique's defaults (a grid point: every factor list holds 1).
     pub default_ao_mae: f64,
+    /// Every parameter of the best point (the searched knobs and `sets`).
     pub best_params: Params,
 }
 
@@ -44,6 +50,8 @@ impl AoTuneResult {
             .collect()
     }
 
+    /// The result as `tune --json` writes it: the best point and its parameters, the error
+    /// at the defaults, a curve per axis through the best point, and the whole grid.
     pub fn to_json(&self) -> Value {
         let names = self.axes.iter().map(|(n, _)| *n);
         let point = |p: &[f32]| -> Map<String, Value> {

@@ -1,6 +1,23 @@
 //! Output files for penumbra: NPY arrays and PNG images, always written atomically (to a
 //! temporary file beside the target, then renamed), so a failure never leaves half a file.
+//!
+//! And the scores ([`score`]): a technique's visibility against the truth's at the same
+//! pixels. Here one of four scored pixels is wrong (dark where the truth is lit):
+//!
+//! ```
+//! use penumbra_metrics::score::score;
+//!
+//! let technique = [1.0, 0.0, 0.0, 0.25];
+//! let truth = [1.0, 1.0, 0.0, 0.5];
+//! let scored = [true; 4];
+//! let s = score(&technique, &truth, &scored, 1, 0);
+//! assert_eq!(s.pixels, 4);
+//! assert_eq!(s.wrong_pct, 25.0);
+//! assert_eq!(s.false_shadow_pct, 25.0);
+//! assert!((s.mae - 1.25 / 4.0).abs() < 1e-12);
+//! ```
 
+#![deny(missing_docs)]
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};

@@ -19,9 +19,13 @@ fn one_line(s: &str) -> String {
 /// Values per pixel, pixel-major: `channels` per pixel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layers {
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
+    /// Values per pixel (lights, or 1 for ambient occlusion or depth).
     pub channels: usize,
+    /// `width × height × channels` values, rows top first, each pixel's channels together.
     pub values: Vec<f32>,
 }
 
@@ -198,7 +202,9 @@ pub enum DepthConvention {
 }
 
 impl DepthConvention {
+    /// Every convention's name, as [`DepthConvention::parse`] takes it (`--depth-convention`).
     pub const NAMES: &'static [&'static str] = &["ndc01", "ndc11", "linear"];
+    /// The convention named `s` (one of [`DepthConvention::NAMES`]); None for any other.
     pub fn parse(s: &str) -> Option<DepthConvention> {
         match s {
             "ndc01" => Some(DepthConvention::Ndc01),
@@ -207,6 +213,7 @@ impl DepthConvention {
             _ => None,
         }
     }
+    /// Its name in [`DepthConvention::NAMES`].
     pub fn name(self) -> &'static str {
         match self {
             DepthConvention::Ndc01 => "ndc01",
@@ -258,9 +265,13 @@ pub fn depth_values(name: &str, bytes: &[u8]) -> Result<Layers> {
 /// The camera a depth buffer is turned back into positions with.
 #[derive(Clone, Copy, Debug)]
 pub struct DepthCamera {
+    /// World to view space (right-handed, looking down −z).
     pub view: Mat4,
+    /// Vertical field of view, degrees; the aspect ratio is the buffer's.
     pub fov_y_deg: f32,
+    /// Near clip distance, world units (> 0).
     pub near: f32,
+    /// Far clip distance, world units (> `near`).
     pub far: f32,
 }
 

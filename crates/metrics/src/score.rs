@@ -7,6 +7,9 @@ use penumbra_scene::Light;
 /// |V − V_ref| above this counts a pixel as wrong (a hard misclassification).
 pub const WRONG_THRESHOLD: f32 = 0.5;
 
+/// How one technique's visibility of one light compares with the reference's, over the
+/// surface pixels facing that light (NaN reference pixels skipped). Percentages are 0 to 100;
+/// errors are differences of visibility, V ∈ [0, 1].
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct VisibilityScore {
     /// Pixels scored (surface, facing the light).
@@ -23,17 +26,22 @@ pub struct VisibilityScore {
     pub mean_signed_error: f64,
     /// Mean |V − V_ref| where 0 < V_ref < 1; None when the reference has no penumbra.
     pub penumbra_mae: Option<f64>,
+    /// Pixels in the reference's penumbra (0 < V_ref < 1).
     pub penumbra_pixels: usize,
     /// Soft techniques (scored with the hard reference beside the area one): the penumbra
     /// split by what a point light would give. Inner: the hard reference says shadow; outer:
     /// it says lit. None without the hard reference or without such pixels.
     pub inner_penumbra_mae: Option<f64>,
+    /// Penumbra pixels the hard reference puts in shadow (0 without it).
     pub inner_penumbra_pixels: usize,
+    /// Mean |V − V_ref| over the outer penumbra, where the hard reference says lit.
     pub outer_penumbra_mae: Option<f64>,
+    /// Penumbra pixels the hard reference says are lit (0 without it).
     pub outer_penumbra_pixels: usize,
     /// % of the umbra (V_ref = 0) the technique lights above 0.5; None without an umbra or
     /// without the hard reference.
     pub umbra_false_light_pct: Option<f64>,
+    /// Pixels in the umbra (V_ref = 0), counted only with the hard reference.
     pub umbra_pixels: usize,
 }
 
@@ -138,9 +146,10 @@ pub fn score_zones(
     s
 }
 
-/// Colours of the error heat map.
-pub const FALSE_SHADOW_RGB: [u8; 3] = [230, 30, 160]; // magenta: dark where truth is lit
-pub const FALSE_LIGHT_RGB: [u8; 3] = [20, 200, 240]; // cyan: lit where truth is dark
+/// The error heat map's colour for false shadow (sRGB magenta): dark where the truth is lit.
+pub const FALSE_SHADOW_RGB: [u8; 3] = [230, 30, 160];
+/// The error heat map's colour for false light (sRGB cyan): lit where the truth is dark.
+pub const FALSE_LIGHT_RGB: [u8; 3] = [20, 200, 240];
 
 /// An RGBA8 heat map: the lit image in dim grey, pixels wrong by more than 0.5 in full
 /// magenta (false shadow) or cyan (false light), smaller errors as proportionally faint tints.

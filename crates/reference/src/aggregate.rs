@@ -10,15 +10,22 @@ use crate::extents::ray_extents;
 use crate::flat::FlatBvh;
 use crate::packet::{Nearest, Packet, PacketBvh};
 
+/// The ground truth's ray-tracing aggregate: a BVH over a fixed set of world-space triangles,
+/// answering occlusion and nearest-hit queries for single rays and packets. Immutable once
+/// built, so one tracer serves every thread.
 pub struct Tracer {
     /// The binary BVH every query walks ([`crate::packet`]).
     packets: PacketBvh,
+    /// World-space box around every triangle it was built from (empty for none).
     pub bounds: Aabb,
     /// Farther than anything in the scene (for directional lights).
     pub far: f32,
 }
 
 impl Tracer {
+    /// Builds the BVH over `triangles_ws` (world space; a scene's `triangles_ws()`), whose
+    /// order is the one [`Tracer::closest_hit_triangle`] reports indices in. An empty slice
+    /// gives a tracer that hits nothing.
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> Tracer {
         let bounds = Aabb::from_points(triangles_ws.iter().flatten().copied());
         Tracer {
@@ -79,12 +86,14 @@ impl Tracer {
 
 /// Rays cast through a [`Tracer`], counted as they are cast.
 pub struct Rays<'t> {
-    pub tracer: &'t Tracer,
+    /// The aggregate the rays are cast into.
+    pub(crate) tracer: &'t Tracer,
     /// Rays cast so far through this handle.
     pub cast: u64,
 }
 
 impl Rays<'_> {
+    /// [`Tracer::occluded`], counted: is anything on the ray within (0, tmax)?
     pub fn occluded(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> bool {
         self.cast += 1;
         self.tracer.occluded(origin, dir, tmax)
@@ -102,6 +111,7 @@ impl Rays<'_> {
         self.tracer.closest_packet(packet)
     }
 
+    /// [`Tracer::closest_hit`], counted: the distance to the nearest hit within (0, tmax).
     pub fn closest_hit(&mut self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<f32> {
         self.cast += 1;
         self.tracer.closest_hit(origin, dir, tmax)

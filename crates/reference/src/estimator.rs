@@ -15,9 +15,14 @@ use crate::sampling::{Rng, pixel_seed, stratified};
 /// in the band being traced by [`crate::trace_frame`] (`slot × channels`).
 #[derive(Clone, Copy, Debug)]
 pub struct TilePixel {
+    /// The surface point, world space.
     pub p: Vec3,
+    /// The facet's unit geometric normal, turned to its seen side.
     pub n: Vec3,
+    /// Index of the pixel in the frame (`y × width + x`): what its samples are seeded by.
     pub pixel: usize,
+    /// Index of the pixel within the band being traced: its values start at
+    /// `slot × channels` of the band's output.
     pub slot: usize,
 }
 
@@ -47,6 +52,7 @@ pub trait Estimator: Sync {
 
 /// Hard visibility: one ray to each light's centre (1 lit, 0 shadowed).
 pub struct Hard<'a> {
+    /// The lights, in channel order.
     pub lights: &'a [Light],
 }
 
@@ -98,8 +104,12 @@ fn hard_packet<'a>(
 /// Area-light visibility: the unoccluded fraction of each emitter by solid angle, from
 /// `samples` stratified directions (seeded per pixel and light).
 pub struct Area<'a> {
+    /// The lights, in channel order; one without an extent (or with one sample) is traced
+    /// as [`Hard`].
     pub lights: &'a [Light],
+    /// Shadow rays per pixel and light (a jittered k × k grid when a perfect square).
     pub samples: u32,
+    /// The frame's seed, mixed with each pixel and light index ([`pixel_seed`]).
     pub seed: u64,
 }
 
@@ -167,18 +177,26 @@ impl Estimator for Area<'_> {
 /// beyond it and for no hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Falloff {
+    /// 0 for any hit nearer than `l_max`: plain ambient occlusion within a radius.
     Step {
+        /// The radius, world units.
         l_max: f32,
     },
+    /// L / `l_max`.
     Linear {
+        /// The radius, world units.
         l_max: f32,
     },
+    /// √(L / `l_max`).
     Sqrt {
+        /// The radius, world units.
         l_max: f32,
     },
     /// 1 − e^(−τ L), cut to 1 at `l_max`.
     Exp {
+        /// The radius, world units.
         l_max: f32,
+        /// The decay rate τ, per world unit.
         tau: f32,
     },
 }
@@ -209,6 +227,7 @@ impl Falloff {
         Falloff::named(scene.ao_falloff(), radius).unwrap_or(Falloff::Linear { l_max: radius })
     }
 
+    /// Its name in [`Falloff::NAMES`] (what [`Falloff::named`] takes back).
     pub fn name(&self) -> &'static str {
         match self {
             Falloff::Step { .. } => "step",
@@ -218,6 +237,7 @@ impl Falloff {
         }
     }
 
+    /// The radius `l_max`, world units: the length of an AO ray, beyond which ρ is 1.
     pub fn max_distance(&self) -> f32 {
         match *self {
             Falloff::Step { l_max }
@@ -227,6 +247,8 @@ impl Falloff {
         }
     }
 
+    /// ρ for a ray whose nearest hit is at distance `hit` (world units; None for no hit), in
+    /// [0, 1]: 0 fully occluding, 1 open.
     pub fn rho(&self, hit: Option<f32>) -> f32 {
         let Some(l) = hit else { return 1.0 };
         let l_max = self.max_distance();
@@ -247,8 +269,11 @@ impl Falloff {
 /// shadow rays, from `samples` cosine-weighted stratified rays (so W is the mean of ρ
 /// over them). 1 = unoccluded.
 pub struct AmbientOcclusion {
+    /// ρ, and with it the rays' length ([`Falloff::max_distance`]).
     pub falloff: Falloff,
+    /// Rays per pixel (0 is taken as 1).
     pub samples: u32,
+    /// The frame's seed, mixed with each pixel index.
     pub seed: u64,
 }
 

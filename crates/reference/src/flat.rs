@@ -18,9 +18,14 @@ use glam::Vec3;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FlatNode {
+    /// The box's low corner, world space.
     pub min: [f32; 3],
+    /// 0 for an inner node, else the leaf's number of triangles.
     pub count: u32,
+    /// The box's high corner, world space.
     pub max: [f32; 3],
+    /// An inner node's first child (the second follows it), or a leaf's first triangle in
+    /// [`FlatBvh::triangles`].
     pub first: u32,
 }
 
@@ -40,6 +45,8 @@ pub struct FlatBvh {
 }
 
 impl FlatBvh {
+    /// Builds the BVH over `triangles_ws` (world space, a scene's `triangles_ws()` order, which
+    /// [`FlatBvh::primitive_indices`] refers to); no nodes for no triangles.
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> FlatBvh {
         let bounds = penumbra_scene::Aabb::from_points(triangles_ws.iter().flatten().copied());
         let far = crate::extents::ray_extents(&bounds);

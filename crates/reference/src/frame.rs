@@ -13,8 +13,12 @@ use crate::estimator::{Estimator, TilePixel};
 /// no surface), rows of `width` pixels.
 #[derive(Clone, Copy)]
 pub struct Surfaces<'a> {
+    /// Pixels per row.
     pub width: usize,
+    /// World-space point per pixel (NaN where no surface).
     pub positions: &'a [[f32; 3]],
+    /// Unit normal per pixel, turned to the side the camera sees (NaN where no surface); the
+    /// facet's geometric normal for the truth ([`crate::GeometricSurfaces`]).
     pub normals: &'a [[f32; 3]],
 }
 

@@ -29,7 +29,11 @@ pub const NO_TRIANGLE: u32 = u32::MAX;
 /// Wächter & Binder's constants: coordinates within `ORIGIN` of 0 move by `FLOAT_SCALE` × n,
 /// the others by `INT_SCALE` × n ULPs.
 pub const OFFSET_ORIGIN: f32 = 1.0 / 32.0;
+/// The offset, world units per unit of the normal's component, of a coordinate within
+/// [`OFFSET_ORIGIN`] of 0 (`OFFSET_FLOAT_SCALE` in `facet.wgsl` too).
 pub const OFFSET_FLOAT_SCALE: f32 = 1.0 / 65536.0;
+/// The offset, ULPs per unit of the normal's component, of every other coordinate
+/// (`OFFSET_INT_SCALE` in `facet.wgsl` too).
 pub const OFFSET_INT_SCALE: f32 = 256.0;
 
 /// A triangle's plane: its unit geometric normal n (the winding's, (b − a) × (c − a)) and
@@ -109,7 +113,9 @@ pub fn in_terminator_band(shading: Vec3, facet: Vec3, to_light: Vec3) -> bool {
 /// or where the triangle id names no triangle of `planes`, or a degenerate one).
 #[derive(Clone, Debug, Default)]
 pub struct GeometricSurfaces {
+    /// Per pixel, the world-space point snapped onto its facet.
     pub positions: Vec<[f32; 3]>,
+    /// Per pixel, the facet's unit geometric normal turned toward the camera.
     pub normals: Vec<[f32; 3]>,
 }
 

@@ -19,7 +19,44 @@
 //! start on its lit side, offset by Wächter & Binder's integer-ULP bound (Ray Tracing Gems
 //! ch. 6; pbrt-v4's `OffsetRayOrigin` is the same idea). Everything is deterministic: the
 //! sample pattern depends only on the pixel, the light and the seed.
+//!
+//! The truth for points you give it, without a renderer: a 1 m square 1 m above a ground
+//! point shadows it from a point light straight above, and a sphere light of radius 1 m
+//! is partly hidden from a point under the square's edge.
+//!
+//! ```
+//! use glam::Vec3;
+//! use penumbra_reference::Tracer;
+//! use penumbra_scene::{Light, LightKind};
+//!
+//! // The occluder: a 1 m square at y = 1, two triangles.
+//! let (a, b, c, d) = (
+//!     Vec3::new(-0.5, 1.0, -0.5),
+//!     Vec3::new(0.5, 1.0, -0.5),
+//!     Vec3::new(0.5, 1.0, 0.5),
+//!     Vec3::new(-0.5, 1.0, 0.5),
+//! );
+//! let tracer = Tracer::new(&[[a, b, c], [a, c, d]]);
+//! let light = Light {
+//!     kind: LightKind::Point,
+//!     position_ws: Vec3::new(0.0, 4.0, 0.0),
+//!     direction_ws: Vec3::NEG_Y,
+//!     radius: 0.0,
+//!     angular_radius_deg: 0.0,
+//!     cone_angle_deg: 0.0,
+//!     intensity: 1.0,
+//!     color: Vec3::ONE,
+//! };
+//! // Under the square: shadowed; 2 m aside: lit.
+//! assert_eq!(tracer.hard_visibility(&light, Vec3::ZERO, Vec3::Y), 0.0);
+//! assert_eq!(tracer.hard_visibility(&light, Vec3::new(2.0, 0.0, 0.0), Vec3::Y), 1.0);
+//! // A sphere light of radius 1 m from under the square's edge: part of it, by solid angle.
+//! let sphere = Light { radius: 1.0, ..light };
+//! let v = tracer.area_visibility(&sphere, Vec3::new(0.5, 0.0, 0.0), Vec3::Y, 256, 7);
+//! assert!(v > 0.0 && v < 1.0, "partly visible: {v}");
+//! ```
 
+#![deny(missing_docs)]
 pub mod aggregate;
 pub mod estimator;
 pub mod extents;

@@ -45,14 +45,17 @@ impl Default for Packet {
 }
 
 impl Packet {
+    /// Rays pushed so far (lanes 0 to `len() − 1`).
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// True before the first [`Packet::push`] (a query on it casts nothing).
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
 
+    /// Drops every ray, for the packet to be filled again from lane 0.
     pub fn clear(&mut self) {
         self.len = 0;
     }
@@ -114,8 +117,10 @@ pub struct PacketBvh {
 /// the input order (`f32::INFINITY` and `u32::MAX` where a ray hits nothing before its t_max).
 #[derive(Clone, Copy)]
 pub struct Nearest {
-    pub t: [f32; LANES],
-    pub triangle: [u32; LANES],
+    /// Per lane, the distance along the ray to its nearest hit.
+    t: [f32; LANES],
+    /// Per lane, the index of the triangle hit, in input order.
+    triangle: [u32; LANES],
 }
 
 impl Nearest {

@@ -20,11 +20,14 @@ pub fn stratified(i: u32, n: u32, rng: &mut Rng) -> (f32, f32) {
 pub struct Rng(u64);
 
 impl Rng {
+    /// A generator seeded with `seed` (scrambled by a multiply and xor first): the same seed
+    /// always gives the same stream.
     pub fn new(seed: u64) -> Rng {
         let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03);
         r.next_u32();
         r
     }
+    /// The next 32 uniformly distributed bits (PCG32's XSH-RR output of a 64-bit LCG).
     pub fn next_u32(&mut self) -> u32 {
         let old = self.0;
         self.0 = old

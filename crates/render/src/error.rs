@@ -1,5 +1,7 @@
 //! What can go wrong in the renderer, in two kinds: the GPU's and the user's.
 
+/// Every fallible call of the renderer and of a technique returns this; the message says what
+/// failed and, where it can, what to change.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     /// No adapter, device lost, a GPU call failed.

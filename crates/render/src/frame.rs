@@ -35,8 +35,11 @@ pub const BACKGROUND: wgpu::Color = wgpu::Color {
 /// the view, never the scene.
 #[derive(Clone, Debug)]
 pub struct View {
+    /// The camera the image is seen from.
     pub camera: Camera,
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
     /// The camera camera-dependent maps (cascades) are fitted to, when it is not `camera`
     /// (`shimmer` holds the surface points still while the maps follow a moving camera).
@@ -44,6 +47,7 @@ pub struct View {
 }
 
 impl View {
+    /// `camera` at `width` × `height` pixels, its maps fitted to the same camera.
     pub fn new(camera: Camera, width: u32, height: u32) -> View {
         View {
             camera,
@@ -64,6 +68,7 @@ impl View {
         self
     }
 
+    /// Width over height, for the projection.
     pub fn aspect(&self) -> f32 {
         self.width as f32 / self.height as f32
     }
@@ -82,9 +87,14 @@ impl View {
 /// The camera view of the frame, as matrices.
 #[derive(Clone, Copy, Debug)]
 pub struct ViewInfo {
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
+    /// World to camera space (right-handed, looking down −z).
     pub view: Mat4,
+    /// Camera to clip space: right-handed perspective, WebGPU's [0, 1] depth, its near and far
+    /// planes fitted to the scene's bounds.
     pub proj: Mat4,
 }
 
@@ -110,7 +120,9 @@ pub struct FrameLayouts {
 
 /// What a technique gets while it prepares and records its visibility.
 pub struct FrameContext<'a> {
+    /// The device to create resources on (through its counting `create_*` methods).
     pub gpu: &'a Gpu,
+    /// The scene's buffers and CPU copy; its `generation` says when scene-derived data is stale.
     pub scene: &'a SceneGpu,
     /// The lights to shadow: normally the scene's; a technique built on another (`multipass`)
     /// hands its base technique lights of its own (points sampled on the emitters).
@@ -121,13 +133,19 @@ pub struct FrameContext<'a> {
     /// instead of writing it: several lights then count into one layer. Only techniques whose
     /// `TechniqueInfo` says so (`accumulates`) honour it.
     pub accumulate: bool,
+    /// The frame's image size and camera matrices.
     pub view: ViewInfo,
     /// The camera the image is seen from.
     pub camera: &'a Camera,
     /// The camera camera-dependent maps (cascades) are fitted to: normally `camera`.
     pub shadow_camera: &'a Camera,
+    /// The layouts the bind groups below were made with (the technique's pipelines were built
+    /// against the same).
     pub layouts: &'a FrameLayouts,
+    /// Group 0 (layout `frame`): the `View` uniform, the lights and the facet planes.
     pub frame_bind_group: &'a wgpu::BindGroup,
+    /// The G-buffer (layout `gbuffer`; `load_surface` in `shaders/common/gbuffer_read.wgsl`):
+    /// per pixel the world position and normal as f32 bits, the object and the triangle seen.
     pub gbuffer_bind_group: &'a wgpu::BindGroup,
     /// The camera's depth-stencil buffer, holding the scene's depth (stencil cleared to 0).
     pub depth_stencil: &'a wgpu::TextureView,
@@ -169,13 +187,18 @@ impl FrameContext<'_> {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct ProbeGpu {
+    /// The visibility layer the probe writes.
     pub layer: u32,
+    /// The triangle (its number in the scene's index buffer) whose first corner's height (y,
+    /// clamped to [0, 1]) every pixel gets.
     pub triangle: u32,
+    /// Pixels written across.
     pub width: u32,
+    /// Pixels written down.
     pub height: u32,
 }
 
-pub const PROBE_STRUCT: crate::shared::SharedStruct =
+pub(crate) const PROBE_STRUCT: crate::shared::SharedStruct =
     crate::shared::shared_struct!(ProbeGpu as "Probe" { layer, triangle, width, height });
 
 /// The frame probe's module: a compute pass that reads the scene's triangles and writes a

@@ -7,10 +7,11 @@
 //! 3. [`frame`], [`uniforms`], [`scene_gpu`]: the frame contract (formats, layouts, the view,
 //!    what a technique is handed), the scene on the GPU;
 //! 4. [`technique`], [`params`]: the interface and declaration of a technique;
-//! 5. [`renderer`] and [`techniques`] beside each other (with the CPU maths they share:
-//!    [`light_space`], [`silhouette`]); neither imports the other;
+//! 5. [`renderer`] and [`techniques`] beside each other (with the CPU maths techniques share:
+//!    [`light_space`], [`silhouette`], [`smoothies`], [`wedges`]); neither imports the other;
 //! 6. [`registry`] on top: the list of techniques.
 
+#![deny(missing_docs)]
 pub mod error;
 pub mod frame;
 pub mod gpu;

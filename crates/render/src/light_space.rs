@@ -8,17 +8,24 @@ use penumbra_scene::{Aabb, Light, LightKind};
 /// the axis towards the scene's centre and treats everything outside it as lit.
 pub const MAX_HALF_ANGLE_DEG: f32 = 80.0;
 
+/// What one shadow map of a light sees: the light's view and its projection, orthographic for
+/// a directional light, square perspective with its apex at the light otherwise.
 #[derive(Clone, Copy, Debug)]
 pub struct LightFrustum {
+    /// World to light space (right-handed, looking down −z).
     pub view: Mat4,
+    /// Light to clip space, WebGPU's [0, 1] depth.
     pub proj: Mat4,
+    /// `proj` is perspective (point and spot lights), not orthographic (directional lights).
     pub perspective: bool,
-    /// Distances along the light's view axis (world units).
+    /// The near plane's distance along the light's view axis (world units).
     pub near: f32,
+    /// The far plane's distance along the same axis (world units).
     pub far: f32,
 }
 
 impl LightFrustum {
+    /// World to the light's clip space: `proj * view`.
     pub fn view_proj(&self) -> Mat4 {
         self.proj * self.view
     }
@@ -198,9 +205,12 @@ pub fn quantize_up(x: f32) -> f32 {
 /// One cascade's orthographic map.
 #[derive(Clone, Copy, Debug)]
 pub struct Cascade {
+    /// World to the cascade's clip space: its orthographic projection times the light's fixed
+    /// rotation ([`light_rotation`]).
     pub view_proj: Mat4,
-    /// Depth range along the light (world units; `orthographic_rh` near and far).
+    /// The near plane's depth along the light (world units; `orthographic_rh`'s near).
     pub near: f32,
+    /// The far plane's depth along the light (world units; `orthographic_rh`'s far).
     pub far: f32,
     /// World size of one texel.
     pub texel: f32,

@@ -7,7 +7,8 @@ use bytemuck::Pod;
 
 use crate::gpu::Gpu;
 
-pub fn keep<V>(load: wgpu::LoadOp<V>) -> wgpu::Operations<V> {
+/// An attachment's operations: `load` at the start, stored at the end.
+pub(crate) fn keep<V>(load: wgpu::LoadOp<V>) -> wgpu::Operations<V> {
     wgpu::Operations {
         load,
         store: wgpu::StoreOp::Store,
@@ -98,14 +99,23 @@ pub fn depth_pass<'e>(
 /// The shape of every render pipeline here: one module, a vertex entry point, an optional
 /// fragment entry point (depth-only passes have none) writing any number of colour targets.
 pub struct PipelineDesc<'a> {
+    /// The pipeline's debug label.
     pub label: &'a str,
+    /// Its bind-group layouts ([`pipeline_layout`]).
     pub layout: &'a wgpu::PipelineLayout,
+    /// The WGSL module holding both entry points.
     pub module: &'a wgpu::ShaderModule,
+    /// The vertex entry point's name (`vs_scene`, `vs_fullscreen`, …).
     pub vertex: &'a str,
+    /// The vertex buffers' layouts, by slot (`scene_gpu::VERTEX_LAYOUT` for the scene's).
     pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    /// Topology, winding and culling.
     pub primitive: wgpu::PrimitiveState,
+    /// Depth and stencil testing and writing; None: no depth-stencil attachment.
     pub depth_stencil: Option<wgpu::DepthStencilState>,
+    /// The fragment entry point's name; None: a depth-only pipeline.
     pub fragment: Option<&'a str>,
+    /// The colour targets the fragment stage writes, by location.
     pub targets: &'a [Option<wgpu::ColorTargetState>],
 }
 
@@ -132,6 +142,7 @@ impl<'a> PipelineDesc<'a> {
         }
     }
 
+    /// The render pipeline (created through `gpu`, counted); no multisampling.
     pub fn build(&self, gpu: &Gpu) -> wgpu::RenderPipeline {
         gpu.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(self.label),
@@ -254,7 +265,8 @@ pub fn uniform_entry<T: Pod>(binding: u32, vis: wgpu::ShaderStages) -> wgpu::Bin
     }
 }
 
-/// As [`uniform_entry`], addressed by a dynamic offset into a [`UniformRing`].
+/// As [`uniform_entry`], addressed by a dynamic offset: one slot of a buffer of many
+/// (`UniformRing` in penumbra's own passes).
 pub fn dynamic_uniform_entry<T: Pod>(
     binding: u32,
     vis: wgpu::ShaderStages,
@@ -337,7 +349,7 @@ pub fn comparison_sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 /// alignment), bound once with a dynamic offset per draw. Values are staged on the CPU and
 /// uploaded with one write; the buffer grows (a new allocation) only when more slots are
 /// needed than ever before.
-pub struct UniformRing<T: Pod> {
+pub(crate) struct UniformRing<T: Pod> {
     label: &'static str,
     buffer: wgpu::Buffer,
     stride: u64,
@@ -347,6 +359,7 @@ pub struct UniformRing<T: Pod> {
 }
 
 impl<T: Pod> UniformRing<T> {
+    /// A ring of `capacity` slots (at least one), the stride `gpu`'s uniform offset alignment.
     pub fn new(gpu: &Gpu, label: &'static str, capacity: usize) -> UniformRing<T> {
         let stride = gpu.uniform_stride(size_of::<T>());
         let capacity = capacity.max(1);
@@ -408,7 +421,7 @@ impl<T: Pod> UniformRing<T> {
 /// A buffer kept between frames and grown (a new allocation, a power of two) only when the
 /// data outgrows it. [`GrowBuffer::write`] says when it grew: bind groups over it must then be
 /// made again.
-pub struct GrowBuffer {
+pub(crate) struct GrowBuffer {
     pub buffer: wgpu::Buffer,
     capacity: u64,
 }
@@ -428,6 +441,8 @@ impl GrowBuffer {
         }
     }
 
+    /// Uploads `data` into the buffer in `slot`, first making one (at least 48 bytes, a power
+    /// of two) where there is none or it is too small. Returns true when it made one.
     pub fn write<T: Pod>(
         slot: &mut Option<GrowBuffer>,
         gpu: &Gpu,

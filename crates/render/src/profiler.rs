@@ -19,6 +19,7 @@ pub const MAX_TIMESTAMPS: u32 = 256;
 /// The time one stage of a frame took (one light's extrusion, its stencil pass…).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StageTime {
+    /// The scope's name as its pass gave it ("gbuffer", "light 0: depth", …).
     pub name: String,
     /// GPU time from timestamps around the stage.
     pub gpu_ms: Option<f64>,
@@ -43,6 +44,9 @@ enum Entry {
     Cpu(String, f64),
 }
 
+/// One frame's named scopes and their times: GPU scopes between two timestamps written into
+/// the command stream, CPU stages as the caller measured them. A renderer keeps one (its query
+/// set is made once); [`Profiler::start_frame`] forgets the last frame's scopes.
 pub struct Profiler {
     /// Records nothing ([`Profiler::silent`]).
     silent: bool,
@@ -54,6 +58,7 @@ pub struct Profiler {
 }
 
 impl Profiler {
+    /// A profiler for `gpu`; without timestamp queries its GPU scopes have no times.
     pub fn new(gpu: &Gpu) -> Profiler {
         let stamps = gpu.timestamps.then(|| {
             let buf = |usage| {

@@ -12,6 +12,8 @@ use crate::techniques::{
     vertex_ao,
 };
 
+/// The built-in techniques, in the order `penumbra list` shows them; [`all_techniques`] adds
+/// those registered at run time.
 pub static REGISTRY: &[TechniqueInfo] = &[
     none::INFO,
     shadow_map::INFO,

@@ -71,6 +71,7 @@ impl Read {
 /// What the caller wants from a frame besides the drawing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameRequest {
+    /// What is read back to the CPU (and whether the lit image is drawn at all).
     pub read: Read,
     /// Wait for the GPU and read the profiler's timestamps (`gpu_ms`, `stages`).
     pub timings: bool,
@@ -113,8 +114,11 @@ impl FrameRequest {
 /// What a frame produced, on the CPU. Row 0 is the top of the image. Fields the request did
 /// not read back are empty.
 pub struct FrameOutput {
+    /// Image width, pixels.
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
+    /// How many lights the frame shadowed (the values per pixel of `visibility`).
     pub lights: usize,
     /// sRGB-encoded RGBA8.
     pub color: Vec<u8>,
@@ -146,10 +150,12 @@ pub struct FrameOutput {
     pub measures: Vec<(&'static str, f64)>,
 }
 
+/// `object_id` of a pixel no surface covers.
 pub const NO_OBJECT: u32 = u32::MAX;
 pub use penumbra_reference::NO_TRIANGLE;
 
 impl FrameOutput {
+    /// Whether a surface covers pixel `i` (row-major from the top); needs the G-buffer read.
     pub fn is_surface(&self, i: usize) -> bool {
         !self.position[i][0].is_nan()
     }
@@ -210,7 +216,11 @@ struct SceneBindings {
     geometry: wgpu::BindGroup,
 }
 
+/// Draws frames of a [`SceneGpu`] with a [`Technique`]: the G-buffer (or surfaces from the
+/// caller's depth, [`Renderer::use_depth`]), the technique's passes, the lighting, and the
+/// read-back a [`FrameRequest`] asks for. Keeps its targets while the size and light count do.
 pub struct Renderer {
+    /// The layouts of the frame's bind groups: build techniques against these.
     pub layouts: FrameLayouts,
     gbuffer_pipeline: wgpu::RenderPipeline,
     lighting_pipeline: wgpu::RenderPipeline,
@@ -313,6 +323,7 @@ fn frame_layouts(gpu: &Gpu) -> FrameLayouts {
 }
 
 impl Renderer {
+    /// The renderer's layouts and pipelines on `gpu`; targets are made by the first frame.
     pub fn new(gpu: &Gpu) -> Renderer {
         let layouts = frame_layouts(gpu);
         let vis_layout = &layouts.visibility;

@@ -21,23 +21,28 @@ use crate::uniforms::LightGpu;
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct Vertex {
+    /// Position, world space.
     pub position_ws: [f32; 3],
+    /// Unit normal, world space (the object's inverse transpose applied).
     pub normal_ws: [f32; 3],
+    /// The object's linear RGB albedo.
     pub color: [f32; 3],
+    /// The object's index in `Scene::objects`.
     pub object_id: u32,
 }
 
-pub const VERTEX_STRUCT: SharedStruct = crate::shared::shared_struct!(Vertex as "SceneVertexData" {
+pub(crate) const VERTEX_STRUCT: SharedStruct = crate::shared::shared_struct!(Vertex as "SceneVertexData" {
     position_ws, normal_ws, color, object_id
 });
 
+/// The layout of [`SceneGpu::vertices`] as a vertex buffer: position, normal and colour
+/// (`Float32x3`, locations 0–2), then the object index (`Uint32`, location 3); 40 bytes each.
 pub const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
     array_stride: size_of::<Vertex>() as u64,
     step_mode: wgpu::VertexStepMode::Vertex,
     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Uint32],
 };
 
-/// Every `SceneGpu` gets a new one.
 /// An object's vertices in world space, as the scene's vertex buffer holds them: positions by
 /// its transform, normals by the inverse transpose, normalised.
 pub fn object_vertices(
@@ -56,14 +61,25 @@ pub fn object_vertices(
         })
 }
 
+/// Every `SceneGpu` gets a new one.
 static GENERATION: AtomicU64 = AtomicU64::new(1);
 
+/// One scene on the GPU: its vertex, index, light and facet buffers, with the scene itself and
+/// its bounds on the CPU.
 pub struct SceneGpu {
+    /// The scene as uploaded, its lights as last given to [`SceneGpu::set_lights`].
     pub scene: Scene,
+    /// The scene's world-space bounding box (clip planes and light frusta are fitted to it).
     pub bounds_ws: Aabb,
+    /// Every object's world-space vertices, object after object ([`VERTEX_LAYOUT`]; also a
+    /// read-only storage buffer of `SceneVertexData`).
     pub vertices: wgpu::Buffer,
+    /// `u32` indices into `vertices`, three per triangle in `Scene::triangles_ws()` order: one
+    /// indexed draw is the whole scene.
     pub indices: wgpu::Buffer,
+    /// How many indices to draw (`indices` holds a single padding index when this is 0).
     pub index_count: u32,
+    /// The lights as a storage array of WGSL's `Light` (one zeroed entry where there are none).
     pub lights: wgpu::Buffer,
     /// Per triangle (in `Scene::triangles_ws()` order, the G-buffer's triangle ids): its plane
     /// `[n, d]` (`penumbra_reference::geometric::facet_plane`, the truth's own), read by
@@ -85,6 +101,7 @@ fn light_data(lights: &[Light]) -> Vec<LightGpu> {
 }
 
 impl SceneGpu {
+    /// Uploads `scene` (keeping a copy) under a new generation: once per scene, never per frame.
     pub fn new(gpu: &Gpu, scene: &Scene) -> SceneGpu {
         let mut verts = Vec::new();
         let mut idx: Vec<u32> = Vec::new();
@@ -140,7 +157,7 @@ impl SceneGpu {
         }
     }
 
-    pub fn light_count(&self) -> usize {
+    pub(crate) fn light_count(&self) -> usize {
         self.scene.lights.len()
     }
 

@@ -2,13 +2,14 @@
 //! its shared parts followed by its own file, joined here. The registry's unit tests parse and
 //! validate every composed module with naga and check the structs it shares with Rust.
 
-pub const VIEW: &str = include_str!("shaders/common/view.wgsl");
-pub const VERTEX_FORMAT: &str = include_str!("shaders/common/vertex_format.wgsl");
-pub const SCENE_VERTEX: &str = include_str!("shaders/common/scene_vertex.wgsl");
-pub const GBUFFER_READ: &str = include_str!("shaders/common/gbuffer_read.wgsl");
+pub(crate) const VIEW: &str = include_str!("shaders/common/view.wgsl");
+pub(crate) const VERTEX_FORMAT: &str = include_str!("shaders/common/vertex_format.wgsl");
+pub(crate) const SCENE_VERTEX: &str = include_str!("shaders/common/scene_vertex.wgsl");
+pub(crate) const GBUFFER_READ: &str = include_str!("shaders/common/gbuffer_read.wgsl");
 const SCENE_STORAGE: &str = include_str!("shaders/common/scene_storage.wgsl");
 const FACET: &str = include_str!("shaders/common/facet.wgsl");
 
+/// One WGSL module from its parts, in order (shared parts first, the module's own last).
 pub fn compose(parts: &[&str]) -> String {
     parts.join("\n")
 }

@@ -8,6 +8,7 @@
 pub struct SharedStruct {
     /// The WGSL struct's name.
     pub wgsl: &'static str,
+    /// The Rust struct's size in bytes (`size_of`), which WGSL's must equal.
     pub size: usize,
     /// (field name, byte offset), in declaration order; names as in WGSL.
     pub fields: &'static [(&'static str, usize)],

@@ -1,4 +1,4 @@
-//! Smoothies' geometry on the CPU (Chan & Durand 2003; issue 11 builds the technique on it):
+//! Smoothies' geometry on the CPU (Chan & Durand 2003; the `smoothies` technique is built on it):
 //! each silhouette edge, as the light's centre sees it, becomes a quad leaning outwards from
 //! the occluder across the light's rays, `width` world units wide at the occluder, with α
 //! rising from 0 on the edge to 1 on its outer side; at each silhouette vertex a corner quad
@@ -15,7 +15,9 @@ use crate::silhouette::LightSource;
 /// One vertex of a smoothie triangle: where it is, and the smoothie's α there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmoothieVertex {
+    /// World-space position.
     pub position: Vec3,
+    /// The smoothie's α: 0 on the silhouette edge, rising to 1 (or the cut) at its outer edge.
     pub alpha: f32,
 }
 

@@ -62,6 +62,7 @@ pub enum Scored {
 }
 
 impl Scored {
+    /// The scored pixels in words, as the JSON outputs state them.
     pub fn describe(self) -> &'static str {
         match self {
             Scored::Surfaces => "surface pixels facing the light",
@@ -84,7 +85,9 @@ pub enum ViewSection {
     /// "Convergence": the soft error and the cost as the integer parameter `param` takes each
     /// of `values` (plotted on log axes).
     Convergence {
+        /// The integer parameter swept (`samples`).
         param: &'static str,
+        /// The values it takes, one run each.
         values: &'static [u32],
     },
 }
@@ -103,7 +106,9 @@ pub enum ViewSet {
 pub struct TeachingView {
     /// Folder name and label.
     pub slug: &'static str,
+    /// What the report says under the view: the parameters and what to look for.
     pub caption: &'static str,
+    /// Which section of the report shows it.
     pub section: ViewSection,
     /// Start from the biases `penumbra tune` finds (the report tunes the technique first),
     /// not from the defaults.
@@ -111,6 +116,7 @@ pub struct TeachingView {
     /// The built-in scene the view is about (the report adds it to the scenes it reports
     /// and shows the view there only); None: every scene of the report.
     pub scene: Option<&'static str>,
+    /// The parameters it sets, over the defaults (over the tuned values, with `from_tuned`).
     pub sets: &'static [ViewSet],
 }
 
@@ -119,10 +125,14 @@ pub type CreateFn = fn(&Gpu, &FrameLayouts, &Params) -> Result<Box<dyn Technique
 
 /// One entry of the registry: everything about a technique.
 pub struct TechniqueInfo {
+    /// The name `--technique` takes and every output uses (`pcss`, `shadow-volumes`); unique
+    /// among all techniques, built-in and registered.
     pub name: &'static str,
+    /// One line for `penumbra list` and the report: the method in brief and what it models.
     pub description: &'static str,
     /// What it is scored against (and so whether it is hard, soft or ambient).
     pub reference: Reference,
+    /// Which pixels its result is scored on.
     pub scored: Scored,
     /// Whether its `samples` parameter chooses the reference: the hard one at 1 sample, `reference`
     /// (the area one) above (`ray-traced`). See [`TechniqueInfo::reference_for`].
@@ -130,7 +140,10 @@ pub struct TechniqueInfo {
     /// What the report says beside the technique's penumbra zone scores, where a zone's error
     /// is the method's by design (smoothies never model the inner penumbra).
     pub zone_note: Option<&'static str>,
+    /// Its parameters with their defaults and ranges (`param_set!`'s `SPECS`), in the order
+    /// `penumbra list` shows them.
     pub params: &'static [ParamSpec],
+    /// Builds an instance (see [`TechniqueInfo::build`], which checks for GPU errors).
     pub create: CreateFn,
     /// Every WGSL module the technique compiles (validated by a unit test).
     pub shaders: fn() -> Vec<(&'static str, String)>,
@@ -210,6 +223,7 @@ impl TechniqueInfo {
         Params::from_sets(self.name, self.params, sets)
     }
 
+    /// Whether it takes a parameter named `name`.
     pub fn has_param(&self, name: &str) -> bool {
         self.params.iter().any(|p| p.name == name)
     }
@@ -226,6 +240,9 @@ pub enum Change {
     Rebuild,
 }
 
+/// A shadow or ambient-occlusion technique, once built ([`TechniqueInfo::build`]): each frame
+/// the renderer calls `prepare`, then `record` between the G-buffer and the lighting, then
+/// `overlay` over the lit image, where one is drawn.
 pub trait Technique {
     /// Takes new parameters (of the same technique) in place where it can, and says what the
     /// change needed; [`Change::Rebuild`] (the default) leaves the technique as it was and
@@ -285,7 +302,9 @@ pub trait Technique {
 /// each one's layers (and scores) are what it would give alone. Recorded shadow first; both
 /// report their notes and draw their debug views.
 pub struct WithAo {
+    /// Writes the lights' visibility layers.
     pub shadow: Box<dyn Technique>,
+    /// Writes the ambient layer.
     pub ao: Box<dyn Technique>,
 }
 

@@ -7,9 +7,10 @@ use penumbra_scene::{Light, LightKind};
 
 use crate::shared::SharedStruct;
 
+/// The frame's camera as every pass reads it (`View` in WGSL, group 0 binding 0).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-pub struct ViewUniform {
+pub(crate) struct ViewUniform {
     pub view_proj: Mat4,
     pub inv_view_proj: Mat4,
     pub camera_ws: Vec4,
@@ -20,17 +21,19 @@ pub struct ViewUniform {
     pub _pad1: u32,
 }
 
-pub const VIEW_STRUCT: SharedStruct = crate::shared::shared_struct!(ViewUniform as "View" {
+pub(crate) const VIEW_STRUCT: SharedStruct = crate::shared::shared_struct!(ViewUniform as "View" {
     view_proj, inv_view_proj, camera_ws, viewport, ambient, light_count, _pad0, _pad1
 });
 
-pub const LIGHT_STRUCT: SharedStruct = crate::shared::shared_struct!(LightGpu as "Light" {
+pub(crate) const LIGHT_STRUCT: SharedStruct = crate::shared::shared_struct!(LightGpu as "Light" {
     position_ws, direction_ws, radiance, size
 });
 
+/// One light as the shaders read it (`Light` in WGSL, an element of the lights' storage
+/// array), packed into four `vec4`s.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-pub struct LightGpu {
+pub(crate) struct LightGpu {
     pub position_ws: Vec4,
     pub direction_ws: Vec4,
     pub radiance: Vec4,
@@ -47,7 +50,8 @@ pub fn light_kind_code(k: LightKind) -> f32 {
 }
 
 impl LightGpu {
-    pub fn new(l: &Light) -> LightGpu {
+    /// `l` packed for the GPU.
+    pub(crate) fn new(l: &Light) -> LightGpu {
         let cos_outer = l.cone_angle_deg.to_radians().cos();
         let cos_inner = (l.cone_angle_deg * 0.8).to_radians().cos();
         LightGpu {

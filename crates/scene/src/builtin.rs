@@ -6,12 +6,17 @@ use std::path::Path;
 use crate::load::{SceneError, Source, parse_scene_toml};
 use crate::scene::Scene;
 
+/// One built-in scene: a TOML scene file compiled into the binary.
 pub struct BuiltinScene {
+    /// What `--scene` takes, e.g. `default`; also the scene's label (`builtin:NAME`).
     pub name: &'static str,
+    /// One line on what the scene holds and which shadow problem it exercises (`penumbra scenes`).
     pub description: &'static str,
+    /// The scene file's text, in the format [`crate::load::parse_scene_toml`] reads.
     pub toml: &'static str,
 }
 
+/// Every built-in scene, in the order `penumbra scenes` lists them (`default` first).
 pub const BUILTIN_SCENES: &[BuiltinScene] = &[
     BuiltinScene {
         name: "default",
@@ -40,10 +45,12 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
     },
 ];
 
+/// The built-in scene called `name`, or None when there is none (a file path, a typo).
 pub fn builtin_scene(name: &str) -> Option<&'static BuiltinScene> {
     BUILTIN_SCENES.iter().find(|s| s.name == name)
 }
 
+/// The built-in scenes' names, in [`BUILTIN_SCENES`] order (for error messages and listings).
 pub fn builtin_names() -> Vec<&'static str> {
     BUILTIN_SCENES.iter().map(|s| s.name).collect()
 }

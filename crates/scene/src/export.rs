@@ -27,8 +27,8 @@ pub use crate::load::extras::{CameraExtras, EXTRAS_KEY, LightExtras, PenumbraExt
 
 /// The glTF document and its one binary buffer.
 pub struct GltfExport {
-    pub root: json::Root,
-    pub bin: Vec<u8>,
+    root: json::Root,
+    bin: Vec<u8>,
 }
 
 /// The scene as a glTF document, its camera's aspect ratio `aspect` (width / height of the

@@ -33,7 +33,9 @@ pub fn assert_one_line(e: &impl Display) {
     assert!(!s.contains('\n'), "error of more than one line: {s:?}");
 }
 
-pub fn assert_whole_mesh(m: &Mesh) {
+/// A mesh is whole: indices in triangles and in range, positions finite, one finite normal
+/// per vertex.
+fn assert_whole_mesh(m: &Mesh) {
     assert_eq!(m.indices.len() % 3, 0, "indices not in triangles");
     let n = m.positions.len();
     assert!(
@@ -48,7 +50,9 @@ pub fn assert_whole_mesh(m: &Mesh) {
     assert!(m.normals.iter().all(|v| v.is_finite()), "non-finite normal");
 }
 
-pub fn assert_whole_scene(s: &Scene) {
+/// A scene is whole: every mesh whole, every transform finite, every light's numbers finite,
+/// and the camera's position, target and field of view finite.
+fn assert_whole_scene(s: &Scene) {
     for o in &s.objects {
         assert_whole_mesh(&o.mesh);
         assert!(

@@ -15,6 +15,7 @@ use crate::mesh::Mesh;
 /// Marks a missing twin (boundary or non-manifold edge).
 pub const NONE: u32 = u32::MAX;
 
+/// One directed edge of a triangle (see the module doc for how they are numbered).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct HalfEdge {
     /// Vertex the half-edge starts at (welded index).
@@ -23,6 +24,8 @@ pub struct HalfEdge {
     pub twin: u32,
     /// Next half-edge around the same face.
     pub next: u32,
+    /// The triangle it belongs to (`h / 3` for half-edge `h`), an index into
+    /// [`HalfEdgeMesh::triangles`].
     pub face: u32,
 }
 
@@ -31,7 +34,9 @@ pub use crate::mesh::{Weld, weld_by_position};
 /// Counts that describe how clean a mesh is.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MeshReport {
+    /// Welded vertices that at least one kept triangle uses.
     pub vertices: usize,
+    /// Triangles kept (degenerate ones dropped).
     pub faces: usize,
     /// Undirected edges.
     pub edges: usize,
@@ -44,6 +49,8 @@ pub struct MeshReport {
 }
 
 impl MeshReport {
+    /// Whether every edge has exactly two faces that agree on orientation: a closed,
+    /// consistently oriented surface (what silhouette-based shadow volumes assume).
     pub fn is_closed_manifold(&self) -> bool {
         self.boundary_edges == 0 && self.non_manifold_edges == 0
     }
@@ -53,6 +60,8 @@ impl MeshReport {
     }
 }
 
+/// A triangle mesh's half-edge adjacency over vertices welded by position, with the
+/// [`MeshReport`] of how clean it is. Boundary and non-manifold edges have no twin.
 pub struct HalfEdgeMesh {
     /// Welded vertex positions.
     pub positions: Vec<Vec3>,
@@ -60,20 +69,27 @@ pub struct HalfEdgeMesh {
     pub remap: Vec<u32>,
     /// Triangles over welded vertices (degenerate ones removed).
     pub triangles: Vec<[u32; 3]>,
+    /// Three per triangle: half-edge `3 f + k` runs from corner `k` of triangle `f` to corner
+    /// `k + 1`.
     pub half_edges: Vec<HalfEdge>,
     /// One outgoing half-edge per vertex (a boundary one where there is one), or [`NONE`]
     /// for a vertex no triangle uses.
     pub vertex_edge: Vec<u32>,
     /// Per half-edge: true where its edge is non-manifold (so it has no twin but is no boundary).
     pub non_manifold: Vec<bool>,
+    /// Counts of vertices, faces, edges, and of the boundary, non-manifold and degenerate ones.
     pub report: MeshReport,
 }
 
 impl HalfEdgeMesh {
+    /// The adjacency of `mesh` (its positions and indices; normals play no part).
     pub fn from_mesh(mesh: &Mesh) -> HalfEdgeMesh {
         Self::build(&mesh.positions, &mesh.indices)
     }
 
+    /// Welds `positions` and builds the adjacency of the triangle list `indices` (three per
+    /// triangle, each below `positions.len()`). Any soup of triangles builds: holes, seams and
+    /// non-manifold edges are counted in the report, degenerate triangles dropped.
     pub fn build(positions: &[Vec3], indices: &[u32]) -> HalfEdgeMesh {
         let weld = weld_by_position(positions);
         let mut report = MeshReport::default();
@@ -247,11 +263,13 @@ impl HalfEdgeMesh {
             .collect()
     }
 
-    pub fn dest(&self, h: u32) -> u32 {
+    /// The vertex half-edge `h` ends at (welded index).
+    fn dest(&self, h: u32) -> u32 {
         self.half_edges[self.half_edges[h as usize].next as usize].origin
     }
 
-    pub fn prev(&self, h: u32) -> u32 {
+    /// The half-edge before `h` around its face (the one that ends where `h` starts).
+    fn prev(&self, h: u32) -> u32 {
         let n = self.half_edges[h as usize].next;
         self.half_edges[n as usize].next
     }

@@ -1,6 +1,7 @@
 //! penumbra's scene description, free of any GPU: meshes and their half-edge adjacency,
 //! scenes with lights and a camera, loaders for TOML, OBJ and glTF, and the built-in scenes.
 
+#![deny(missing_docs)]
 pub mod builtin;
 pub mod export;
 pub mod fuzzing;

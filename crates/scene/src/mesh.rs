@@ -28,24 +28,33 @@ pub fn ray_triangle(o: Vec3, d: Vec3, [a, b, c]: [Vec3; 3]) -> Option<f32> {
 /// An indexed triangle mesh with one normal per vertex.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
+    /// Vertex positions, object space.
     pub positions: Vec<Vec3>,
+    /// Unit vertex normals, object space, one per position (same index).
     pub normals: Vec<Vec3>,
+    /// Triangle list: three indices into `positions` per triangle, counter-clockwise seen from
+    /// outside.
     pub indices: Vec<u32>,
 }
 
 /// Axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The lowest corner: the component-wise minimum of what the box holds.
     pub min: Vec3,
+    /// The highest corner: the component-wise maximum.
     pub max: Vec3,
 }
 
 impl Aabb {
+    /// The box that holds nothing (`min` +∞, `max` −∞): the start of a fold with `grow` or
+    /// `union`, and what `from_points` gives for no points.
     pub const EMPTY: Aabb = Aabb {
         min: Vec3::splat(f32::INFINITY),
         max: Vec3::splat(f32::NEG_INFINITY),
     };
 
+    /// The smallest box holding every point.
     pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Aabb {
         let mut b = Aabb::EMPTY;
         for p in points {
@@ -53,25 +62,32 @@ impl Aabb {
         }
         b
     }
+    /// Enlarges the box just enough to hold `p`.
     pub fn grow(&mut self, p: Vec3) {
         self.min = self.min.min(p);
         self.max = self.max.max(p);
     }
-    pub fn union(&self, o: &Aabb) -> Aabb {
+    /// The smallest box holding both boxes.
+    pub(crate) fn union(&self, o: &Aabb) -> Aabb {
         Aabb {
             min: self.min.min(o.min),
             max: self.max.max(o.max),
         }
     }
+    /// Whether the box holds no point, as [`Aabb::EMPTY`] (a box grown from a point never is).
     pub fn is_empty(&self) -> bool {
         self.min.x > self.max.x
     }
+    /// The box's centre (not a number for an empty box).
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
+    /// The box's size along each axis, `max − min`, in the box's units.
     pub fn extent(&self) -> Vec3 {
         self.max - self.min
     }
+    /// The eight corners: bit 0 of the index picks `max.x` over `min.x`, bit 1 `max.y`,
+    /// bit 2 `max.z`.
     pub fn corners(&self) -> [Vec3; 8] {
         let (a, b) = (self.min, self.max);
         [
@@ -85,23 +101,29 @@ impl Aabb {
             Vec3::new(b.x, b.y, b.z),
         ]
     }
+    /// Whether `p` lies inside the box or on its boundary.
     pub fn contains(&self, p: Vec3) -> bool {
         p.cmpge(self.min).all() && p.cmple(self.max).all()
     }
+    /// The box around this box's eight corners moved by `m`: it holds whatever this box
+    /// holds, moved, but is looser than a box around the moved contents themselves.
     pub fn transformed(&self, m: &Mat4) -> Aabb {
         Aabb::from_points(self.corners().map(|c| m.transform_point3(c)))
     }
 }
 
 impl Mesh {
+    /// Triangles in the mesh, `indices.len() / 3`.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
 
-    pub fn bounds(&self) -> Aabb {
+    /// The object-space box around every vertex (those no triangle uses included).
+    pub(crate) fn bounds(&self) -> Aabb {
         Aabb::from_points(self.positions.iter().copied())
     }
 
+    /// Each triangle's three object-space corners, in index order.
     pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
         self.indices.chunks_exact(3).map(|t| {
             [
@@ -155,14 +177,18 @@ impl Mesh {
         before - self.triangle_count()
     }
 
-    pub fn append(&mut self, other: &Mesh) {
+    /// Appends `other`'s vertices and triangles (its indices shifted past this mesh's
+    /// vertices): one mesh of both, in one object space.
+    pub(crate) fn append(&mut self, other: &Mesh) {
         let base = self.positions.len() as u32;
         self.positions.extend_from_slice(&other.positions);
         self.normals.extend_from_slice(&other.normals);
         self.indices.extend(other.indices.iter().map(|i| i + base));
     }
 
-    pub fn transform(&mut self, m: &Mat4) {
+    /// Moves the mesh by `m` in place: positions by `m`, normals by its inverse transpose and
+    /// renormalised, so that they stay perpendicular under a non-uniform scale.
+    pub(crate) fn transform(&mut self, m: &Mat4) {
         let nm = m.inverse().transpose();
         for p in &mut self.positions {
             *p = m.transform_point3(*p);
@@ -354,7 +380,9 @@ impl Mesh {
 
 /// Result of welding: unique positions and, for every input vertex, its welded index.
 pub struct Weld {
+    /// One position per welded vertex: the first input vertex of each cluster, in input order.
     pub positions: Vec<Vec3>,
+    /// Per input vertex, the index of its welded vertex in `positions`.
     pub remap: Vec<u32>,
 }
 

@@ -6,9 +6,13 @@ use glam::{Mat4, Vec3, Vec4};
 
 use crate::mesh::{Aabb, Mesh};
 
+/// One thing in the scene: a mesh placed in the world, with its colour. Every object casts
+/// and receives shadows.
 #[derive(Clone, Debug)]
 pub struct Object {
+    /// The scene file's `name` for it, else its mesh's name; names the object in messages.
     pub name: String,
+    /// The object-space mesh, shared between objects that use the same mesh file.
     pub mesh: Arc<Mesh>,
     /// Object space to world space.
     pub transform: Mat4,
@@ -51,6 +55,8 @@ impl Object {
             .then(|| n.extend(d))
     }
 
+    /// The world-space box around the transformed vertices (tight, unlike the transformed
+    /// object-space box).
     pub fn bounds_ws(&self) -> Aabb {
         Aabb::from_points(
             self.mesh
@@ -61,14 +67,20 @@ impl Object {
     }
 }
 
+/// The kind of emitter, which decides which of [`Light`]'s fields apply.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LightKind {
+    /// Emits in every direction from `position_ws`: a sphere of `radius`, or a point.
     Point,
+    /// A point light limited to a cone of half-angle `cone_angle_deg` around `direction_ws`.
     Spot,
+    /// A light at infinity travelling along `direction_ws`: a sun, a disc of angular radius
+    /// `angular_radius_deg`, or parallel rays.
     Directional,
 }
 
 impl LightKind {
+    /// The kind as scene files and the glTF extras spell it: `point`, `spot` or `directional`.
     pub fn name(self) -> &'static str {
         match self {
             LightKind::Point => "point",
@@ -78,8 +90,10 @@ impl LightKind {
     }
 }
 
+/// One light, in world space; [`LightKind`] says which fields apply.
 #[derive(Clone, Debug)]
 pub struct Light {
+    /// Point, spot or directional.
     pub kind: LightKind,
     /// Point and spot: the emitter's centre.
     pub position_ws: Vec3,
@@ -91,6 +105,8 @@ pub struct Light {
     pub angular_radius_deg: f32,
     /// Spot: half-angle of the cone, in degrees (full intensity inside `0.8 ×` of it).
     pub cone_angle_deg: f32,
+    /// Irradiance at normal incidence, scaling `color`; light has no distance falloff, so a
+    /// point light's position changes only its direction and its shadows.
     pub intensity: f32,
     /// Linear RGB.
     pub color: Vec3,
@@ -125,19 +141,27 @@ impl Light {
     }
 }
 
+/// A perspective pinhole camera, in world space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
+    /// The eye.
     pub position_ws: Vec3,
+    /// The point the camera looks at, in the centre of the image.
     pub target_ws: Vec3,
+    /// The direction that appears upwards in the image (need not be perpendicular to the
+    /// view direction).
     pub up_ws: Vec3,
     /// Vertical field of view in degrees.
     pub fov_y_deg: f32,
     /// Clip planes; `None` fits them to the scene.
     pub near: Option<f32>,
+    /// Far clip plane; `None` fits it to the scene (see [`Camera::clip_planes`]).
     pub far: Option<f32>,
 }
 
 impl Camera {
+    /// World to view space: right-handed, the camera looking down −z with `up_ws` towards +y.
+    /// An up vector parallel to the view direction is replaced by +z.
     pub fn view(&self) -> Mat4 {
         let fwd = (self.target_ws - self.position_ws).normalize_or(-Vec3::Z);
         // An up vector parallel to the view direction would make look_at degenerate.
@@ -171,11 +195,17 @@ impl Camera {
     }
 }
 
+/// A whole scene as every technique, the reference and the scorer see it: objects, lights and
+/// a camera, all in world space.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// The file's `name`, else its stem; labels reports and outputs.
     pub name: String,
+    /// What casts and receives shadows, in file order (a loaded scene has at least one).
     pub objects: Vec<Object>,
+    /// The lights, in file order.
     pub lights: Vec<Light>,
+    /// The viewpoint the scene is rendered and scored from.
     pub camera: Camera,
     /// Ambient light level (added to albedo × ambient, unshadowed).
     pub ambient: f32,
@@ -218,12 +248,14 @@ impl Scene {
             .unwrap_or("linear")
     }
 
+    /// The world-space box around every object ([`Aabb::EMPTY`] for a scene without one).
     pub fn bounds_ws(&self) -> Aabb {
         self.objects
             .iter()
             .fold(Aabb::EMPTY, |b, o| b.union(&o.bounds_ws()))
     }
 
+    /// Triangles over all objects (a mesh shared by several objects counts once for each).
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
     }

@@ -7,6 +7,7 @@
 //! paints the canvas), [`truth`] (the reference on a worker thread, scored as `compare` scores)
 //! and [`window`] (winit: the canvas on a window's surface, screenshots, `--frames`).
 
+#![deny(missing_docs)]
 pub mod orbit;
 pub mod paint;
 pub mod panel;

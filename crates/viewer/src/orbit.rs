@@ -16,8 +16,12 @@ pub const FLY_DIAGONALS_PER_S: f32 = 0.35;
 /// Pitch stays this far from the poles (radians), where the orbit's frame degenerates.
 const POLE_MARGIN: f32 = 0.02;
 
+/// The viewer's camera as an orbit: the eye at `distance` from `target` in the direction
+/// given by `yaw` and `pitch` about `up`, looking at the target. World units and radians
+/// throughout; [`Orbit::camera`] turns it into the scene's [`Camera`] the renderer draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Orbit {
+    /// The point the eye orbits and looks at (world space).
     pub target: Vec3,
     /// The world's up for the orbit (the scene camera's up, normalised).
     pub up: Vec3,
@@ -25,10 +29,14 @@ pub struct Orbit {
     pub yaw: f32,
     /// Angle of that offset above the plane normal to `up` (radians).
     pub pitch: f32,
+    /// From the target to the eye (world units, positive).
     pub distance: f32,
-    pub fov_y_deg: f32,
-    pub near: Option<f32>,
-    pub far: Option<f32>,
+    /// Vertical field of view (degrees), the scene camera's.
+    pub(crate) fov_y_deg: f32,
+    /// The scene camera's near plane (world units), if it sets one.
+    pub(crate) near: Option<f32>,
+    /// The scene camera's far plane (world units), if it sets one.
+    pub(crate) far: Option<f32>,
     /// The camera it was made from, until it moves: an untouched viewer draws (and scores)
     /// exactly the scene's view, not its float round trip.
     pub exact: Option<Camera>,
@@ -41,7 +49,9 @@ fn horizon(up: Vec3) -> (Vec3, Vec3) {
 }
 
 impl Orbit {
-    pub fn from_camera(c: &Camera) -> Orbit {
+    /// The orbit of the scene camera `c`: its target, its up (normalised, `+Y` if it is zero)
+    /// and the eye's offset as yaw, pitch and distance; it draws `c` exactly until it moves.
+    pub(crate) fn from_camera(c: &Camera) -> Orbit {
         let up = c.up_ws.normalize_or(Vec3::Y);
         let d = c.position_ws - c.target_ws;
         let distance = d.length().max(1e-6);
@@ -69,13 +79,16 @@ impl Orbit {
         (e1 * cy + e2 * sy) * cp + self.up * sp
     }
 
-    pub fn eye(&self) -> Vec3 {
+    /// The eye's position (world space): the scene camera's own while untouched.
+    fn eye(&self) -> Vec3 {
         match &self.exact {
             Some(c) => c.position_ws,
             None => self.target + self.offset_dir() * self.distance,
         }
     }
 
+    /// The scene [`Camera`] for this orbit, as the renderer and the truth take it (the one it
+    /// was made from, unchanged, while untouched).
     pub fn camera(&self) -> Camera {
         if let Some(c) = &self.exact {
             return c.clone();

@@ -23,8 +23,11 @@ pub const PICTURE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// A texture of the viewer's own, `TEXTURE_BINDING | RENDER_ATTACHMENT | COPY_DST | COPY_SRC`.
 pub struct Target {
-    pub texture: wgpu::Texture,
-    pub view: wgpu::TextureView,
+    /// The 2D texture, one mip level, one sample.
+    pub(crate) texture: wgpu::Texture,
+    /// Its default view (the texture's own format).
+    pub(crate) view: wgpu::TextureView,
+    /// Width and height in pixels, as asked (the texture itself is at least 1 × 1).
     pub size: (u32, u32),
 }
 
@@ -104,6 +107,8 @@ pub struct LayerPass {
 }
 
 impl LayerPass {
+    /// Builds the pass's pipeline (into [`PICTURE_FORMAT`]), bind group layout and uniform;
+    /// the visibility texture is bound on the first [`LayerPass::record`].
     pub fn new(gpu: &Gpu) -> LayerPass {
         let layout = bind_group_layout(
             gpu,
@@ -183,6 +188,8 @@ pub struct Blit {
 }
 
 impl Blit {
+    /// Builds the copy's pipeline for a surface of `format`: a plain copy into an sRGB
+    /// format, the shader's own sRGB encoding into any other.
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Blit {
         let layout = bind_group_layout(
             gpu,
@@ -210,7 +217,9 @@ impl Blit {
         }
     }
 
-    pub fn record(
+    /// Records the copy of `canvas` onto `out` (a view of the surface's texture, the
+    /// `format` given to [`Blit::new`]), cleared black first.
+    pub(crate) fn record(
         &mut self,
         gpu: &Gpu,
         enc: &mut wgpu::CommandEncoder,

@@ -16,8 +16,10 @@ use crate::truth::{Scored, TruthWorker, references_needed};
 /// How many frames the frame-time graph keeps.
 pub const HISTORY: usize = 240;
 
+/// The timings the panel shows: the CPU time of recent frames (for the graph) and the GPU
+/// time of each stage of each side's last frame.
 #[derive(Default)]
-pub struct Timings {
+pub(crate) struct Timings {
     /// CPU time of the last frames (ms), oldest first.
     pub cpu_ms: VecDeque<f32>,
     /// The last timed frame's stages, per side.
@@ -25,7 +27,8 @@ pub struct Timings {
 }
 
 impl Timings {
-    pub fn push(&mut self, ms: f32) {
+    /// Records a frame's CPU time (ms), dropping the oldest beyond [`HISTORY`] frames.
+    pub(crate) fn push(&mut self, ms: f32) {
         if self.cpu_ms.len() == HISTORY {
             self.cpu_ms.pop_front();
         }
@@ -34,10 +37,12 @@ impl Timings {
 }
 
 /// Where the truth stands.
-pub enum TruthView<'a> {
+pub(crate) enum TruthView<'a> {
+    /// "Compare with ray-traced truth" is off.
     Off,
     /// Tracing: the fraction done.
     Tracing(f32),
+    /// The worker failed: its message.
     Failed(&'a str),
     /// Scores of side A and B where they are current.
     Ready([Option<&'a Scored>; 2]),
@@ -46,7 +51,7 @@ pub enum TruthView<'a> {
 impl<'a> TruthView<'a> {
     /// Where the truth stands, from the viewer's state, its worker and which sides' answers
     /// are current (an answer to an older revision is not shown as this one's).
-    pub fn of(
+    pub(crate) fn of(
         state: &ViewerState,
         truth: Option<&TruthWorker>,
         scored: &'a [Option<Scored>; 2],
@@ -73,13 +78,19 @@ impl<'a> TruthView<'a> {
     }
 }
 
-pub struct PanelInfo<'a> {
-    pub adapter: &'a str,
-    pub truth: TruthView<'a>,
-    pub timings: &'a Timings,
+/// What the panel shows besides the state it edits.
+pub(crate) struct PanelInfo<'a> {
+    /// The GPU adapter's name, under the heading.
+    pub(crate) adapter: &'a str,
+    /// Where the truth stands, for the comparison's section.
+    pub(crate) truth: TruthView<'a>,
+    /// The frame times and stage times.
+    pub(crate) timings: &'a Timings,
 }
 
-pub fn panel(ui: &mut Ui, state: &mut ViewerState, info: &PanelInfo) {
+/// Draws the side panel into `ui` and applies its widgets' changes to `state` (each bumping
+/// the revision it concerns).
+pub(crate) fn panel(ui: &mut Ui, state: &mut ViewerState, info: &PanelInfo) {
     ui.heading("penumbra view");
     ui.label(
         RichText::new(format!("{} · {}", state.scene.name, info.adapter))

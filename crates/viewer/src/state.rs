@@ -26,15 +26,20 @@ pub fn next_revision() -> u64 {
 /// One side of the view: a technique (and an AO technique beside it) and their parameters.
 #[derive(Clone)]
 pub struct Side {
+    /// The registry's technique this side draws.
     pub technique: &'static TechniqueInfo,
+    /// Its parameters (every declared one, checked against its declaration).
     pub params: Params,
-    pub ao: Option<(&'static TechniqueInfo, Params)>,
+    /// The ambient-occlusion technique drawn beside it and its parameters, if any (never
+    /// beside a technique that is itself an AO technique).
+    pub(crate) ao: Option<(&'static TechniqueInfo, Params)>,
     /// Bumped whenever the technique or a parameter changes (the GPU side rebuilds it).
     pub revision: u64,
 }
 
 impl Side {
-    pub fn new(technique: &'static TechniqueInfo) -> Side {
+    /// A side drawing `technique` at its default parameters, with no AO technique.
+    pub(crate) fn new(technique: &'static TechniqueInfo) -> Side {
         Side {
             technique,
             params: defaults(technique),
@@ -43,6 +48,8 @@ impl Side {
         }
     }
 
+    /// Switches to technique `t` at its defaults (an AO technique dropped if `t` is one
+    /// itself); choosing the technique already shown changes nothing.
     pub fn set_technique(&mut self, t: &'static TechniqueInfo) {
         if t.name != self.technique.name {
             self.technique = t;
@@ -67,6 +74,8 @@ impl Side {
         Ok(())
     }
 
+    /// Sets parameter `key` to an already parsed value, unchecked (a new revision only if the
+    /// value differs).
     pub fn set_value(&mut self, key: &str, v: ParamValue) {
         if self.params.0.get(key) != Some(&v) {
             self.params.0.insert(key.to_string(), v);
@@ -74,7 +83,8 @@ impl Side {
         }
     }
 
-    pub fn reset(&mut self) {
+    /// Puts every parameter back to its declared default.
+    pub(crate) fn reset(&mut self) {
         let d = defaults(self.technique);
         if d != self.params {
             self.params = d;
@@ -82,7 +92,8 @@ impl Side {
         }
     }
 
-    pub fn set_ao(&mut self, ao: Option<&'static TechniqueInfo>) {
+    /// Chooses the AO technique beside this side's (at its defaults), or none.
+    pub(crate) fn set_ao(&mut self, ao: Option<&'static TechniqueInfo>) {
         let same = match (&self.ao, ao) {
             (None, None) => true,
             (Some((a, _)), Some(b)) => a.name == b.name,
@@ -126,6 +137,7 @@ pub enum Layer {
 /// The truth overlay.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Overlay {
+    /// The image alone (the scores are still shown).
     None,
     /// False shadow red, false light blue (or the signed AO error), over the image.
     Error,
@@ -137,6 +149,7 @@ impl Overlay {
     /// The names `--compare` takes.
     pub const NAMES: [&'static str; 3] = ["none", "error", "taxonomy"];
 
+    /// The overlay `--compare` names (one of [`Overlay::NAMES`]); Err lists the valid ones.
     pub fn parse(name: &str) -> Result<Overlay> {
         match name {
             "none" => Ok(Overlay::None),
@@ -161,14 +174,19 @@ pub enum Grab {
 
 /// Everything the viewer shows.
 pub struct ViewerState {
+    /// The scene drawn, its lights as edited (the geometry is never changed).
     pub scene: Scene,
+    /// The camera, shared by both sides.
     pub orbit: Orbit,
+    /// Side A: the whole view, or the left of the divider while the split is on.
     pub a: Side,
     /// The B side of the split screen, when it is on.
     pub b: Option<Side>,
     /// The divider's position, a fraction of the view's width.
     pub divider: f32,
+    /// The debug view: the lit image or a visibility layer drawn grey (both sides).
     pub layer: Layer,
+    /// What the comparison draws over the view, while `compare` is on.
     pub overlay: Overlay,
     /// Trace the truth for the current view and score the technique against it.
     pub compare: bool,
@@ -185,6 +203,10 @@ pub struct ViewerState {
 }
 
 impl ViewerState {
+    /// The state a viewer starts in: `scene` seen through its own camera, side A drawing
+    /// `technique` (with the AO technique `ao` beside it) at its defaults, no split, no
+    /// comparison. Err: a technique the registry does not have, or an `ao` that is not an AO
+    /// technique (or is given beside one).
     pub fn new(scene: Scene, technique: &str, ao: Option<&str>) -> Result<ViewerState> {
         let t = find_technique(technique)?;
         let mut a = Side::new(t);
@@ -231,7 +253,8 @@ impl ViewerState {
         }
     }
 
-    pub fn lights_changed(&mut self) {
+    /// Marks the lights as edited: the GPU's copy is updated and the truth traced again.
+    pub(crate) fn lights_changed(&mut self) {
         self.lights_revision += 1;
     }
 }

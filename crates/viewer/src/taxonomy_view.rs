@@ -10,11 +10,17 @@ use penumbra_eval::taxonomy::{
 };
 use penumbra_render::FrameOutput;
 
+/// One light's taxonomy of the view, truth and technique, at the view's size.
 pub struct TaxonomyResult {
+    /// The light classified (the one asked for, clamped to the scene's lights).
     pub light: usize,
+    /// The truth's zones as colours (RGBA8, row-major, top row first, the view's size).
     pub truth_rgba: Vec<u8>,
+    /// The zones of the technique's own visibility, in the same layout.
     pub technique_rgba: Vec<u8>,
+    /// Pixels per zone in the truth.
     pub truth: ZoneCounts,
+    /// Pixels per zone in the technique's classification.
     pub technique: ZoneCounts,
     /// Per zone: the truth's pixels, and of those, the ones the technique classes the same.
     pub agreement: Vec<(Zone, usize, usize)>,

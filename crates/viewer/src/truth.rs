@@ -23,49 +23,67 @@ pub const TRUTH_SAMPLES: u32 = 64;
 
 /// What the truth depends on: the camera, the view's size, the lights.
 #[derive(Clone, Debug, PartialEq)]
-pub struct TruthKey {
-    pub camera: Camera,
-    pub size: (u32, u32),
-    pub lights_revision: u64,
+pub(crate) struct TruthKey {
+    /// The camera traced (the orbit's, at the moment the key was taken).
+    pub(crate) camera: Camera,
+    /// The 3D view's width and height in pixels.
+    pub(crate) size: (u32, u32),
+    /// [`ViewerState::lights_revision`](crate::ViewerState::lights_revision) when taken.
+    pub(crate) lights_revision: u64,
 }
 
 /// A side's technique to score against the truth.
 #[derive(Clone)]
-pub struct ScoreRequest {
-    pub side: usize,
-    pub revision: u64,
-    pub info: &'static TechniqueInfo,
-    pub params: Params,
+pub(crate) struct ScoreRequest {
+    /// The side asking: 0 for A, 1 for B.
+    pub(crate) side: usize,
+    /// The side's revision the request is for (its answer says which it answers).
+    pub(crate) revision: u64,
+    /// The technique to run on the truth's session.
+    pub(crate) info: &'static TechniqueInfo,
+    /// Its parameters.
+    pub(crate) params: Params,
     /// Classify the taxonomy too (it traces the area reference: only when it is shown).
-    pub taxonomy: bool,
+    pub(crate) taxonomy: bool,
     /// The light the taxonomy classifies.
-    pub light: usize,
+    pub(crate) light: usize,
 }
 
 /// A failed request: which side and revision, and why.
-pub struct Failed {
-    pub side: usize,
-    pub revision: u64,
-    pub message: String,
+pub(crate) struct Failed {
+    /// The side that asked (0 when the worker itself failed).
+    pub(crate) side: usize,
+    /// The revision it asked for (0 when the worker itself failed).
+    pub(crate) revision: u64,
+    /// Why, as one line with its causes (`{:#}`).
+    pub(crate) message: String,
 }
 
 /// A side's scores and pictures for one technique revision.
 pub struct Scored {
-    pub side: usize,
-    pub revision: u64,
+    /// The side scored: 0 for A, 1 for B.
+    pub(crate) side: usize,
+    /// The side's revision scored.
+    pub(crate) revision: u64,
     /// The light the taxonomy classified.
     pub light: usize,
-    pub technique: &'static str,
-    pub reference: Reference,
+    /// The technique scored (its registry name).
+    pub(crate) technique: &'static str,
+    /// The reference it was scored against (area, hard or ambient occlusion).
+    pub(crate) reference: Reference,
     /// One per light (or one for the ambient layer): compare's numbers.
     pub scores: Vec<VisibilityScore>,
     /// compare's heat map (RGBA8, `size`).
     pub heat_map: Vec<u8>,
-    pub taxonomy: Option<TaxonomyResult>,
+    /// The taxonomy of `light`, when it was asked for (never for an AO technique).
+    pub(crate) taxonomy: Option<TaxonomyResult>,
 }
 
-pub struct TruthWorker {
-    pub key: TruthKey,
+/// The truth's worker thread for one [`TruthKey`]: it traces the references for that view
+/// and scores the requests sent to it, until dropped (which cancels the trace).
+pub(crate) struct TruthWorker {
+    /// The view it traces.
+    pub(crate) key: TruthKey,
     live: Live,
     requests: Sender<ScoreRequest>,
     results: Receiver<Result<Scored, Failed>>,
@@ -94,7 +112,7 @@ impl Scored {
 
 impl TruthWorker {
     /// Starts a worker for `scene` seen through `key` (its own session; `gpu` is shared).
-    pub fn start(gpu: Arc<Gpu>, scene: &Scene, key: TruthKey) -> TruthWorker {
+    pub(crate) fn start(gpu: Arc<Gpu>, scene: &Scene, key: TruthKey) -> TruthWorker {
         let live = Live::default();
         let (req_tx, req_rx) = channel::<ScoreRequest>();
         let (res_tx, res_rx) = channel();
@@ -148,19 +166,20 @@ impl TruthWorker {
         }
     }
 
-    pub fn request(&self, req: ScoreRequest) {
+    /// Queues `req` (only each side's latest queued request is scored).
+    pub(crate) fn request(&self, req: ScoreRequest) {
         // A worker that has ended drops it (and `poll` has said so).
         let _ = self.requests.send(req);
     }
 
     /// Rows traced so far (over every reference).
-    pub fn rows(&self) -> u64 {
+    pub(crate) fn rows(&self) -> u64 {
         self.live.rows.load(Ordering::Relaxed)
     }
 
     /// The next finished result, if any. A worker that ended without a word (it panicked)
     /// reads as a failure.
-    pub fn poll(&mut self) -> Option<Result<Scored, Failed>> {
+    pub(crate) fn poll(&mut self) -> Option<Result<Scored, Failed>> {
         match self.results.try_recv() {
             Ok(r) => Some(r),
             Err(TryRecvError::Empty) => None,
@@ -175,7 +194,7 @@ impl TruthWorker {
     }
 
     /// Whether the thread has ended (nothing more will be scored).
-    pub fn ended(&self) -> bool {
+    pub(crate) fn ended(&self) -> bool {
         self.ended
     }
 }

@@ -84,11 +84,18 @@ struct Picture {
     id: egui::TextureId,
 }
 
+/// The viewer, window or not: its state, the egui context its panel and viewport run in, each
+/// side's renderer and technique on the GPU, the canvas they are painted into, and the truth's
+/// worker. [`Viewer::frame`] runs one frame; a window copies [`Viewer::canvas`] to its surface.
 pub struct Viewer {
+    /// The device the frame renders on (the truth opens a second one where it can).
     pub gpu: Arc<Gpu>,
+    /// What is shown: the panel and the viewport edit it, a test may set it directly.
     pub state: ViewerState,
-    pub ctx: egui::Context,
-    pub timings: Timings,
+    /// The egui context the panel and the viewport run in.
+    pub(crate) ctx: egui::Context,
+    /// The frame times and stage times the panel shows.
+    pub(crate) timings: Timings,
     pub(crate) scene_gpu: SceneGpu,
     pub(crate) lights_seen: u64,
     sides: [Option<SideGpu>; 2],
@@ -112,7 +119,8 @@ pub struct Viewer {
     pub(crate) overlay_sig: Option<OverlaySig>,
     /// The 3D view's rectangle in the canvas, in pixels: x, y, width, height.
     pub viewport_px: [u32; 4],
-    pub frames: u64,
+    /// Frames run so far.
+    pub(crate) frames: u64,
     /// Each side's renderer (its targets are made on its first frame).
     renderers: [Renderer; 2],
     /// Per side, the revision whose technique failed to build or draw.
@@ -120,6 +128,8 @@ pub struct Viewer {
 }
 
 impl Viewer {
+    /// A viewer showing `state` on `gpu`: the scene uploaded, the viewer's own passes built;
+    /// the techniques are built, and the canvas sized, by the first [`Viewer::frame`].
     pub fn new(gpu: Arc<Gpu>, state: ViewerState) -> Result<Viewer> {
         let scene_gpu = SceneGpu::new(&gpu, &state.scene);
         let mut egui = egui_wgpu::Renderer::new(

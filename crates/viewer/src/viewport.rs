@@ -18,13 +18,14 @@ const DIVIDER_GRAB: f32 = 6.0;
 pub const GIZMO_RADIUS: f32 = 7.0;
 
 /// What the viewport needs besides the state: its textures and the camera's matrices.
-pub struct ViewportInfo {
+pub(crate) struct ViewportInfo {
     /// The texture of each side's picture (lit image, layer, heat map or taxonomy).
     pub images: [Option<egui::TextureId>; 2],
     /// World to clip space of the current camera at the viewport's aspect.
     pub view_proj: Mat4,
     /// Fly speed (world units per second).
     pub fly_speed: f32,
+    /// The scene's world-space bounds (`F` frames them).
     pub bounds: penumbra_scene::Aabb,
     /// Taxonomy: the truth left of the divider, the technique right of it.
     pub labels: [Option<String>; 2],
@@ -40,7 +41,12 @@ pub fn snapped(rect: Rect, ppp: f32) -> Rect {
 }
 
 /// Draws the viewport into `rect` and applies its input to `state`.
-pub fn viewport(ui: &mut egui::Ui, rect: Rect, state: &mut ViewerState, info: &ViewportInfo) {
+pub(crate) fn viewport(
+    ui: &mut egui::Ui,
+    rect: Rect,
+    state: &mut ViewerState,
+    info: &ViewportInfo,
+) {
     let resp = ui.interact(
         rect,
         ui.scope_id().with("viewport"),

@@ -17,13 +17,16 @@ use crate::state::ViewerState;
 use crate::viewer::Viewer;
 use crate::viewer_truth::TRUTH_TIMEOUT;
 
+/// How [`run`] opens the window and when it ends (`penumbra view`'s options).
 #[derive(Clone, Debug)]
 pub struct ViewOptions {
-    /// The window's inner size in pixels.
+    /// The window's inner width in pixels.
     pub width: u32,
+    /// The window's inner height in pixels.
     pub height: u32,
     /// Render this many frames, then save the last one (`screenshot`) and exit.
     pub frames: Option<u32>,
+    /// Where `frames`' last frame is saved (a PNG, and `FILE.png.json` beside it).
     pub screenshot: Option<PathBuf>,
     /// With `frames`: wait for the truth (the overlay) before the last frame.
     pub wait_for_truth: bool,

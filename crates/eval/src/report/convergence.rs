@@ -10,10 +10,10 @@ use crate::session::Session;
 
 /// One value of the swept parameter, scored.
 pub struct ConvergencePoint {
-    pub value: u32,
+    pub(crate) value: u32,
     /// Mean over the lights that have a penumbra (None where none has).
     pub penumbra_mae: Option<f64>,
-    pub mae: f64,
+    pub(crate) mae: f64,
     /// GPU time of the technique's passes in one frame, where the adapter times them.
     pub gpu_ms: Option<f64>,
     /// Wall time of that frame (includes building the technique).
@@ -22,14 +22,14 @@ pub struct ConvergencePoint {
 
 /// A convergence view as run.
 pub struct ConvergenceRun {
-    pub technique: &'static str,
-    pub view: &'static TeachingView,
-    pub param: &'static str,
-    pub points: Vec<ConvergencePoint>,
+    pub(crate) technique: &'static str,
+    pub(crate) view: &'static TeachingView,
+    pub(crate) param: &'static str,
+    pub(crate) points: Vec<ConvergencePoint>,
 }
 
 impl ConvergenceRun {
-    pub fn to_json(&self) -> Value {
+    pub(crate) fn to_json(&self) -> Value {
         json!({
             "technique": self.technique,
             "view": self.view.slug,

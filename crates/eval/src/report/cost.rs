@@ -114,12 +114,15 @@ pub fn write_sweep_svg(path: &Path, sweep: &Sweep, title: &str) -> Result<()> {
 /// A `bench frames --json` file, as the report reads it.
 #[derive(Clone, Debug, Deserialize)]
 pub struct BenchFile {
+    /// The scene's name, which the report matches to the scene it scores.
     pub scene: String,
-    pub width: u32,
-    pub height: u32,
-    pub adapter: String,
-    pub backend: String,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) adapter: String,
+    pub(crate) backend: String,
+    /// Every technique's steady-state frame cost (`none` first).
     pub techniques: Vec<FrameCost>,
+    /// The sweeps run (`--sweep-*`), if any.
     #[serde(default)]
     pub sweeps: Vec<Sweep>,
 }

@@ -39,14 +39,15 @@ pub const SHIMMER_FRAMES: u32 = 60;
 
 /// What the page shows of one technique run (the frames themselves are written to files).
 pub struct RunSummary {
+    /// The technique run.
     pub info: &'static TechniqueInfo,
-    pub params: Params,
-    pub scores: Vec<VisibilityScore>,
-    pub flip_mean: f64,
+    pub(crate) params: Params,
+    pub(crate) scores: Vec<VisibilityScore>,
+    pub(crate) flip_mean: f64,
     /// AO techniques: FLIP of the ambient-only image.
     pub ao_flip: Option<f64>,
-    pub wall_ms: f64,
-    pub gpu_ms: Option<f64>,
+    pub(crate) wall_ms: f64,
+    pub(crate) gpu_ms: Option<f64>,
     /// Its steady-state cost (median GPU ms of `bench frames`, given to the report with
     /// `--bench`): what the quality-against-cost plots use where there is one.
     pub steady_ms: Option<f64>,
@@ -76,12 +77,12 @@ impl RunSummary {
 /// Visibility along one image row across a penumbra of light `light`: the area and hard
 /// references and every soft technique, pixel by pixel from `x0`.
 pub struct Profile {
-    pub light: usize,
-    pub row: usize,
-    pub x0: usize,
-    pub area: Vec<f32>,
-    pub hard: Vec<f32>,
-    pub techniques: Vec<(&'static str, Vec<f32>)>,
+    pub(crate) light: usize,
+    pub(crate) row: usize,
+    pub(crate) x0: usize,
+    pub(crate) area: Vec<f32>,
+    pub(crate) hard: Vec<f32>,
+    pub(crate) techniques: Vec<(&'static str, Vec<f32>)>,
 }
 
 /// The row and span of the widest penumbra of light 0 in the area reference: the row with the
@@ -157,19 +158,21 @@ fn profile(session: &mut Session, runs: &[TechniqueRun]) -> Result<Option<Profil
 
 /// A teaching view as run.
 pub struct ViewRun {
-    pub view: &'static TeachingView,
-    pub run: RunSummary,
+    pub(crate) view: &'static TeachingView,
+    pub(crate) run: RunSummary,
 }
 
 /// Everything the report shows for one scene; its files are in `out/<dir>/`.
 pub struct SceneReport {
+    /// The scene's folder under the report's output ([`scene_dir`], made unique).
     pub dir: String,
-    pub json: CompareJson,
-    pub triangles: usize,
+    pub(crate) json: CompareJson,
+    pub(crate) triangles: usize,
+    /// Every registered technique's run on the scene, in the registry's order.
     pub runs: Vec<RunSummary>,
-    pub tunes: Vec<TuneResult>,
-    pub views: Vec<ViewRun>,
-    pub shimmer: Vec<(&'static TeachingView, ShimmerResult)>,
+    pub(crate) tunes: Vec<TuneResult>,
+    pub(crate) views: Vec<ViewRun>,
+    pub(crate) shimmer: Vec<(&'static TeachingView, ShimmerResult)>,
     /// Soft techniques across one penumbra (None without a soft technique or a penumbra).
     pub profile: Option<Profile>,
     /// Error and cost against a swept parameter (lit scenes only).

@@ -84,17 +84,28 @@ fn skip_device_select_layer() {
 pub struct AdapterSummary {
     /// "vulkan" or "gl".
     pub backend: String,
+    /// The adapter's name as the driver reports it (a GPU's product name; `llvmpipe …` for
+    /// Mesa's CPU rasteriser).
     pub name: String,
+    /// The driver's name and version information, joined.
     pub driver: String,
+    /// wgpu's `DeviceType` as written by `Debug`: "DiscreteGpu", "Cpu", ….
     pub device_type: String,
 }
 
+/// The GPU context every part of penumbra works through: wgpu's instance, adapter, device and
+/// queue, what the device can do, the first validation error since the last check, and
+/// counters of what was created through it ([`Gpu::created`]).
 pub struct Gpu {
     /// The instance the adapter came from (a window's surface is made from it).
     pub instance: wgpu::Instance,
+    /// The adapter the device was opened on.
     pub adapter: wgpu::Adapter,
+    /// The device; create resources through [`Gpu`]'s own `create_*` methods, which count them.
     pub device: wgpu::Device,
+    /// The device's queue: every upload and submission goes to it.
     pub queue: wgpu::Queue,
+    /// The adapter in words, for logs and JSON outputs.
     pub summary: AdapterSummary,
     /// Depth-stencil format of the camera's depth buffer.
     pub depth_stencil_format: wgpu::TextureFormat,
@@ -289,6 +300,7 @@ impl Gpu {
         })
     }
 
+    /// A buffer (counted).
     pub fn create_buffer(&self, desc: &wgpu::BufferDescriptor) -> wgpu::Buffer {
         self.counters.buffers.fetch_add(1, Ordering::Relaxed);
         self.device.create_buffer(desc)
@@ -310,11 +322,13 @@ impl Gpu {
             })
     }
 
+    /// A texture (counted).
     pub fn create_texture(&self, desc: &wgpu::TextureDescriptor) -> wgpu::Texture {
         self.counters.textures.fetch_add(1, Ordering::Relaxed);
         self.device.create_texture(desc)
     }
 
+    /// A bind group (counted); [`Gpu::bind_group`] is the short form.
     pub fn create_bind_group(&self, desc: &wgpu::BindGroupDescriptor) -> wgpu::BindGroup {
         self.counters.bind_groups.fetch_add(1, Ordering::Relaxed);
         self.device.create_bind_group(desc)
@@ -378,6 +392,7 @@ impl Gpu {
         (size as u64).div_ceil(align).max(1) * align
     }
 
+    /// The largest width or height of a 2-D texture the device allows, texels.
     pub fn max_texture_size(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
     }

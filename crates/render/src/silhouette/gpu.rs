@@ -68,13 +68,17 @@ pub fn dispatch_grid(gpu: &Gpu, items: usize, what: &str) -> Result<(u32, u32), 
 pub struct AdjacencyGpu {
     /// The scene generation it was built from.
     pub generation: u64,
+    /// The mesh the buffers hold, on the CPU.
     pub mesh: AdjacencyMesh,
+    /// Positions, triangles and neighbours at bindings 0, 1, 2 ([`adjacency_layout`]).
     pub bind_group: wgpu::BindGroup,
     /// The dispatch grid of one invocation per triangle.
     pub groups: (u32, u32),
 }
 
 impl AdjacencyGpu {
+    /// The adjacency of `scene` uploaded into storage buffers bound through `layout`
+    /// ([`adjacency_layout`]); an error when its triangles exceed the dispatch limits.
     pub fn build(
         gpu: &Gpu,
         scene: &SceneGpu,
@@ -121,7 +125,7 @@ impl AdjacencyGpu {
         })
     }
 
-    pub fn triangle_count(&self) -> u32 {
+    pub(crate) fn triangle_count(&self) -> u32 {
         self.mesh.triangle_count() as u32
     }
 
@@ -153,7 +157,7 @@ impl AdjacencyGpu {
 /// Matches `SilhouetteParams` in `shaders/silhouette.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-pub struct SilhouetteParamsGpu {
+pub(crate) struct SilhouetteParamsGpu {
     pub light: [f32; 4],
     pub triangle_count: u32,
     pub row_threads: u32,
@@ -161,7 +165,7 @@ pub struct SilhouetteParamsGpu {
     pub _pad: u32,
 }
 
-pub const SILHOUETTE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(SilhouetteParamsGpu as "SilhouetteParams" {
+pub(crate) const SILHOUETTE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(SilhouetteParamsGpu as "SilhouetteParams" {
     light, triangle_count, row_threads, capacity, _pad
 });
 
@@ -175,6 +179,8 @@ pub struct SilhouettePass {
 }
 
 impl SilhouettePass {
+    /// The pass's pipeline, against the adjacency's bind-group layout `adjacency`
+    /// ([`adjacency_layout`]).
     pub fn new(gpu: &Gpu, adjacency: &wgpu::BindGroupLayout) -> SilhouettePass {
         let cs = wgpu::ShaderStages::COMPUTE;
         let layout = bind_group_layout(

@@ -1,6 +1,6 @@
 //! Silhouettes and adjacency, shared by every technique built on an occluder's outline as the
-//! light sees it (TECHNIQUES.md §3 and §5): `shadow-volumes` now, smoothies and soft shadow
-//! volumes next.
+//! light sees it (TECHNIQUES.md §3 and §5): `shadow-volumes`, `smoothies` and
+//! `soft-shadow-volumes`.
 //!
 //! - [`AdjacencyMesh`]: every object welded and given half-edge adjacency
 //!   ([`HalfEdgeMesh`]), laid out as the GPU reads it (`shaders/common/adjacency.wgsl`):
@@ -29,15 +29,19 @@ pub const OBJECT_SHIFT: u32 = 8;
 /// volumes' rule ([`AdjacencyMesh::volume_cast`]) or one side only
 /// ([`AdjacencyMesh::one_sided_cast`]).
 pub const CAST_LIT: u8 = 1;
+/// The object's triangles facing away from the light cast.
 pub const CAST_UNLIT: u8 = 2;
 
 /// One object of an [`AdjacencyMesh`].
 #[derive(Clone, Debug)]
 pub struct AdjacencyObject {
+    /// The scene object's name.
     pub name: String,
     /// Closed 2-manifold: casts from its light-facing triangles only.
     pub closed: bool,
+    /// Its triangles' indices in [`AdjacencyMesh::triangles`].
     pub triangles: std::ops::Range<u32>,
+    /// Its world-space bounding box.
     pub bounds_ws: Aabb,
 }
 
@@ -46,13 +50,21 @@ pub struct AdjacencyObject {
 /// 0]`, [`NONE`] where there is none). Laid out as the compute shader's storage buffers.
 #[derive(Clone, Debug, Default)]
 pub struct AdjacencyMesh {
+    /// Welded vertices, world space, `w` = 1.
     pub positions: Vec<[f32; 4]>,
+    /// Per triangle `[a, b, c, flags]`: indices into `positions`, counter-clockwise from the
+    /// front; `flags` is the object index above [`OBJECT_SHIFT`], and [`TWO_SIDED`].
     pub triangles: Vec<[u32; 4]>,
+    /// Per triangle `[n0, n1, n2, 0]`: the triangle across edge k (vertex k to k + 1), or
+    /// [`NONE`] at a boundary or non-manifold edge.
     pub adjacency: Vec<[u32; 4]>,
+    /// The scene's objects, in scene order, each over a run of `triangles`.
     pub objects: Vec<AdjacencyObject>,
 }
 
 impl AdjacencyMesh {
+    /// Welds every object of `scene`, finds its adjacency (`HalfEdgeMesh`), and moves it to world
+    /// space: built once per scene, not per light.
     pub fn build(scene: &Scene) -> AdjacencyMesh {
         let mut m = AdjacencyMesh::default();
         for o in &scene.objects {
@@ -86,7 +98,7 @@ impl AdjacencyMesh {
         m
     }
 
-    pub fn triangle_count(&self) -> usize {
+    pub(crate) fn triangle_count(&self) -> usize {
         self.triangles.len()
     }
 
@@ -156,11 +168,14 @@ impl AdjacencyMesh {
 /// bounds its light, not its shadows) or a direction of travel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightSource {
+    /// A point, spot or sphere light's centre, world space.
     Point(Vec3),
+    /// A directional light's direction of travel (from the light towards the scene).
     Directional(Vec3),
 }
 
 impl LightSource {
+    /// The source of a scene light: a directional light's direction, any other's centre.
     pub fn of(light: &Light) -> LightSource {
         let h = light.homogeneous_ws();
         if h.w == 0.0 {
@@ -199,8 +214,12 @@ impl LightSource {
 /// which of its edges (in the turned order) are silhouettes (bit k: edge k → k + 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Casting {
+    /// The triangle's index in [`AdjacencyMesh::triangles`].
     pub triangle: u32,
+    /// It faces away from the light and casts turned round: corners a, c, b
+    /// ([`Casting::corners`]).
     pub flipped: bool,
+    /// Bit k set: edge k → k + 1 (in the turned order) is a silhouette edge.
     pub silhouettes: u8,
 }
 
@@ -271,8 +290,12 @@ pub fn silhouettes_cast(mesh: &AdjacencyMesh, light: LightSource, cast: &[u8]) -
 /// only one).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct SilhouetteEdge {
+    /// The edge's first vertex, an index into [`AdjacencyMesh::positions`].
     pub a: u32,
+    /// Its second vertex, the same way.
     pub b: u32,
+    /// The triangle whose winding gives the edge's direction (an index into
+    /// [`AdjacencyMesh::triangles`]).
     pub triangle: u32,
     /// No neighbour across it (an open mesh's boundary, or a non-manifold edge).
     pub boundary: bool,

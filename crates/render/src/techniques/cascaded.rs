@@ -77,6 +77,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = CascadedParams::SPECS;
 
+/// `cascaded`'s registry entry: hard, scored against the hard reference, with teaching views
+/// of stabilisation and of the cascades.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cascaded",
     description: "cascaded shadow maps: view-depth slices with their own maps, stabilised (hard, directional lights)",

@@ -43,6 +43,7 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = CubeParams::SPECS;
 
+/// `cube-shadow-map`'s registry entry: hard, scored against the hard reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "cube-shadow-map",
     description: "cube shadow map: six 90-degree faces around each point light, seam-free lookup (hard)",

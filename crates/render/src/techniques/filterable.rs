@@ -129,6 +129,8 @@ const fn info(
     }
 }
 
+/// `vsm`'s registry entry: scored against the area reference, with the light-bleeding
+/// teaching views.
 pub const VSM: TechniqueInfo = info(
     "vsm",
     "variance shadow maps: two blurred moments, Chebyshev's bound (soft, fixed width; light bleeding)",
@@ -137,6 +139,8 @@ pub const VSM: TechniqueInfo = info(
     || shaders_of("vsm", &own(VSM_WGSL)),
 );
 
+/// `evsm`'s registry entry: scored against the area reference, with the light-bleeding
+/// teaching views.
 pub const EVSM: TechniqueInfo = info(
     "evsm",
     "exponential variance shadow maps: both signs of an exponential warp, four moments (soft, fixed width; less bleeding)",
@@ -145,6 +149,8 @@ pub const EVSM: TechniqueInfo = info(
     || shaders_of("evsm", &own(EVSM_WGSL)),
 );
 
+/// `msm`'s registry entry: scored against the area reference, with the light-bleeding
+/// teaching views.
 pub const MSM: TechniqueInfo = info(
     "msm",
     "moment shadow maps: four quantised moments, Hamburger 4MSM bound (soft, fixed width; little bleeding)",

@@ -94,6 +94,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = GtaoParams::SPECS;
 
+/// `gtao`'s registry entry: scored against the AO reference, with teaching views of the
+/// ambient layer, the depth MIP chain and the horizons.
 pub const GTAO: TechniqueInfo = TechniqueInfo {
     name: "gtao",
     description: "ground-truth-based AO (Jimenez 2016, XeGTAO's structure): view-depth MIP chain, horizon cosines per slice with the scene's falloff, closed-form cosine-weighted integral, 5x5 edge-aware denoise",
@@ -162,7 +164,10 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct GtaoGpu {
+    /// The camera's world-to-view matrix, column-major.
     pub view: [[f32; 4]; 4],
+    /// The camera's projection (wgpu's [0, 1] depth), column-major: linearises the depth
+    /// buffer and projects the AO radius to pixels.
     pub proj: [[f32; 4]; 4],
     /// slices, steps per side, radius (world units), power
     pub shape: [f32; 4],
@@ -173,6 +178,7 @@ pub struct GtaoGpu {
     pub stage: [u32; 4],
 }
 
+/// [`GtaoGpu`]'s layout, checked against `Gtao` in the WGSL.
 pub const GTAO_STRUCT: SharedStruct =
     crate::shared::shared_struct!(GtaoGpu as "Gtao" { view, proj, shape, falloff, stage });
 
@@ -275,7 +281,9 @@ struct Targets {
     read: [wgpu::BindGroup; 2],
 }
 
-pub struct Gtao {
+/// The technique: its settings from [`GtaoParams`], pipelines, uniforms and the targets sized
+/// by the image.
+struct Gtao {
     slices: u32,
     steps: u32,
     radius_scale: f32,

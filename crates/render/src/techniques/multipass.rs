@@ -51,6 +51,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = MultipassParams::SPECS;
 
+/// `multipass`'s registry entry: soft, converging to the area reference it is scored against,
+/// with the convergence over `samples` as its teaching view.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "multipass",
     description: "multi-pass area light: the average of N hard shadows from points on the emitter (soft, converges to the truth)",
@@ -90,12 +92,17 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ResolveGpu {
+    /// The light's layer of the count array (and of the visibility array it resolves into).
     pub layer: u32,
+    /// 1 / the samples per light: turns the count of lit samples into a visibility in [0, 1].
     pub inv_samples: f32,
+    /// Padding to 16 bytes; 0.
     pub _pad0: u32,
+    /// Padding to 16 bytes; 0.
     pub _pad1: u32,
 }
 
+/// [`ResolveGpu`]'s layout, checked against `Resolve` in `resolve.wgsl`.
 pub const RESOLVE_STRUCT: SharedStruct = crate::shared::shared_struct!(ResolveGpu as "Resolve" {
     layer, inv_samples, _pad0, _pad1
 });
@@ -228,7 +235,9 @@ impl Counts {
     }
 }
 
-pub struct Multipass {
+/// The technique: the hard base technique run once per sample light, its counts per light,
+/// and the resolve pass that divides them by the samples.
+struct Multipass {
     samples: u32,
     base_name: &'static str,
     base: Box<dyn Technique>,

@@ -6,6 +6,7 @@ use crate::gpu::Gpu;
 use crate::params::Params;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
+/// `none`'s registry entry: no parameters, no shaders, scored against the hard reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "none",
     description: "no shadows: every light fully visible everywhere (the baseline)",

@@ -42,6 +42,7 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = PcfParams::SPECS;
 
+/// `pcf`'s registry entry: a fixed-width soft filter, scored against the area reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcf",
     description: "percentage-closer filtering: n depth comparisons around the lookup, averaged (soft, fixed width)",

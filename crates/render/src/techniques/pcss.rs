@@ -38,6 +38,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = PcssParams::SPECS;
 
+/// `pcss`'s registry entry: contact-hardening soft shadows, scored against the area
+/// reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "pcss",
     description: "percentage-closer soft shadows: blocker search, penumbra width by similar triangles, PCF (soft, contact hardening)",

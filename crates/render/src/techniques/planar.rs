@@ -57,6 +57,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = PlanarParams::SPECS;
 
+/// `planar`'s registry entry: hard, scored against the hard reference on plane-receiver
+/// pixels only, with the stencil's blend-once teaching views.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "planar",
     description: "planar projected shadows: occluders flattened onto each plane receiver by a projection matrix, stencilled once per pixel (defined on plane receivers only: visibility 1 elsewhere, scored on plane pixels)",
@@ -102,11 +104,18 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct PlanarGpu {
+    /// World to world, column-major: flattens a point onto the plane along its ray from the
+    /// light ([`planar_projection`]).
     pub projection: [[f32; 4]; 4],
+    /// The receiver plane `(n, d)`, n · x + d = 0 with n unit and facing the light
+    /// ([`orient_to_light`]).
     pub plane: [f32; 4],
+    /// 1 − opacity (what the visibility is multiplied by), the light's height above the plane
+    /// in world units (`f32::MAX` for a directional light), unused, unused.
     pub params: [f32; 4],
 }
 
+/// [`PlanarGpu`]'s layout, checked against `Planar` in `planar.wgsl`.
 pub const PLANAR_STRUCT: SharedStruct = crate::shared::shared_struct!(PlanarGpu as "Planar" {
     projection, plane, params
 });
@@ -170,7 +179,8 @@ struct Pass {
     receiver: usize,
 }
 
-pub struct Planar {
+/// The technique: per light and plane receiver one stencil pass of the flattened occluders.
+struct Planar {
     opacity: f32,
     layout: wgpu::BindGroupLayout,
     receiver: wgpu::RenderPipeline,

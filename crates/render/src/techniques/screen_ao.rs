@@ -111,6 +111,7 @@ const fn info(
     }
 }
 
+/// `ssao`'s registry entry: the hemisphere-kernel method, scored against the AO reference.
 pub const SSAO: TechniqueInfo = info(
     "ssao",
     "screen-space AO, normal-oriented hemisphere kernel against the depth buffer, 4x4 rotation tile, range check, 4x4 blur",
@@ -118,6 +119,8 @@ pub const SSAO: TechniqueInfo = info(
     create_ssao,
 );
 
+/// `ssao-height`'s registry entry: the depth-pair height method, scored against the AO
+/// reference.
 pub const SSAO_HEIGHT: TechniqueInfo = info(
     "ssao-height",
     "the lecture's screen-space AO: depth sample pairs on both sides of the centre, a quadratic weight of the centre's height over their mean, none for ridges or objects in front",
@@ -145,13 +148,22 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct SsaoGpu {
+    /// The camera's world-to-view matrix, column-major.
     pub view: [[f32; 4]; 4],
+    /// The camera's projection (wgpu's [0, 1] depth), column-major.
     pub proj: [[f32; 4]; 4],
+    /// `ssao`: the kernel's points in tangent space (xyz, z along the normal; [`kernel`]), in
+    /// units of the radius; the first `shape.x` are used.
     pub kernel: [[f32; 4]; MAX_KERNEL],
+    /// Kernel points (`ssao`) or sample pairs (`ssao-height`) used, the radius, the bias
+    /// (both world units), the intensity.
     pub shape: [f32; 4],
+    /// `ssao-height`: x the separation (world units) beyond which a depth difference is another
+    /// object; y, z, w unused.
     pub extra: [f32; 4],
 }
 
+/// [`SsaoGpu`]'s layout, checked against `Ssao` in the WGSL.
 pub const SSAO_STRUCT: SharedStruct =
     crate::shared::shared_struct!(SsaoGpu as "Ssao" { view, proj, kernel, shape, extra });
 
@@ -277,7 +289,9 @@ struct Method {
     debug: bool,
 }
 
-pub struct ScreenAo {
+/// Both screen-space AO techniques: the [`Method`]'s settings, the kernel, pipelines, the
+/// uniform and the raw (unblurred) target.
+struct ScreenAo {
     m: Method,
     kernel: Vec<Vec3>,
     p: Pipelines,

@@ -46,6 +46,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = ShadowMapParams::SPECS;
 
+/// `shadow-map`'s registry entry (the default technique): hard, scored against the hard
+/// reference, with the bias artifacts as teaching views.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "shadow-map",
     description: "shadow map: depth from the light, one depth comparison per pixel (hard shadows)",

@@ -48,6 +48,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = SingleSampleParams::SPECS;
 
+/// `single-sample`'s registry entry: plausible soft shadows, scored against the area
+/// reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "single-sample",
     description: "single-sample soft shadows: one depth and object-ID map, the distance to the nearest shadow edge sets the penumbra (soft, plausible)",

@@ -77,6 +77,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = SmoothiesParams::SPECS;
 
+/// `smoothies`' registry entry: scored against the area reference, with a note that its inner
+/// penumbra error is by design.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "smoothies",
     description: "a shadow map plus quads on the silhouette edges drawn from the light into a smoothie buffer (alpha over depth ratio): umbra and outer penumbra only",
@@ -135,15 +137,27 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct SmoothieLightGpu {
+    /// The light's world-to-clip matrix (its depth map's frustum), column-major.
     pub view_proj: [[f32; 4]; 4],
+    /// The light's world-to-view matrix, column-major (for linear depths).
     pub view: [[f32; 4]; 4],
+    /// Near and far (linear depths, world units), 1 for a perspective map (0 orthographic),
+    /// the map's size in texels.
     pub depth: [f32; 4],
+    /// The sun's tan θ (0 for a point light), the smoothie's width at the occluder (world
+    /// units), the depth bias (a fraction of the depth), the normal offset (texels).
     pub shape: [f32; 4],
+    /// Falloff (0 linear, 1 disc), the projection's `[1][1]` (one texel's footprint), the
+    /// emitter's size for `emitter_above`, unused.
     pub falloff: [f32; 4],
+    /// `debug=smoothies`: the corner rectangle the buffer is shown in (x, y, width, height in
+    /// pixels).
     pub corner: [f32; 4],
+    /// The light, homogeneous: its centre (w = 1) or the direction it travels (w = 0).
     pub light_ws: [f32; 4],
 }
 
+/// [`SmoothieLightGpu`]'s layout, checked against `SmoothieLight` in `smoothies.wgsl`.
 pub const SMOOTHIE_LIGHT_STRUCT: SharedStruct = crate::shared::shared_struct!(SmoothieLightGpu as "SmoothieLight" {
     view_proj, view, depth, shape, falloff, corner, light_ws
 });
@@ -355,7 +369,9 @@ impl Targets {
     }
 }
 
-pub struct Smoothies {
+/// The technique: its settings from [`SmoothiesParams`], pipelines, the per-light uniforms,
+/// targets and smoothie geometry.
+struct Smoothies {
     width: f32,
     linear: bool,
     map_size: u32,

@@ -10,7 +10,9 @@ use super::edge_term_f64;
 /// A plane n · x + d = 0; the wedge lies where every plane of it is ≤ 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
+    /// The unit normal, pointing out of the wedge.
     pub n: Vec3,
+    /// The offset: −n · p for any point p on the plane (world units).
     pub d: f32,
 }
 
@@ -19,7 +21,7 @@ impl Plane {
         Plane { n, d: -n.dot(p) }
     }
 
-    pub fn distance(&self, q: Vec3) -> f32 {
+    fn distance(&self, q: Vec3) -> f32 {
         self.n.dot(q) + self.d
     }
 }
@@ -27,13 +29,18 @@ impl Plane {
 /// The emitter as the wedges are built around it: a sphere, or the sun's cone of directions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum WedgeLight {
+    /// A point or spot light's emitter sphere.
     Sphere {
+        /// The sphere's centre, world space.
         centre: Vec3,
+        /// Its radius, world units.
         radius: f32,
     },
-    /// `travel`: the direction the light travels; `angular_radius` in radians.
+    /// The sun: the directions within its angular radius of its direction of travel.
     Sun {
+        /// The direction the light travels (normalised where used).
         travel: Vec3,
+        /// The sun's angular radius, radians.
         angular_radius: f32,
     },
 }
@@ -153,7 +160,7 @@ impl Wedge {
         })
     }
 
-    pub fn contains(&self, q: Vec3) -> bool {
+    fn contains(&self, q: Vec3) -> bool {
         self.planes.iter().all(|p| p.distance(q) <= 0.0)
     }
 }
@@ -211,15 +218,22 @@ pub fn edge_coverage(light: WedgeLight, p: Vec3, a: Vec3, b: Vec3) -> f32 {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct WedgeGpu {
+    /// The edge's first end, world space; w = 1 where the camera is inside the wedge, else 0.
     pub e0: [f32; 4],
+    /// Its second end, world space; w = 1.
     pub e1: [f32; 4],
+    /// At e0, the direction (away from the light; w = 0) in which the front plane meets the
+    /// end plane there.
     pub f0: [f32; 4],
+    /// At e0, the same for the back plane.
     pub b0: [f32; 4],
+    /// At e1, the front plane against the end plane there.
     pub f1: [f32; 4],
+    /// At e1, the back plane against the end plane there.
     pub b1: [f32; 4],
 }
 
-pub const WEDGE_STRUCT: crate::shared::SharedStruct =
+pub(crate) const WEDGE_STRUCT: crate::shared::SharedStruct =
     crate::shared::shared_struct!(WedgeGpu as "Wedge" { e0, e1, f0, b0, f1, b1 });
 
 /// The wedge of edge e0 → e1 as the GPU draws it, seen from a camera at `eye`: the CPU path of

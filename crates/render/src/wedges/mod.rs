@@ -1,5 +1,5 @@
 //! Soft shadow volumes' geometry and coverage on the CPU (Assarsson & Akenine-Möller 2003;
-//! issue 11 builds the technique on it, and its CPU path is this module): the penumbra wedge of
+//! `soft-shadow-volumes` is built on it, and its CPU path is this module): the penumbra wedge of
 //! a silhouette edge under a spherical light, and the part of the light's disc that an edge
 //! takes away, seen from a point.
 //!
@@ -18,9 +18,8 @@ pub mod geometry;
 
 use glam::{DVec2, Vec2, Vec3};
 
-pub use geometry::{
-    Plane, WEDGE_STRUCT, Wedge, WedgeGpu, WedgeLight, build_wedges, edge_coverage, wedge_record,
-};
+pub(crate) use geometry::WEDGE_STRUCT;
+pub use geometry::{Plane, Wedge, WedgeGpu, WedgeLight, build_wedges, edge_coverage, wedge_record};
 
 /// The signed change to the covered area of a disc of radius `r` (centred at the origin) that
 /// edge `a → b` makes beyond the sector it spans: ≤ 0 for a counter-clockwise edge, zero
@@ -104,6 +103,8 @@ fn covered_f64(poly: &[DVec2], r: f64) -> f64 {
 /// What an occluder is projected onto from a point: a disc of `radius()` about the origin of
 /// a plane.
 pub trait Emitter {
+    /// The disc's radius in the plane's units (world units for a disc light, tan α for the sun's
+    /// disc at unit distance).
     fn radius(&self) -> f32;
 
     /// The sign of a loop counter-clockwise as seen from the light, in the plane's
@@ -133,8 +134,11 @@ fn in_plane(n: Vec3, y: Vec3) -> Vec2 {
 /// a sphere light's disc facing the scene centre).
 #[derive(Clone, Copy, Debug)]
 pub struct DiscLight {
+    /// The disc's centre, world space.
     pub centre: Vec3,
+    /// The direction the disc faces (normalised where used).
     pub normal: Vec3,
+    /// Its radius, world units.
     pub radius: f32,
 }
 
@@ -162,7 +166,9 @@ impl Emitter for DiscLight {
 /// unit distance along it (a disc of radius tan α).
 #[derive(Clone, Copy, Debug)]
 pub struct SunDisc {
+    /// The direction towards the sun (normalised where used).
     pub to_sun: Vec3,
+    /// The sun's angular radius α, radians.
     pub angular_radius: f32,
 }
 

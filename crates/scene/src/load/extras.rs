@@ -15,12 +15,15 @@ pub const EXTRAS_KEY: &str = "penumbra";
 pub struct PenumbraExtras {
     /// Format version of this object (1).
     pub version: u32,
+    /// The scene's name ([`crate::Scene::name`]).
     pub name: String,
+    /// The unshadowed ambient level ([`crate::Scene::ambient`]).
     pub ambient: f32,
     /// L_max; `None`: 5 % of the scene's diagonal.
     pub ao_radius: Option<f32>,
     /// step, linear, sqrt or exp; `None`: linear.
     pub ao_falloff: Option<String>,
+    /// The exact camera (glTF's own holds only what its perspective camera can say).
     pub camera: CameraExtras,
     /// In the order of the glTF's lights (`KHR_lights_punctual.lights`).
     pub lights: Vec<LightExtras>,
@@ -28,21 +31,29 @@ pub struct PenumbraExtras {
     pub objects: Vec<String>,
 }
 
+/// The camera exactly as penumbra holds it ([`Camera`]), world space.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CameraExtras {
+    /// The eye.
     pub position: [f32; 3],
+    /// The point looked at.
     pub target: [f32; 3],
+    /// The direction that appears upwards in the image.
     pub up: [f32; 3],
+    /// Vertical field of view, degrees.
     pub fov_y_deg: f32,
     /// `None`: fitted to the scene (what the glTF camera's znear/zfar hold is the fit).
     pub near: Option<f32>,
+    /// `None`: fitted to the scene, as `near`.
     pub far: Option<f32>,
 }
 
+/// One light exactly as penumbra holds it ([`Light`]), world space.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LightExtras {
     /// point, spot or directional.
     pub kind: String,
+    /// Point and spot: the emitter's centre.
     pub position: [f32; 3],
     /// The direction the light travels (unit).
     pub direction: [f32; 3],
@@ -52,12 +63,15 @@ pub struct LightExtras {
     pub angular_radius_deg: f32,
     /// Spot: the cone's half-angle in degrees (full intensity inside 0.8 of it).
     pub cone_angle_deg: f32,
+    /// Irradiance at normal incidence (no distance falloff).
     pub intensity: f32,
+    /// Linear RGB.
     pub color: [f32; 3],
 }
 
 impl CameraExtras {
-    pub fn of(c: &Camera) -> CameraExtras {
+    /// The extras that record `c`.
+    pub(crate) fn of(c: &Camera) -> CameraExtras {
         CameraExtras {
             position: c.position_ws.to_array(),
             target: c.target_ws.to_array(),
@@ -67,7 +81,8 @@ impl CameraExtras {
             far: c.far,
         }
     }
-    pub fn camera(&self) -> Camera {
+    /// The camera they record, as it was exported.
+    pub(crate) fn camera(&self) -> Camera {
         Camera {
             position_ws: Vec3::from_array(self.position),
             target_ws: Vec3::from_array(self.target),
@@ -80,7 +95,8 @@ impl CameraExtras {
 }
 
 impl LightExtras {
-    pub fn of(l: &Light) -> LightExtras {
+    /// The extras that record `l`.
+    pub(crate) fn of(l: &Light) -> LightExtras {
         LightExtras {
             kind: l.kind.name().to_string(),
             position: l.position_ws.to_array(),

@@ -14,9 +14,7 @@ use glam::Vec3;
 use crate::mesh::Mesh;
 use crate::scene::{Camera, Scene};
 
-pub use toml_scene::{
-    BUILTIN_MESHES, CameraDef, LightDef, LightKindDef, ObjectDef, SceneFile, parse_scene_toml,
-};
+pub use toml_scene::{BUILTIN_MESHES, parse_scene_toml};
 
 /// A scene or mesh could not be loaded; the message is one line naming the culprit (line
 /// breaks inside it, e.g. in a file name a scene gives, shown as `\n` and `\r`: the fuzzer

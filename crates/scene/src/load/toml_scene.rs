@@ -17,9 +17,11 @@ pub const BUILTIN_MESHES: &[&str] = &["plane", "box", "sphere", "torus", "cylind
 
 // --- the TOML format -------------------------------------------------------------------------
 
+/// A whole scene file: its top-level keys, `[camera]`, `[[light]]`s, `[[object]]`s and
+/// `[ambient_occlusion]`.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct SceneFile {
+pub(crate) struct SceneFile {
     pub name: Option<String>,
     /// Ambient light level, default 0.15.
     pub ambient: Option<f32>,
@@ -34,14 +36,16 @@ pub struct SceneFile {
 /// `[ambient_occlusion]`: the scene's AO radius (world units) and falloff.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct AmbientOcclusionDef {
+pub(crate) struct AmbientOcclusionDef {
     pub radius: Option<f32>,
     pub falloff: Option<String>,
 }
 
+/// `[camera]`: position and target are required; field of view 45°, up +y, near and far
+/// fitted to the scene where left out.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct CameraDef {
+pub(crate) struct CameraDef {
     pub position: [f32; 3],
     pub target: [f32; 3],
     pub fov_y_deg: Option<f32>,
@@ -50,17 +54,19 @@ pub struct CameraDef {
     pub far: Option<f32>,
 }
 
+/// A light's `kind`: `point`, `spot` or `directional`.
 #[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum LightKindDef {
+pub(crate) enum LightKindDef {
     Point,
     Spot,
     Directional,
 }
 
+/// One `[[light]]`: which keys a kind needs is checked when the scene is built.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct LightDef {
+pub(crate) struct LightDef {
     pub kind: LightKindDef,
     pub position: Option<[f32; 3]>,
     pub direction: Option<[f32; 3]>,
@@ -71,12 +77,19 @@ pub struct LightDef {
     pub color: Option<[f32; 3]>,
 }
 
+/// One `[[object]]`: a built-in solid or a mesh file, placed by scale, then rotation about y,
+/// then translation.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct ObjectDef {
+pub(crate) struct ObjectDef {
+    /// A name in [`BUILTIN_MESHES`], or a .obj/.gltf/.glb path relative to the scene file.
     pub mesh: String,
     pub name: Option<String>,
+    /// Built-in solids only: plane `[x, z]`, box `[x, y, z]`, sphere `[radius]`, torus
+    /// `[major, minor]`, cylinder `[radius, height]`; trailing values may be left out.
     pub size: Option<Vec<f32>>,
+    /// Mesh files only: the largest extent becomes `fit`, centred on x = z = 0, lowest point
+    /// at y = 0 (before `scale`).
     pub fit: Option<f32>,
     pub scale: Option<f32>,
     pub rotate_y_deg: Option<f32>,

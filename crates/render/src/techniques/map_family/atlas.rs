@@ -11,12 +11,18 @@ use crate::gpu::Gpu;
 /// What a light's map is made for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MapShape {
+    /// Width and height of each layer, in texels.
     pub size: u32,
+    /// Layers in use: 1 (one frustum), 6 (cube faces) or the cascade count (the spare layer
+    /// not counted).
     pub faces: u32,
+    /// What the technique reads of the map (decides the depth-bits copy and the moments).
     pub access: MapAccess,
 }
 
-pub struct LightMap {
+/// One light's map and everything made with it, kept until its [`MapShape`] changes.
+pub(crate) struct LightMap {
+    /// What it was made for.
     pub shape: MapShape,
     /// One render view per face (a layer of the map array).
     pub depth_views: Vec<wgpu::TextureView>,
@@ -27,10 +33,14 @@ pub struct LightMap {
     pub bits_array: Option<wgpu::TextureView>,
     /// The filterable maps' moments (`MapAccess::Moments`).
     pub moments: Option<MomentTargets>,
+    /// The visibility pass's group: the depth array and its comparison sampler, then the
+    /// depth bits and the moments with their sampler where `shape.access` has them.
     pub bind_group: wgpu::BindGroup,
 }
 
 impl LightMap {
+    /// Creates the map (`shape.faces` layers plus a spare) and its views and bind group
+    /// against the family's layouts in `p`.
     pub fn new(gpu: &Gpu, shape: MapShape, p: &Pipelines) -> LightMap {
         // One spare layer: wgpu's GL backend takes a 1-layer array texture for a plain 2-D
         // texture and a 6-layer one for a cube map, and neither binds as a 2-D array.

@@ -20,11 +20,15 @@ pub const DEBUG_WGSL: &str = include_str!("../../shaders/shadow_map/debug.wgsl")
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct DebugViewGpu {
+    /// x, y, width, height of the overlay in pixels (from [`corner_rect`]).
     pub rect: [f32; 4],
+    /// Tile columns, layers, 1 for a perspective map (0 orthographic), unused.
     pub grid: [f32; 4],
+    /// The maps' near and far planes (world units along the light's axis), unused, unused.
     pub range: [f32; 4],
 }
 
+/// [`DebugViewGpu`]'s layout, checked against `DebugView` in `debug.wgsl`.
 pub const DEBUG_VIEW_STRUCT: SharedStruct =
     crate::shared::shared_struct!(DebugViewGpu as "DebugView" { rect, grid, range });
 
@@ -48,7 +52,9 @@ pub fn set_corner_viewport(pass: &mut wgpu::RenderPass, r: [f32; 4], (w, h): (u3
     pass.set_viewport(r[0], r[1], r[2].min(w - r[0]), r[3].min(h - r[1]), 0.0, 1.0);
 }
 
-pub struct DebugOverlay {
+/// The `debug=shadow-map` overlay: its pipeline, uniform and the bind group of the map it
+/// last bound.
+pub(crate) struct DebugOverlay {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
@@ -58,6 +64,8 @@ pub struct DebugOverlay {
 }
 
 impl DebugOverlay {
+    /// Builds the pipeline and uniform; nothing is drawn until [`DebugOverlay::prepare`] binds
+    /// a map.
     pub fn new(gpu: &Gpu) -> DebugOverlay {
         let layout = bind_group_layout(
             gpu,
@@ -143,6 +151,8 @@ impl DebugOverlay {
         }
     }
 
+    /// Draws the tiles into the bottom-left corner of `color` (an image of `size`); nothing
+    /// before a map is bound.
     pub fn draw(
         &self,
         enc: &mut wgpu::CommandEncoder,

@@ -12,8 +12,11 @@ use crate::light_space::{LightFrustum, fit_light_frustum};
 /// bounds and the image's aspect ratio.
 #[derive(Clone, Copy, Debug)]
 pub struct FitInput<'a> {
+    /// The camera whose view the cascades cover (and whose clip planes bound their depth).
     pub camera: &'a Camera,
+    /// The scene's world-space bounds, which every light frustum encloses.
     pub bounds: &'a Aabb,
+    /// The image's width over its height.
     pub aspect: f32,
 }
 
@@ -23,8 +26,12 @@ pub const MAX_FACES: usize = 8;
 /// How the shader picks a layer (`MODE_*` in `common.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FaceMode {
+    /// One layer, one frustum (`MODE_SINGLE`).
     Single = 0,
+    /// Six layers, the cube face picked by the direction from the light (`MODE_CUBE`).
     Cube = 1,
+    /// One layer per cascade, picked by the point's view depth against the splits
+    /// (`MODE_CASCADES`).
     Cascades = 2,
 }
 
@@ -37,15 +44,21 @@ pub fn texel_world_unit(f: &LightFrustum, map_size: u32) -> f32 {
 
 /// The faces of one light: view-projections, and what the shader needs to invert them.
 pub struct LightFaces {
+    /// World to clip space of each layer, in layer order.
     pub view_proj: Vec<Mat4>,
+    /// How the shader picks a layer.
     pub mode: FaceMode,
+    /// Whether the projections are perspective (point and spot lights) or orthographic.
     pub perspective: bool,
+    /// Near plane, world units along the light's view axis (cascades: the first cascade's).
     pub near: f32,
+    /// Far plane, world units along the light's view axis (cascades: the first cascade's).
     pub far: f32,
     /// World size of a texel at unit distance (perspective) or anywhere (orthographic).
     pub texel_unit: f32,
-    /// Cascades: far view depth and texel size of each.
+    /// Cascades: far view depth of each (world units from the camera along its forward axis).
     pub splits: Vec<f32>,
+    /// Cascades: world size of one texel of each.
     pub cascade_texel: Vec<f32>,
 }
 
@@ -100,21 +113,29 @@ pub enum Projection {
 /// `cascaded`'s settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CascadeSettings {
+    /// Number of cascades, 1 to [`MAX_FACES`].
     pub count: u32,
+    /// Split scheme in [0, 1]: 0 uniform, 1 logarithmic
+    /// ([`cascade_splits`](crate::light_space::cascade_splits)).
     pub lambda: f32,
+    /// Hold cascade sizes still and snap them to whole texels (no shimmering).
     pub stabilize: bool,
     /// Fit each cascade to the part of its slice inside the scene.
     pub to_scene: bool,
     /// Fit the splits and each cascade to the surface points the camera sees (SDSM).
     pub to_samples: bool,
+    /// Cross-fade width into the next cascade, as a fraction of a cascade's depth range.
     pub blend: f32,
 }
 
 /// What sample-fitted cascades kept from the last frame (for hysteresis).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SampleFit {
+    /// Near end of the view-depth range the splits spanned (world units from the camera).
     pub near: f32,
+    /// Far end of that range.
     pub far: f32,
+    /// Each cascade's light-space rectangle (min x, max x, min y, max y), in world units.
     pub rects: Vec<[f32; 4]>,
 }
 
@@ -355,6 +376,8 @@ impl Projection {
         }
     }
 
+    /// The cascades' cross-fade width (a fraction of a cascade's depth range); 0 for the
+    /// other projections.
     pub fn blend(self) -> f32 {
         match self {
             Projection::Cascaded(c) => c.blend,
@@ -363,6 +386,8 @@ impl Projection {
     }
 }
 
+/// Up to eight values packed into two `vec4`s in order (the rest 0), as `ShadowLight`'s
+/// per-cascade arrays take them; values past the eighth are dropped.
 pub fn pack8(v: &[f32]) -> [Vec4; 2] {
     let mut a = [0.0f32; 8];
     for (d, s) in a.iter_mut().zip(v) {

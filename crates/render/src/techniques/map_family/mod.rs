@@ -43,6 +43,7 @@ use pipelines::Pipelines;
 pub use params::{Cull, MapParams};
 pub use pipelines::ADDITIVE;
 
+/// Format of the light's depth maps (the depth pass's attachment, read by comparison).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Format of the depth-bits copy (see `shaders/shadow_map/pcss.wgsl`).
 pub const DEPTH_BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
@@ -53,15 +54,29 @@ pub const DEPTH_IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ShadowLightGpu {
+    /// World to clip space of each layer (face or cascade); unused layers identity.
     pub view_proj: [Mat4; MAX_FACES],
+    /// 1 for a perspective light frustum (0 orthographic), near, far, the constant `bias`
+    /// (world units along the light's view axis).
     pub params: Vec4,
+    /// Map size in texels, `slope_bias` (texels × tan θ), `normal_offset` (texels), the world
+    /// size of one texel at unit distance (perspective) or anywhere (orthographic).
     pub texel: Vec4,
+    /// The member's own filter settings (its [`FilterFn`]'s value for the light).
     pub kernel: Vec4,
+    /// The light's position (w = 1), or for a sun the direction its light travels (w = 0).
     pub light_ws: Vec4,
+    /// Layers, [`FaceMode`](fit::FaceMode) as a float, the cascades' blend width (a fraction
+    /// of a cascade's depth range), the debug tint (0 for none).
     pub faces: Vec4,
+    /// Cascades: the far view depth of each, eight values ([`pack8`]).
     pub splits: [Vec4; 2],
+    /// Cascades: the world size of a texel in each, eight values.
     pub cascade_texel: [Vec4; 2],
+    /// The shadow camera's position (w = 1), for picking a cascade by view depth.
     pub camera_ws: Vec4,
+    /// The shadow camera's forward direction (xyz); w the emitter's size for `facet_clip`
+    /// (see [`emitter_size`]).
     pub camera_fwd: Vec4,
 }
 
@@ -69,6 +84,7 @@ pub struct ShadowLightGpu {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct DepthFaceGpu {
+    /// x: the layer (face or cascade) being drawn; y, z, w unused.
     pub index: [u32; 4],
 }
 

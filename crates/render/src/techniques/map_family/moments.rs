@@ -13,6 +13,8 @@ use crate::frame::COLOR_FORMAT;
 use crate::gpu::Gpu;
 use crate::pass::{PipelineDesc, bind_group_layout, pipeline_layout, target, texture_entry};
 
+/// Format of the moments arrays and of the blur passes' targets (see the module's note on
+/// precision).
 pub const MOMENTS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// A filtering sampler for the fragment stage.
@@ -37,17 +39,24 @@ pub fn map_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
     ]
 }
 
-pub struct MomentPipelines {
+/// The moments' passes (shared by every light) and the bilinear sampler the visibility pass
+/// reads them with.
+pub(crate) struct MomentPipelines {
     /// Group 1 of the vertical pass: the horizontally blurred moments (binding 2).
     pub blur_layout: wgpu::BindGroupLayout,
+    /// Depth bits to moments, blurred along x into the spare array (`fs_moments_h`).
     pub horizontal: wgpu::RenderPipeline,
+    /// The spare blurred along y back into the moments array (`fs_moments_v`).
     pub vertical: wgpu::RenderPipeline,
     /// `debug=moments`: the first light's moments drawn into the image (`fs_moments_debug`).
     pub debug: wgpu::RenderPipeline,
+    /// Bilinear, for the visibility pass's moment lookups.
     pub sampler: wgpu::Sampler,
 }
 
 impl MomentPipelines {
+    /// Builds the passes from the member's `module` against the family's light and map
+    /// layouts.
     pub fn new(
         gpu: &Gpu,
         module: &wgpu::ShaderModule,
@@ -116,10 +125,14 @@ impl MomentPipelines {
 
 /// A light's moments: the array the visibility pass samples and the spare the horizontal
 /// pass writes, a render view per face of each, and the spare's bind group.
-pub struct MomentTargets {
+pub(crate) struct MomentTargets {
+    /// The moments array the visibility pass samples (a layer per face, as the depth map).
     pub texture: wgpu::Texture,
+    /// One render view per face of `texture`, the vertical pass's targets.
     pub views: Vec<wgpu::TextureView>,
+    /// One render view per face of the spare, the horizontal pass's targets.
     pub spare_views: Vec<wgpu::TextureView>,
+    /// The spare array bound for the vertical pass (group 1, binding 2).
     pub blur_bind_group: wgpu::BindGroup,
 }
 

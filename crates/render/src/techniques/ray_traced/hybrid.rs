@@ -30,6 +30,7 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = HybridParams::SPECS;
 
+/// `hybrid`'s registry entry: hard, scored against the hard reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "hybrid",
     description: "hybrid shadows: a PCF shadow map answers where its kernel agrees (surely lit or shadowed), one ray per light through the GPU BVH where it does not",
@@ -50,6 +51,8 @@ fn shaders() -> Vec<(&'static str, String)> {
     v
 }
 
+/// `hybrid`: the `pcf` technique it starts from, and the core that traces where its kernel
+/// disagrees.
 pub struct Hybrid {
     map: Box<dyn Technique>,
     core: RtCore,

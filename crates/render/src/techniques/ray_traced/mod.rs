@@ -69,6 +69,7 @@ pub struct RayTracedGpu {
     pub pixel: [f32; 4],
 }
 
+/// [`RayTracedGpu`]'s layout, checked against `RayTraced` in `ray_traced.wgsl`.
 pub const RAY_TRACED_STRUCT: SharedStruct =
     crate::shared::shared_struct!(RayTracedGpu as "RayTraced" { counts, frame, dist, ao, pixel });
 
@@ -76,12 +77,18 @@ pub const RAY_TRACED_STRUCT: SharedStruct =
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct BvhNodeGpu {
+    /// The node's box, lower corner (world space).
     pub min: [f32; 3],
+    /// 0 for an inner node (children at `first` and `first + 1`); else a leaf of `count`
+    /// triangles from `first`.
     pub count: u32,
+    /// The node's box, upper corner (world space).
     pub max: [f32; 3],
+    /// The first child (inner node) or the first triangle (leaf).
     pub first: u32,
 }
 
+/// [`BvhNodeGpu`]'s layout, checked against `BvhNode` in `bvh.wgsl`.
 pub const BVH_NODE_STRUCT: SharedStruct =
     crate::shared::shared_struct!(BvhNodeGpu as "BvhNode" { min, count, max, first });
 
@@ -173,6 +180,8 @@ impl RtSettings {
     }
 }
 
+/// `ray-traced`'s registry entry: scored against the area reference, or the hard one at one
+/// sample (`samples_choose_reference`).
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "ray-traced",
     description: "ray-traced shadows on the GPU: the scene's BVH walked by a compute shader from the G-buffer's points, one ray per light (hard) or samples stratified over the emitter (soft)",
@@ -209,7 +218,9 @@ pub fn check_backend(gpu: &Gpu, technique: &str, backend: Backend) -> Result<(),
 /// What the trace is for.
 #[derive(Clone, Copy, PartialEq)]
 pub enum Mode {
+    /// Each light's visibility layer, from rays towards (samples on) the light.
     Lights,
+    /// The ambient layer: cosine-weighted obscurance rays within the scene's AO radius.
     Ambient,
     /// The lights' layers, a ray only where the class copied from a shadow-map technique's
     /// layers is neither 0 nor 1 (`hybrid`).
@@ -308,6 +319,8 @@ pub struct RtCore {
 }
 
 impl RtCore {
+    /// The pipelines and uniform for `mode`; an error naming `technique` where the backend is
+    /// missing or the adapter cannot write the layers from compute (no `Rgba16Float` storage).
     pub fn new(
         gpu: &Gpu,
         layouts: &FrameLayouts,
@@ -475,6 +488,10 @@ impl RtCore {
         h.finish()
     }
 
+    /// The frame's uniform and buffers: the BVH (re)built when the scene changed, the
+    /// estimates sized to the image, accumulation restarted when the view, lights or scene
+    /// moved. An error where the BVH is deeper than the traversal's stack, or reading back
+    /// `hybrid`'s counter failed.
     pub fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         self.read_counter(ctx.gpu)?;
         self.upload_bvh(ctx)?;
@@ -550,6 +567,9 @@ impl RtCore {
         Ok(())
     }
 
+    /// The trace and resolve compute passes (timed as `label: rays`, `label: resolve`), with
+    /// `hybrid`'s classes copied in before and its counter copied out for read-back after;
+    /// nothing before a prepare.
     pub fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, label: &str) {
         let (Some((_, _, group)), Some(storage)) = (&self.estimates, ctx.visibility_storage) else {
             return;
@@ -590,11 +610,13 @@ impl RtCore {
         }
     }
 
+    /// What `--verbose` says: the last BVH built (triangles, nodes, depth, build time).
     pub fn notes(&self) -> Vec<String> {
         self.notes.clone()
     }
 }
 
+/// `ray-traced`: the shared core tracing the lights' layers.
 pub struct RayTraced {
     core: RtCore,
 }

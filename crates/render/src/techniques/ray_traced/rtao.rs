@@ -22,6 +22,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = RtaoParams::SPECS;
 
+/// `rtao`'s registry entry: the reference's own estimator on the GPU, scored against the AO
+/// reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "rtao",
     description: "ray-traced AO on the GPU: the reference's obscurance estimator (cosine-weighted rays, the scene's radius and falloff) through the compute BVH walk",
@@ -42,6 +44,7 @@ fn rtao_shaders() -> Vec<(&'static str, String)> {
     v
 }
 
+/// `rtao`: the shared core tracing the ambient layer, and the `debug=ao` view.
 pub struct Rtao {
     core: RtCore,
     debug: Option<wgpu::RenderPipeline>,

@@ -43,17 +43,23 @@ use crate::silhouette::{AdjacencyMesh, LightSource, silhouettes_cast};
 /// `2⁻²⁴ z² / near`; [`Nudge::for_camera`] takes 16 of those steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Nudge {
+    /// The camera's position (world space): the distance the depth resolution grows with.
     pub eye: Vec3,
+    /// The least nudge, world units (the ray tracer's offset, 1e-4 of the scene's diagonal).
     pub min: f32,
+    /// World units of nudge per squared world unit of distance from `eye`.
     pub per_dist2: f32,
 }
 
 impl Nudge {
+    /// No nudge at all: near vertices stay on the occluder's surface.
     pub const NONE: Nudge = Nudge {
         eye: Vec3::ZERO,
         min: 0.0,
         per_dist2: 0.0,
     };
+    /// The nudge for a camera at `eye` with near plane `near` (world units) in a scene of
+    /// diagonal `scene_diagonal`: 16 depth-buffer steps, at least the ray tracer's offset.
     pub fn for_camera(eye: Vec3, near: f32, scene_diagonal: f32) -> Nudge {
         Nudge {
             eye,
@@ -61,6 +67,7 @@ impl Nudge {
             per_dist2: 16.0 * 2f32.powi(-24) / near.max(1e-6),
         }
     }
+    /// How far (world units) the near vertex at `p` moves away from the light.
     pub fn at(&self, p: Vec3) -> f32 {
         self.min.max(self.per_dist2 * p.distance_squared(self.eye))
     }

@@ -97,6 +97,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = ShadowVolumesParams::SPECS;
 
+/// `shadow-volumes`' registry entry: exact hard shadows, scored against the hard reference,
+/// with the volumes' overdraw as its teaching view.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "shadow-volumes",
     description: "exact hard shadows by stencil counting: silhouettes from half-edge adjacency extruded to infinity on the GPU (compute) or CPU; z-pass, z-fail, auto",
@@ -150,14 +152,22 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct ExtrudeParamsGpu {
+    /// The light: its position (w = 1) or the direction its light travels (w = 0).
     pub light: [f32; 4],
+    /// The camera's position (xyz) and [`Nudge::min`](geometry::Nudge::min) (w, world units).
     pub eye: [f32; 4],
+    /// [`Nudge::per_dist2`](geometry::Nudge::per_dist2): nudge per squared distance to the
+    /// camera.
     pub nudge_per_dist2: f32,
+    /// Triangles of the scene's adjacency mesh, one invocation each.
     pub triangle_count: u32,
+    /// Invocations per row of the dispatch grid (x groups × 64).
     pub row_threads: u32,
+    /// Where this light's per-object `cast` bits start (light index × objects).
     pub cast_offset: u32,
 }
 
+/// [`ExtrudeParamsGpu`]'s layout, checked against `ExtrudeParams` in `extrude.wgsl`.
 pub const EXTRUDE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(ExtrudeParamsGpu as "ExtrudeParams" {
     light, eye, nudge_per_dist2, triangle_count, row_threads, cast_offset
 });
@@ -175,7 +185,9 @@ struct LightPlan {
     stencil_start: u32,
 }
 
-pub struct ShadowVolumes {
+/// The technique: the hard volumes, and per light the counting method and the camera's
+/// starting count.
+struct ShadowVolumes {
     method: Method,
     use_camera_count: bool,
     debug: bool,

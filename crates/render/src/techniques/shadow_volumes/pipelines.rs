@@ -12,6 +12,7 @@ use crate::pass::{
 };
 use crate::silhouette::gpu::adjacency_layout;
 
+/// Format of the overdraw debug target (faces added up in red, additively blended).
 pub const OVERDRAW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// Homogeneous world positions, one `vec4` a vertex.
@@ -21,16 +22,24 @@ pub const VOLUME_VERTEX: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferL
     attributes: &wgpu::vertex_attr_array![0 => Float32x4],
 };
 
+/// Every pipeline and layout the hard volumes need, built once per technique.
 pub struct Pipelines {
     /// Group 0 of the extrusion: its parameters (a dynamic offset per light) and the buffers
     /// it appends to.
     pub extrude_layout: wgpu::BindGroupLayout,
     /// Group 1 of the extrusion: the scene's adjacency.
     pub adjacency_layout: wgpu::BindGroupLayout,
+    /// Zeroes the two `draw_indirect` blocks the extrusion appends to (one invocation).
     pub reset: wgpu::ComputePipeline,
+    /// One invocation per triangle: its side quads and caps appended, as `extrude_cpu_cast`.
     pub extrude: wgpu::ComputePipeline,
+    /// The volumes counted where they pass the depth test: front faces increment, back
+    /// faces decrement (both wrapping).
     pub zpass: wgpu::RenderPipeline,
+    /// The volumes counted where they fail the depth test: back faces increment, front faces
+    /// decrement.
     pub zfail: wgpu::RenderPipeline,
+    /// Visibility 0 where the stencil count is not 0.
     pub apply: wgpu::RenderPipeline,
     /// Visibility 0 where the facet under the pixel is turned away from the light.
     pub facet: wgpu::RenderPipeline,
@@ -39,8 +48,12 @@ pub struct Pipelines {
     pub apply_add: wgpu::RenderPipeline,
     /// Group 2 of the facet passes: the light (`ExtrudeParams`, a dynamic offset per light).
     pub light_layout: wgpu::BindGroupLayout,
+    /// `debug=volumes`: every volume face adds one into the [`OVERDRAW_FORMAT`] target, no
+    /// depth test.
     pub overdraw: wgpu::RenderPipeline,
+    /// The overdraw counts shown over the image as a heat map (alpha-blended).
     pub heat: wgpu::RenderPipeline,
+    /// Group 1 of the heat map: the overdraw target.
     pub heat_layout: wgpu::BindGroupLayout,
 }
 
@@ -218,6 +231,8 @@ fn apply_pipelines(
 }
 
 impl Pipelines {
+    /// Compiles the extrusion and stencil modules and builds every pipeline against the
+    /// renderer's frame and G-buffer layouts.
     pub fn new(gpu: &Gpu, layouts: &FrameLayouts) -> Pipelines {
         let (extrude_layout, adjacency_layout, [reset, extrude]) = compute(gpu);
         let module = gpu.shader("shadow-volumes stencil", &super::stencil_source());

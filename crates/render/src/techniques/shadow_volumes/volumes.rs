@@ -35,8 +35,12 @@ struct CpuVolumes {
     cap_vertices: u32,
 }
 
+/// Every light's hard volumes: their pipelines, the scene's adjacency on the GPU, the per-light
+/// extrusion parameters and cast bits, and what the extrusion wrote (GPU) or the CPU uploaded.
 pub struct HardVolumes {
+    /// Whether the volumes are built by the compute pass (`extrusion=gpu`) or on the CPU.
     pub gpu_extrusion: bool,
+    /// The pipelines, shared with the technique's own passes.
     pub p: Pipelines,
     params: UniformRing<ExtrudeParamsGpu>,
     adjacency: Option<AdjacencyGpu>,
@@ -52,12 +56,15 @@ pub struct HardVolumes {
 
 /// The per-light inputs of [`HardVolumes::prepare`].
 pub struct LightVolume {
+    /// The light the volumes are cast from (a point or a direction).
     pub source: LightSource,
     /// Per object: which triangles cast.
     pub cast: Vec<u8>,
 }
 
 impl HardVolumes {
+    /// The pipelines and an empty uniform ring; nothing per scene or light until
+    /// [`HardVolumes::prepare_scene`] and [`HardVolumes::prepare`].
     pub fn new(gpu: &Gpu, layouts: &FrameLayouts, gpu_extrusion: bool) -> HardVolumes {
         HardVolumes {
             gpu_extrusion,
@@ -298,6 +305,7 @@ pub fn check_storage_size(
 /// additively, then shown over the image as a heat map. Kept while the image size stays.
 pub struct Overdraw {
     size: (u32, u32),
+    /// The target the overdraw pass renders into ([`OVERDRAW_FORMAT`]).
     pub view: wgpu::TextureView,
     bind_group: wgpu::BindGroup,
 }

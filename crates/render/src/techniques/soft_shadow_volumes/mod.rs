@@ -80,6 +80,9 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = SoftShadowVolumesParams::SPECS;
 
+/// `soft-shadow-volumes`' registry entry: scored against the area reference, with the wedges'
+/// overdraw and the method's two known artifacts (one silhouette, summed penumbrae) as
+/// teaching views.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "soft-shadow-volumes",
     description: "penumbra wedges on the silhouette edges of the hard volumes, each adding or taking its closed-form part of the emitter in fixed-point atomics: umbra, inner and outer penumbra",
@@ -148,14 +151,22 @@ fn shaders() -> Vec<(&'static str, String)> {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub struct WedgeParamsGpu {
+    /// The light: its position (w = 1) or the direction its light travels (w = 0).
     pub light: [f32; 4],
+    /// The camera's position (xyz); w the emitter's radius (point, spot; world units) or
+    /// angular radius (sun; radians).
     pub eye: [f32; 4],
+    /// Triangles of the scene's adjacency mesh, one build invocation each.
     pub triangle_count: u32,
+    /// Invocations per row of the dispatch grid (x groups × 64).
     pub row_threads: u32,
+    /// Where this light's per-object `cast` bits start (light index × objects).
     pub cast_offset: u32,
+    /// Padding to 16 bytes; 0.
     pub _pad: u32,
 }
 
+/// [`WedgeParamsGpu`]'s layout, checked against `WedgeParams` in `wedge.wgsl`.
 pub const WEDGE_PARAMS_STRUCT: SharedStruct = crate::shared::shared_struct!(WedgeParamsGpu as "WedgeParams" {
     light, eye, triangle_count, row_threads, cast_offset, _pad
 });
@@ -193,7 +204,9 @@ struct LightPlan {
     soft: bool,
 }
 
-pub struct SoftShadowVolumes {
+/// The technique: the hard volumes (the umbra) and per light the wedges on their silhouette
+/// edges, whose coverage is added up per pixel.
+struct SoftShadowVolumes {
     debug: bool,
     volumes: HardVolumes,
     p: Pipelines,

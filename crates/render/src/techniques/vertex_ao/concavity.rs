@@ -45,6 +45,7 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = AoSelfParams::SPECS;
 
+/// `ao-self`'s registry entry: per-vertex self-occlusion, scored against the AO reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "ao-self",
     description: "mesh self-occlusion: per-vertex concavity of the half-edge one-ring (the dirt measure), smoothed once; no other object occludes, by design",

@@ -1,10 +1,10 @@
 //! Ambient occlusion stored per vertex (TECHNIQUES.md §6); `ao-object` bakes it by casting
-//! rays with the reference's BVH. Drawn by [`VertexAoDraw`]: a copy of the scene with the
+//! rays with the reference's BVH. Drawn by `VertexAoDraw`: a copy of the scene with the
 //! camera's vertex shader, tested against the camera's depth (less-equal, nudged a few units
 //! towards the camera: the copy lies on the scene's own surfaces), each vertex's AO
 //! interpolated into the ambient layer. A per-vertex value is only as fine as the mesh: a large
 //! flat triangle would carry only its corners' AO, so the copy splits every triangle whose
-//! longest edge exceeds half the scene's AO radius into an even grid ([`refined`]); the
+//! longest edge exceeds half the scene's AO radius into an even grid (`refined`); the
 //! built-in scenes keep their planes as they are (the ground one quad, the room's walls
 //! `tiles = 4`).
 
@@ -49,7 +49,7 @@ pub(crate) const VIEWS: &[TeachingView] = &[TeachingView {
 /// object's own vertices come first, in its order, and unsplit triangles use them: with
 /// `max_edge` 0 the result is the scene's vertex and index buffers themselves. Grid points
 /// inside split triangles and on their edges are the triangle's own.
-pub fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
+pub(crate) fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
     let mut verts = Vec::new();
     let mut idx = Vec::new();
     for (id, o) in scene.objects.iter().enumerate() {
@@ -112,29 +112,38 @@ pub fn refined(scene: &Scene, max_edge: f32) -> (Vec<Vertex>, Vec<u32>) {
 /// What a per-vertex AO technique makes when the scene changes (never per frame): the mesh it
 /// draws (in world space), one AO value per vertex of it, and what `--verbose` says of it (the
 /// time is added).
-pub struct PerVertexValues {
+pub(crate) struct PerVertexValues {
+    /// The mesh drawn, world space (usually [`refined`] from the scene).
     pub vertices: Vec<Vertex>,
+    /// Its triangle list, three indices into `vertices` per triangle.
     pub indices: Vec<u32>,
+    /// One value per vertex: the ambient layer's visibility in [0, 1] (1 open, 0 occluded).
     pub values: Vec<f32>,
+    /// One line for `--verbose` on how the values were made.
     pub note: String,
 }
 
 /// A per-vertex AO method: `ao-object` (rays) and `ao-self` (the one-ring).
-pub trait PerVertexAo {
+pub(crate) trait PerVertexAo {
     /// The stage its draw is timed as.
     const STAGE: &'static str;
+    /// The mesh and its per-vertex values for `scene` (called when the scene changes, off the
+    /// GPU).
     fn compute(&self, scene: &Scene) -> PerVertexValues;
 }
 
 /// A [`PerVertexAo`] method as a technique: computed when the scene changes, drawn by
 /// [`VertexAoDraw`] into the ambient layer.
-pub struct VertexAoTechnique<P> {
+pub(crate) struct VertexAoTechnique<P> {
+    /// The method and its settings.
     pub method: P,
     draw: VertexAoDraw,
     notes: Vec<String>,
 }
 
 impl<P: PerVertexAo> VertexAoTechnique<P> {
+    /// The technique for `method`, its draw built (with the `debug=ao` view when `debug`);
+    /// nothing is computed before the first frame.
     pub fn new(gpu: &Gpu, layouts: &FrameLayouts, debug: bool, method: P) -> Self {
         VertexAoTechnique {
             method,
@@ -184,7 +193,7 @@ impl<P: PerVertexAo> Technique for VertexAoTechnique<P> {
 
 /// A copy of the scene's triangles, one AO value per copy vertex, and the pass that draws them
 /// into the ambient layer.
-pub struct VertexAoDraw {
+pub(crate) struct VertexAoDraw {
     pipeline: wgpu::RenderPipeline,
     debug: Option<wgpu::RenderPipeline>,
     /// The copy's vertices, indices (and their count) and AO values.
@@ -201,6 +210,8 @@ const AO_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
 };
 
 impl VertexAoDraw {
+    /// The draw's pipeline (with the `debug=ao` view when `debug`); no mesh until
+    /// [`VertexAoDraw::upload`].
     pub fn new(gpu: &Gpu, layouts: &FrameLayouts, debug: bool) -> VertexAoDraw {
         let module = gpu.shader("vertex ao", &source());
         let layout = pipeline_layout(gpu, "vertex ao", &[Some(&layouts.frame)]);
@@ -286,6 +297,8 @@ impl VertexAoDraw {
         self.generation = generation;
     }
 
+    /// Draws the copy into the ambient layer against the camera's depth, timed as `stage`;
+    /// nothing before an upload.
     pub fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, stage: &str) {
         let (Some(values), Some((verts, idx, count))) = (&self.values, &self.mesh) else {
             return;
@@ -313,6 +326,7 @@ impl VertexAoDraw {
         prof.end(enc, s);
     }
 
+    /// `debug=ao`: the ambient layer drawn grey over `color`; nothing without the debug view.
     pub fn overlay(
         &self,
         ctx: &FrameContext,

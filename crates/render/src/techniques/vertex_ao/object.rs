@@ -37,6 +37,8 @@ crate::param_set! {
 /// Its declarations.
 pub const PARAMS: &[ParamSpec] = AoObjectParams::SPECS;
 
+/// `ao-object`'s registry entry: obscurance baked per vertex at load time, scored against the
+/// AO reference.
 pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "ao-object",
     description: "object-space AO: obscurance baked per vertex with the reference's BVH and falloff at load time, optionally against meshopt-simplified occluders",
