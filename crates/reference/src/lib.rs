@@ -78,7 +78,7 @@ pub use frame::{Surfaces, TILE, trace_frame, trace_frame_until};
 pub use geometric::{GeometricSurfaces, NO_TRIANGLE, facet_planes, in_terminator_band};
 pub use lights::has_extent;
 pub use packet::{LANES, Packet, PacketBvh};
-pub use sampling::{Rng, pixel_seed};
+pub use sampling::{Cone, Rng, concentric_disc, pixel_seed, stratified_with};
 
 impl Tracer {
     /// One ray from surface point `p` on a facet (normal `n`, its seen side) to the light's

@@ -7,7 +7,7 @@ use penumbra_scene::{Light, LightKind};
 
 use crate::aggregate::Rays;
 use crate::geometric::{above, offset_origin};
-use crate::sampling::{Rng, stratified};
+use crate::sampling::{Cone, Rng, stratified};
 
 /// Does the light have an extent (a radius, or an angular radius)?
 pub fn has_extent(light: &Light) -> bool {
@@ -83,10 +83,7 @@ pub struct EmitterCone {
     /// Where the rays start (the point's offset origin).
     pub origin: Vec3,
     n: Vec3,
-    axis: Vec3,
-    tangent: Vec3,
-    bitangent: Vec3,
-    cos_max: f32,
+    cone: Cone,
     /// A sphere light's centre and radius (rays end on its near side); None for the sun.
     sphere: Option<(Vec3, f32)>,
     rng: Rng,
@@ -97,35 +94,20 @@ impl EmitterCone {
     /// `seed`; None where the hard visibility answers instead (no extent, one sample, or the
     /// point inside a sphere light).
     pub fn new(light: &Light, p: Vec3, n: Vec3, samples: u32, seed: u64) -> Option<EmitterCone> {
-        let (axis, sin_max, sphere) = match light.kind {
-            LightKind::Directional => {
-                let a = light.angular_radius_deg.to_radians();
-                (-light.direction_ws, a.sin(), None)
-            }
-            _ => {
-                let d = light.position_ws - p;
-                let dist = d.length();
-                if light.radius <= 0.0 || dist <= light.radius {
-                    return None;
-                }
-                (
-                    d / dist,
-                    light.radius / dist,
-                    Some((light.position_ws, light.radius)),
-                )
-            }
+        let (cone, sphere) = match light.kind {
+            LightKind::Directional => (Cone::of_sun(light), None),
+            _ => (
+                Cone::of_sphere(light, p)?,
+                Some((light.position_ws, light.radius)),
+            ),
         };
-        if sin_max <= 0.0 || samples <= 1 {
+        if cone.sin_max <= 0.0 || samples <= 1 {
             return None;
         }
-        let (tangent, bitangent) = axis.any_orthonormal_pair();
         Some(EmitterCone {
             origin: offset_origin(p, n),
             n,
-            axis,
-            tangent,
-            bitangent,
-            cos_max: (1.0 - sin_max * sin_max).max(0.0).sqrt(),
+            cone,
             sphere,
             rng: Rng::new(seed),
         })
@@ -134,15 +116,7 @@ impl EmitterCone {
     /// Sample `i` of `samples` (call in order, from 0): the ray's direction and length, or
     /// None where the direction is on or below the facet's plane (blocked by the facet).
     pub fn sample(&mut self, i: u32, samples: u32, far: f32) -> Option<(Vec3, f32)> {
-        let (u, v) = stratified(i, samples, &mut self.rng);
-        // Uniform in solid angle over the cone: cos θ uniform in [cos_max, 1].
-        let cos_t = 1.0 - u * (1.0 - self.cos_max);
-        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let phi = std::f32::consts::TAU * v;
-        let dir = (self.tangent * (sin_t * phi.cos())
-            + self.bitangent * (sin_t * phi.sin())
-            + self.axis * cos_t)
-            .normalize();
+        let dir = self.cone.direction(stratified(i, samples, &mut self.rng));
         if !above(self.n, dir) {
             return None;
         }

@@ -8,6 +8,10 @@ pub(crate) const SCENE_VERTEX: &str = include_str!("shaders/common/scene_vertex.
 pub(crate) const GBUFFER_READ: &str = include_str!("shaders/common/gbuffer_read.wgsl");
 const SCENE_STORAGE: &str = include_str!("shaders/common/scene_storage.wgsl");
 const FACET: &str = include_str!("shaders/common/facet.wgsl");
+/// The emitter's samples as the reference draws them (`penumbra_reference::sampling`'s
+/// `stratified_with` and `Cone`): `stratified_with`, `orthonormal`, `cone_cos_max`,
+/// `cone_direction`.
+pub const EMITTER: &str = include_str!("shaders/common/emitter.wgsl");
 
 /// One WGSL module from its parts, in order (shared parts first, the module's own last).
 pub fn compose(parts: &[&str]) -> String {

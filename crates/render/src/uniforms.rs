@@ -58,7 +58,12 @@ impl LightGpu {
             position_ws: l.position_ws.extend(light_kind_code(l.kind)),
             direction_ws: l.direction_ws.extend(cos_outer),
             radiance: (l.color * l.intensity).extend(cos_inner),
-            size: Vec4::new(l.radius, l.angular_radius_deg.to_radians().tan(), 0.0, 0.0),
+            size: Vec4::new(
+                l.radius,
+                l.angular_radius_deg.to_radians().tan(),
+                l.angular_radius_deg.to_radians().sin(),
+                0.0,
+            ),
         }
     }
 }

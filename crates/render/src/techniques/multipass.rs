@@ -12,6 +12,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
+use penumbra_reference::{Cone, concentric_disc, stratified_with};
 use penumbra_scene::{Light, LightKind};
 
 use crate::error::RenderError;
@@ -120,36 +121,6 @@ impl Jitter {
     }
 }
 
-/// Sample `i` of `n` in the unit square: a jittered k × k grid when n = k², otherwise n strata
-/// along u with v jittered freely (as the reference stratifies).
-fn stratified(i: u32, n: u32, rng: &mut Jitter) -> (f32, f32) {
-    let k = (n as f32).sqrt().round() as u32;
-    if k * k == n {
-        let (a, b) = (i % k, i / k);
-        (
-            (a as f32 + rng.next()) / k as f32,
-            (b as f32 + rng.next()) / k as f32,
-        )
-    } else {
-        ((i as f32 + rng.next()) / n as f32, rng.next())
-    }
-}
-
-/// The unit square onto the unit disc, preserving area (Shirley & Chiu's concentric map).
-fn concentric_disc(u: f32, v: f32) -> (f32, f32) {
-    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
-    if a == 0.0 && b == 0.0 {
-        return (0.0, 0.0);
-    }
-    let quarter = std::f32::consts::FRAC_PI_4;
-    let (r, phi) = if a.abs() > b.abs() {
-        (a, quarter * (b / a))
-    } else {
-        (b, 2.0 * quarter - quarter * (a / b))
-    };
-    (r * phi.cos(), r * phi.sin())
-}
-
 /// `n` hard lights on the emitter of `light` (light number `index`, for the jitter's seed):
 /// points on the disc through its centre facing `centre` (point and spot lights, which cast
 /// as point lights), or directions in the sun's cone.
@@ -165,22 +136,13 @@ pub fn sample_lights(light: &Light, index: usize, n: u32, centre: Vec3) -> Vec<L
     };
     (0..n)
         .map(|i| {
-            let (u, v) = stratified(i, n, &mut rng);
+            let (u, v) = stratified_with(i, n, (rng.next(), rng.next()));
             match light.kind {
-                LightKind::Directional => {
-                    let axis = -light.direction_ws.normalize();
-                    let cos_max = light.angular_radius_deg.to_radians().cos();
-                    let cos_t = 1.0 - u * (1.0 - cos_max);
-                    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-                    let phi = std::f32::consts::TAU * v;
-                    let (t, b) = axis.any_orthonormal_pair();
-                    let to_sun = t * (sin_t * phi.cos()) + b * (sin_t * phi.sin()) + axis * cos_t;
-                    hard(
-                        LightKind::Directional,
-                        light.position_ws,
-                        -to_sun.normalize(),
-                    )
-                }
+                LightKind::Directional => hard(
+                    LightKind::Directional,
+                    light.position_ws,
+                    -Cone::of_sun(light).direction((u, v)),
+                ),
                 _ => {
                     let normal = (centre - light.position_ws).normalize_or(Vec3::NEG_Y);
                     let (t, b) = normal.any_orthonormal_pair();

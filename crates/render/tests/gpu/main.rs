@@ -3,6 +3,7 @@
 //! nothing, compute writes the layers and reads the scene, the ambient layer lights the
 //! ambient term), silhouettes on the GPU as on the CPU.
 
+mod emitter;
 mod footprint;
 mod frame;
 mod from_depth;

@@ -24,7 +24,7 @@ struct Light {
     direction_ws: vec4<f32>,
     // rgb: colour × intensity; w: cos of the full-intensity inner cone
     radiance: vec4<f32>,
-    // x: emitter radius (point, spot); y: tan of the angular radius (directional)
+    // x: emitter radius (point, spot); y: tan and z: sin of the angular radius (directional)
     size: vec4<f32>,
 };
 

@@ -48,23 +48,11 @@ fn seed_of(pixel: u32, layer: u32) -> u32 {
     return s;
 }
 
-// Sample i of n in the unit square: a jittered k × k grid when n = k², else n strata along u.
+// Sample i of n in the unit square (`emitter.wgsl`), its two jitters drawn from `state`.
 fn stratified(i: u32, n: u32, state: ptr<function, u32>) -> vec2<f32> {
-    let k = u32(round(sqrt(f32(n))));
-    if k * k == n {
-        return vec2<f32>((f32(i % k) + rand(state)) / f32(k), (f32(i / k) + rand(state)) / f32(k));
-    }
-    return vec2<f32>((f32(i) + rand(state)) / f32(n), rand(state));
-}
-
-fn orthonormal(n: vec3<f32>) -> mat3x3<f32> {
-    // Duff et al. 2017
-    let s = select(-1.0, 1.0, n.z >= 0.0);
-    let a = -1.0 / (s + n.z);
-    let b = n.x * n.y * a;
-    let t = vec3<f32>(1.0 + s * n.x * n.x * a, s * b, -s * n.x);
-    let bt = vec3<f32>(b, s + n.y * n.y * a, -n.y);
-    return mat3x3<f32>(t, bt, n);
+    let j0 = rand(state);
+    let j1 = rand(state);
+    return stratified_with(i, n, vec2<f32>(j0, j1));
 }
 
 fn ray_sphere_near(o: vec3<f32>, d: vec3<f32>, c: vec3<f32>, r: f32) -> f32 {
@@ -108,7 +96,8 @@ fn hard_visibility(l: Light, p: vec3<f32>, n: vec3<f32>) -> f32 {
 // emitter's distance beyond it), 0 where no ray is occluded.
 fn area_visibility(l: Light, p: vec3<f32>, n: vec3<f32>, samples: u32, blockers: bool, state: ptr<function, u32>) -> vec2<f32> {
     var axis = -l.direction_ws.xyz;
-    var sin_max = sin(atan(l.size.y));
+    // The sun's sin θ, computed once on the CPU as the reference computes it.
+    var sin_max = l.size.z;
     let sphere = light_kind(l) != LIGHT_DIRECTIONAL;
     if sphere {
         let d = l.position_ws.xyz - p;
@@ -123,17 +112,13 @@ fn area_visibility(l: Light, p: vec3<f32>, n: vec3<f32>, samples: u32, blockers:
         return vec2<f32>(hard_visibility(l, p, n), 0.0);
     }
     let o = offset_origin(p, n);
-    let cos_max = sqrt(max(1.0 - sin_max * sin_max, 0.0));
+    let cos_max = cone_cos_max(sin_max);
     let basis = orthonormal(axis);
     var lit = 0u;
     var blocker_sum = 0.0;
     var light_dist = rt.dist.y;
     for (var i = 0u; i < samples; i++) {
-        let uv = stratified(i, samples, state);
-        let cos_t = 1.0 - uv.x * (1.0 - cos_max);
-        let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
-        let phi = 2.0 * PI * uv.y;
-        let dir = normalize(basis * vec3<f32>(sin_t * cos(phi), sin_t * sin(phi), cos_t));
+        let dir = cone_direction(basis, cos_max, stratified(i, samples, state));
         // Below the facet's plane: the facet itself blocks it (its distance 0 for the blocker
         // estimate).
         if !above(n, dir) {

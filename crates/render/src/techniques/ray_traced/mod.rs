@@ -44,6 +44,7 @@ pub(crate) fn source() -> String {
         crate::shaders::VIEW,
         crate::shaders::GBUFFER_READ,
         &crate::shaders::facet(0, 2),
+        crate::shaders::EMITTER,
         BVH,
         SOURCE,
     ])
