@@ -94,7 +94,7 @@ impl GivenVisibility {
 impl Technique for GivenVisibility {
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
         let (w, h) = (ctx.view.width, ctx.view.height);
-        let lights = ctx.visibility_layers.len();
+        let lights = ctx.targets.layers.len();
         let n = (w * h) as usize;
         if self.visibility.len() != n * lights {
             return Err(RenderError::Input(format!(
@@ -152,11 +152,11 @@ impl Technique for GivenVisibility {
         };
         enc.copy_texture_to_texture(
             tex.as_image_copy(),
-            ctx.visibility_texture.as_image_copy(),
+            ctx.targets.texture.as_image_copy(),
             wgpu::Extent3d {
                 width: ctx.view.width,
                 height: ctx.view.height,
-                depth_or_array_layers: ctx.visibility_layers.len() as u32 + 1,
+                depth_or_array_layers: ctx.targets.layers.len() as u32 + 1,
             },
         );
     }

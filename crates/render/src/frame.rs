@@ -8,7 +8,7 @@
 //! multiplies into the ambient term (ambient-occlusion techniques write it). Fragment passes
 //! render into single layers; where the adapter allows it (`Gpu::storage_visibility`; Vulkan
 //! and GL both do here) compute shaders write them through
-//! [`FrameContext::visibility_storage`] as a write-only `texture_storage_2d_array`.
+//! [`VisibilityTargets::storage`] as a write-only `texture_storage_2d_array`.
 
 use glam::{Mat4, Vec3};
 use penumbra_scene::{Aabb, Camera, Light, Scene};
@@ -118,6 +118,41 @@ pub struct FrameLayouts {
     pub scene_geometry: wgpu::BindGroupLayout,
 }
 
+/// The frame's inputs a technique's passes bind, by role: each made with the layout of the
+/// same name in [`FrameLayouts`] (the technique's pipelines are built against those).
+#[derive(Clone, Copy)]
+pub struct FrameBindings<'a> {
+    /// Group 0 (layout `frame`): the `View` uniform, the lights and the facet planes.
+    pub frame: &'a wgpu::BindGroup,
+    /// The G-buffer (layout `gbuffer`, group 1 of full-screen passes; `load_surface` in
+    /// `shaders/common/gbuffer_read.wgsl`): per pixel the world position and normal as f32
+    /// bits, the object and the triangle seen.
+    pub gbuffer: &'a wgpu::BindGroup,
+    /// The camera's depth alone as an unfilterable `texture_2d<f32>` (layout `depth`; naga's
+    /// GLSL has no plain read of a `texture_depth_2d`), to read with `textureLoad(...).x` in a
+    /// pass that does not attach it: the depth exactly as the camera's projection made it.
+    pub depth: &'a wgpu::BindGroup,
+    /// The scene's vertices and indices for compute passes (layout `scene_geometry`).
+    pub scene_geometry: &'a wgpu::BindGroup,
+}
+
+/// Where a technique writes its result: one Rgba16Float layer per light (visibility in red,
+/// cleared to 1) and the ambient layer after them.
+#[derive(Clone, Copy)]
+pub struct VisibilityTargets<'a> {
+    /// One render-target view per light.
+    pub layers: &'a [wgpu::TextureView],
+    /// The ambient layer (after the lights' layers), cleared to 1.
+    pub ambient: &'a wgpu::TextureView,
+    /// The texture behind the layers (layer i = light i, layer `lights` = ambient), for copies.
+    pub texture: &'a wgpu::Texture,
+    /// The layers as a storage texture array for compute passes (layout `visibility_storage`),
+    /// where the adapter allows.
+    pub storage: Option<&'a wgpu::BindGroup>,
+    /// The layers sampled (layout `visibility`): only while no pass writes them, in `overlay`.
+    pub sampled: &'a wgpu::BindGroup,
+}
+
 /// What a technique gets while it prepares and records its visibility.
 pub struct FrameContext<'a> {
     /// The device to create resources on (through its counting `create_*` methods).
@@ -142,29 +177,12 @@ pub struct FrameContext<'a> {
     /// The layouts the bind groups below were made with (the technique's pipelines were built
     /// against the same).
     pub layouts: &'a FrameLayouts,
-    /// Group 0 (layout `frame`): the `View` uniform, the lights and the facet planes.
-    pub frame_bind_group: &'a wgpu::BindGroup,
-    /// The G-buffer (layout `gbuffer`; `load_surface` in `shaders/common/gbuffer_read.wgsl`):
-    /// per pixel the world position and normal as f32 bits, the object and the triangle seen.
-    pub gbuffer_bind_group: &'a wgpu::BindGroup,
+    /// What the technique's passes read, as bind groups by role.
+    pub bindings: FrameBindings<'a>,
     /// The camera's depth-stencil buffer, holding the scene's depth (stencil cleared to 0).
     pub depth_stencil: &'a wgpu::TextureView,
-    /// The same buffer's depth alone as an unfilterable `texture_2d<f32>` (layout `depth`; naga's
-    /// GLSL has no plain read of a `texture_depth_2d`), to read with `textureLoad(...).x` in a
-    /// pass that does not attach it: the depth exactly as the camera's projection made it.
-    pub depth_bind_group: &'a wgpu::BindGroup,
-    /// The layers sampled (layout `visibility`): only while no pass writes them, in `overlay`.
-    pub visibility_bind_group: &'a wgpu::BindGroup,
-    /// One render-target view per light: Rgba16Float, visibility in red, cleared to 1.
-    pub visibility_layers: &'a [wgpu::TextureView],
-    /// The ambient layer (after the lights' layers), cleared to 1.
-    pub ambient_layer: &'a wgpu::TextureView,
-    /// The texture behind the layers (layer i = light i, layer `lights` = ambient), for copies.
-    pub visibility_texture: &'a wgpu::Texture,
-    /// The layers as a storage texture array for compute passes, where the adapter allows.
-    pub visibility_storage: Option<&'a wgpu::BindGroup>,
-    /// The scene's vertices and indices for compute passes (layout `scene_geometry`).
-    pub scene_geometry: &'a wgpu::BindGroup,
+    /// Where the technique writes: the visibility layers and the ambient layer.
+    pub targets: VisibilityTargets<'a>,
     /// The world positions of every pixel's surface, when the technique asked for them
     /// (`Technique::wants_surface_points`); None otherwise.
     pub surface_points: Option<&'a [Vec3]>,
@@ -179,7 +197,7 @@ impl FrameContext<'_> {
     /// The layer light `l`'s result goes to.
     pub fn layer(&self, l: usize) -> &wgpu::TextureView {
         let k = self.light_layers.map_or(l, |m| m[l] as usize);
-        &self.visibility_layers[k]
+        &self.targets.layers[k]
     }
 }
 

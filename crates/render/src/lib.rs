@@ -59,7 +59,7 @@ pub mod uniforms;
 pub mod wedges;
 
 pub use error::RenderError;
-pub use frame::{FrameContext, FrameLayouts, View, ViewInfo};
+pub use frame::{FrameBindings, FrameContext, FrameLayouts, View, ViewInfo, VisibilityTargets};
 pub use gpu::{AdapterSummary, Created, Gpu};
 pub use params::{ParamSpec, ParamValue, Params};
 pub use profiler::StageTime;

@@ -18,7 +18,8 @@ use glam::{Vec3, Vec4};
 
 use crate::error::RenderError;
 use crate::frame::{
-    BACKGROUND, COLOR_FORMAT, FrameContext, FrameLayouts, GBUFFER_FORMAT, View, ViewInfo,
+    BACKGROUND, COLOR_FORMAT, FrameBindings, FrameContext, FrameLayouts, GBUFFER_FORMAT, View,
+    ViewInfo, VisibilityTargets,
 };
 use crate::gpu::{Gpu, Readback};
 use crate::pass::{
@@ -603,16 +604,20 @@ impl Renderer {
             camera: &view.camera,
             shadow_camera: view.fit_camera.as_ref().unwrap_or(&view.camera),
             layouts: &self.layouts,
-            frame_bind_group: &b.frame,
-            gbuffer_bind_group: &t.gbuffer_bg,
+            bindings: FrameBindings {
+                frame: &b.frame,
+                gbuffer: &t.gbuffer_bg,
+                depth: &t.depth_bg,
+                scene_geometry: &b.geometry,
+            },
             depth_stencil: &t.depth_view,
-            depth_bind_group: &t.depth_bg,
-            visibility_bind_group: &t.vis_bg,
-            visibility_layers: &t.layer_views[..lights],
-            ambient_layer: &t.layer_views[lights],
-            visibility_texture: &t.visibility,
-            visibility_storage: t.storage_bg.as_ref(),
-            scene_geometry: &b.geometry,
+            targets: VisibilityTargets {
+                layers: &t.layer_views[..lights],
+                ambient: &t.layer_views[lights],
+                texture: &t.visibility,
+                storage: t.storage_bg.as_ref(),
+                sampled: &t.vis_bg,
+            },
             surface_points,
             surface_pixels,
             profiler,

@@ -146,7 +146,7 @@ impl Technique for CpuRays {
             let layer = ctx.light_layers.map_or(l, |m| m[l as usize]);
             let mut src = texture.as_image_copy();
             src.origin.z = l;
-            let mut dst = ctx.visibility_texture.as_image_copy();
+            let mut dst = ctx.targets.texture.as_image_copy();
             dst.origin.z = layer;
             enc.copy_texture_to_texture(
                 src,

@@ -26,7 +26,7 @@ pub(super) struct Targets {
     height: u32,
     lights: usize,
     pub depth_view: wgpu::TextureView,
-    /// The depth aspect alone, for sampling (`FrameContext::depth_bind_group`).
+    /// The depth aspect alone, for sampling (`FrameBindings::depth`).
     pub depth_bg: wgpu::BindGroup,
     position: wgpu::Texture,
     position_view: wgpu::TextureView,
@@ -59,7 +59,7 @@ fn layer_count(width: u32, height: u32, lights: usize) -> u32 {
     }
 }
 
-/// The camera's depth alone, for passes that read it (`FrameContext::depth_bind_group`).
+/// The camera's depth alone, for passes that read it (`FrameBindings::depth`).
 fn depth_group(gpu: &Gpu, layouts: &FrameLayouts, depth: &wgpu::Texture) -> wgpu::BindGroup {
     let depth_only = depth.create_view(&wgpu::TextureViewDescriptor {
         aspect: wgpu::TextureAspect::DepthOnly,

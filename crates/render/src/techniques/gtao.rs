@@ -443,7 +443,7 @@ impl Technique for Gtao {
                 &self.p.downsample
             });
             pass.set_bind_group(0, group, &[]);
-            pass.set_bind_group(1, ctx.depth_bind_group, &[]);
+            pass.set_bind_group(1, ctx.bindings.depth, &[]);
             let (w, h) = t.mip_sizes[m];
             pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
         }
@@ -455,8 +455,8 @@ impl Technique for Gtao {
                     group: &wgpu::BindGroup| {
             let mut pass = colour_pass(enc, label, out, None);
             pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(0, ctx.bindings.frame, &[]);
+            pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
             pass.set_bind_group(2, group, &[]);
             pass.draw(0..3, 0..1);
         };
@@ -474,7 +474,7 @@ impl Technique for Gtao {
             full(
                 enc,
                 "gtao copy",
-                ctx.ambient_layer,
+                ctx.targets.ambient,
                 &self.p.copy,
                 &t.read[0],
             );
@@ -482,7 +482,7 @@ impl Technique for Gtao {
         // Raw A → B → A …, the last pass into the ambient layer.
         for k in 0..self.denoise as usize {
             let (out, pipeline) = if k + 1 == self.denoise as usize {
-                (ctx.ambient_layer, &self.p.denoise_final)
+                (ctx.targets.ambient, &self.p.denoise_final)
             } else {
                 (&t.raw[(k + 1) % 2], &self.p.denoise)
             };
@@ -505,8 +505,8 @@ impl Technique for Gtao {
         }
         let mut pass = colour_pass(enc, "gtao debug", color, None);
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        pass.set_bind_group(0, ctx.bindings.frame, &[]);
+        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
         // The horizons view reads raw A, the horizon pass's own output.
         pass.set_bind_group(2, &t.read[0], &[]);
         pass.draw(0..3, 0..1);

@@ -16,7 +16,7 @@ use penumbra_reference::{Cone, concentric_disc, stratified_with};
 use penumbra_scene::{Light, LightKind};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, VisibilityTargets};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
@@ -295,16 +295,14 @@ fn base_context<'a>(
         camera: ctx.camera,
         shadow_camera: ctx.shadow_camera,
         layouts: ctx.layouts,
-        frame_bind_group: ctx.frame_bind_group,
-        gbuffer_bind_group: ctx.gbuffer_bind_group,
+        bindings: ctx.bindings,
         depth_stencil: ctx.depth_stencil,
-        depth_bind_group: ctx.depth_bind_group,
-        visibility_bind_group: ctx.visibility_bind_group,
-        visibility_layers: &counts.views,
-        ambient_layer: ctx.ambient_layer,
-        visibility_texture: &counts.texture,
-        visibility_storage: None,
-        scene_geometry: ctx.scene_geometry,
+        targets: VisibilityTargets {
+            layers: &counts.views,
+            texture: &counts.texture,
+            storage: None,
+            ..ctx.targets
+        },
         surface_points: None,
         surface_pixels: None,
         profiler: silent,

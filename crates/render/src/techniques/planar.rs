@@ -362,7 +362,7 @@ impl Technique for Planar {
                     ctx.depth_stencil,
                     0,
                 );
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(0, ctx.bindings.frame, &[]);
                 pass.set_bind_group(1, &self.bind_group, &[self.uniforms.offset(k)]);
                 pass.set_vertex_buffer(0, scene.vertices.slice(..));
                 pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);

@@ -209,8 +209,8 @@ pub(crate) fn draw_ao_debug(
 ) {
     let mut pass = colour_pass(enc, "ao debug", color, None);
     pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-    pass.set_bind_group(1, ctx.visibility_bind_group, &[]);
+    pass.set_bind_group(0, ctx.bindings.frame, &[]);
+    pass.set_bind_group(1, ctx.targets.sampled, &[]);
     pass.draw(0..3, 0..1);
 }
 
@@ -405,21 +405,21 @@ impl Technique for ScreenAo {
         {
             let mut pass = colour_pass(enc, "ssao", &raw.view, None);
             pass.set_pipeline(&self.p.ssao);
-            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(0, ctx.bindings.frame, &[]);
+            pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
             pass.set_bind_group(2, &self.group, &[]);
-            pass.set_bind_group(3, ctx.depth_bind_group, &[]);
+            pass.set_bind_group(3, ctx.bindings.depth, &[]);
             pass.draw(0..3, 0..1);
         }
         prof.end(enc, s);
         let s = prof.begin(enc, format!("{}: 4x4 blur", self.m.name));
         {
-            let mut pass = colour_pass(enc, "ssao blur", ctx.ambient_layer, None);
+            let mut pass = colour_pass(enc, "ssao blur", ctx.targets.ambient, None);
             pass.set_pipeline(&self.p.blur);
-            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-            pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+            pass.set_bind_group(0, ctx.bindings.frame, &[]);
+            pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
             pass.set_bind_group(2, &raw.blur_group, &[]);
-            pass.set_bind_group(3, ctx.depth_bind_group, &[]);
+            pass.set_bind_group(3, ctx.bindings.depth, &[]);
             pass.draw(0..3, 0..1);
         }
         prof.end(enc, s);

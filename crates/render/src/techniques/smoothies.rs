@@ -581,8 +581,8 @@ impl Technique for Smoothies {
                 let colour = [colour_attachment(ctx.layer(l), None)];
                 let mut pass = render_pass(enc, "smoothie visibility", &colour, None);
                 pass.set_pipeline(&self.p.visibility);
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                pass.set_bind_group(0, ctx.bindings.frame, &[]);
+                pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
                 pass.set_bind_group(2, &self.light_group, &offset);
                 pass.set_bind_group(3, &t.read_group, &[]);
                 pass.draw(0..3, 0..1);
@@ -611,8 +611,8 @@ impl Technique for Smoothies {
         let mut pass = colour_pass(enc, "smoothie buffer view", color, None);
         set_corner_viewport(&mut pass, rect, size);
         pass.set_pipeline(&self.p.debug);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        pass.set_bind_group(0, ctx.bindings.frame, &[]);
+        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
         pass.set_bind_group(2, &self.light_group, &[self.params.offset(l)]);
         pass.set_bind_group(3, &t.read_group, &[]);
         pass.draw(0..3, 0..1);

@@ -120,8 +120,8 @@ impl Technique for Probe {
     fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder) {
         let mut pass = enc.begin_compute_pass(&Default::default());
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, ctx.visibility_storage.expect("storage"), &[]);
-        pass.set_bind_group(1, ctx.scene_geometry, &[]);
+        pass.set_bind_group(0, ctx.targets.storage.expect("storage"), &[]);
+        pass.set_bind_group(1, ctx.bindings.scene_geometry, &[]);
         pass.set_bind_group(2, &self.bind_group, &[]);
         pass.dispatch_workgroups(ctx.view.width.div_ceil(8), ctx.view.height.div_ceil(8), 1);
     }

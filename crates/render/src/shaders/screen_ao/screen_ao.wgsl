@@ -29,7 +29,7 @@ struct Ssao {
 @group(2) @binding(0) var<uniform> ssao: Ssao;
 // The blur's input (bound in the blur pass only).
 @group(2) @binding(1) var raw: texture_2d<f32>;
-// The camera's depth buffer (`FrameContext::depth_bind_group`): depth in x.
+// The camera's depth buffer (`FrameBindings::depth`): depth in x.
 @group(3) @binding(0) var depth: texture_2d<f32>;
 
 // The camera-space z (negative in front) of the scene at a pixel, from its stored depth.

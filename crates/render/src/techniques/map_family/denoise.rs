@@ -141,7 +141,7 @@ impl Denoise {
         };
         let mut pass = colour_pass(enc, "denoise", ctx.layer(l), None);
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
         pass.set_bind_group(2, bg, &[]);
         pass.draw(0..3, 0..1);
     }

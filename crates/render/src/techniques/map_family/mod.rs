@@ -522,8 +522,8 @@ impl MapTechnique {
         } else {
             &self.p.visibility
         });
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        pass.set_bind_group(0, ctx.bindings.frame, &[]);
+        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
         let offsets = [
             self.lights.offset(l),
             self.face_slots.offset(Self::face_slot(l, 0)),

@@ -572,7 +572,7 @@ impl RtCore {
     /// `hybrid`'s classes copied in before and its counter copied out for read-back after;
     /// nothing before a prepare.
     pub fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, label: &str) {
-        let (Some((_, _, group)), Some(storage)) = (&self.estimates, ctx.visibility_storage) else {
+        let (Some((_, _, group)), Some(storage)) = (&self.estimates, ctx.targets.storage) else {
             return;
         };
         let prof = ctx.profiler;
@@ -582,7 +582,7 @@ impl RtCore {
         if hybrid {
             // The shadow-map technique's layers become the classes; the counter starts at 0.
             enc.copy_texture_to_texture(
-                ctx.visibility_texture.as_image_copy(),
+                ctx.targets.texture.as_image_copy(),
                 self.classes.texture.as_image_copy(),
                 wgpu::Extent3d {
                     width: w,
@@ -597,8 +597,8 @@ impl RtCore {
             {
                 let mut pass = enc.begin_compute_pass(&Default::default());
                 pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-                pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                pass.set_bind_group(0, ctx.bindings.frame, &[]);
+                pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
                 pass.set_bind_group(2, group, &[]);
                 pass.set_bind_group(3, storage, &[]);
                 pass.dispatch_workgroups(groups.0, groups.1, 1);

@@ -277,7 +277,7 @@ impl Technique for ShadowVolumes {
                     ctx.depth_stencil,
                     plan.stencil_start,
                 );
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(0, ctx.bindings.frame, &[]);
                 pass.set_pipeline(if plan.zfail { &p.zfail } else { &p.zpass });
                 pass.set_stencil_reference(0);
                 self.volumes.draw(&mut pass, l);
@@ -294,7 +294,7 @@ impl Technique for ShadowVolumes {
                     } else {
                         &p.facet
                     });
-                    pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+                    pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
                     pass.set_bind_group(2, light, &[offset]);
                     pass.draw(0..3, 0..1);
                 }
@@ -305,7 +305,7 @@ impl Technique for ShadowVolumes {
             {
                 let clear = (l == 0).then_some(wgpu::Color::TRANSPARENT);
                 let mut pass = colour_pass(enc, "volume overdraw", &o.view, clear);
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(0, ctx.bindings.frame, &[]);
                 pass.set_pipeline(&p.overdraw);
                 self.volumes.draw(&mut pass, l);
             }

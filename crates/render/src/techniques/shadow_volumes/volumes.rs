@@ -340,7 +340,7 @@ impl Overdraw {
     ) {
         let mut pass = colour_pass(enc, "overdraw heat map", color, None);
         pass.set_pipeline(&p.heat);
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+        pass.set_bind_group(0, ctx.bindings.frame, &[]);
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.draw(0..3, 0..1);
     }

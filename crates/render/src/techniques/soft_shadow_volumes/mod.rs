@@ -443,8 +443,8 @@ impl SoftShadowVolumes {
     }
 
     fn bind_camera(&self, ctx: &FrameContext, pass: &mut wgpu::RenderPass, d: &Draw) {
-        pass.set_bind_group(0, ctx.frame_bind_group, &[]);
-        pass.set_bind_group(1, ctx.gbuffer_bind_group, &[]);
+        pass.set_bind_group(0, ctx.bindings.frame, &[]);
+        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
         pass.set_bind_group(2, d.group, &[self.params.offset(d.l)]);
     }
 
@@ -557,7 +557,7 @@ impl Technique for SoftShadowVolumes {
                     ctx.depth_stencil,
                     0,
                 );
-                pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+                pass.set_bind_group(0, ctx.bindings.frame, &[]);
                 pass.set_pipeline(if plan.zfail { &hard.zfail } else { &hard.zpass });
                 pass.set_stencil_reference(0);
                 self.volumes.draw(&mut pass, l);

@@ -309,7 +309,7 @@ impl VertexAoDraw {
             let mut pass = render_pass(
                 enc,
                 "vertex ao",
-                &[colour_attachment(ctx.ambient_layer, None)],
+                &[colour_attachment(ctx.targets.ambient, None)],
                 Some(wgpu::RenderPassDepthStencilAttachment {
                     view: ctx.depth_stencil,
                     depth_ops: Some(keep(wgpu::LoadOp::Load)),
@@ -317,7 +317,7 @@ impl VertexAoDraw {
                 }),
             );
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, ctx.frame_bind_group, &[]);
+            pass.set_bind_group(0, ctx.bindings.frame, &[]);
             pass.set_vertex_buffer(0, verts.slice(..));
             pass.set_vertex_buffer(1, values.slice(..));
             pass.set_index_buffer(idx.slice(..), wgpu::IndexFormat::Uint32);
