@@ -118,6 +118,16 @@ pub struct FrameLayouts {
     pub scene_geometry: wgpu::BindGroupLayout,
 }
 
+/// The fixed places of the bind groups every technique shares: its WGSL declares them there
+/// (`shaders/common/frame_group.wgsl`, `shaders/common/gbuffer_read.wgsl`) and its passes bind
+/// [`FrameBindings`] there; a technique's own groups come after.
+pub mod group {
+    /// The frame: the `View` uniform, the lights, the facet planes ([`super::FrameBindings::frame`]).
+    pub const FRAME: u32 = 0;
+    /// The G-buffer of full-screen passes ([`super::FrameBindings::gbuffer`]).
+    pub const GBUFFER: u32 = 1;
+}
+
 /// The frame's inputs a technique's passes bind, by role: each made with the layout of the
 /// same name in [`FrameLayouts`] (the technique's pipelines are built against those).
 #[derive(Clone, Copy)]

@@ -755,7 +755,7 @@ fn lighting_pass(
         }),
     );
     pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, frame_bg, &[]);
+    pass.set_bind_group(crate::frame::group::FRAME, frame_bg, &[]);
     pass.set_bind_group(1, &t.vis_bg, &[]);
     scene.draw(&mut pass);
 }

@@ -8,6 +8,9 @@ pub(crate) const SCENE_VERTEX: &str = include_str!("shaders/common/scene_vertex.
 pub(crate) const GBUFFER_READ: &str = include_str!("shaders/common/gbuffer_read.wgsl");
 const SCENE_STORAGE: &str = include_str!("shaders/common/scene_storage.wgsl");
 const FACET: &str = include_str!("shaders/common/facet.wgsl");
+/// The frame's bind group declared at its fixed place (`frame::group::FRAME`): `view` and
+/// `lights`, after [`VIEW`]'s structs.
+pub(crate) const FRAME_GROUP: &str = include_str!("shaders/common/frame_group.wgsl");
 /// The emitter's samples as the reference draws them (`penumbra_reference::sampling`'s
 /// `stratified_with` and `Cone`): `stratified_with`, `orthonormal`, `cone_cos_max`,
 /// `cone_direction`.
@@ -21,7 +24,7 @@ pub fn compose(parts: &[&str]) -> String {
 /// A camera pass over the scene's vertices: the view, the vertex format and `vs_scene`,
 /// then its own source.
 pub fn scene_pass(own: &str) -> String {
-    compose(&[VIEW, VERTEX_FORMAT, SCENE_VERTEX, own])
+    compose(&[VIEW, FRAME_GROUP, VERTEX_FORMAT, SCENE_VERTEX, own])
 }
 
 /// A full-screen pass over the G-buffer: its own source after the shared parts.

@@ -230,7 +230,7 @@ impl Targets {
     ) {
         let mut pass = self.gbuffer_targets(enc, "gbuffer");
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, frame_bg, &[]);
+        pass.set_bind_group(crate::frame::group::FRAME, frame_bg, &[]);
         scene.draw(&mut pass);
         self.points_current.set(false);
     }

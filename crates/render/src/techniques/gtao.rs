@@ -23,7 +23,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, group};
 use crate::gpu::Gpu;
 use crate::params::{Choice, ParamSet, ParamSpec, Params};
 use crate::pass::{
@@ -142,6 +142,7 @@ const COMMON: &str = include_str!("../shaders/gtao/common.wgsl");
 fn source() -> String {
     crate::shaders::compose(&[
         crate::shaders::VIEW,
+        crate::shaders::FRAME_GROUP,
         crate::shaders::GBUFFER_READ,
         COMMON,
         SOURCE,
@@ -455,8 +456,8 @@ impl Technique for Gtao {
                     group: &wgpu::BindGroup| {
             let mut pass = colour_pass(enc, label, out, None);
             pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, ctx.bindings.frame, &[]);
-            pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+            pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+            pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
             pass.set_bind_group(2, group, &[]);
             pass.draw(0..3, 0..1);
         };
@@ -505,8 +506,8 @@ impl Technique for Gtao {
         }
         let mut pass = colour_pass(enc, "gtao debug", color, None);
         pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, ctx.bindings.frame, &[]);
-        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+        pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+        pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
         // The horizons view reads raw A, the horizon pass's own output.
         pass.set_bind_group(2, &t.read[0], &[]);
         pass.draw(0..3, 0..1);

@@ -23,7 +23,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Quat, Vec3, Vec4};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, group};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
@@ -362,7 +362,7 @@ impl Technique for Planar {
                     ctx.depth_stencil,
                     0,
                 );
-                pass.set_bind_group(0, ctx.bindings.frame, &[]);
+                pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
                 pass.set_bind_group(1, &self.bind_group, &[self.uniforms.offset(k)]);
                 pass.set_vertex_buffer(0, scene.vertices.slice(..));
                 pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);

@@ -24,7 +24,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, group};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
@@ -132,12 +132,17 @@ const SOURCE: &str = include_str!("../shaders/screen_ao/screen_ao.wgsl");
 const DEBUG: &str = include_str!("../shaders/screen_ao/debug.wgsl");
 
 pub(crate) fn debug_source() -> String {
-    crate::shaders::compose(&[crate::shaders::VIEW, DEBUG])
+    crate::shaders::compose(&[crate::shaders::VIEW, crate::shaders::FRAME_GROUP, DEBUG])
 }
 const MAX_KERNEL: usize = 64;
 
 fn source() -> String {
-    crate::shaders::compose(&[crate::shaders::VIEW, crate::shaders::GBUFFER_READ, SOURCE])
+    crate::shaders::compose(&[
+        crate::shaders::VIEW,
+        crate::shaders::FRAME_GROUP,
+        crate::shaders::GBUFFER_READ,
+        SOURCE,
+    ])
 }
 
 fn shaders() -> Vec<(&'static str, String)> {
@@ -209,7 +214,7 @@ pub(crate) fn draw_ao_debug(
 ) {
     let mut pass = colour_pass(enc, "ao debug", color, None);
     pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, ctx.bindings.frame, &[]);
+    pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
     pass.set_bind_group(1, ctx.targets.sampled, &[]);
     pass.draw(0..3, 0..1);
 }
@@ -405,8 +410,8 @@ impl Technique for ScreenAo {
         {
             let mut pass = colour_pass(enc, "ssao", &raw.view, None);
             pass.set_pipeline(&self.p.ssao);
-            pass.set_bind_group(0, ctx.bindings.frame, &[]);
-            pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+            pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+            pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
             pass.set_bind_group(2, &self.group, &[]);
             pass.set_bind_group(3, ctx.bindings.depth, &[]);
             pass.draw(0..3, 0..1);
@@ -416,8 +421,8 @@ impl Technique for ScreenAo {
         {
             let mut pass = colour_pass(enc, "ssao blur", ctx.targets.ambient, None);
             pass.set_pipeline(&self.p.blur);
-            pass.set_bind_group(0, ctx.bindings.frame, &[]);
-            pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+            pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+            pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
             pass.set_bind_group(2, &raw.blur_group, &[]);
             pass.set_bind_group(3, ctx.bindings.depth, &[]);
             pass.draw(0..3, 0..1);

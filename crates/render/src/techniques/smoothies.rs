@@ -25,7 +25,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, group};
 use crate::gpu::Gpu;
 use crate::light_space::{casters, fit_to_casters};
 use crate::params::{ParamSet, ParamSpec, Params};
@@ -124,6 +124,7 @@ const SOURCE: &str = include_str!("../shaders/smoothies/smoothies.wgsl");
 
 fn source() -> String {
     crate::shaders::fullscreen(&crate::shaders::compose(&[
+        crate::shaders::FRAME_GROUP,
         &crate::shaders::facet(0, 2),
         SOURCE,
     ]))
@@ -581,8 +582,8 @@ impl Technique for Smoothies {
                 let colour = [colour_attachment(ctx.layer(l), None)];
                 let mut pass = render_pass(enc, "smoothie visibility", &colour, None);
                 pass.set_pipeline(&self.p.visibility);
-                pass.set_bind_group(0, ctx.bindings.frame, &[]);
-                pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+                pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+                pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
                 pass.set_bind_group(2, &self.light_group, &offset);
                 pass.set_bind_group(3, &t.read_group, &[]);
                 pass.draw(0..3, 0..1);
@@ -611,8 +612,8 @@ impl Technique for Smoothies {
         let mut pass = colour_pass(enc, "smoothie buffer view", color, None);
         set_corner_viewport(&mut pass, rect, size);
         pass.set_pipeline(&self.p.debug);
-        pass.set_bind_group(0, ctx.bindings.frame, &[]);
-        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+        pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+        pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
         pass.set_bind_group(2, &self.light_group, &[self.params.offset(l)]);
         pass.set_bind_group(3, &t.read_group, &[]);
         pass.draw(0..3, 0..1);

@@ -8,8 +8,6 @@ struct SceneVarying {
     @location(3) @interpolate(flat) object_id: u32,
 };
 
-@group(0) @binding(0) var<uniform> view: View;
-@group(0) @binding(1) var<storage, read> lights: array<Light>;
 
 // The camera passes (G-buffer and lighting) share this one vertex shader, so their depths
 // are bit-identical and the lighting pass can test depth with `Equal`.

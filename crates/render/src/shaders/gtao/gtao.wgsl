@@ -9,7 +9,6 @@
 // normal, give the slice's cosine-weighted visibility |n_p| (a(h1) + a(h2)) with
 // a(h) = (cos n + 2 h sin n - cos(2h - n)) / 4.
 
-@group(0) @binding(0) var<uniform> view: View;
 @group(2) @binding(0) var<uniform> g: Gtao;
 // The view-depth MIP chain, one texture per level (GL reads no level but the first through a
 // view of one level): distance in front of the camera.

@@ -19,8 +19,6 @@ struct RayTraced {
     pixel: vec4<f32>,
 };
 
-@group(0) @binding(0) var<uniform> view: View;
-@group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(2) @binding(0) var<uniform> rt: RayTraced;
 @group(2) @binding(3) var<storage, read_write> estimates: array<f32>;
 @group(2) @binding(4) var classes: texture_2d_array<f32>;

@@ -1,7 +1,6 @@
 // `debug=ao`: the raw ambient layer over the whole image, grey (black fully occluded, white
 // open), its bytes the AO values as the reference's AO map stores them. Composed after view.
 
-@group(0) @binding(0) var<uniform> view: View;
 // The visibility layers; the ambient one comes after the lights'.
 @group(1) @binding(0) var layers: texture_2d_array<f32>;
 

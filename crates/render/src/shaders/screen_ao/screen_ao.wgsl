@@ -10,7 +10,6 @@
 // blur matching the tile. The depth is linearised with the camera's own projection matrix:
 // view z = −P[3][2] / (d + P[2][2]) for wgpu's [0, 1] depth. Composed after view and G-buffer read.
 
-@group(0) @binding(0) var<uniform> view: View;
 
 const MAX_KERNEL: u32 = 64u;
 

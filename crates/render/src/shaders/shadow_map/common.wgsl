@@ -40,7 +40,6 @@ struct ShadowLight {
     camera_fwd: vec4<f32>,
 };
 
-@group(0) @binding(0) var<uniform> view: View;
 
 fn mode() -> u32 {
     return u32(shadow_light.faces.y + 0.5);

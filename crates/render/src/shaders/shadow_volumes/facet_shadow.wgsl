@@ -5,7 +5,6 @@
 // the light of the volumes being counted (`ExtrudeParams.light`, homogeneous: w = 1 a point,
 // w = 0 the direction the light travels).
 
-@group(0) @binding(0) var<uniform> view: View;
 
 // The first field of `ExtrudeParams` (`extrude.wgsl`): the rest of that uniform is unread.
 struct VolumeLight {

@@ -3,7 +3,6 @@
 // view the same faces are also counted, without depth test, into an overdraw target, shown
 // as a heat map over the image.
 
-@group(0) @binding(0) var<uniform> view: View;
 
 // Homogeneous world positions: w = 0 is a point at infinity (depth clamping keeps it).
 @vertex

@@ -26,7 +26,6 @@ struct SmoothieLight {
     light_ws: vec4<f32>,
 };
 
-@group(0) @binding(0) var<uniform> view: View;
 
 // The facet's own shadow (`facet.wgsl`): the share of the emitter above the facet's plane.
 fn facet_clip(s: Surface) -> f32 {

@@ -9,7 +9,6 @@
 // coverage summed (each object's hides its part of the light; overlaps are counted twice).
 // Composed after view, vertex format, G-buffer read and `wedge.wgsl`.
 
-@group(0) @binding(0) var<uniform> view: View;
 @group(2) @binding(0) var<uniform> params: WedgeParams;
 @group(2) @binding(1) var<storage, read> wedges: array<Wedge>;
 @group(2) @binding(2) var<storage, read> inside: array<u32>;

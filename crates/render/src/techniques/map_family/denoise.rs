@@ -5,7 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, group};
 use crate::gpu::Gpu;
 use crate::pass::{
     PipelineDesc, bind_group_layout, colour_pass, pipeline_layout, read_back_target, target,
@@ -141,7 +141,7 @@ impl Denoise {
         };
         let mut pass = colour_pass(enc, "denoise", ctx.layer(l), None);
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+        pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
         pass.set_bind_group(2, bg, &[]);
         pass.draw(0..3, 0..1);
     }

@@ -29,7 +29,7 @@ use glam::{Mat4, Vec4};
 use penumbra_scene::{Light, LightKind};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::{FrameContext, FrameLayouts, group};
 use crate::gpu::Gpu;
 use crate::params::Params;
 use crate::pass::{UniformRing, colour_attachment, colour_pass, depth_pass};
@@ -155,6 +155,7 @@ pub fn search_extent(light: &Light) -> f32 {
 /// The module of a family member: the shared parts, then its own filter.
 pub fn source(own: &str) -> String {
     crate::shaders::fullscreen(&crate::shaders::compose(&[
+        crate::shaders::FRAME_GROUP,
         &crate::shaders::facet(0, 2),
         include_str!("../../shaders/shadow_map/common.wgsl"),
         own,
@@ -522,8 +523,8 @@ impl MapTechnique {
         } else {
             &self.p.visibility
         });
-        pass.set_bind_group(0, ctx.bindings.frame, &[]);
-        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+        pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+        pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
         let offsets = [
             self.lights.offset(l),
             self.face_slots.offset(Self::face_slot(l, 0)),

@@ -23,7 +23,7 @@ use bytemuck::{Pod, Zeroable};
 use penumbra_reference::{FlatBvh, FlatNode};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::{FrameContext, FrameLayouts, group};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{
@@ -42,6 +42,7 @@ const SOURCE: &str = include_str!("../../shaders/ray_traced/ray_traced.wgsl");
 pub(crate) fn source() -> String {
     crate::shaders::compose(&[
         crate::shaders::VIEW,
+        crate::shaders::FRAME_GROUP,
         crate::shaders::GBUFFER_READ,
         &crate::shaders::facet(0, 2),
         crate::shaders::EMITTER,
@@ -597,8 +598,8 @@ impl RtCore {
             {
                 let mut pass = enc.begin_compute_pass(&Default::default());
                 pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, ctx.bindings.frame, &[]);
-                pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+                pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+                pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
                 pass.set_bind_group(2, group, &[]);
                 pass.set_bind_group(3, storage, &[]);
                 pass.dispatch_workgroups(groups.0, groups.1, 1);

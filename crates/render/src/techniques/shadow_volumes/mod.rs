@@ -29,7 +29,7 @@ pub mod volumes;
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::{FrameContext, FrameLayouts, group};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{colour_pass, stencil_pass};
@@ -129,13 +129,14 @@ fn extrude_source() -> String {
 }
 
 fn stencil_source() -> String {
-    crate::shaders::compose(&[crate::shaders::VIEW, STENCIL])
+    crate::shaders::compose(&[crate::shaders::VIEW, crate::shaders::FRAME_GROUP, STENCIL])
 }
 
 /// The facet's own shadow (`facet_shadow.wgsl`): full-screen passes over the G-buffer.
 fn facet_shadow_source() -> String {
     crate::shaders::compose(&[
         &crate::shaders::fullscreen(&crate::shaders::facet(0, 2)),
+        crate::shaders::FRAME_GROUP,
         FACET_SHADOW,
     ])
 }
@@ -277,7 +278,7 @@ impl Technique for ShadowVolumes {
                     ctx.depth_stencil,
                     plan.stencil_start,
                 );
-                pass.set_bind_group(0, ctx.bindings.frame, &[]);
+                pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
                 pass.set_pipeline(if plan.zfail { &p.zfail } else { &p.zpass });
                 pass.set_stencil_reference(0);
                 self.volumes.draw(&mut pass, l);
@@ -294,7 +295,7 @@ impl Technique for ShadowVolumes {
                     } else {
                         &p.facet
                     });
-                    pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+                    pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
                     pass.set_bind_group(2, light, &[offset]);
                     pass.draw(0..3, 0..1);
                 }
@@ -305,7 +306,7 @@ impl Technique for ShadowVolumes {
             {
                 let clear = (l == 0).then_some(wgpu::Color::TRANSPARENT);
                 let mut pass = colour_pass(enc, "volume overdraw", &o.view, clear);
-                pass.set_bind_group(0, ctx.bindings.frame, &[]);
+                pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
                 pass.set_pipeline(&p.overdraw);
                 self.volumes.draw(&mut pass, l);
             }

@@ -8,7 +8,7 @@ use super::ExtrudeParamsGpu;
 use super::geometry::{Nudge, extrude_cpu_cast};
 use super::pipelines::{OVERDRAW_FORMAT, Pipelines};
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::{FrameContext, FrameLayouts, group};
 use crate::gpu::Gpu;
 use crate::pass::{GrowBuffer, UniformRing, colour_pass, read_back_target};
 use crate::silhouette::LightSource;
@@ -340,7 +340,7 @@ impl Overdraw {
     ) {
         let mut pass = colour_pass(enc, "overdraw heat map", color, None);
         pass.set_pipeline(&p.heat);
-        pass.set_bind_group(0, ctx.bindings.frame, &[]);
+        pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.draw(0..3, 0..1);
     }

@@ -32,7 +32,7 @@ mod pipelines;
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts};
+use crate::frame::{FrameContext, FrameLayouts, group};
 use crate::gpu::Gpu;
 use crate::params::{ParamSet, ParamSpec, Params};
 use crate::pass::{GrowBuffer, UniformRing, colour_pass, render_pass};
@@ -133,6 +133,7 @@ fn build_source() -> String {
 fn coverage_source() -> String {
     crate::shaders::compose(&[
         crate::shaders::VIEW,
+        crate::shaders::FRAME_GROUP,
         crate::shaders::GBUFFER_READ,
         &crate::shaders::facet(0, 2),
         WEDGE,
@@ -443,8 +444,8 @@ impl SoftShadowVolumes {
     }
 
     fn bind_camera(&self, ctx: &FrameContext, pass: &mut wgpu::RenderPass, d: &Draw) {
-        pass.set_bind_group(0, ctx.bindings.frame, &[]);
-        pass.set_bind_group(1, ctx.bindings.gbuffer, &[]);
+        pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
+        pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
         pass.set_bind_group(2, d.group, &[self.params.offset(d.l)]);
     }
 
@@ -557,7 +558,7 @@ impl Technique for SoftShadowVolumes {
                     ctx.depth_stencil,
                     0,
                 );
-                pass.set_bind_group(0, ctx.bindings.frame, &[]);
+                pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
                 pass.set_pipeline(if plan.zfail { &hard.zfail } else { &hard.zpass });
                 pass.set_stencil_reference(0);
                 self.volumes.draw(&mut pass, l);

@@ -12,7 +12,7 @@ pub mod concavity;
 pub mod object;
 
 use crate::error::RenderError;
-use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use crate::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT, group};
 use crate::gpu::Gpu;
 
 use crate::pass::{PipelineDesc, colour_attachment, keep, pipeline_layout, render_pass, target};
@@ -317,7 +317,7 @@ impl VertexAoDraw {
                 }),
             );
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, ctx.bindings.frame, &[]);
+            pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
             pass.set_vertex_buffer(0, verts.slice(..));
             pass.set_vertex_buffer(1, values.slice(..));
             pass.set_index_buffer(idx.slice(..), wgpu::IndexFormat::Uint32);
