@@ -4,7 +4,6 @@
 
 use glam::Vec3;
 use penumbra_reference::{Cone, Rng, stratified_with};
-use wgpu::util::DeviceExt;
 
 use crate::gpu;
 
@@ -81,21 +80,19 @@ fn the_gpu_draws_the_emitter_samples_the_reference_draws() {
         }
         words.extend([i, n, 0, 0]);
     }
-    let input = gpu
-        .device
-        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("emitter cases"),
-            contents: bytemuck::cast_slice(&words),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+    let input = gpu.create_buffer_init(
+        "emitter cases",
+        bytemuck::cast_slice(&words),
+        wgpu::BufferUsages::STORAGE,
+    );
     let size = (cases.len() * 4 * 16) as u64;
-    let output = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+    let output = gpu.create_buffer(&wgpu::BufferDescriptor {
         label: Some("emitter samples"),
         size,
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
-    let read = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+    let read = gpu.create_buffer(&wgpu::BufferDescriptor {
         label: Some("emitter read-back"),
         size,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
@@ -113,7 +110,7 @@ fn the_gpu_draws_the_emitter_samples_the_reference_draws() {
         compilation_options: Default::default(),
         cache: None,
     });
-    let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+    let group = gpu.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("emitter test"),
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
