@@ -147,7 +147,8 @@ pub struct FrameBindings<'a> {
 }
 
 /// Where a technique writes its result: one Rgba16Float layer per light (visibility in red,
-/// cleared to 1) and the ambient layer after them.
+/// cleared to 1) and the ambient layer after them; and the same layers bound for sampling,
+/// for the overlays drawn once they are written.
 #[derive(Clone, Copy)]
 pub struct VisibilityTargets<'a> {
     /// One render-target view per light.

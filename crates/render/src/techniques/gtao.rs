@@ -453,12 +453,12 @@ impl Technique for Gtao {
                     label,
                     out: &wgpu::TextureView,
                     pipeline,
-                    group: &wgpu::BindGroup| {
+                    own: &wgpu::BindGroup| {
             let mut pass = colour_pass(enc, label, out, None);
             pass.set_pipeline(pipeline);
             pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
             pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
-            pass.set_bind_group(2, group, &[]);
+            pass.set_bind_group(2, own, &[]);
             pass.draw(0..3, 0..1);
         };
         let s = prof.begin(enc, "gtao: horizons".to_string());

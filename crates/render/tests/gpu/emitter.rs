@@ -138,8 +138,11 @@ fn the_gpu_draws_the_emitter_samples_the_reference_draws() {
     let v3 = |k: usize| Vec3::new(got[k], got[k + 1], got[k + 2]);
     // The GPU's division, square root, sin and cos are not correctly rounded (WGSL allows a
     // few ULPs), so equal means within a few ULPs of 1: 2e-6 on the unit square's points and
-    // the frame, 1e-5 on the directions (φ = 2π v through sin and cos). A wrong convention
-    // (another frame, another stratum, cos θ uniform in another range) is off by 0.01 or more.
+    // the frame; on the directions 1e-5, or 1 % of the cone's sin θmax where that is more
+    // (in a 0.27° sun's cone sin θ = √(1 − cos²θ) cancels nearly every bit of cos θ: one ULP
+    // of cos θmax moves a direction by ~1e-5). A wrong convention (another frame, another
+    // stratum, cos θ uniform in another range) moves a direction across the cone, by up to
+    // 2 sin θmax, and the points and frames by 0.01 or more.
     let mut worst = (0.0f32, 0.0f32);
     for (c, &(axis, s, j, i, n)) in cases.iter().enumerate() {
         let base = c * 16;
@@ -158,7 +161,7 @@ fn the_gpu_draws_the_emitter_samples_the_reference_draws() {
             "case {c} (axis {axis}, sin {s}, sample {i} of {n}): uv off by {e_uv}, cos_max by {e_cos}, frame by {e_frame}"
         );
         assert!(
-            e_dir <= 1e-5,
+            e_dir <= (0.01 * s).max(1e-5),
             "case {c} (axis {axis}, sin {s}, sample {i} of {n}): direction {} against {dir}",
             v3(base + 12)
         );

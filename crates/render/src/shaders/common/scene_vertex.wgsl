@@ -1,4 +1,4 @@
-// Group 0 of every camera pass, and the camera's vertex shader.
+// The camera's vertex shader and its varyings (composed after `frame_group.wgsl`).
 
 struct SceneVarying {
     @builtin(position) clip: vec4<f32>,
@@ -7,7 +7,6 @@ struct SceneVarying {
     @location(2) color: vec3<f32>,
     @location(3) @interpolate(flat) object_id: u32,
 };
-
 
 // The camera passes (G-buffer and lighting) share this one vertex shader, so their depths
 // are bit-identical and the lighting pass can test depth with `Equal`.

@@ -573,7 +573,7 @@ impl RtCore {
     /// `hybrid`'s classes copied in before and its counter copied out for read-back after;
     /// nothing before a prepare.
     pub fn record(&self, ctx: &FrameContext, enc: &mut wgpu::CommandEncoder, label: &str) {
-        let (Some((_, _, group)), Some(storage)) = (&self.estimates, ctx.targets.storage) else {
+        let (Some((_, _, own)), Some(storage)) = (&self.estimates, ctx.targets.storage) else {
             return;
         };
         let prof = ctx.profiler;
@@ -600,7 +600,7 @@ impl RtCore {
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(group::FRAME, ctx.bindings.frame, &[]);
                 pass.set_bind_group(group::GBUFFER, ctx.bindings.gbuffer, &[]);
-                pass.set_bind_group(2, group, &[]);
+                pass.set_bind_group(2, own, &[]);
                 pass.set_bind_group(3, storage, &[]);
                 pass.dispatch_workgroups(groups.0, groups.1, 1);
             }
