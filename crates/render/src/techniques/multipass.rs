@@ -134,6 +134,11 @@ pub fn sample_lights(light: &Light, index: usize, n: u32, centre: Vec3) -> Vec<L
         angular_radius_deg: 0.0,
         ..light.clone()
     };
+    // The sun's cone, or the disc's frame (facing the scene's centre): the same for every sample.
+    let sun = Cone::of_sun(light);
+    let (t, b) = (centre - light.position_ws)
+        .normalize_or(Vec3::NEG_Y)
+        .any_orthonormal_pair();
     (0..n)
         .map(|i| {
             let (u, v) = stratified_with(i, n, (rng.next(), rng.next()));
@@ -141,11 +146,9 @@ pub fn sample_lights(light: &Light, index: usize, n: u32, centre: Vec3) -> Vec<L
                 LightKind::Directional => hard(
                     LightKind::Directional,
                     light.position_ws,
-                    -Cone::of_sun(light).direction((u, v)),
+                    -sun.direction((u, v)),
                 ),
                 _ => {
-                    let normal = (centre - light.position_ws).normalize_or(Vec3::NEG_Y);
-                    let (t, b) = normal.any_orthonormal_pair();
                     let (x, y) = concentric_disc(u, v);
                     let p = light.position_ws + (t * x + b * y) * light.radius;
                     hard(LightKind::Point, p, light.direction_ws)
