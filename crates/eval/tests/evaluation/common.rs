@@ -53,6 +53,10 @@ pub fn with_session_at<R>(
     static SESSIONS: OnceLock<Mutex<HashMap<Key, &'static Mutex<Session<'static>>>>> =
         OnceLock::new();
     let key = (scene.to_string(), width, height, samples);
+    // The turn first: a new session uploads the scene and draws its G-buffer, and on GL no
+    // other test may draw meanwhile (the session used to be made before the turn was taken;
+    // a GL run once scored a frame with no shadow volumes drawn).
+    let _turn = gpu_turn();
     let cell = {
         let mut map = SESSIONS
             .get_or_init(Default::default)
@@ -65,7 +69,6 @@ pub fn with_session_at<R>(
             Box::leak(Box::new(Mutex::new(session)))
         })
     };
-    let _turn = gpu_turn();
     let mut guard = cell.lock().unwrap_or_else(|e| e.into_inner());
     f(&mut guard)
 }
