@@ -1,8 +1,9 @@
 //! The scene's BVH flattened for a GPU: a binary BVH from the same crate as the reference
 //! (obvhs's PLOC builder with reinsertion), each node two 16-byte words, each triangle its
-//! three corners, in leaf order. The compute traversal (`ray-traced`, `rtao`) walks it with a
-//! fixed-size stack; [`FlatBvh::depth`] says how deep that stack must be (near child first,
-//! the far one pushed: at most one entry per level).
+//! three corners, in leaf order. The reference's packets walk it as it is; the GPU's walks
+//! (`ray-traced`, `rtao`) take it reordered depth first with skip links (penumbra-render's
+//! `threaded`), and their nearest-hit walk has a fixed-size stack; [`FlatBvh::depth`] says how
+//! deep that stack must be (near child first, the far one pushed: at most one entry per level).
 //!
 //! Binary rather than the reference's eight-wide compressed nodes: its traversal in WGSL is a
 //! dozen lines with no octant ordering or quantised child boxes to decode, and its node is
@@ -13,8 +14,7 @@ use std::time::Duration;
 use glam::Vec3;
 
 /// One node: `min`, then `count` (0: inner, its children at `first` and `first + 1`; else a
-/// leaf of `count` triangles from `first`), `max`, `first`. Matches `BvhNode` in
-/// `shaders/ray_traced/bvh.wgsl`.
+/// leaf of `count` triangles from `first`), `max`, `first`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FlatNode {
@@ -36,7 +36,8 @@ pub struct FlatBvh {
     pub nodes: Vec<FlatNode>,
     /// Every triangle's corners in leaf order (`w` 0).
     pub triangles: Vec<[[f32; 4]; 3]>,
-    /// Per triangle in leaf order, its index in the triangles the BVH was built from.
+    /// Per triangle in leaf order, its index in the triangles the BVH was built from (the same
+    /// index more than once where [`FlatBvh::new_slow`] split a triangle).
     pub primitive_indices: Vec<u32>,
     /// Levels from the root to the deepest leaf (1: the root is a leaf).
     pub depth: u32,
@@ -46,8 +47,23 @@ pub struct FlatBvh {
 
 impl FlatBvh {
     /// Builds the BVH over `triangles_ws` (world space, a scene's `triangles_ws()` order, which
-    /// [`FlatBvh::primitive_indices`] refers to); no nodes for no triangles.
+    /// [`FlatBvh::primitive_indices`] refers to), each triangle in one leaf; no nodes for no
+    /// triangles.
     pub fn new(triangles_ws: &[[Vec3; 3]]) -> FlatBvh {
+        FlatBvh::build(triangles_ws, obvhs::BvhBuildParams::medium_build())
+    }
+
+    /// [`FlatBvh::new`] built for fewer boxes on a ray's way, at a slower build (obvhs's
+    /// `slow_build`): a wider search, more reinsertion, and spatial pre-splits of large
+    /// triangles where obvhs finds them worth it (one triangle can then be in several leaves,
+    /// its corners repeated in [`FlatBvh::triangles`]).
+    /// The GPU's walks take it: on lavapipe `rtao` is about 10 % faster for it on `default` and
+    /// `room`, and what a ray hits is the same.
+    pub fn new_slow(triangles_ws: &[[Vec3; 3]]) -> FlatBvh {
+        FlatBvh::build(triangles_ws, obvhs::BvhBuildParams::slow_build())
+    }
+
+    fn build(triangles_ws: &[[Vec3; 3]], params: obvhs::BvhBuildParams) -> FlatBvh {
         let bounds = penumbra_scene::Aabb::from_points(triangles_ws.iter().flatten().copied());
         let far = crate::extents::ray_extents(&bounds);
         if triangles_ws.is_empty() {
@@ -57,11 +73,8 @@ impl FlatBvh {
             };
         }
         let tris = crate::extents::obvhs_triangles(triangles_ws);
-        let bvh = obvhs::bvh2::builder::build_bvh2_from_tris(
-            &tris,
-            obvhs::BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let bvh =
+            obvhs::bvh2::builder::build_bvh2_from_tris(&tris, params, &mut Duration::default());
         let nodes: Vec<FlatNode> = bvh
             .nodes
             .iter()
@@ -137,5 +150,45 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s == 1));
         assert!(b.depth >= 4 && b.depth <= 40, "depth {}", b.depth);
+    }
+
+    /// The slow build (with pre-splits) still has every triangle, and each leaf's triangles
+    /// meet its box: the GPU's BVH misses nothing the reference has.
+    #[test]
+    fn the_slow_bvh_has_every_triangle() {
+        let mut tris = Vec::new();
+        for i in 0..300 {
+            let o = Vec3::new((i % 10) as f32, (i / 10 % 10) as f32, (i / 100) as f32);
+            tris.push([o, o + Vec3::X * 0.3, o + Vec3::new(0.0, 0.3, 0.2)]);
+        }
+        // A few large triangles across the others: the ones pre-splits are for.
+        for k in 0..4 {
+            let y = k as f32 * 2.5;
+            tris.push([
+                Vec3::new(-1.0, y, -1.0),
+                Vec3::new(11.0, y + 1.0, 0.0),
+                Vec3::new(0.0, y, 4.0),
+            ]);
+        }
+        let b = FlatBvh::new_slow(&tris);
+        let mut seen = vec![0u32; tris.len()];
+        for &i in &b.primitive_indices {
+            seen[i as usize] += 1;
+        }
+        assert!(seen.iter().all(|&s| s >= 1));
+        for n in b.nodes.iter().filter(|n| n.count > 0) {
+            for t in n.first..n.first + n.count {
+                let [lo, hi] = [n.min, n.max].map(Vec3::from);
+                let tri = b.triangles[t as usize].map(|p| Vec3::new(p[0], p[1], p[2]));
+                let (tlo, thi) = (
+                    tri[0].min(tri[1]).min(tri[2]),
+                    tri[0].max(tri[1]).max(tri[2]),
+                );
+                assert!(
+                    tlo.cmple(hi).all() && thi.cmpge(lo).all(),
+                    "leaf box meets its triangle"
+                );
+            }
+        }
     }
 }

@@ -1,15 +1,20 @@
-// The scene's BVH on the GPU (`penumbra_reference::FlatBvh`): a binary tree walked near child
-// first with a fixed-size stack (the CPU checks the tree's depth against BVH_STACK before it
-// uploads, so the stack cannot overflow), and Woop, Benthin & Wald's watertight ray-triangle
-// test (JCGT 2013): no ray slips between two triangles that share an edge.
+// The scene's BVH on the GPU (`penumbra_reference::FlatBvh`, reordered by the render crate's
+// `threaded`): a binary tree in depth-first order with skip links, and Woop, Benthin & Wald's
+// watertight ray-triangle test (JCGT 2013): no ray slips between two triangles that share an
+// edge.
 
 struct BvhNode {
     min: vec3<f32>,
-    // 0: inner (children at first, first + 1); else a leaf of `count` triangles from `first`
+    // a leaf's triangle count; INNER | its second child for an inner node (the first follows it)
     count: u32,
     max: vec3<f32>,
+    // a leaf's first triangle; an inner node's skip link (the node past its subtree)
     first: u32,
 };
+
+const BVH_STACK: u32 = 64u;
+// `count`'s top bit: an inner node, its second child's index in the bits below.
+const INNER: u32 = 0x80000000u;
 
 struct BvhTriangle {
     v0: vec4<f32>,
@@ -19,8 +24,6 @@ struct BvhTriangle {
 
 @group(2) @binding(1) var<storage, read> bvh_nodes: array<BvhNode>;
 @group(2) @binding(2) var<storage, read> bvh_triangles: array<BvhTriangle>;
-
-const BVH_STACK: u32 = 64u;
 
 // A ray with what the watertight test precomputes: the axis of its largest direction (kz),
 // the other two (kx, ky, swapped to keep the winding), and the shear.
@@ -108,9 +111,42 @@ fn hit_box(r: TraceRay, n: BvhNode, tmax: f32) -> f32 {
     return select(-1.0, near, near <= far);
 }
 
-// The nearest hit within (0, tmax] (`any`: the first found), or -1; -1 for an empty scene.
-fn trace(r: TraceRay, tmax_in: f32, any: bool) -> f32 {
-    if arrayLength(&bvh_nodes) == 0u || arrayLength(&bvh_triangles) == 0u {
+// The nodes are in depth-first order, left child first (a threaded BVH): an inner node's
+// left child is the next node, and its `first` is the node past its subtree, which for the
+// left child is the right one. Shadow rays walk it with no stack; nearest hits near child
+// first, with one.
+
+// Whether anything is hit within (0, tmax]. A box hit goes on to the next node, an inner box
+// missed jumps past its subtree: every step moves forward, so the walk ends whatever the
+// tree's depth. (On lavapipe twice as fast as the near-first walk with a stack, which only
+// pays where the nearest hit is wanted.)
+fn any_hit(r: TraceRay, tmax: f32) -> bool {
+    let nodes = arrayLength(&bvh_nodes);
+    if arrayLength(&bvh_triangles) == 0u {
+        return false;
+    }
+    var i = 0u;
+    while i < nodes {
+        let n = bvh_nodes[i];
+        let hit = hit_box(r, n, tmax) >= 0.0;
+        let leaf = n.count < INNER;
+        if hit && leaf {
+            for (var k = 0u; k < n.count; k++) {
+                if hit_triangle(r, bvh_triangles[n.first + k], 0.0, tmax) >= 0.0 {
+                    return true;
+                }
+            }
+        }
+        i = select(i + 1u, n.first, !hit && !leaf);
+    }
+    return false;
+}
+
+// The nearest hit within (0, tmax], or -1 (also for an empty scene): near child first, the
+// far one pushed on a stack of BVH_STACK entries (the CPU checks the tree's depth against it
+// before it uploads, so the stack cannot overflow).
+fn nearest_hit(r: TraceRay, tmax_in: f32) -> f32 {
+    if arrayLength(&bvh_triangles) == 0u || hit_box(r, bvh_nodes[0], tmax_in) < 0.0 {
         return -1.0;
     }
     var tmax = tmax_in;
@@ -118,38 +154,34 @@ fn trace(r: TraceRay, tmax_in: f32, any: bool) -> f32 {
     var stack: array<u32, BVH_STACK>;
     var sp = 0u;
     var node = 0u;
-    if hit_box(r, bvh_nodes[0], tmax) < 0.0 {
-        return -1.0;
-    }
     loop {
         let n = bvh_nodes[node];
-        if n.count > 0u {
-            for (var i = 0u; i < n.count; i++) {
-                let d = hit_triangle(r, bvh_triangles[n.first + i], 0.0, tmax);
+        if n.count < INNER {
+            for (var k = 0u; k < n.count; k++) {
+                let d = hit_triangle(r, bvh_triangles[n.first + k], 0.0, tmax);
                 if d >= 0.0 {
-                    if any {
-                        return d;
-                    }
                     best = d;
                     tmax = d;
                 }
             }
         } else {
-            let ta = hit_box(r, bvh_nodes[n.first], tmax);
-            let tb = hit_box(r, bvh_nodes[n.first + 1u], tmax);
+            let a = node + 1u;
+            let b = n.count & ~INNER;
+            let ta = hit_box(r, bvh_nodes[a], tmax);
+            let tb = hit_box(r, bvh_nodes[b], tmax);
             if ta >= 0.0 && tb >= 0.0 {
                 let near_a = ta <= tb;
-                node = select(n.first + 1u, n.first, near_a);
-                stack[sp] = select(n.first, n.first + 1u, near_a);
+                node = select(b, a, near_a);
+                stack[sp] = select(a, b, near_a);
                 sp += 1u;
                 continue;
             }
             if ta >= 0.0 {
-                node = n.first;
+                node = a;
                 continue;
             }
             if tb >= 0.0 {
-                node = n.first + 1u;
+                node = b;
                 continue;
             }
         }
@@ -163,9 +195,9 @@ fn trace(r: TraceRay, tmax_in: f32, any: bool) -> f32 {
 }
 
 fn occluded(origin: vec3<f32>, dir: vec3<f32>, tmax: f32) -> bool {
-    return trace(make_ray(origin, dir), tmax, true) >= 0.0;
+    return any_hit(make_ray(origin, dir), tmax);
 }
 
 fn closest_hit(origin: vec3<f32>, dir: vec3<f32>, tmax: f32) -> f32 {
-    return trace(make_ray(origin, dir), tmax, false);
+    return nearest_hit(make_ray(origin, dir), tmax);
 }

@@ -1,7 +1,9 @@
 //! Ray-traced shadows and AO on the GPU (TECHNIQUES.md §7): the scene's BVH
 //! ([`penumbra_reference::FlatBvh`], the same crate as the reference) uploaded to storage
-//! buffers when the scene changes, walked by a compute shader (`shaders/ray_traced/bvh.wgsl`:
-//! near child first, a stack of [`BVH_STACK`] entries, Woop et al.'s watertight triangle test)
+//! buffers when the scene changes, in depth-first order with skip links ([`threaded`]), walked
+//! by a compute shader (`shaders/ray_traced/bvh.wgsl`: shadow rays without a stack, nearest
+//! hits near child first with a stack of [`BVH_STACK`] entries, Woop et al.'s watertight
+//! triangle test)
 //! from the G-buffer's surface points with the truth's geometric origins
 //! (`shaders/common/facet.wgsl`, the reference's `geometric` module line for line: the point
 //! snapped onto the facet drawn there, the facet's normal, Wächter & Binder's offset).
@@ -16,11 +18,12 @@
 //! `backend`: `compute` (this traversal), `ray-query` (hardware ray queries: refused where the
 //! adapter lacks wgpu's experimental ray-query feature, as lavapipe and llvmpipe do), `auto`.
 
+mod bvh;
 pub mod hybrid;
 pub mod rtao;
 
 use bytemuck::{Pod, Zeroable};
-use penumbra_reference::{FlatBvh, FlatNode};
+use penumbra_reference::FlatBvh;
 
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, group};
@@ -31,6 +34,9 @@ use crate::pass::{
 };
 use crate::shared::SharedStruct;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
+
+use bvh::threaded;
+pub use bvh::{BVH_NODE_STRUCT, BvhNodeGpu};
 
 /// Entries of the traversal's stack (`BVH_STACK` in `bvh.wgsl`): a BVH deeper than this is
 /// refused when the scene loads, naming both numbers.
@@ -74,25 +80,6 @@ pub struct RayTracedGpu {
 /// [`RayTracedGpu`]'s layout, checked against `RayTraced` in `ray_traced.wgsl`.
 pub const RAY_TRACED_STRUCT: SharedStruct =
     crate::shared::shared_struct!(RayTracedGpu as "RayTraced" { counts, frame, dist, ao, pixel });
-
-/// Matches `BvhNode` in `bvh.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-pub struct BvhNodeGpu {
-    /// The node's box, lower corner (world space).
-    pub min: [f32; 3],
-    /// 0 for an inner node (children at `first` and `first + 1`); else a leaf of `count`
-    /// triangles from `first`.
-    pub count: u32,
-    /// The node's box, upper corner (world space).
-    pub max: [f32; 3],
-    /// The first child (inner node) or the first triangle (leaf).
-    pub first: u32,
-}
-
-/// [`BvhNodeGpu`]'s layout, checked against `BvhNode` in `bvh.wgsl`.
-pub const BVH_NODE_STRUCT: SharedStruct =
-    crate::shared::shared_struct!(BvhNodeGpu as "BvhNode" { min, count, max, first });
 
 crate::choice! {
     /// How the BVH is walked.
@@ -417,32 +404,25 @@ impl RtCore {
             return Ok(());
         }
         let start = std::time::Instant::now();
-        let flat = FlatBvh::new(&ctx.scene.scene.triangles_ws());
+        let triangles = ctx.scene.scene.triangles_ws();
+        let flat = FlatBvh::new_slow(&triangles);
         if flat.depth > BVH_STACK {
             return Err(RenderError::Input(format!(
                 "scene {}: its BVH is {} levels deep, past the GPU traversal's stack of {BVH_STACK}",
                 ctx.scene.scene.name, flat.depth
             )));
         }
-        // An empty scene gets one node no ray enters.
-        let empty = FlatNode {
-            min: [1e30; 3],
-            max: [-1e30; 3],
-            ..FlatNode::default()
-        };
+        // An empty scene gets one empty leaf no ray enters.
         let nodes: Vec<BvhNodeGpu> = if flat.nodes.is_empty() {
-            vec![empty]
+            vec![BvhNodeGpu {
+                min: [1e30; 3],
+                count: 0,
+                max: [-1e30; 3],
+                first: 0,
+            }]
         } else {
-            flat.nodes.clone()
-        }
-        .iter()
-        .map(|n| BvhNodeGpu {
-            min: n.min,
-            count: n.count,
-            max: n.max,
-            first: n.first,
-        })
-        .collect();
+            threaded(&flat.nodes)
+        };
         let tris = if flat.triangles.is_empty() {
             vec![[[0.0f32; 4]; 3]]
         } else {
@@ -457,12 +437,12 @@ impl RtCore {
                 .create_buffer_init("bvh triangles", bytemuck::cast_slice(&tris), usage);
         self.notes = vec![format!(
             "{}: BVH of {} triangles, {} nodes, depth {} (stack {BVH_STACK}), built in {:.0} ms",
-            if self.mode == Mode::Lights {
-                "ray-traced"
-            } else {
-                "rtao"
+            match self.mode {
+                Mode::Lights => "ray-traced",
+                Mode::Ambient => "rtao",
+                Mode::Hybrid => "hybrid",
             },
-            flat.triangles.len(),
+            triangles.len(),
             flat.nodes.len(),
             flat.depth,
             start.elapsed().as_secs_f64() * 1e3
