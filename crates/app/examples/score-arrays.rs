@@ -8,11 +8,8 @@
 //! cargo run --release --example score-arrays
 //! ```
 
-use glam::{Mat4, Vec3};
-use penumbra_metrics::score::score_zones;
-use penumbra_reference::Tracer;
-use penumbra_scene::mesh::Mesh;
-use penumbra_scene::{Light, LightKind};
+use penumbra::glam::{Mat4, Vec3};
+use penumbra::{Light, LightKind, Mesh, Tracer, score_zones};
 
 /// Grid points per side.
 const N: usize = 200;

@@ -11,9 +11,9 @@ mod technique;
 
 use anyhow::Result;
 use clap::Parser;
-use penumbra_eval::compare::{compare_json, run_all};
-use penumbra_eval::{Session, SessionOptions};
-use penumbra_render::{Gpu, all_techniques, parse_techniques, register};
+use penumbra::eval::compare::{compare_json, run_all};
+use penumbra::eval::{Session, SessionOptions};
+use penumbra::render::{Gpu, all_techniques, parse_techniques, register};
 
 #[derive(Parser)]
 struct Args {
@@ -36,7 +36,7 @@ fn main() -> Result<()> {
     for t in all_techniques() {
         println!("  {:<20} [{}]", t.name, t.kind());
     }
-    let scene = penumbra_scene::load_scene(&args.scene)?;
+    let scene = penumbra::scene::load_scene(&args.scene)?;
     let gpu = Gpu::new()?;
     let opts = SessionOptions::new(args.width, args.height, 64);
     let mut session = Session::new(&gpu, &scene, opts)?;
@@ -50,7 +50,7 @@ fn main() -> Result<()> {
         }
     }
     if let Some(path) = &args.json {
-        penumbra_eval::output::write_json(path, &compare_json(&session, &runs))?;
+        penumbra::eval::output::write_json(path, &compare_json(&session, &runs))?;
         println!("wrote {}", path.display());
     }
     Ok(())

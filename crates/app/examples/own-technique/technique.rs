@@ -5,13 +5,13 @@
 //! (the `own-technique` example; `tests/own_technique.rs` includes this same file).
 
 use glam::Vec3;
-use penumbra_reference::Tracer;
-use penumbra_render::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
-use penumbra_render::params::{ParamSet, Params};
-use penumbra_render::{Gpu, Reference, RenderError, Scored, Technique, TechniqueInfo};
-use penumbra_scene::LightKind;
+use penumbra::reference::Tracer;
+use penumbra::render::frame::{FrameContext, FrameLayouts, VISIBILITY_FORMAT};
+use penumbra::render::params::{ParamSet, Params};
+use penumbra::render::{Gpu, Reference, RenderError, Scored, Technique, TechniqueInfo};
+use penumbra::scene::LightKind;
 
-penumbra_render::param_set! {
+penumbra::render::param_set! {
     /// cpu-rays' parameters.
     pub struct CpuRaysParams {
         lift: f32 = "0.001", Float(0.0, 0.1), "how far the ray starts toward the light, as a fraction of the scene's bounding-box diagonal";
@@ -53,9 +53,13 @@ impl Technique for CpuRays {
         true
     }
 
-    fn update(&mut self, _: &Gpu, params: &Params) -> Result<penumbra_render::Change, RenderError> {
+    fn update(
+        &mut self,
+        _: &Gpu,
+        params: &Params,
+    ) -> Result<penumbra::render::Change, RenderError> {
         self.p = CpuRaysParams::from_params(params)?;
-        Ok(penumbra_render::Change::Uniforms)
+        Ok(penumbra::render::Change::Uniforms)
     }
 
     fn prepare(&mut self, ctx: &FrameContext) -> Result<(), RenderError> {
@@ -163,7 +167,7 @@ impl Technique for CpuRays {
 
 /// 1 where the ray from `p` (lifted toward the light) reaches it, 0 where something is in
 /// the way; 1 off surfaces (NaN points).
-fn visibility(tracer: &Tracer, light: &penumbra_scene::Light, p: Vec3, lift: f32) -> f32 {
+fn visibility(tracer: &Tracer, light: &penumbra::scene::Light, p: Vec3, lift: f32) -> f32 {
     if !p.is_finite() {
         return 1.0;
     }

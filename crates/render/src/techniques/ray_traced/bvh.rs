@@ -35,13 +35,13 @@ impl BvhNodeGpu {
 
 /// `count`'s top bit in [`threaded`]'s layout: an inner node, its second child in the bits
 /// below (`INNER` in `bvh.wgsl`).
-pub(crate) const INNER: u32 = 1 << 31;
+pub const INNER: u32 = 1 << 31;
 
 /// The BVH in depth-first order, left child first: an inner node's first child follows it,
 /// its `count` is [`INNER`] with its second child's index, and its `first` the index past its
 /// subtree (where a walk that misses its box goes on, so the shadow rays' walk in `bvh.wgsl`
 /// needs no stack); leaves keep their triangles.
-pub(crate) fn threaded(nodes: &[FlatNode]) -> Vec<BvhNodeGpu> {
+pub fn threaded(nodes: &[FlatNode]) -> Vec<BvhNodeGpu> {
     enum Step {
         Visit(usize),
         Second(usize),

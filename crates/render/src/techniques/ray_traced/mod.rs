@@ -35,8 +35,7 @@ use crate::pass::{
 use crate::shared::SharedStruct;
 use crate::technique::{Reference, Scored, Technique, TechniqueInfo};
 
-use bvh::threaded;
-pub use bvh::{BVH_NODE_STRUCT, BvhNodeGpu};
+pub use bvh::{BVH_NODE_STRUCT, BvhNodeGpu, INNER, threaded};
 
 /// Entries of the traversal's stack (`BVH_STACK` in `bvh.wgsl`): a BVH deeper than this is
 /// refused when the scene loads, naming both numbers.
