@@ -61,3 +61,30 @@ pub fn validate(name: &str, src: &str) -> Result<naga::Module, String> {
     .map_err(|e| format!("{name}: {}", e.emit_to_string(src)))?;
     Ok(m)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::group;
+
+    /// The WGSL's fixed groups are the Rust side's named ones: `view` and `lights` where
+    /// `frame::group::FRAME` binds the frame, the G-buffer where `frame::group::GBUFFER` binds
+    /// it (a pass composing these files cannot disagree with the renderer's `set_bind_group`).
+    #[test]
+    fn the_wgsl_groups_are_the_named_ones() {
+        let src = compose(&[VIEW, FRAME_GROUP, GBUFFER_READ]);
+        let module = validate("frame and G-buffer groups", &src).expect("valid WGSL");
+        let group_of = |name: &str| {
+            module
+                .global_variables
+                .iter()
+                .find(|(_, v)| v.name.as_deref() == Some(name))
+                .and_then(|(_, v)| v.binding.as_ref())
+                .map(|b| b.group)
+        };
+        assert_eq!(group_of("view"), Some(group::FRAME));
+        assert_eq!(group_of("lights"), Some(group::FRAME));
+        assert_eq!(group_of("gbuf_position"), Some(group::GBUFFER));
+        assert_eq!(group_of("gbuf_normal"), Some(group::GBUFFER));
+    }
+}
