@@ -41,7 +41,8 @@ const W: u32 = 640;
 const H: u32 = 360;
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// The program's own shader: a depth pre-pass, and Lambert shading times penumbra's layer 0.
+/// The program's own shader: a depth pre-pass, and Lambert shading times penumbra's layer 0
+/// plus an ambient term times its ambient layer (layer 1).
 const SHADER: &str = r#"
 struct U { view_proj: mat4x4<f32>, light: vec4<f32> };
 @group(0) @binding(0) var<uniform> u: U;
@@ -52,8 +53,10 @@ struct V { @builtin(position) clip: vec4<f32>, @location(0) p: vec3<f32>, @locat
 }
 @fragment fn fs(v: V) -> @location(0) vec4<f32> {
     let vis = textureLoad(shadows, vec2<i32>(v.clip.xy), 0, 0).x;
+    // Layer 1 (after the one light's): the ambient layer, 1 unless the technique is an AO one.
+    let ao = textureLoad(shadows, vec2<i32>(v.clip.xy), 1, 0).x;
     let l = normalize(u.light.xyz - v.p);
-    let c = vec3<f32>(0.8, 0.75, 0.7) * (0.1 + 0.9 * max(dot(normalize(v.n), l), 0.0) * vis);
+    let c = vec3<f32>(0.8, 0.75, 0.7) * (0.25 * ao + 0.75 * max(dot(normalize(v.n), l), 0.0) * vis);
     return vec4<f32>(pow(c, vec3<f32>(1.0 / 2.2)), 1.0);
 }
 "#;
