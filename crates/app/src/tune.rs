@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
-use penumbra_eval::tune::{TUNED, tune};
+use anyhow::{Result, bail};
+use penumbra_eval::tune::{TUNED, TuneResult, TuneSet, tune};
 use penumbra_eval::tune_ao::{AoTuneResult, tune_ao};
 use penumbra_eval::{Session, SessionOptions};
 use penumbra_render::parse_techniques;
@@ -17,9 +17,11 @@ use crate::common::{
 
 #[derive(clap::Args)]
 pub struct TuneArgs {
-    /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file.
-    #[arg(long, default_value = "default")]
-    pub scene: String,
+    /// A built-in scene name (see `penumbra scenes`) or a .toml/.gltf/.glb file. Repeat it to
+    /// tune one default for several scenes (shadow-map techniques): the grid on each, the
+    /// point with the lowest mean wrong % chosen, the worst scene's beside it.
+    #[arg(long = "scene", default_value = "default")]
+    pub scenes: Vec<String>,
     /// A technique with bias, slope_bias and normal_offset (shadow-map, pcf, pcss, …), or an
     /// AO technique (its radius_scale, bias, intensity or power, whichever it has, against the
     /// traced obscurance: ssao, ssao-height, gtao, ao-self), or a comma list of them (tuned
@@ -47,8 +49,18 @@ pub fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
     let techniques = parse_techniques(&a.technique)?;
     for info in &techniques {
         info.params_from(&a.sets)?; // bad keys fail before any work
+        if a.scenes.len() > 1 && info.reference.is_ambient() {
+            bail!(
+                "--technique {}: tuning over several scenes is for the shadow-map biases; an AO technique takes one --scene",
+                info.name
+            );
+        }
     }
-    let scene = load_scene_verbose(&a.scene, verbose)?;
+    let scenes = a
+        .scenes
+        .iter()
+        .map(|s| load_scene_verbose(s, verbose))
+        .collect::<Result<Vec<_>>>()?;
     if let Some(j) = &a.json {
         check_output_file(j, "json")?;
     }
@@ -57,34 +69,75 @@ pub fn tune_cmd(a: &TuneArgs, verbose: bool) -> Result<()> {
     let mut opts = SessionOptions::new(a.width, a.height, 1);
     opts.ao = ao;
     opts.verbose = verbose;
-    let mut session = Session::new(&gpu, &scene, opts)?;
+    // Per technique, its grid on each scene (one session per scene at a time).
+    let mut grids: Vec<Vec<(String, TuneResult)>> = techniques.iter().map(|_| Vec::new()).collect();
     let mut out = Vec::new();
-    for info in techniques {
-        if info.reference.is_ambient() {
-            let t = tune_ao(&mut session, info, &a.sets)?;
-            print_ao(&t, &scene.name);
-            out.push(tagged(t.to_json(), &scene, &gpu));
-            continue;
+    for scene in &scenes {
+        let mut session = Session::new(&gpu, scene, opts.clone())?;
+        for (info, grids) in techniques.iter().zip(&mut grids) {
+            if info.reference.is_ambient() {
+                let t = tune_ao(&mut session, info, &a.sets)?;
+                print_ao(&t, &scene.name);
+                out.push(tagged(t.to_json(), scene, &gpu));
+                continue;
+            }
+            let t = tune(&mut session, info, &a.sets)?;
+            print_tune(&t, info.name, &scene.name);
+            if scenes.len() == 1 {
+                out.push(tagged(t.to_json(), scene, &gpu));
+            }
+            grids.push((scene.name.clone(), t));
         }
-        let t = tune(&mut session, info, &a.sets)?;
-        println!(
-            "{} on {}: best bias={} slope_bias={} normal_offset={} -> wrong_pct {:.3} %",
-            info.name, scene.name, t.best[0], t.best[1], t.best[2], t.best_wrong_pct
-        );
-        for (axis, name) in TUNED.iter().enumerate() {
-            let curve: Vec<String> = t
-                .curve(axis)
-                .iter()
-                .map(|(v, w)| format!("{v}: {w:.2}%"))
-                .collect();
-            println!("  {name:<14} {}", curve.join("  "));
+    }
+    if scenes.len() > 1 {
+        for (info, grids) in techniques.iter().zip(grids) {
+            let set = TuneSet::of(grids)?;
+            print_set(&set, info.name);
+            let mut j = set.to_json();
+            j["backend"] = serde_json::json!(gpu.summary.backend);
+            j["adapter"] = serde_json::json!(gpu.summary.name);
+            out.push(j);
         }
-        out.push(tagged(t.to_json(), &scene, &gpu));
     }
     if let Some(j) = &a.json {
         write_results(j, &out)?;
     }
     Ok(())
+}
+
+fn print_tune(t: &TuneResult, technique: &str, scene: &str) {
+    println!(
+        "{technique} on {scene}: best bias={} slope_bias={} normal_offset={} -> wrong_pct {:.3} %",
+        t.best[0], t.best[1], t.best[2], t.best_wrong_pct
+    );
+    for (axis, name) in TUNED.iter().enumerate() {
+        let curve: Vec<String> = t
+            .curve(axis)
+            .iter()
+            .map(|(v, w)| format!("{v}: {w:.2}%"))
+            .collect();
+        println!("  {name:<14} {}", curve.join("  "));
+    }
+}
+
+fn print_set(set: &TuneSet, technique: &str) {
+    let (worst, at) = set.best_worst;
+    println!(
+        "{technique} over {} scenes: best bias={} slope_bias={} normal_offset={} -> mean wrong_pct {:.3} %, worst {:.3} % ({})",
+        set.scenes.len(),
+        set.best[0],
+        set.best[1],
+        set.best[2],
+        set.best_mean,
+        worst,
+        set.scenes[at].0
+    );
+    for ((scene, t), (_, w)) in set.scenes.iter().zip(set.at_best()) {
+        println!(
+            "  {scene:<24} {w:.3} % here, {:.3} % at its own best",
+            t.best_wrong_pct
+        );
+    }
 }
 
 fn print_ao(t: &AoTuneResult, scene: &str) {

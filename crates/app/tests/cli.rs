@@ -248,6 +248,29 @@ fn bad_input_gives_one_clear_line_and_no_output() {
         &["--technique", "gtao", "--ao", "ssao"],
         &["--technique gtao", "shadow techniques only"],
     );
+    // Tuning over several scenes is for the biases: an AO technique is refused before any work.
+    let r = penumbra(
+        &d,
+        &[
+            "tune",
+            "--scene",
+            "default",
+            "--scene",
+            "room",
+            "--technique",
+            "ssao",
+            "--json",
+            "t.json",
+        ],
+    );
+    assert_ne!(r.code, 0);
+    assert_eq!(r.stderr_lines.len(), 1, "{:?}", r.stderr_lines);
+    assert!(
+        r.stderr_lines[0].contains("--technique ssao") && r.stderr_lines[0].contains("one --scene"),
+        "{:?}",
+        r.stderr_lines
+    );
+    assert!(!d.join("t.json").exists());
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -143,3 +143,152 @@ pub fn tune(
         created,
     })
 }
+
+/// One bias grid over several scenes (`tune --scene a --scene b …`): one default for all of
+/// them, chosen by the mean wrong % over the scenes, the worst beside it.
+pub struct TuneSet {
+    pub(crate) technique: &'static str,
+    /// Each scene's name and its own grid, in the order given.
+    pub scenes: Vec<(String, TuneResult)>,
+    /// Per grid point: (bias, slope_bias, normal_offset), the mean wrong % over the scenes,
+    /// the worst, and the index in [`TuneSet::scenes`] of the scene that is worst.
+    pub grid: Vec<([f32; 3], f64, f64, usize)>,
+    /// The point with the lowest mean (ties to the smaller biases, as [`tune`]).
+    pub best: [f32; 3],
+    /// Its mean wrong % over the scenes.
+    pub best_mean: f64,
+    /// Its worst wrong % over the scenes, and that scene's index.
+    pub best_worst: (f64, usize),
+}
+
+impl TuneSet {
+    /// Joins per-scene grids of one technique (the same grid on each, as [`tune`] makes it).
+    pub fn of(scenes: Vec<(String, TuneResult)>) -> Result<TuneSet> {
+        let Some((_, first)) = scenes.first() else {
+            bail!("no scenes to tune over");
+        };
+        let technique = first.technique;
+        let points: Vec<[f32; 3]> = first.grid.iter().map(|(p, _)| *p).collect();
+        for (name, t) in &scenes {
+            if t.technique != technique || t.grid.iter().map(|(p, _)| *p).ne(points.iter().copied())
+            {
+                bail!("scene {name}: its grid is not {technique}'s grid on the other scenes");
+            }
+        }
+        let n = scenes.len() as f64;
+        let grid: Vec<([f32; 3], f64, f64, usize)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                let wrong = scenes.iter().map(|(_, t)| t.grid[i].1);
+                let mean = wrong.clone().sum::<f64>() / n;
+                let (worst_at, worst) =
+                    wrong.enumerate().fold((0, f64::NEG_INFINITY), |a, (k, w)| {
+                        if w > a.1 { (k, w) } else { a }
+                    });
+                (p, mean, worst, worst_at)
+            })
+            .collect();
+        // Ties go to the earlier point (the smaller biases).
+        let mut best = 0;
+        for (i, g) in grid.iter().enumerate() {
+            if g.1 < grid[best].1 {
+                best = i;
+            }
+        }
+        let (p, mean, worst, worst_at) = grid[best];
+        Ok(TuneSet {
+            technique,
+            scenes,
+            grid,
+            best: p,
+            best_mean: mean,
+            best_worst: (worst, worst_at),
+        })
+    }
+
+    /// Wrong % of each scene at the joint best point.
+    pub fn at_best(&self) -> Vec<(&str, f64)> {
+        let i = self
+            .grid
+            .iter()
+            .position(|g| g.0 == self.best)
+            .unwrap_or_default();
+        self.scenes
+            .iter()
+            .map(|(name, t)| (name.as_str(), t.grid[i].1))
+            .collect()
+    }
+
+    /// The result as `tune --json` writes it for several scenes: the joint best point, its
+    /// mean and worst, each scene's wrong % there and its own best, and the joint grid.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "technique": self.technique,
+            "scenes": self.scenes.iter().map(|(n, _)| n).collect::<Vec<_>>(),
+            "best": { "bias": self.best[0], "slope_bias": self.best[1], "normal_offset": self.best[2] },
+            "best_mean_wrong_pct": self.best_mean,
+            "best_worst_wrong_pct": self.best_worst.0,
+            "worst_scene": self.scenes[self.best_worst.1].0,
+            "per_scene": self.scenes.iter().zip(self.at_best()).map(|((name, t), (_, w))| json!({
+                "scene": name,
+                "wrong_pct_at_best": w,
+                "own_best": { "bias": t.best[0], "slope_bias": t.best[1], "normal_offset": t.best[2] },
+                "own_best_wrong_pct": t.best_wrong_pct,
+            })).collect::<Vec<_>>(),
+            "grid": self.grid.iter().map(|(p, mean, worst, at)| json!({
+                "bias": p[0], "slope_bias": p[1], "normal_offset": p[2],
+                "mean_wrong_pct": mean, "worst_wrong_pct": worst, "worst_scene": self.scenes[*at].0,
+            })).collect::<Vec<_>>(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(wrong: &[f64]) -> TuneResult {
+        let points = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.02, 1.0, 0.5]];
+        let grid: Vec<([f32; 3], f64)> =
+            points.iter().copied().zip(wrong.iter().copied()).collect();
+        let (i, w) =
+            wrong.iter().enumerate().fold(
+                (0, f64::INFINITY),
+                |a, (i, &w)| if w < a.1 { (i, w) } else { a },
+            );
+        TuneResult {
+            technique: "shadow-map",
+            best: grid[i].0,
+            grid,
+            best_wrong_pct: w,
+            best_params: Params::default(),
+            created: Created::default(),
+        }
+    }
+
+    /// The joint best is the lowest mean, not either scene's own best; the worst and its scene
+    /// are reported; an exact tie goes to the earlier (smaller) biases.
+    #[test]
+    fn the_joint_best_is_the_lowest_mean_over_the_scenes() {
+        let a = result(&[0.10, 0.50, 0.30]); // own best: point 0
+        let b = result(&[0.90, 0.20, 0.40]); // own best: point 1
+        let set = TuneSet::of(vec![("a".into(), a), ("b".into(), b)]).expect("same grids");
+        // Means 0.50, 0.35, 0.35: point 1 (tied with point 2, which comes later).
+        assert_eq!(set.best, [0.01, 0.0, 0.0]);
+        assert!((set.best_mean - 0.35).abs() < 1e-12);
+        assert_eq!(set.best_worst, (0.50, 0));
+        assert_eq!(set.at_best(), vec![("a", 0.50), ("b", 0.20)]);
+        assert_eq!(set.grid[0].3, 1, "point 0's worst scene is b");
+    }
+
+    /// Grids that are not the same points are refused, naming the scene.
+    #[test]
+    fn different_grids_are_refused() {
+        let a = result(&[0.1, 0.2, 0.3]);
+        let mut b = result(&[0.1, 0.2, 0.3]);
+        b.grid[2].0 = [0.5, 0.0, 0.0];
+        let err = TuneSet::of(vec![("a".into(), a), ("b".into(), b)]).err();
+        assert!(err.is_some_and(|e| e.to_string().contains("scene b")));
+    }
+}
