@@ -159,6 +159,8 @@ pub struct TuneSet {
     pub best_mean: f64,
     /// Its worst wrong % over the scenes, and that scene's index.
     pub best_worst: (f64, usize),
+    /// The best point's index in [`TuneSet::grid`] (and in every scene's own grid).
+    best_at: usize,
 }
 
 impl TuneSet {
@@ -204,19 +206,15 @@ impl TuneSet {
             best: p,
             best_mean: mean,
             best_worst: (worst, worst_at),
+            best_at: best,
         })
     }
 
     /// Wrong % of each scene at the joint best point.
     pub fn at_best(&self) -> Vec<(&str, f64)> {
-        let i = self
-            .grid
-            .iter()
-            .position(|g| g.0 == self.best)
-            .unwrap_or_default();
         self.scenes
             .iter()
-            .map(|(name, t)| (name.as_str(), t.grid[i].1))
+            .map(|(name, t)| (name.as_str(), t.grid[self.best_at].1))
             .collect()
     }
 

@@ -54,8 +54,7 @@ pub fn with_session_at<R>(
         OnceLock::new();
     let key = (scene.to_string(), width, height, samples);
     // The turn first: a new session uploads the scene and draws its G-buffer, and on GL no
-    // other test may draw meanwhile (the session used to be made before the turn was taken;
-    // a GL run once scored a frame with no shadow volumes drawn).
+    // other test may draw meanwhile.
     let _turn = gpu_turn();
     let cell = {
         let mut map = SESSIONS

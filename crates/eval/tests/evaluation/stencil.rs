@@ -195,36 +195,34 @@ fn gpu_and_cpu_extrusion_give_the_same_pixels() {
     ];
     scenes.extend(models_example(&spec("examples/models.toml")));
     for scene in &scenes {
-        let _turn = gpu_turn();
-        let loaded = penumbra_scene::load_scene(&spec(scene)).expect("scene loads");
-        let opts = SessionOptions::new(W as u32, H as u32, 1);
-        let s = &mut Session::new(gpu(), &loaded, opts).expect("session");
-        for m in ["method=zpass", "method=zfail"] {
-            let g = run(s, "shadow-volumes", &["extrusion=gpu", m])
-                .0
-                .frame
-                .visibility;
-            let c = run(s, "shadow-volumes", &["extrusion=cpu", m])
-                .0
-                .frame
-                .visibility;
-            assert_eq!(g.len(), c.len());
-            let differ = g
-                .iter()
-                .zip(&c)
-                .filter(|(a, b)| (*a - *b).abs() > 0.5)
-                .count();
-            let shadowed = c.iter().filter(|v| **v < 0.5).count();
-            assert!(
-                shadowed > 1000,
-                "{scene}: the view has shadows ({shadowed})"
-            );
-            assert!(
-                differ as f64 <= 1e-4 * g.len() as f64,
-                "{scene} {m}: {differ} of {} values differ",
-                g.len()
-            );
-        }
+        with_session(scene, |s| {
+            for m in ["method=zpass", "method=zfail"] {
+                let g = run(s, "shadow-volumes", &["extrusion=gpu", m])
+                    .0
+                    .frame
+                    .visibility;
+                let c = run(s, "shadow-volumes", &["extrusion=cpu", m])
+                    .0
+                    .frame
+                    .visibility;
+                assert_eq!(g.len(), c.len());
+                let differ = g
+                    .iter()
+                    .zip(&c)
+                    .filter(|(a, b)| (*a - *b).abs() > 0.5)
+                    .count();
+                let shadowed = c.iter().filter(|v| **v < 0.5).count();
+                assert!(
+                    shadowed > 1000,
+                    "{scene}: the view has shadows ({shadowed})"
+                );
+                assert!(
+                    differ as f64 <= 1e-4 * g.len() as f64,
+                    "{scene} {m}: {differ} of {} values differ",
+                    g.len()
+                );
+            }
+        });
     }
 }
 
