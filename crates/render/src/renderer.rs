@@ -591,9 +591,16 @@ impl Renderer {
         // its read-back): frames of the lights' layers alone leave it as it is.
         let uses_ambient = request.read.shades() || request.read.image();
         let cleared = if uses_ambient { lights + 1 } else { lights };
+        // The clears go in a submission of their own, before the frame's. On llvmpipe (GL) a
+        // pass that loads a layer right after a clear-only pass of it lost some of its tiles
+        // to the clear in about one frame in ten (shadow-volumes' `extrusion=cpu` stencil
+        // passes: the lower part of the image unshadowed; gone with LP_NUM_THREADS=0, or with
+        // any flush between the two, as the GPU extrusion's compute barrier was).
+        let mut clears = gpu.device.create_command_encoder(&Default::default());
         for v in &t.layer_views[..cleared] {
-            colour_pass(&mut enc, "clear visibility", v, Some(wgpu::Color::WHITE));
+            colour_pass(&mut clears, "clear visibility", v, Some(wgpu::Color::WHITE));
         }
+        gpu.queue.submit([clears.finish()]);
         let ctx = FrameContext {
             gpu,
             scene,

@@ -174,20 +174,12 @@ fn camera_inside_a_shadow_needs_the_count_or_z_fail() {
 }
 
 /// The compute-shader extrusion and the CPU reference give the same pixels (acceptance: at
-/// most 0.01 % differ), for point and directional lights, open and closed meshes.
-///
-/// Vulkan only, for a known defect: on GL (llvmpipe) a frame of `extrusion=cpu` sometimes
-/// draws its volumes incompletely (no shadow at all, or thousands of pixels lit that the GPU
-/// extrusion and the truth shadow: 4 of 6 runs of this test here, 8 CPU frames a run), in a
-/// fresh session or a shared one, with the volumes uploaded by `write_buffer`, zero-filled
-/// first, made at creation, or with storage usage alike; the GPU extrusion's frames are right
-/// every time. The cause is not found (README, issue note).
+/// most 0.01 % differ), for point and directional lights, open and closed meshes, on both
+/// backends. On GL it also guards the renderer's clears in a submission of their own: with
+/// them in the frame's, llvmpipe lost tiles of about one `extrusion=cpu` stencil pass in ten
+/// (4 of 6 runs of this test failed).
 #[test]
 fn gpu_and_cpu_extrusion_give_the_same_pixels() {
-    if gpu().adapter.get_info().backend == wgpu::Backend::Gl {
-        eprintln!("skipped on GL: the known extrusion=cpu defect (see the test's comment)");
-        return;
-    }
     let mut scenes = vec![
         "default".to_string(),
         "pillars".to_string(),
