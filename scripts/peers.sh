@@ -4,7 +4,7 @@
 # on SwiftShader) with every shadow-map type it has at 512² (as shipped) and 2048² (penumbra's
 # map size), one light at a time; then scored with `penumbra score` beside penumbra's own
 # techniques of the same family (shadow-map, cube-shadow-map, pcf, vsm at 512² and at their
-# defaults), all on the pixels where three.js's surface aligns with penumbra's. Writes
+# defaults, and at 2048²), all on the pixels where three.js's surface aligns with penumbra's. Writes
 # docs/peers/threejs-<scene>.json and the heat maps under docs/peers/<scene>/.
 #
 #   scripts/peers.sh [SCENE ...]     default: default room examples/models.toml
@@ -50,6 +50,9 @@ for scene in "${scenes[@]}"; do
     --set map_size=512 --out "$work/pen-512.png" --dump "$work/pen-512" >/dev/null
   "$bin" render --scene "$work/scene.glb" --technique shadow-map,cube-shadow-map,pcf,vsm --width $W --height $H \
     --out "$work/pen-default.png" --dump "$work/pen-default" >/dev/null
+  # and at 2048² (per cube face), three.js's larger size: issue 28's acceptance compares there.
+  "$bin" render --scene "$work/scene.glb" --technique shadow-map,cube-shadow-map,pcf,vsm --width $W --height $H \
+    --set map_size=2048 --out "$work/pen-2048.png" --dump "$work/pen-2048" >/dev/null
   # Scores: three.js's runs (one visibility file per light), penumbra's (one file, a channel
   # per light); every one on three.js's positions, so on the same aligned pixels.
   for run in "$work"/three/*-*/; do
@@ -68,7 +71,7 @@ for scene in "${scenes[@]}"; do
       --meta three=0.187.0 --meta type="$type" --meta map_size="$size" \
       --json "$work/score-three-$run.json" --out-dir "$work/heat-three-$run" >/dev/null
   done
-  for cfg in 512 default; do
+  for cfg in 512 default 2048; do
     for t in shadow-map cube-shadow-map pcf vsm; do
       ref=()
       case $t in shadow-map | cube-shadow-map) ref=(--reference hard) ;; esac

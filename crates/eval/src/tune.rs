@@ -15,8 +15,8 @@ use crate::output::params_json;
 use crate::progress::bar;
 use crate::session::{Session, Sweep};
 
-/// The grid's `bias` values: world units along the light's view axis.
-const BIAS: &[f32] = &[0.0, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
+/// The grid's `bias` values: texels of the map at the receiver.
+const BIAS: &[f32] = &[0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 /// The grid's `slope_bias` values: texels × tan θ.
 const SLOPE_BIAS: &[f32] = &[0.0, 0.5, 1.0, 2.0, 4.0];
 /// The grid's `normal_offset` values: texels along the normal, × sin θ.

@@ -3,6 +3,9 @@
 use glam::{Mat4, Vec3};
 use penumbra_scene::{Aabb, Light, LightKind};
 
+mod cone;
+pub use cone::{enclosing_cone, fit_to_caster_boxes};
+
 /// The largest half-angle a single perspective light frustum is given. A point light inside
 /// the scene needs more (six faces: `cube-shadow-map`); one frustum covers an 80° cone around
 /// the axis towards the scene's centre and treats everything outside it as lit.

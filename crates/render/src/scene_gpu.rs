@@ -6,10 +6,11 @@
 //! frame's `View`); its `generation` tells techniques when their scene-derived buffers must
 //! be built again.
 
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use bytemuck::{Pod, Zeroable};
-use penumbra_scene::{Aabb, Light, Scene};
+use penumbra_scene::{Aabb, HalfEdgeMesh, Light, Object, Scene};
 
 use crate::error::RenderError;
 use crate::gpu::Gpu;
@@ -90,6 +91,34 @@ pub struct SceneGpu {
     /// Unique to this scene's geometry: techniques rebuild what they derived from the scene
     /// (adjacency, volumes) when it changes, never for a camera move.
     pub generation: u64,
+    /// Per object, whether it is closed ([`closed_outward`]); found on first use.
+    closed: OnceLock<Vec<bool>>,
+}
+
+/// Whether an object is a closed surface seen from outside: every edge of its half-edge mesh
+/// has two faces that agree on orientation (no boundary, nothing non-manifold), and its
+/// triangles wind counter-clockwise from outside (a positive signed volume in world space, so
+/// an inside-out mesh or a mirroring transform counts as open). Nothing else marks an object
+/// closed: a mesh with one triangle missing is open.
+pub fn closed_outward(o: &Object) -> bool {
+    let he = HalfEdgeMesh::from_mesh(&o.mesh);
+    if !he.report.is_closed_manifold() || he.triangles.is_empty() {
+        return false;
+    }
+    let world: Vec<glam::DVec3> = he
+        .positions
+        .iter()
+        .map(|p| o.transform.transform_point3(*p).as_dvec3())
+        .collect();
+    let volume: f64 = he
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| world[i as usize]);
+            a.dot(b.cross(c))
+        })
+        .sum();
+    volume > 0.0
 }
 
 fn light_data(lights: &[Light]) -> Vec<LightGpu> {
@@ -154,7 +183,15 @@ impl SceneGpu {
                 storage | wgpu::BufferUsages::COPY_DST,
             ),
             generation: GENERATION.fetch_add(1, Ordering::Relaxed),
+            closed: OnceLock::new(),
         }
+    }
+
+    /// Per object, whether it is closed and seen from outside ([`closed_outward`]): what
+    /// `cull=auto` draws back faces only.
+    pub fn closed_objects(&self) -> &[bool] {
+        self.closed
+            .get_or_init(|| self.scene.objects.iter().map(closed_outward).collect())
     }
 
     pub(crate) fn light_count(&self) -> usize {
@@ -204,10 +241,23 @@ impl SceneGpu {
         pass: &mut wgpu::RenderPass<'a>,
         view_proj: &glam::Mat4,
     ) -> usize {
+        self.draw_visible_of(pass, view_proj, |_| true)
+    }
+
+    /// [`SceneGpu::draw_visible`] of the objects `which` (by index) chooses.
+    pub fn draw_visible_of<'a>(
+        &'a self,
+        pass: &mut wgpu::RenderPass<'a>,
+        view_proj: &glam::Mat4,
+        which: impl Fn(usize) -> bool,
+    ) -> usize {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         let mut drawn = 0;
-        for (range, bounds) in &self.objects {
+        for (o, (range, bounds)) in self.objects.iter().enumerate() {
+            if !which(o) {
+                continue;
+            }
             let c = bounds.corners().map(|p| *view_proj * p.extend(1.0));
             let outside = |f: &dyn Fn(&glam::Vec4) -> bool| c.iter().all(f);
             let culled = outside(&|v| v.x < -v.w)
@@ -229,5 +279,55 @@ impl SceneGpu {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..self.index_count, 0, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use glam::{Mat4, Vec3};
+    use penumbra_scene::{Mesh, Object};
+
+    use super::closed_outward;
+
+    fn object(mesh: Mesh, transform: Mat4) -> Object {
+        Object {
+            name: "o".into(),
+            mesh: Arc::new(mesh),
+            transform,
+            color: Vec3::ONE,
+        }
+    }
+
+    /// `cull=auto`'s rule: a cuboid and a sphere are closed (moved and scaled too); the same
+    /// cuboid with one triangle missing is open (nobody marks it closed), so are a plane, the
+    /// cuboid turned inside out and the cuboid mirrored (their triangles wind clockwise from
+    /// outside: their front faces are the ones a back-face pass would keep).
+    #[test]
+    fn closed_means_a_whole_surface_seen_from_outside() {
+        let moved = Mat4::from_scale_rotation_translation(
+            Vec3::splat(3.0),
+            glam::Quat::from_rotation_y(0.7),
+            Vec3::new(5.0, 1.0, -2.0),
+        );
+        let cuboid = Mesh::cuboid(Vec3::new(1.0, 2.0, 0.5), 2);
+        assert!(closed_outward(&object(cuboid.clone(), Mat4::IDENTITY)));
+        assert!(closed_outward(&object(cuboid.clone(), moved)));
+        assert!(closed_outward(&object(Mesh::sphere(1.0, 16, 8), moved)));
+        let mut holed = cuboid.clone();
+        holed.indices.truncate(holed.indices.len() - 3);
+        assert!(!closed_outward(&object(holed, Mat4::IDENTITY)));
+        assert!(!closed_outward(&object(
+            Mesh::plane(2.0, 2.0, 1),
+            Mat4::IDENTITY
+        )));
+        let mut inside_out = cuboid.clone();
+        for t in inside_out.indices.chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+        assert!(!closed_outward(&object(inside_out, Mat4::IDENTITY)));
+        let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+        assert!(!closed_outward(&object(cuboid, mirror)));
     }
 }

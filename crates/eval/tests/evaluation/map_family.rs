@@ -43,7 +43,7 @@ fn zero_bias_shows_acne_as_false_shadow() {
     let acne = score(
         "default",
         "shadow-map",
-        &["bias=0", "slope_bias=0", "normal_offset=0"],
+        &["bias=0", "slope_bias=0", "normal_offset=0", "cull=none"],
     )[0]
     .score
     .false_shadow_pct;
@@ -53,14 +53,17 @@ fn zero_bias_shows_acne_as_false_shadow() {
     );
 }
 
-/// The family's bias acceptance (640×360, 2048² map): the tuned biases get ≤ 1.5 % wrong;
-/// zeroing every cure multiplies false shadow (acne) at least 5×; ten times the tuned bias
-/// multiplies false light (peter-panning) at least 3×.
+/// The family's bias acceptance (640×360, 2048² map), both sides of every object in the map
+/// (`cull=none`: where the biases are the only cure; `cull=auto` stores closed objects' back
+/// faces and the tuned bias there is 0): the tuned biases get ≤ 1.5 % wrong; zeroing every
+/// cure multiplies false shadow (acne) at least 5×; ten times the tuned bias, or 64 texels
+/// where that is less, multiplies false light (peter-panning) at least 3×.
 #[test]
 fn tune_finds_biases_and_their_artifacts_show_when_pushed() {
     with_session("default", |s| {
         let sm = find_technique("shadow-map").expect("shadow-map");
-        let t = tune(s, sm, &["map_size=2048".to_string()]).expect("tune");
+        let fixed = ["map_size=2048".to_string(), "cull=none".to_string()];
+        let t = tune(s, sm, &fixed).expect("tune");
         assert_eq!(t.grid.len(), 175);
         assert!(t.best_wrong_pct <= 1.5, "{}", t.best_wrong_pct);
         let [b, sl, no] = t.best;
@@ -69,6 +72,7 @@ fn tune_finds_biases_and_their_artifacts_show_when_pushed() {
                 format!("bias={bias}"),
                 format!("slope_bias={slope}"),
                 format!("normal_offset={offset}"),
+                "cull=none".to_string(),
             ];
             let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
             run(s, "shadow-map", &sets).1[0].score
@@ -77,8 +81,13 @@ fn tune_finds_biases_and_their_artifacts_show_when_pushed() {
         assert!(tuned.wrong_pct <= 1.5, "{tuned:?}");
         let zero = at(s, 0.0, 0.0, 0.0);
         assert!(zero.false_shadow_pct >= 5.0 * tuned.false_shadow_pct);
-        let pushed = at(s, 10.0 * b, sl, no);
-        assert!(pushed.false_light_pct >= 3.0 * tuned.false_light_pct);
+        // The tuned constant bias is 0 here (the slope bias does the work, in texels), and
+        // ten times 0 is no test: pushed to the peter-panning view's 64 texels instead.
+        let pushed = at(s, (10.0 * b).max(64.0), sl, no);
+        assert!(
+            pushed.false_light_pct >= 3.0 * tuned.false_light_pct,
+            "bias {b} texels: {tuned:?}; ×10: {pushed:?}"
+        );
     });
 }
 
@@ -203,11 +212,13 @@ fn stabilised_cascades_do_not_shimmer() {
 }
 
 /// The cascades' acceptance on `pillars` (640×360): 4 cascades of 1024² (the defaults) get at
-/// most half the wrong pixels of one 2048² shadow map on the same view.
+/// most half the wrong pixels of one 2048² shadow map on the same view, fitted to the scene as
+/// when the acceptance was set (`frustum=scene`). The single map fitted to the casters
+/// (issue 28) comes close to the cascades: 0.087 % to their 0.075 % here.
 #[test]
 fn cascades_on_pillars_halve_the_single_maps_errors() {
     let cascaded = wrong(&score("pillars", "cascaded", &["cascades=4", "map_size=1024"])[0]);
-    let single = wrong(&score("pillars", "shadow-map", &["map_size=2048"])[0]);
+    let single = wrong(&score("pillars", "shadow-map", &["map_size=2048", "frustum=scene"])[0]);
     assert!(
         cascaded <= single / 2.0,
         "cascaded {cascaded} % vs {single} %"
@@ -346,4 +357,54 @@ fn moments_debug_view_shows_the_map_in_the_corner_only() {
             assert!(red > 0, "{t}: no spread shown");
         }
     });
+}
+
+/// `scene` with every length multiplied by `k`: object transforms, light positions and sizes,
+/// the camera and its clip planes, the AO radius.
+fn scaled(scene: &penumbra_scene::Scene, k: f32) -> penumbra_scene::Scene {
+    let mut s = scene.clone();
+    let m = glam::Mat4::from_scale(Vec3::splat(k));
+    for o in &mut s.objects {
+        o.transform = m * o.transform;
+    }
+    for l in &mut s.lights {
+        l.position_ws *= k;
+        l.radius *= k;
+    }
+    let c = &mut s.camera;
+    c.position_ws *= k;
+    c.target_ws *= k;
+    c.near = c.near.map(|n| n * k);
+    c.far = c.far.map(|f| f * k);
+    s.ambient_occlusion.radius = s.ambient_occlusion.radius.map(|r| r * k);
+    s
+}
+
+/// Issue 28's scale acceptance: `default` and `examples/models.toml` with every length ×100
+/// and ×0.01 score as the originals at the same defaults, within 0.02 pp (the biases are in
+/// texels at the receiver and the fit follows the casters: nothing is in metres). The rest is
+/// rounding: float positions, the truth's ULP-scaled ray offsets.
+#[test]
+fn scaled_scenes_score_as_the_originals() {
+    use penumbra_eval::{Session, SessionOptions};
+    const TECHNIQUES: [&str; 2] = ["shadow-map", "pcf"];
+    let mut scenes = vec!["default".to_string()];
+    scenes.extend(crate::common::models_example(&spec("examples/models.toml")));
+    for name in &scenes {
+        let base = penumbra_scene::load_scene(&spec(name)).expect("scene loads");
+        let original = with_session(name, |s| TECHNIQUES.map(|t| wrong(&run(s, t, &[]).1[0])));
+        for k in [100.0, 0.01] {
+            let _turn = crate::common::gpu_turn();
+            let opts = SessionOptions::new(W as u32, H as u32, 64);
+            let mut s =
+                Session::new(crate::common::gpu(), &scaled(&base, k), opts).expect("session");
+            for (t, w0) in TECHNIQUES.iter().zip(original) {
+                let w = wrong(&run(&mut s, t, &[]).1[0]);
+                assert!(
+                    (w - w0).abs() <= 0.02,
+                    "{name} ×{k} {t}: {w:.4} % vs {w0:.4} % unscaled"
+                );
+            }
+        }
+    }
 }

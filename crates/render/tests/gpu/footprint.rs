@@ -89,10 +89,10 @@ fn point_light_above_a_box_casts_the_similar_triangles_footprint() {
     // 4 / (4 - 2) = 2 (half-width 1.0); its bottom face (y = 1) by 4 / 3. The shadow is the
     // larger square, |x|, |z| < 1.
     let s = scene("[[light]]\nkind = \"point\"\nposition = [0.0, 4.0, 0.0]\n");
-    let f = render(&s, "shadow-map", &["map_size=1024", "bias=0.02"]);
-    // Margin: one shadow-map texel on the ground (the 8 m plane seen under a ~110° frustum
-    // from 4 m is ~11.5 m across 1024 texels: 1.1 cm) plus one camera pixel (2·7·tan 30° / 256
-    // = 3.2 cm), rounded up.
+    let f = render(&s, "shadow-map", &["map_size=1024"]);
+    // Margin: one shadow-map texel on the ground (at most: the 8 m plane seen under a ~110°
+    // frustum from 4 m is ~11.5 m across 1024 texels, 1.1 cm; the map fitted to the box is
+    // finer) plus one camera pixel (2·7·tan 30° / 256 = 3.2 cm), rounded up.
     let (n, far, near) = check(&f, |x, z| rect(x, z, -1.0, 1.0, -1.0, 1.0), 0.05);
     assert!(n > 20_000, "ground visible: {n}");
     assert_eq!(
@@ -115,8 +115,9 @@ fn directional_light_shadow_is_the_box_swept_along_the_light() {
     // Bottom face (y = 1) lands on x in [0, 1], top face (y = 2) on [0.5, 1.5]: the shadow is
     // x in [0, 1.5], z in [-0.5, 0.5].
     let s = scene("[[light]]\nkind = \"directional\"\ndirection = [1.0, -2.0, 0.0]\n");
-    let f = render(&s, "shadow-map", &["map_size=1024", "bias=0.02"]);
-    // The orthographic map spans the scene's ~8.5 m across 1024 texels (8 mm) plus a pixel.
+    let f = render(&s, "shadow-map", &["map_size=1024"]);
+    // The orthographic map spans at most the scene's ~8.5 m across 1024 texels (8 mm; fitted
+    // to the box, less) plus a pixel.
     let (n, far, near) = check(&f, |x, z| rect(x, z, 0.0, 1.5, -0.5, 0.5), 0.05);
     assert!(n > 20_000);
     assert_eq!(

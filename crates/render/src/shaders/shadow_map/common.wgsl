@@ -16,7 +16,7 @@ struct ShadowLight {
     // one view-projection per layer (face or cascade)
     view_proj: array<mat4x4<f32>, 8>,
     // x: 1 for a perspective light frustum, 0 for orthographic; y: near; z: far;
-    // w: constant bias, world units along the light's view axis
+    // w: constant bias, in texels of the map at the receiver (× the world size of one there)
     params: vec4<f32>,
     // x: map size in texels; y: slope bias (texels × tan θ); z: normal offset (texels);
     // w: world size of one texel at unit distance (perspective) or anywhere (orthographic)
@@ -292,14 +292,15 @@ fn shadow_lookup_layer(s: Surface, layer0: u32) -> Lookup {
     return out;
 }
 
-// The biased reference depth for a tap `offset_texels` away from the lookup: constant bias,
+// The biased reference depth for a tap `offset_texels` away from the lookup: constant bias
+// (texels of the map at the receiver, so that one value holds at any scene scale),
 // slope-scaled bias, and the receiver plane's own rise across the tap (tan θ × distance).
 // The receiver-plane term is capped at tan θ = RECEIVER_PLANE_MAX_TAN: on curved receivers
 // and at grazing angles a wide kernel would otherwise bias whole penumbrae into light.
 const RECEIVER_PLANE_MAX_TAN: f32 = 1.0;
 
 fn reference_depth(lk: Lookup, offset_texels: f32) -> f32 {
-    let bias = shadow_light.params.w
+    let bias = shadow_light.params.w * lk.texel_ws
         + shadow_light.texel.y * lk.texel_ws * lk.tan_theta
         + offset_texels * lk.texel_ws * min(lk.tan_theta, RECEIVER_PLANE_MAX_TAN);
     return depth_of(lk.d - bias);
@@ -339,7 +340,7 @@ fn reference_depth_plane(lk: Lookup, o: vec2<f32>) -> f32 {
     let cap = length(o) * lk.texel_ws * RECEIVER_PLANE_MAX_SLOPE;
     let z = clamp(depth_of(lk.d) + dot(lk.plane_grad, o), 0.0, 1.0);
     let rise = clamp(linear_depth(z) - lk.d, -cap, cap);
-    let bias = shadow_light.params.w + shadow_light.texel.y * lk.texel_ws * lk.tan_theta;
+    let bias = (shadow_light.params.w + shadow_light.texel.y * lk.tan_theta) * lk.texel_ws;
     return depth_of(lk.d + rise - bias);
 }
 

@@ -83,7 +83,7 @@ fn reduce_bleeding(v: f32) -> f32 {
 
 fn filter_visibility(lk: Lookup, pixel: vec2<f32>) -> f32 {
     // The constant and slope-scaled biases, as every family member applies them.
-    let bias = shadow_light.params.w + shadow_light.texel.y * lk.texel_ws * lk.tan_theta;
+    let bias = (shadow_light.params.w + shadow_light.texel.y * lk.tan_theta) * lk.texel_ws;
     let z = depth01(lk.d - bias);
     let m = textureSampleLevel(shadow_moments, moments_sampler, lk.uv, lk.layer, 0.0);
     return reduce_bleeding(moment_visibility(m, z));

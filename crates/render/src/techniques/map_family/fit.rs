@@ -6,7 +6,7 @@
 use glam::{Mat4, Vec3, Vec4};
 use penumbra_scene::{Aabb, Camera, Light, LightKind};
 
-use crate::light_space::{LightFrustum, fit_light_frustum};
+use crate::light_space::{LightFrustum, fit_light_frustum, fit_to_caster_boxes};
 
 /// What the fit needs to know of the frame: the camera maps are fitted to, the scene's
 /// bounds and the image's aspect ratio.
@@ -18,6 +18,9 @@ pub struct FitInput<'a> {
     pub bounds: &'a Aabb,
     /// The image's width over its height.
     pub aspect: f32,
+    /// Every object's world box, where a single frustum is fitted to those that can cast
+    /// (`frustum = casters`); None: to the whole scene.
+    pub casters: Option<&'a [Aabb]>,
 }
 
 /// Layers a light's map may have (`MAX_FACES` in `common.wgsl`): 6 cube faces or 8 cascades.
@@ -101,7 +104,7 @@ pub fn cube_faces(p: Vec3, bounds: &Aabb, map_size: u32) -> LightFaces {
 /// How a family member places its maps around a light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
-    /// One frustum fitted to the scene (`light_space::fit_light_frustum`).
+    /// One frustum fitted to the casters (`light_space::fit_to_caster_boxes`) or the scene.
     Fitted,
     /// Six cube faces for point and spot lights; the fitted orthographic map for a sun.
     Cube,
@@ -363,7 +366,10 @@ impl Projection {
             }
             _ => {}
         }
-        let f = fit_light_frustum(light, bounds);
+        let f = match fit.casters {
+            Some(objects) => fit_to_caster_boxes(light, objects, bounds),
+            None => fit_light_frustum(light, bounds),
+        };
         LightFaces {
             view_proj: vec![f.view_proj()],
             mode: FaceMode::Single,
@@ -461,6 +467,7 @@ mod tests {
             camera: cam,
             bounds: &BOUNDS,
             aspect: 16.0 / 9.0,
+            casters: None,
         }
     }
 

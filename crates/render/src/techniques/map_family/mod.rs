@@ -1,17 +1,23 @@
 //! What `shadow-map`, `pcf`, `pcss`, `cube-shadow-map` and `cascaded` share (TECHNIQUES.md §2,
-//! §5): per light a depth array of one map (a frustum fitted to the scene), six cube faces or
+//! §5): per light a depth array of one map (a frustum fitted to the casters, `frustum`: the
+//! smallest cone around them for point and spot lights, their rectangle for a sun; or to the
+//! whole scene), six cube faces or
 //! up to eight cascades (`fit`, pure CPU maths), kept between frames (`atlas`); the depth pass
 //! with its cull mode and rasteriser slope bias, and a full-screen visibility pass per light
 //! whose filter is the technique's own WGSL (`filter_visibility` in
 //! `shaders/shadow_map/<name>.wgsl`) (`pipelines`); the `debug=shadow-map` overlay (`debug`).
 //!
 //! Biases, all of them zeroable to show their artifact on purpose:
-//! * `bias`: constant, world units along the light's view axis (the comparison depth is moved
-//!   that far towards the light, through the same projection as the map);
+//! * `bias`: constant, in texels: the comparison depth is moved this many times the world size
+//!   of one map texel at the receiver towards the light, through the same projection as the
+//!   map (one value holds at any scene scale and map size);
 //! * `slope_bias`: texels × tan θ (θ between normal and light), in the shader;
 //! * `raster_slope_bias`: the depth pass's own slope-scaled depth bias (pipeline state, units
 //!   of the rasteriser's maximum depth slope);
-//! * `normal_offset`: the lookup moves this many texels along the surface normal, × sin θ.
+//! * `normal_offset`: the lookup moves this many texels along the surface normal, × sin θ;
+//! * `cull`: `auto` draws closed objects' back faces only (`scene_gpu::closed_outward`; a lit
+//!   surface is then compared with the far side of its own object, no acne at any bias) and
+//!   open objects both sides; `none`, `back`, `front` for everything.
 //!
 //! Per frame only uniforms are written: every light's `ShadowLight` and every face's index sit
 //! in two uniform rings bound once with dynamic offsets.
@@ -26,7 +32,7 @@ mod pipelines;
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec4};
-use penumbra_scene::{Light, LightKind};
+use penumbra_scene::{Aabb, Light, LightKind};
 
 use crate::error::RenderError;
 use crate::frame::{FrameContext, FrameLayouts, group};
@@ -40,7 +46,7 @@ use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay, corner_rect, set_corner
 use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_cascades};
 use pipelines::Pipelines;
 
-pub use params::{Cull, MapParams};
+pub use params::{Cull, Frustum, MapParams};
 pub use pipelines::ADDITIVE;
 
 /// Format of the light's depth maps (the depth pass's attachment, read by comparison).
@@ -104,7 +110,7 @@ pub const STRUCTS: &[SharedStruct] = &[
 pub const BIAS_ARTIFACTS: &[TeachingView] = &[
     TeachingView {
         slug: "acne",
-        caption: "every cure zeroed: bias=0 slope_bias=0 normal_offset=0",
+        caption: "every cure zeroed: bias=0 slope_bias=0 normal_offset=0 cull=none",
         section: ViewSection::Artifact,
         from_tuned: true,
         scene: None,
@@ -112,23 +118,32 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
             ViewSet::Value("bias=0"),
             ViewSet::Value("slope_bias=0"),
             ViewSet::Value("normal_offset=0"),
+            ViewSet::Value("cull=none"),
         ],
     },
     TeachingView {
         slug: "peter-panning",
-        caption: "ten times the tuned bias",
+        caption: "bias=64 texels: the shadow leaves its caster's foot",
         section: ViewSection::Artifact,
         from_tuned: true,
         scene: None,
-        sets: &[ViewSet::TunedTimes("bias", 10.0)],
+        sets: &[ViewSet::Value("bias=64")],
     },
     TeachingView {
         slug: "front-faces",
-        caption: "cull=front: the depth pass stores back faces",
+        caption: "cull=front: the depth pass stores every object's back faces (open ones leak light)",
         section: ViewSection::Artifact,
         from_tuned: true,
         scene: None,
         sets: &[ViewSet::Value("cull=front")],
+    },
+    TeachingView {
+        slug: "scene-frustum",
+        caption: "frustum=scene: one map fitted to the whole scene, not the casters (coarser texels)",
+        section: ViewSection::Artifact,
+        from_tuned: true,
+        scene: None,
+        sets: &[ViewSet::Value("frustum=scene")],
     },
 ];
 
@@ -367,10 +382,12 @@ impl MapTechnique {
 
     /// The faces of light `l` for this frame (sample-fitted cascades keep their last fit).
     fn light_faces(&mut self, l: usize, light: &Light, ctx: &FrameContext) -> LightFaces {
+        let boxes: Vec<Aabb> = ctx.scene.objects.iter().map(|(_, b)| *b).collect();
         let fit = FitInput {
             camera: ctx.shadow_camera,
             bounds: &ctx.scene.bounds_ws,
             aspect: ctx.view.width as f32 / ctx.view.height as f32,
+            casters: (self.map.frustum == params::Frustum::Casters).then_some(boxes.as_slice()),
         };
         let map_size = self.map.map_size;
         match (self.projection, ctx.surface_points) {
@@ -470,11 +487,21 @@ impl MapTechnique {
                 None => &[],
             };
             let mut pass = depth_pass(enc, "shadow depth", depth_view, colour);
-            pass.set_pipeline(&self.p.depth);
             let face_off = self.face_slots.offset(Self::face_slot(l, f));
             pass.set_bind_group(2, &self.light_bg, &[light_off, face_off]);
-            // Per-face culling: a cube face draws only the objects in its frustum.
-            ctx.scene.draw_visible(&mut pass, &faces.view_proj[f]);
+            // Per-face culling: a cube face draws only the objects in its frustum. `cull=auto`:
+            // closed objects' back faces, then open objects' both sides.
+            let vp = &faces.view_proj[f];
+            if let Some(closed_pipeline) = &self.p.depth_closed {
+                let closed = ctx.scene.closed_objects();
+                pass.set_pipeline(closed_pipeline);
+                ctx.scene.draw_visible_of(&mut pass, vp, |o| closed[o]);
+                pass.set_pipeline(&self.p.depth);
+                ctx.scene.draw_visible_of(&mut pass, vp, |o| !closed[o]);
+            } else {
+                pass.set_pipeline(&self.p.depth);
+                ctx.scene.draw_visible(&mut pass, vp);
+            }
         }
     }
 

@@ -5,6 +5,8 @@
 crate::choice! {
     /// Faces culled in the family's depth pass (pipeline state).
     pub enum Cull {
+        /// Closed objects (`scene_gpu::closed_outward`) back faces only, open ones both sides.
+        Auto = "auto",
         /// Both sides drawn.
         None = "none",
         /// Back faces culled: the map stores front faces.
@@ -15,13 +17,24 @@ crate::choice! {
 }
 
 impl Cull {
-    /// The depth pass's cull mode.
+    /// The depth pass's cull mode (`auto`: that of its open objects; its closed ones are
+    /// drawn with front faces culled).
     pub fn face(self) -> Option<wgpu::Face> {
         match self {
-            Cull::None => None,
+            Cull::Auto | Cull::None => None,
             Cull::Back => Some(wgpu::Face::Back),
             Cull::Front => Some(wgpu::Face::Front),
         }
+    }
+}
+
+crate::choice! {
+    /// What a light's single frustum is fitted to (`frustum`).
+    pub enum Frustum {
+        /// The objects that can cast (`light_space::fit_to_caster_boxes`).
+        Casters = "casters",
+        /// The whole scene's box (`light_space::fit_light_frustum`).
+        Scene = "scene",
     }
 }
 
@@ -31,10 +44,11 @@ crate::param_set! {
     /// makes the maps again; `cull` and `raster_slope_bias` are the depth pipeline's state.
     pub struct MapParams {
         map_size: u32 = "2048", Int(16, 16384), "shadow map width and height in texels (per cube face, per cascade)";
-        bias: f32 = "0.02", Float(0.0, 100.0), "constant depth bias, world units along the light's view axis (0 shows acne; large values peter-panning)";
-        slope_bias: f32 = "1", Float(0.0, 100.0), "slope-scaled bias in the shader: texels x tan(angle between normal and light)";
+        bias: f32 = "1", Float(0.0, 100.0), "constant depth bias in texels: this many times the world size of one map texel at the receiver, along the light's view axis (0 shows acne; large values peter-panning)";
+        slope_bias: f32 = "0", Float(0.0, 100.0), "slope-scaled bias in the shader: texels x tan(angle between normal and light)";
         raster_slope_bias: f32 = "0", Float(0.0, 100.0), "slope-scaled depth bias of the depth pass (pipeline depth-bias state)";
         normal_offset: f32 = "0.5", Float(0.0, 100.0), "move the lookup this many texels along the surface normal (x sin of the angle to the light)";
-        cull: Cull = "none", Choice, "faces culled in the depth pass; front stores back faces (fails on single-sided geometry: an open plane, the bunny's holes)";
+        frustum: Frustum = "casters", Choice, "a single map's frustum: fitted to what can cast (the smallest cone around the casters for point and spot lights, their rectangle for a sun) or to the whole scene (what the fit buys); cube faces and cascades have their own";
+        cull: Cull = "auto", Choice, "faces culled in the depth pass: auto stores a closed object's back faces (no acne on its lit side, whatever the bias) and both sides of an open one; front stores back faces of everything (fails on single-sided geometry: an open plane, the bunny's holes); none both sides";
     }
 }

@@ -29,6 +29,9 @@ pub struct Pipelines {
     /// Group 3: a light's map (and its depth bits).
     pub map_layout: wgpu::BindGroupLayout,
     pub depth: wgpu::RenderPipeline,
+    /// `cull=auto`: the depth pass of closed objects (front faces culled); `depth` draws the
+    /// open ones.
+    pub depth_closed: Option<wgpu::RenderPipeline>,
     pub visibility: wgpu::RenderPipeline,
     /// The same, adding into the layer (`FrameContext::accumulate`).
     pub visibility_add: wgpu::RenderPipeline,
@@ -47,9 +50,9 @@ fn depth_pipeline(
     light_layout: &wgpu::BindGroupLayout,
     params: &MapParams,
     access: MapAccess,
+    cull_mode: Option<wgpu::Face>,
 ) -> wgpu::RenderPipeline {
     let layout = pipeline_layout(gpu, "shadow depth", &[None, None, Some(light_layout)]);
-    let cull_mode = params.cull.face();
     let bits = access.bits_format();
     let ids = access == MapAccess::DepthsAndIds;
     PipelineDesc {
@@ -111,7 +114,18 @@ impl Pipelines {
         let module = gpu.shader("shadow map family", module_src);
         let moments = (access == MapAccess::Moments)
             .then(|| MomentPipelines::new(gpu, &module, &light_layout, &map_layout));
-        let depth = depth_pipeline(gpu, &module, &light_layout, params, access);
+        let depth = depth_pipeline(
+            gpu,
+            &module,
+            &light_layout,
+            params,
+            access,
+            params.cull.face(),
+        );
+        let depth_closed = (params.cull == super::Cull::Auto).then(|| {
+            let front = Some(wgpu::Face::Front);
+            depth_pipeline(gpu, &module, &light_layout, params, access, front)
+        });
         let vis_layout = pipeline_layout(
             gpu,
             "shadow visibility",
@@ -160,6 +174,7 @@ impl Pipelines {
             light_layout,
             map_layout,
             depth,
+            depth_closed,
             visibility,
             visibility_add,
             cmp,
