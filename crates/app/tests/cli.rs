@@ -146,7 +146,7 @@ fn bad_input_gives_one_clear_line_and_no_output() {
     fails(
         &d,
         &["--set", "bais=0.1"],
-        &["bais", "bias, cull, debug, map_size"],
+        &["bais", "bias, cull, debug, frustum, map_size"],
     );
     fails(&d, &["--set", "bias=nan"], &["bias", "finite"]);
     fails(&d, &["--width", "0"], &["--width", "at least 1"]);

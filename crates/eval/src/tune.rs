@@ -21,6 +21,26 @@ const BIAS: &[f32] = &[0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 const SLOPE_BIAS: &[f32] = &[0.0, 0.5, 1.0, 2.0, 4.0];
 /// The grid's `normal_offset` values: texels along the normal, × sin θ.
 const NORMAL_OFFSET: &[f32] = &[0.0, 0.25, 0.5, 1.0, 2.0];
+/// The scenes the shadow-map family's shipped defaults were tuned on together (`tune --scene`
+/// repeated: every built-in scene and every `examples/*.toml`); `examples/held-out/` is not in
+/// it, by design: the defaults are judged there.
+pub const TUNING_SET: &[&str] = &[
+    "default",
+    "pillars",
+    "room",
+    "wide-light",
+    "overlap",
+    "examples/bunny.toml",
+    "examples/camera-in-penumbra.toml",
+    "examples/camera-in-shadow.toml",
+    "examples/lone-spot.toml",
+    "examples/models.toml",
+    "examples/planes.toml",
+    "examples/soft-bunny.toml",
+    "examples/soft-cow.toml",
+    "examples/soft-sun.toml",
+    "examples/two-lights.toml",
+];
 /// The parameters `tune` searches, in the order of [`TuneResult::best`] and its grid points; a
 /// technique must declare all three.
 pub const TUNED: [&str; 3] = ["bias", "slope_bias", "normal_offset"];
@@ -245,6 +265,27 @@ impl TuneSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The report's claim about the tuning set is true: it is every built-in scene and every
+    /// `examples/*.toml`, and nothing of `examples/held-out/`.
+    #[test]
+    fn the_tuning_set_is_every_built_in_and_example_scene() {
+        let mut want: Vec<String> = penumbra_scene::BUILTIN_SCENES
+            .iter()
+            .map(|b| b.name.to_string())
+            .collect();
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        for e in std::fs::read_dir(&dir).expect("examples/") {
+            let name = e.expect("entry").file_name().to_string_lossy().into_owned();
+            if name.ends_with(".toml") {
+                want.push(format!("examples/{name}"));
+            }
+        }
+        want.sort();
+        let mut have: Vec<String> = TUNING_SET.iter().map(|s| s.to_string()).collect();
+        have.sort();
+        assert_eq!(have, want);
+    }
 
     fn result(wrong: &[f64]) -> TuneResult {
         let points = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.02, 1.0, 0.5]];

@@ -202,13 +202,14 @@ fn tunes(r: &SceneReport, html: &mut String) {
         let _ = write!(
             html,
             "<h3>Bias tuning: <code>{}</code></h3><p class=\"meta\">`penumbra tune` searched {} combinations of bias × slope_bias × normal_offset for the lowest wrong % against the hard reference: \
-             best <code>bias={} slope_bias={} normal_offset={}</code> at {} %. Each curve varies one parameter with the other two at their best (green).</p><div class=\"row\">{}</div>",
+             best <code>bias={} slope_bias={} normal_offset={}</code> at {} % on this scene. The shipped defaults are not this scene's best: they come from one `tune` over the whole tuning set at once ({}), the lowest mean wrong %. Each curve varies one parameter with the other two at their best (green).</p><div class=\"row\">{}</div>",
             esc(t.technique),
             t.grid.len(),
             t.best[0],
             t.best[1],
             t.best[2],
             num(t.best_wrong_pct, 3),
+            esc(&crate::tune::TUNING_SET.join(", ")),
             tune_svg(t)
         );
     }

@@ -138,7 +138,9 @@ fn view_sets(name: &str, slug: &str) -> Vec<String> {
 }
 
 /// The filterable maps on the default scene (640×360, area reference at 256 samples). Their
-/// `light-bleeding` view (blur 4, no reduction) lets more light into the shadows with vsm than
+/// `light-bleeding` view (blur 4, no reduction, the map fitted to the whole scene as before
+/// issue 28: fitted to the casters there is little left to show) lets more light into the
+/// shadows with vsm than
 /// with evsm or msm (false light measured 0.82 %, 0.54 %, 0.56 %: Chebyshev's two-moment
 /// bound is the loosest where a filter region holds two occluders far apart in depth), and
 /// its cure (`bleeding-reduced`) takes vsm's down (0.53 %). At their defaults msm's penumbra

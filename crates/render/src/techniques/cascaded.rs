@@ -64,7 +64,7 @@ crate::choice! {
 crate::param_set! {
     /// cascaded's parameters (`map_size` per cascade).
     pub struct CascadedParams {
-        @base map: MapParams { map_size = "1024" };
+        @base map: MapParams { map_size = "1024", bias = "0.5" };
         cascades: u32 = "4", Int(1, 8), "number of cascades";
         lambda: f32 = "0.75", Float(0.0, 1.0), "split scheme: 0 uniform, 1 logarithmic";
         stabilize: Stabilize = "true", Choice, "cascade sizes held still (fit=slice: the slice's bounding sphere; scene, samples: sides rounded up to 1/16 steps, kept while they fit), snapped to whole texels (no shimmering)";

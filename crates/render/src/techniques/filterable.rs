@@ -6,6 +6,12 @@
 //! (`map_family::moments`; 16-bit floats on both backends); the visibility pass reads them
 //! through one bilinear lookup and reduces light bleeding by `light_bleeding`.
 //!
+//! Their maps store both sides of every object by default (`cull = none`, as three.js draws
+//! front faces for its VSM): a closed caster's back faces (`cull = auto`, the hard members'
+//! default) would put the mean occluder depth at the caster's far side, next to the receiver
+//! it stands on, and Chebyshev's bound lights the contact (vsm at 2048² on `pillars`: 1.18 %
+//! wrong with `auto`, 0.28 % with `none`).
+//!
 //! They model soft edges of a fixed width in the map (like PCF, the blur does not grow with
 //! the blocker's distance) and bleed light where a receiver's filter region holds depths far
 //! apart (two occluders overlapping far apart in depth): vsm the most, evsm and msm less. The
@@ -46,7 +52,7 @@ impl Debug {
 crate::param_set! {
     /// vsm's parameters (`map_size`: the moments' too).
     pub struct VsmParams {
-        @base map: MapParams { map_size = "1024" };
+        @base map: MapParams { map_size = "1024", cull = "none", bias = "0.5", slope_bias = "0.5", normal_offset = "0.25" };
         debug: Debug = "none", Choice, "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)";
         blur: f32 = "2", Float(0.0, 32.0), "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)";
         light_bleeding: f32 = "0.2", Float(0.0, 0.95), "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)";
@@ -56,7 +62,7 @@ crate::param_set! {
 crate::param_set! {
     /// evsm's parameters.
     pub struct EvsmParams {
-        @base map: MapParams { map_size = "1024" };
+        @base map: MapParams { map_size = "1024", cull = "none", bias = "0.5", slope_bias = "0.5", normal_offset = "0.25" };
         debug: Debug = "none", Choice, "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)";
         blur: f32 = "2", Float(0.0, 32.0), "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)";
         light_bleeding: f32 = "0", Float(0.0, 0.95), "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)";
@@ -67,7 +73,7 @@ crate::param_set! {
 crate::param_set! {
     /// msm's parameters.
     pub struct MsmParams {
-        @base map: MapParams { map_size = "1024" };
+        @base map: MapParams { map_size = "1024", cull = "none", bias = "0.5", slope_bias = "0.5", normal_offset = "0.25" };
         debug: Debug = "none", Choice, "shadow-map: the first light's depth maps in a corner; moments: its blurred moments there (grey the mean depth, near white; red the spread, where light can bleed)";
         blur: f32 = "2", Float(0.0, 32.0), "radius of the separable Gaussian blur of the moments, texels (0: bilinear only)";
         light_bleeding: f32 = "0", Float(0.0, 0.95), "light-bleeding reduction: visibilities below this become 0, the rest are stretched to [0, 1] (0: off)";
@@ -76,30 +82,38 @@ crate::param_set! {
 
 /// Light bleeding on purpose and its cure. On the default scene the high torus and the lower
 /// sphere overlap as seen from the light: where a filter region holds both depths (the
-/// sphere's shadow on the ground inside the torus's), the bound lets light through.
+/// sphere's shadow on the ground inside the torus's), the bound lets light through. Both views
+/// fit the map to the whole scene (`frustum=scene`), whose coarse texels hold both depths in
+/// one region: fitted to the casters (the default) the texels are ten times finer and vsm's
+/// false light there falls from 0.67 % to 0.057 % (evsm 0.43 → 0.005 %, msm 0.46 → 0.094 %).
 const BLEEDING_VIEWS: &[TeachingView] = &[
     TeachingView {
         slug: "light-bleeding",
-        caption: "blur=4 light_bleeding=0: where a filter region holds two occluders far apart in depth (the torus's shadow over the sphere's), the bound lets light through (false light)",
+        caption: "blur=4 light_bleeding=0 frustum=scene: where a filter region holds two occluders far apart in depth (the torus's shadow over the sphere's), the bound lets light through (false light)",
         section: ViewSection::Artifact,
         from_tuned: false,
         scene: None,
-        sets: &[ViewSet::Value("blur=4"), ViewSet::Value("light_bleeding=0")],
+        sets: &[
+            ViewSet::Value("blur=4"),
+            ViewSet::Value("light_bleeding=0"),
+            ViewSet::Value("frustum=scene"),
+        ],
     },
     TeachingView {
         slug: "bleeding-reduced",
-        caption: "blur=4 light_bleeding=0.3: the cure, visibilities below 0.3 cut to 0 (less false light, harder and darker penumbrae)",
+        caption: "blur=4 light_bleeding=0.3 frustum=scene: the cure, visibilities below 0.3 cut to 0 (less false light, harder and darker penumbrae)",
         section: ViewSection::Artifact,
         from_tuned: false,
         scene: None,
         sets: &[
             ViewSet::Value("blur=4"),
             ViewSet::Value("light_bleeding=0.3"),
+            ViewSet::Value("frustum=scene"),
         ],
     },
     TeachingView {
         slug: "moments",
-        caption: "debug=moments: the light's blurred moments in the corner, grey the mean depth of each filter region (near white), red its spread: the occluders' outlines, where a region holds several depths and the bound can let light through. The default point light's map spends most of its texels on nothing (black): its cone is fitted to the scene box's corners",
+        caption: "debug=moments: the light's blurred moments in the corner, grey the mean depth of each filter region (near white), red its spread: the occluders' outlines, where a region holds several depths and the bound can let light through. The default point light's cone is fitted to the casters, so the ground beyond them is not in it",
         section: ViewSection::Inside,
         from_tuned: false,
         scene: None,

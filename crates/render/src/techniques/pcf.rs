@@ -31,7 +31,7 @@ crate::choice! {
 crate::param_set! {
     /// pcf's parameters.
     pub struct PcfParams {
-        @base map: MapParams {};
+        @base map: MapParams { bias = "0.5", slope_bias = "0.5", normal_offset = "0.25" };
         debug: Debug = "none", Choice, "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image";
         samples: u32 = "16", Int(1, 64), "comparison taps per pixel (grid: rounded to a square)";
         radius: f32 = "2", Float(0.0, 64.0), "kernel radius in shadow-map texels";

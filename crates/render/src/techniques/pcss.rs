@@ -26,7 +26,7 @@ crate::param_set! {
     /// and the models: with the family's defaults (2 cm, 1, 0.5) the self-shadowed terminator
     /// bands of curved meshes come out lit.
     pub struct PcssParams {
-        @base map: MapParams { bias = "0.005", slope_bias = "0.3", normal_offset = "0" };
+        @base map: MapParams { bias = "0.5", slope_bias = "0.5", normal_offset = "0.25" };
         debug: Debug = "none", Choice, "shadow-map: show the first light's depth maps (all faces or cascades) in a corner of the image";
         blocker_samples: u32 = "32", Int(1, 64), "taps of the blocker search (rotated per pixel)";
         samples: u32 = "64", Int(1, 64), "PCF taps of the filtering step (rotated per pixel; 16 leave visible noise in wide penumbrae)";
