@@ -94,26 +94,49 @@ pub fn fit_light_frustum(light: &Light, bounds: &Aabb) -> LightFrustum {
                     .fold(0.0f32, f32::max);
                 (axis, half + 0.5)
             };
-            let half = half.min(MAX_HALF_ANGLE_DEG);
-            let far = corners.iter().map(|q| q.distance(p)).fold(0.0f32, f32::max) * 1.01 + 1e-3;
-            // Nothing in the box is nearer along the axis than its nearest corner, nor (inside
-            // the cone) than the box's distance times cos(half-angle).
             let closest = p.clamp(bounds.min, bounds.max).distance(p);
-            let min_axial = corners
-                .iter()
-                .map(|q| (*q - p).dot(axis))
-                .fold(f32::MAX, f32::min);
-            let near = (min_axial.max(closest * half.to_radians().cos()) * 0.99).max(far * 1e-4);
-            let view = Mat4::look_at_rh(p, p + axis, up_for(axis));
-            let proj = Mat4::perspective_rh((2.0 * half).to_radians(), 1.0, near, far);
-            LightFrustum {
-                view,
-                proj,
-                perspective: true,
-                near,
-                far,
-            }
+            let far = far_to_reach(p, bounds);
+            let half = half.min(MAX_HALF_ANGLE_DEG);
+            cone_frustum(p, axis, half, &corners, closest, far)
         }
+    }
+}
+
+/// The far plane of a perspective map at `p` that reaches every point of `bounds`: 1 % past
+/// its farthest corner.
+pub(crate) fn far_to_reach(p: Vec3, bounds: &Aabb) -> f32 {
+    bounds
+        .corners()
+        .iter()
+        .map(|q| q.distance(p))
+        .fold(0.0f32, f32::max)
+        * 1.01
+        + 1e-3
+}
+
+/// The square perspective frustum from `p` along `axis`, `half_deg` degrees either side, out
+/// to `far`, its near plane as far out as what it must hold allows: nothing of the boxes whose
+/// `corners` are given is nearer along the axis than their nearest corner, nor (inside the
+/// cone) than `closest` (the nearest box's distance) times cos(half-angle).
+fn cone_frustum(
+    p: Vec3,
+    axis: Vec3,
+    half_deg: f32,
+    corners: &[Vec3],
+    closest: f32,
+    far: f32,
+) -> LightFrustum {
+    let min_axial = corners
+        .iter()
+        .map(|q| (*q - p).dot(axis))
+        .fold(f32::MAX, f32::min);
+    let near = (min_axial.max(closest * half_deg.to_radians().cos()) * 0.99).max(far * 1e-4);
+    LightFrustum {
+        view: Mat4::look_at_rh(p, p + axis, up_for(axis)),
+        proj: Mat4::perspective_rh((2.0 * half_deg).to_radians(), 1.0, near, far),
+        perspective: true,
+        near,
+        far,
     }
 }
 

@@ -213,8 +213,8 @@ fn stabilised_cascades_do_not_shimmer() {
 
 /// The cascades' acceptance on `pillars` (640×360): 4 cascades of 1024² (the defaults) get at
 /// most half the wrong pixels of one 2048² shadow map on the same view, fitted to the scene as
-/// when the acceptance was set (`frustum=scene`). The single map fitted to the casters
-/// (issue 28) comes close to the cascades: 0.087 % to their 0.075 % here.
+/// when the acceptance was set (`frustum=scene`). Against the single map fitted to the
+/// casters (issue 28, the default) the cascades do not halve it: 0.096 % to its 0.126 %.
 #[test]
 fn cascades_on_pillars_halve_the_single_maps_errors() {
     let cascaded = wrong(&score("pillars", "cascaded", &["cascades=4", "map_size=1024"])[0]);

@@ -3,10 +3,13 @@
 //! sun's the casters' rectangle; the depth range reaches every receiver of the scene. Texels
 //! are spent where shadows can start, not on a ground plane that shadows nothing.
 
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use penumbra_scene::{Aabb, Light, LightKind};
 
-use super::{LightFrustum, MAX_HALF_ANGLE_DEG, casters, fit_light_frustum, fit_to_casters, up_for};
+use super::{
+    LightFrustum, MAX_HALF_ANGLE_DEG, casters, cone_frustum, far_to_reach, fit_light_frustum,
+    fit_to_casters,
+};
 
 /// Bădoiu–Clarkson steps: the centre is within (1 + 1/√n) of the smallest ball's radius.
 const CONE_STEPS: usize = 400;
@@ -68,32 +71,19 @@ pub fn fit_to_caster_boxes(light: &Light, objects: &[Aabb], bounds: &Aabb) -> Li
         axis = light.direction_ws;
         half_deg = light.cone_angle_deg + 1.0;
     }
-    let half = half_deg.min(MAX_HALF_ANGLE_DEG).to_radians();
-    let far = bounds
-        .corners()
-        .iter()
-        .map(|q| q.distance(p))
-        .fold(0.0f32, f32::max)
-        * 1.01
-        + 1e-3;
-    // Nothing that casts is nearer along the axis than the casters' nearest corner, nor
-    // (inside the cone) than the nearest caster's distance times cos(half-angle).
     let closest = boxes
         .iter()
         .map(|b| p.clamp(b.min, b.max).distance(p))
         .fold(f32::MAX, f32::min);
-    let min_axial = corners
-        .iter()
-        .map(|q| (*q - p).dot(axis))
-        .fold(f32::MAX, f32::min);
-    let near = (min_axial.max(closest * half.cos()) * 0.99).max(far * 1e-4);
-    LightFrustum {
-        view: Mat4::look_at_rh(p, p + axis, up_for(axis)),
-        proj: Mat4::perspective_rh(2.0 * half, 1.0, near, far),
-        perspective: true,
-        near,
+    let far = far_to_reach(p, bounds);
+    cone_frustum(
+        p,
+        axis,
+        half_deg.min(MAX_HALF_ANGLE_DEG),
+        &corners,
+        closest,
         far,
-    }
+    )
 }
 
 #[cfg(test)]

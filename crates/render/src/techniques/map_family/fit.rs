@@ -68,13 +68,7 @@ pub struct LightFaces {
 /// The six 90° faces around `p`, in the order +x, -x, +y, -y, +z, -z (the order of
 /// `cube_face` in `common.wgsl`). Any up vectors do: lookups use these same matrices.
 pub fn cube_faces(p: Vec3, bounds: &Aabb, map_size: u32) -> LightFaces {
-    let far = bounds
-        .corners()
-        .iter()
-        .map(|c| c.distance(p))
-        .fold(0.0f32, f32::max)
-        * 1.01
-        + 1e-3;
+    let far = crate::light_space::far_to_reach(p, bounds);
     let near = (far * 1e-3).max(1e-4);
     let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, near, far);
     let dirs = [

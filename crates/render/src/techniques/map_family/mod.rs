@@ -382,12 +382,17 @@ impl MapTechnique {
 
     /// The faces of light `l` for this frame (sample-fitted cascades keep their last fit).
     fn light_faces(&mut self, l: usize, light: &Light, ctx: &FrameContext) -> LightFaces {
-        let boxes: Vec<Aabb> = ctx.scene.objects.iter().map(|(_, b)| *b).collect();
+        let to_casters = self.map.frustum == params::Frustum::Casters;
+        let boxes: Vec<Aabb> = if to_casters {
+            ctx.scene.objects.iter().map(|(_, b)| *b).collect()
+        } else {
+            Vec::new()
+        };
         let fit = FitInput {
             camera: ctx.shadow_camera,
             bounds: &ctx.scene.bounds_ws,
             aspect: ctx.view.width as f32 / ctx.view.height as f32,
-            casters: (self.map.frustum == params::Frustum::Casters).then_some(boxes.as_slice()),
+            casters: to_casters.then_some(boxes.as_slice()),
         };
         let map_size = self.map.map_size;
         match (self.projection, ctx.surface_points) {
