@@ -167,3 +167,39 @@ fn a_line_break_in_a_mesh_path_stays_on_one_line() {
     let e = parse("[[object]]\nmesh = \"a\\nb.obj\"\n");
     assert_eq!(e, "/nowhere/a\\nb.obj: mesh file not found");
 }
+
+/// CI's fuzzer found a glTF scene loading with an infinite camera. Three ways there: a camera
+/// node (or a light's) whose translation is past f32 (1e39 parses as infinity), and meshes
+/// spanning ±3e38, whose framing camera overflows. Each is now one error naming the file
+/// (and the node).
+#[test]
+fn overflowing_placements_in_gltf_are_refused() {
+    let dir = fuzzing::scratch_dir("gltf-placements");
+    let scene_error = |file: &str| {
+        let p = dir.join(file);
+        std::fs::write(&p, named("gltf", file)).expect("write");
+        let e = penumbra_scene::load::load_scene_file(&p)
+            .expect_err("refused")
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        (p.display().to_string(), e)
+    };
+    for (file, node) in [
+        ("camera-node-translation-overflows.gltf", 1),
+        ("light-node-translation-overflows.gltf", 1),
+    ] {
+        let (p, e) = scene_error(file);
+        assert_eq!(
+            e,
+            format!(
+                "{p}: node {node}: its world transform is not finite (a light or camera cannot be placed)"
+            )
+        );
+    }
+    let (p, e) = scene_error("scene-bounds-overflow.gltf");
+    assert!(
+        e.starts_with(&format!("{p}: the scene's bounds (")) && e.ends_with("give it one"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 use super::extras::{EXTRAS_KEY, LightExtras, PenumbraExtras};
-use super::{SceneError, auto_camera, err, finish_mesh, stem};
+use super::{SceneError, auto_camera, err, finish_mesh, framing_camera, stem};
 use crate::mesh::Mesh;
 use crate::scene::{AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
 
@@ -223,13 +223,24 @@ fn penumbra_extras(
 }
 
 /// The file's KHR_lights_punctual lights (photometric intensities as written) and its first
-/// camera, placed by their nodes.
-fn lights_and_camera(doc: &gltf::Document) -> Result<(Vec<Light>, Option<Camera>), SceneError> {
+/// camera, placed by their nodes. A light or camera whose node's transform overflows (a
+/// translation beyond f32, scales multiplying to infinity) is an error naming the node.
+fn lights_and_camera(
+    doc: &gltf::Document,
+    label: &str,
+) -> Result<(Vec<Light>, Option<Camera>), SceneError> {
     let mut lights = Vec::new();
     let mut camera = None;
     visit_gltf_nodes(doc, &mut |node, world| {
         let (_, rot, pos) = world.to_scale_rotation_translation();
         let fwd = (rot * Vec3::NEG_Z).normalize_or(Vec3::NEG_Y);
+        let placed = pos.is_finite() && fwd.is_finite() && rot.is_finite();
+        if !placed && (node.light().is_some() || node.camera().is_some()) {
+            return err(format!(
+                "{label}: node {}: its world transform is not finite (a light or camera cannot be placed)",
+                node.index()
+            ));
+        }
         if let Some(l) = node.light() {
             use gltf::khr_lights_punctual::Kind;
             let (kind, cone) = match l.kind() {
@@ -322,7 +333,7 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
     if objects.is_empty() {
         return err(format!("{label}: mesh has no triangles"));
     }
-    let (mut lights, camera) = lights_and_camera(&doc)?;
+    let (mut lights, camera) = lights_and_camera(&doc, &label)?;
     let max_i = lights.iter().map(|l| l.intensity).fold(0.0f32, f32::max);
     for l in &mut lights {
         l.intensity = if max_i > 0.0 {
@@ -351,7 +362,10 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
             color: Vec3::ONE,
         });
     }
-    scene.camera = camera.unwrap_or_else(|| auto_camera(&scene.bounds_ws()));
+    scene.camera = match camera {
+        Some(c) => c,
+        None => framing_camera(&scene, &label)?,
+    };
     if let Some(x) = extras {
         // penumbra's own export: what glTF could not say, exactly. The lights only when they
         // are still the file's lights (an editor may have added or removed some).

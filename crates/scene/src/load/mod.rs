@@ -115,6 +115,21 @@ fn stem(label: &str) -> String {
         .unwrap_or_else(|| base.to_string())
 }
 
+/// [`auto_camera`] for a scene without one, or an error naming the file where its bounds are
+/// too large for f32 to place a camera framing them.
+fn framing_camera(scene: &Scene, label: &str) -> Result<Camera, SceneError> {
+    let b = scene.bounds_ws();
+    let c = auto_camera(&b);
+    if c.position_ws.is_finite() && c.target_ws.is_finite() {
+        Ok(c)
+    } else {
+        err(format!(
+            "{label}: the scene's bounds ({} to {}) are too large to frame a camera in f32; give it one",
+            b.min, b.max
+        ))
+    }
+}
+
 /// A camera that frames the given bounds from the front and above.
 pub fn auto_camera(bounds: &crate::mesh::Aabb) -> Camera {
     let (c, r) = if bounds.is_empty() {

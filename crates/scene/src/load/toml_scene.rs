@@ -8,7 +8,9 @@ use std::sync::Arc;
 use glam::{Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
-use super::{SceneError, Source, auto_camera, err, extension, load_mesh_file, stem, v3};
+use super::{
+    SceneError, Source, auto_camera, err, extension, framing_camera, load_mesh_file, stem, v3,
+};
 use crate::mesh::Mesh;
 use crate::scene::{AO_FALLOFFS, AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
 
@@ -182,7 +184,7 @@ fn build_scene(file: SceneFile, source: &Source) -> Result<Scene, SceneError> {
     };
     scene.camera = match &file.camera {
         Some(c) => build_camera(c, &format!("{label}: camera"))?,
-        None => auto_camera(&scene.bounds_ws()),
+        None => framing_camera(&scene, label)?,
     };
     Ok(scene)
 }
