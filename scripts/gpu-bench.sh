@@ -2,7 +2,8 @@
 # The whole bench, headless, on a machine with a real GPU (Vulkan), written to
 # docs/bench/<gpu-name>.json (bench frames: every technique at 1280×720 and the four sweeps),
 # docs/bench/<gpu-name>-reference.json (bench reference: CPU and GPU rays per second),
-# docs/bench/<gpu-name>-volumes.json (bench volumes) and the sweep plots in
+# docs/bench/<gpu-name>-volumes.json (bench volumes), docs/bench/<gpu-name>-many-occluders.json
+# (partitioned-shadow-volumes, shadow-volumes, shadow-map on many-occluders) and the sweep plots in
 # docs/bench/<gpu-name>/<variable>.svg.
 #
 #   scripts/gpu-bench.sh                 # on the GPU machine, from anywhere in the repository
@@ -44,10 +45,15 @@ mkdir -p "$out/$slug"
 "$bin" bench frames --scene "$SCENE" --technique "$TECHNIQUES" --frames "$FRAMES" \
   --sweep-resolution --sweep-map-size --sweep-lights --sweep-triangles \
   --json "$tmp/frames.json" --plots "$out/$slug"
+# Many occluders: partitioned shadow volumes beside the stencil volumes and one map.
+"$bin" bench frames --scene many-occluders \
+  --technique partitioned-shadow-volumes,shadow-volumes,shadow-map --frames "$FRAMES" \
+  --json "$tmp/many.json"
 "$bin" bench reference --json "$tmp/reference.json"
 "$bin" bench volumes --json "$tmp/volumes.json"
 
 mv "$tmp/frames.json" "$out/$slug.json"
+mv "$tmp/many.json" "$out/$slug-many-occluders.json"
 mv "$tmp/reference.json" "$out/$slug-reference.json"
 mv "$tmp/volumes.json" "$out/$slug-volumes.json"
 echo "gpu-bench: wrote $out/$slug.json, $out/$slug-reference.json, $out/$slug-volumes.json and $out/$slug/*.svg"

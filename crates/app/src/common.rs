@@ -155,19 +155,27 @@ pub fn check_output_file(path: &Path, ext: &str) -> Result<()> {
 
 /// The scores of every run, one line per layer.
 pub fn print_summary(session: &Session, runs: &[TechniqueRun]) {
+    let rows: Vec<_> = runs
+        .iter()
+        .flat_map(|r| penumbra_eval::compare::rows(session, r))
+        .collect();
+    // The technique column as wide as its longest name.
+    let tw = rows
+        .iter()
+        .map(|r| r.technique.len())
+        .max()
+        .unwrap_or(0)
+        .max(16);
     println!(
-        "{:<16} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>9}",
+        "{:<tw$} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>9}",
         "technique", "layer", "wrong%", "fshadow%", "flight%", "mae", "pen.mae", "flip", "wall ms"
     );
     let mut ambient = false;
-    for row in runs
-        .iter()
-        .flat_map(|r| penumbra_eval::compare::rows(session, r))
-    {
+    for row in rows {
         ambient |= row.ao_flip.is_some();
         let s = row.score;
         println!(
-            "{:<16} {:>7} {:>8.2} {:>8.2} {:>8.2} {:>8.4} {:>8} {:>7.4} {:>9.1}",
+            "{:<tw$} {:>7} {:>8.2} {:>8.2} {:>8.2} {:>8.4} {:>8} {:>7.4} {:>9.1}",
             row.technique,
             row.light.map_or("ambient".to_string(), |l| l.to_string()),
             s.wrong_pct,

@@ -146,7 +146,10 @@ fn bad_input_gives_one_clear_line_and_no_output() {
     fails(
         &d,
         &["--set", "bais=0.1"],
-        &["bais", "bias, cull, debug, frustum, map_size"],
+        &[
+            "bais",
+            "bias, contact, contact_length, contact_steps, contact_thickness, cull, debug, frustum, map_size",
+        ],
     );
     fails(&d, &["--set", "bias=nan"], &["bias", "finite"]);
     fails(&d, &["--width", "0"], &["--width", "at least 1"]);

@@ -41,6 +41,13 @@ pub const TUNING_SET: &[&str] = &[
     "examples/soft-sun.toml",
     "examples/two-lights.toml",
 ];
+/// Built-in scenes outside [`TUNING_SET`]: made after the map family's defaults were tuned,
+/// for other techniques (`many-occluders`: thousands of open casters for the exact hard
+/// members), so they score those defaults as held-out scenes do.
+pub const HELD_OUT_BUILTIN: &[&str] = &["many-occluders"];
+/// `examples/*.toml` outside [`TUNING_SET`] for the same reason (`long-view.toml`: a 200 m view
+/// for virtual shadow maps against cascades, committed before anything was tuned on it).
+pub const HELD_OUT_EXAMPLES: &[&str] = &["examples/long-view.toml"];
 /// The parameters `tune` searches, in the order of [`TuneResult::best`] and its grid points; a
 /// technique must declare all three.
 pub const TUNED: [&str; 3] = ["bias", "slope_bias", "normal_offset"];
@@ -267,18 +274,21 @@ mod tests {
     use super::*;
 
     /// The report's claim about the tuning set is true: it is every built-in scene and every
-    /// `examples/*.toml`, and nothing of `examples/held-out/`.
+    /// `examples/*.toml` but the held-out ones ([`HELD_OUT_BUILTIN`], [`HELD_OUT_EXAMPLES`],
+    /// `examples/held-out/`).
     #[test]
     fn the_tuning_set_is_every_built_in_and_example_scene() {
         let mut want: Vec<String> = penumbra_scene::BUILTIN_SCENES
             .iter()
             .map(|b| b.name.to_string())
+            .filter(|n| !HELD_OUT_BUILTIN.contains(&n.as_str()))
             .collect();
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
         for e in std::fs::read_dir(&dir).expect("examples/") {
             let name = e.expect("entry").file_name().to_string_lossy().into_owned();
-            if name.ends_with(".toml") {
-                want.push(format!("examples/{name}"));
+            let example = format!("examples/{name}");
+            if name.ends_with(".toml") && !HELD_OUT_EXAMPLES.contains(&example.as_str()) {
+                want.push(example);
             }
         }
         want.sort();

@@ -204,7 +204,29 @@ pub struct FrameContext<'a> {
     pub profiler: &'a Profiler,
 }
 
+impl FrameLayouts {
+    /// The layers' storage layout for a technique that writes them from compute, or an error
+    /// naming `technique` where the adapter has no `Rgba16Float` storage textures.
+    pub fn layer_storage(
+        &self,
+        gpu: &Gpu,
+        technique: &str,
+    ) -> Result<&wgpu::BindGroupLayout, crate::RenderError> {
+        self.visibility_storage.as_ref().ok_or_else(|| {
+            crate::RenderError::Input(format!(
+                "{technique}: writes the layers from compute, which needs Rgba16Float storage textures; adapter \"{}\" has none",
+                gpu.summary.name
+            ))
+        })
+    }
+}
+
 impl FrameContext<'_> {
+    /// The angle one pixel of the image spans at its centre: 2 tan(fov / 2) / height.
+    pub fn pixel_angle(&self) -> f32 {
+        2.0 * (0.5 * self.camera.fov_y_deg.to_radians()).tan() / self.view.height.max(1) as f32
+    }
+
     /// The layer light `l`'s result goes to.
     pub fn layer(&self, l: usize) -> &wgpu::TextureView {
         let k = self.light_layers.map_or(l, |m| m[l] as usize);

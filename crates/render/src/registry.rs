@@ -7,9 +7,9 @@ use crate::error::RenderError;
 use crate::shared::SharedStruct;
 use crate::technique::TechniqueInfo;
 use crate::techniques::{
-    cascaded, cube_shadow_map, filterable, gtao, multipass, none, pcf, pcss, planar, ray_traced,
-    screen_ao, shadow_map, shadow_volumes, single_sample, smoothies, soft_shadow_volumes,
-    vertex_ao,
+    cascaded, cube_shadow_map, filterable, gtao, multipass, none, pcf, pcss, planar, psv,
+    ray_traced, screen_ao, shadow_map, shadow_volumes, single_sample, smoothies,
+    soft_shadow_volumes, svbsp, vertex_ao, virtual_shadow_map,
 };
 
 /// The built-in techniques, in the order `penumbra list` shows them; [`all_techniques`] adds
@@ -21,7 +21,10 @@ pub static REGISTRY: &[TechniqueInfo] = &[
     pcss::INFO,
     cube_shadow_map::INFO,
     cascaded::INFO,
+    virtual_shadow_map::INFO,
     shadow_volumes::INFO,
+    psv::INFO,
+    svbsp::INFO,
     planar::INFO,
     multipass::INFO,
     single_sample::INFO,

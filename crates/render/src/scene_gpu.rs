@@ -62,6 +62,17 @@ pub fn object_vertices(
         })
 }
 
+/// An object's vertices as the scene's vertex buffer holds them ([`object_vertices`], its
+/// colour and index).
+fn vertex_data(id: usize, o: &penumbra_scene::Object) -> impl Iterator<Item = Vertex> + '_ {
+    object_vertices(o).map(move |(p, n)| Vertex {
+        position_ws: p.to_array(),
+        normal_ws: n.to_array(),
+        color: o.color.to_array(),
+        object_id: id as u32,
+    })
+}
+
 /// Every `SceneGpu` gets a new one.
 static GENERATION: AtomicU64 = AtomicU64::new(1);
 
@@ -91,8 +102,28 @@ pub struct SceneGpu {
     /// Unique to this scene's geometry: techniques rebuild what they derived from the scene
     /// (adjacency, volumes) when it changes, never for a camera move.
     pub generation: u64,
+    /// Unique to this upload, kept when objects move ([`SceneGpu::set_object_transform`]):
+    /// what a technique's caches that can follow a move (the virtual shadow map's pages) are
+    /// keyed on, where `generation` makes everything else rebuild.
+    pub upload: u64,
+    /// Every object move since the upload, in order: the object and its world bounds before
+    /// and after (a technique remembers how many it has seen).
+    pub moves: Vec<ObjectMove>,
+    /// Per object, the first vertex of its range in `vertices`.
+    first_vertex: Vec<u32>,
     /// Per object, whether it is closed ([`closed_outward`]); found on first use.
     closed: OnceLock<Vec<bool>>,
+}
+
+/// One object moved ([`SceneGpu::set_object_transform`]).
+#[derive(Clone, Copy, Debug)]
+pub struct ObjectMove {
+    /// The object's index.
+    pub object: usize,
+    /// Its world bounds before the move.
+    pub before: Aabb,
+    /// And after.
+    pub after: Aabb,
 }
 
 /// Whether an object is a closed surface seen from outside: every edge of its half-edge mesh
@@ -135,17 +166,12 @@ impl SceneGpu {
         let mut verts = Vec::new();
         let mut idx: Vec<u32> = Vec::new();
         let mut objects = Vec::new();
+        let mut first_vertex = Vec::new();
         for (id, o) in scene.objects.iter().enumerate() {
             let base = verts.len() as u32;
+            first_vertex.push(base);
             let first = idx.len() as u32;
-            for (p, n) in object_vertices(o) {
-                verts.push(Vertex {
-                    position_ws: p.to_array(),
-                    normal_ws: n.to_array(),
-                    color: o.color.to_array(),
-                    object_id: id as u32,
-                });
-            }
+            verts.extend(vertex_data(id, o));
             idx.extend(o.mesh.indices.iter().map(|i| i + base));
             objects.push((first..idx.len() as u32, o.bounds_ws()));
         }
@@ -167,7 +193,7 @@ impl SceneGpu {
             vertices: gpu.create_buffer_init(
                 "scene vertices",
                 bytemuck::cast_slice(&verts),
-                wgpu::BufferUsages::VERTEX | storage,
+                wgpu::BufferUsages::VERTEX | storage | wgpu::BufferUsages::COPY_DST,
             ),
             indices: gpu.create_buffer_init(
                 "scene indices",
@@ -175,7 +201,11 @@ impl SceneGpu {
                 wgpu::BufferUsages::INDEX | storage,
             ),
             index_count,
-            facets: gpu.create_buffer_init("scene facets", bytemuck::cast_slice(&planes), storage),
+            facets: gpu.create_buffer_init(
+                "scene facets",
+                bytemuck::cast_slice(&planes),
+                storage | wgpu::BufferUsages::COPY_DST,
+            ),
             objects,
             lights: gpu.create_buffer_init(
                 "lights",
@@ -183,8 +213,59 @@ impl SceneGpu {
                 storage | wgpu::BufferUsages::COPY_DST,
             ),
             generation: GENERATION.fetch_add(1, Ordering::Relaxed),
+            upload: GENERATION.fetch_add(1, Ordering::Relaxed),
+            moves: Vec::new(),
+            first_vertex,
             closed: OnceLock::new(),
         }
+    }
+
+    /// Moves object `object` to `transform` (a rigid or scaled placement, not a mirror:
+    /// closedness is kept) between frames: its world vertices and facet planes are written
+    /// again, its bounds and the scene's updated, the move logged in `moves`, and `generation`
+    /// renewed (whatever a technique derived from the geometry is stale; `upload` stays).
+    pub fn set_object_transform(
+        &mut self,
+        gpu: &Gpu,
+        object: usize,
+        transform: glam::Mat4,
+    ) -> Result<(), RenderError> {
+        let n = self.scene.objects.len();
+        if object >= n || !transform.is_finite() {
+            return Err(RenderError::Input(format!(
+                "set_object_transform: object {object} of {n}, transform finite: {}",
+                transform.is_finite()
+            )));
+        }
+        let before = self.objects[object].1;
+        let o = &mut self.scene.objects[object];
+        o.transform = transform;
+        let verts: Vec<Vertex> = vertex_data(object, o).collect();
+        let at = self.first_vertex[object] as u64 * size_of::<Vertex>() as u64;
+        gpu.queue
+            .write_buffer(&self.vertices, at, bytemuck::cast_slice(&verts));
+        let tris: Vec<[glam::Vec3; 3]> = o
+            .mesh
+            .triangles()
+            .map(|t| t.map(|p| transform.transform_point3(p)))
+            .collect();
+        let planes = penumbra_reference::facet_planes(&tris);
+        let first_tri = self.objects[object].0.start as u64 / 3;
+        gpu.queue.write_buffer(
+            &self.facets,
+            first_tri * size_of::<[f32; 4]>() as u64,
+            bytemuck::cast_slice(&planes),
+        );
+        let after = o.bounds_ws();
+        self.objects[object].1 = after;
+        self.bounds_ws = self.scene.bounds_ws();
+        self.moves.push(ObjectMove {
+            object,
+            before,
+            after,
+        });
+        self.generation = GENERATION.fetch_add(1, Ordering::Relaxed);
+        Ok(())
     }
 
     /// Per object, whether it is closed and seen from outside ([`closed_outward`]): what

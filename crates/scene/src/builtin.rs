@@ -43,6 +43,11 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
         description: "two slats whose penumbrae overlap under a wide light (soft shadow volumes sum them)",
         toml: include_str!("../scenes/overlap.toml"),
     },
+    BuiltinScene {
+        name: "many-occluders",
+        description: "2,400 small open leaves in an overlapping canopy under a sun, a point light and a spot (partitioned shadow volumes, SVBSP)",
+        toml: include_str!("../scenes/many-occluders.toml"),
+    },
 ];
 
 /// The built-in scene called `name`, or None when there is none (a file path, a typo).
@@ -89,8 +94,8 @@ mod tests {
             let s = load_scene(b.name).unwrap_or_else(|e| panic!("{}: {e}", b.name));
             assert!(!s.lights.is_empty(), "{}", b.name);
             for o in &s.objects {
-                if o.name == "ground" {
-                    continue; // the ground plane is single-sided by design
+                if o.name == "ground" || o.name.starts_with("leaf ") {
+                    continue; // planes (the ground, leaves) are single-sided by design
                 }
                 let he = HalfEdgeMesh::from_mesh(&o.mesh);
                 assert!(

@@ -120,6 +120,9 @@ pub(crate) fn panel(ui: &mut Ui, state: &mut ViewerState, info: &PanelInfo) {
     egui::CollapsingHeader::new("Lights")
         .default_open(false)
         .show(ui, |ui| lights_ui(ui, state));
+    egui::CollapsingHeader::new("Objects")
+        .default_open(false)
+        .show(ui, |ui| objects_ui(ui, state));
     ui.separator();
     timings_ui(ui, info.timings);
     ui.separator();
@@ -293,6 +296,40 @@ fn debug_ui(ui: &mut Ui, state: &mut ViewerState) {
                 b.set_value("debug", ParamValue::Choice(d.to_string()));
             }
         }
+    }
+}
+
+/// Moves one object between frames (its offset from where the scene put it). The truth is
+/// the scene as loaded: the error shown is against that.
+fn objects_ui(ui: &mut Ui, state: &mut ViewerState) {
+    let n = state.scene.objects.len();
+    if n == 0 {
+        return;
+    }
+    state.object = state.object.min(n - 1);
+    egui::ComboBox::from_label("object")
+        .selected_text(state.scene.objects[state.object].name.clone())
+        .show_ui(ui, |ui| {
+            for i in 0..n {
+                let name = state.scene.objects[i].name.clone();
+                ui.selectable_value(&mut state.object, i, name);
+            }
+        });
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label("offset");
+        for c in 0..3 {
+            let v = &mut state.object_offsets[state.object][c];
+            changed |= ui.add(egui::DragValue::new(v).speed(0.02)).changed();
+        }
+    });
+    ui.label(
+        RichText::new("the truth stays the scene as loaded")
+            .small()
+            .weak(),
+    );
+    if changed {
+        state.objects_revision += 1;
     }
 }
 

@@ -194,6 +194,13 @@ pub struct ViewerState {
     pub light: usize,
     /// Bumped when the lights change.
     pub lights_revision: u64,
+    /// Per object, how far it is moved from where the scene put it (the "Objects" panel);
+    /// the scene's own transforms stay as loaded. The truth is traced for the scene as loaded.
+    pub object_offsets: Vec<glam::Vec3>,
+    /// The object the "Objects" panel moves.
+    pub object: usize,
+    /// Bumped when an object moves.
+    pub objects_revision: u64,
     /// What a press in the view took hold of, until it is released.
     pub grab: Option<Grab>,
     /// Set by `F12` (save a screenshot) and `P` (print the camera) for the frame loop.
@@ -214,7 +221,9 @@ impl ViewerState {
             a.set_ao(Some(find_ao_technique(name, &[t])?));
         }
         let orbit = Orbit::from_camera(&scene.camera);
+        let object_offsets = vec![glam::Vec3::ZERO; scene.objects.len()];
         Ok(ViewerState {
+            object_offsets,
             scene,
             orbit,
             a,
@@ -225,6 +234,8 @@ impl ViewerState {
             compare: false,
             light: 0,
             lights_revision: 0,
+            object: 0,
+            objects_revision: 0,
             grab: None,
             screenshot_requested: false,
             status: String::new(),

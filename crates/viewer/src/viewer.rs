@@ -98,6 +98,8 @@ pub struct Viewer {
     pub(crate) timings: Timings,
     pub(crate) scene_gpu: SceneGpu,
     pub(crate) lights_seen: u64,
+    /// The objects revision last given to the scene, and the offsets it had.
+    pub(crate) objects_seen: (u64, Vec<glam::Vec3>),
     sides: [Option<SideGpu>; 2],
     pictures: [Picture; 2],
     canvas: Target,
@@ -156,6 +158,7 @@ impl Viewer {
             layer_pass: LayerPass::new(&gpu),
             scene_gpu,
             lights_seen: state.lights_revision,
+            objects_seen: (state.objects_revision, state.object_offsets.clone()),
             sides: [None, None],
             pictures,
             egui,
@@ -259,6 +262,20 @@ impl Viewer {
             self.scene_gpu
                 .set_lights(&self.gpu, &self.state.scene.lights)?;
             self.lights_seen = self.state.lights_revision;
+        }
+        if self.objects_seen.0 != self.state.objects_revision {
+            // Each object whose offset changed, moved to its loaded placement plus the offset
+            // (techniques that cache across frames, the virtual shadow map, redraw only what
+            // it touched).
+            let offsets = self.state.object_offsets.clone();
+            for (i, (now, was)) in offsets.iter().zip(&self.objects_seen.1).enumerate() {
+                if now != was {
+                    let t =
+                        glam::Mat4::from_translation(*now) * self.state.scene.objects[i].transform;
+                    self.scene_gpu.set_object_transform(&self.gpu, i, t)?;
+                }
+            }
+            self.objects_seen = (self.state.objects_revision, offsets);
         }
         Ok(())
     }

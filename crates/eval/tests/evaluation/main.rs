@@ -4,11 +4,14 @@
 
 mod ambient;
 mod common;
+mod contact;
 mod map_family;
 mod outside;
+mod partitioned;
 mod ray_traced;
 mod references;
 mod report;
 mod silhouettes;
 mod soft;
 mod stencil;
+mod virtual_maps;

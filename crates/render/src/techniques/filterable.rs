@@ -119,6 +119,8 @@ const BLEEDING_VIEWS: &[TeachingView] = &[
         scene: None,
         sets: &[ViewSet::Value("debug=moments")],
     },
+    super::map_family::CONTACT_VIEWS[0],
+    super::map_family::CONTACT_VIEWS[1],
 ];
 
 const fn info(

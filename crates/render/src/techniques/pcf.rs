@@ -54,7 +54,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     create,
     shaders,
     structs: STRUCTS,
-    views: &[],
+    views: &super::map_family::CONTACT_VIEWS,
 };
 
 const OWN: &str = include_str!("../shaders/shadow_map/pcf.wgsl");

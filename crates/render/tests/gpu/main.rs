@@ -8,6 +8,7 @@ mod footprint;
 mod frame;
 mod from_depth;
 mod silhouettes;
+mod virtual_maps;
 
 use std::path::Path;
 use std::sync::OnceLock;

@@ -64,6 +64,21 @@ fn facet_at(triangle: u32, p: vec3<f32>, eye: vec3<f32>) -> Facet {
     return f;
 }
 
+// Where a pixel's rays start: the facet under it (`facet_at`); for a surface without a
+// triangle id (another renderer's depth, `Renderer::use_depth`), its reconstructed point and
+// normal, lifted off the surface by a thousandth of its distance (the depth buffer's
+// precision, not the facet's ULPs). Not valid where the pixel shows no surface.
+fn ray_start(s: Surface, eye: vec3<f32>) -> Facet {
+    var f = facet_at(s.triangle, s.position_ws, eye);
+    f.valid = s.valid && f.valid;
+    if s.valid && s.triangle == 0xffffffffu {
+        f.normal_ws = s.normal_ws;
+        f.position_ws = s.position_ws + s.normal_ws * (1e-3 * length(eye - s.position_ws));
+        f.valid = true;
+    }
+    return f;
+}
+
 // The share of an emitter above the facet's plane (the truth's per-sample rule, in closed
 // form): `light` homogeneous (w = 1: the emitter's centre; w = 0: the direction the light
 // travels), `size` a sphere light's radius or the sine of the sun's angular radius, 0 for a

@@ -193,21 +193,13 @@ fn trace_pass(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let pixel = gid.y * w + gid.x;
     let s = load_surface(vec2<i32>(gid.xy));
-    let f = facet_at(s.triangle, s.position_ws, view.camera_ws.xyz);
+    let f = ray_start(s, view.camera_ws.xyz);
     let k = f32(rt.frame.y);
     let total = rt.counts.w * w * h;
     var unsure = false;
-    // A surface without a triangle id (another renderer's depth, `Renderer::use_depth`): its
-    // reconstructed point and normal, lifted off the surface by a thousandth of its distance
-    // (the depth buffer's precision, not the facet's ULPs).
-    var p = f.position_ws;
-    var n = f.normal_ws;
-    var on_surface = s.valid && f.valid;
-    if s.valid && s.triangle == 0xffffffffu {
-        n = s.normal_ws;
-        p = s.position_ws + n * (1e-3 * length(view.camera_ws.xyz - s.position_ws));
-        on_surface = true;
-    }
+    let p = f.position_ws;
+    let n = f.normal_ws;
+    let on_surface = f.valid;
     for (var l = 0u; l < rt.counts.w; l++) {
         var v = vec2<f32>(1.0, 0.0);
         if on_surface {

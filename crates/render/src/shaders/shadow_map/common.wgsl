@@ -38,6 +38,10 @@ struct ShadowLight {
     // the sun's angular radius; 0 for a technique scored as a point light's)
     camera_ws: vec4<f32>,
     camera_fwd: vec4<f32>,
+    // contact shadows: x samples (0 off, negative: the contact term alone), y the march's
+    // length and z the thickness (fractions of the distance from the camera), w the angle one
+    // pixel spans (2 tan(fov / 2) / height)
+    contact: vec4<f32>,
 };
 
 
@@ -399,6 +403,69 @@ fn facet_clip(s: Surface) -> f32 {
     return facet_clip_at(s, view.camera_ws.xyz, shadow_light.light_ws, shadow_light.camera_fwd.w);
 }
 
+// Contact shadows (screen-space shadows: Bend Studio's, Bevy's, three.js's SSSNode): from the
+// surface point, `contact.x` samples jittered along a march of `contact.y` × its distance
+// from the camera toward the light, each projected into the G-buffer. A sample behind the
+// surface the camera sees there (its plane, by more than one pixel's footprint), where that
+// surface faces away from the light, and by less than `contact.z` × the sample's distance, is
+// in shadow. The march
+// never passes the light, nor the screen's edge. What the map loses at contacts (its bias,
+// its texels) is inside the march's reach; long shadows stay the map's.
+fn contact_visibility(s: Surface, pixel: vec2<f32>) -> f32 {
+    let n = u32(abs(shadow_light.contact.x) + 0.5);
+    let p = s.position_ws;
+    let cam = view.camera_ws.xyz;
+    var len = shadow_light.contact.y * distance(p, cam);
+    if shadow_light.light_ws.w > 0.5 {
+        len = min(len, distance(p, shadow_light.light_ws.xyz));
+    }
+    let l = to_light(p);
+    let jitter = interleaved_gradient_noise(pixel);
+    for (var i = 0u; i < n; i++) {
+        let u = (f32(i) + jitter) / f32(n);
+        let q = p + l * (len * u * u);
+        let c = view.view_proj * vec4<f32>(q, 1.0);
+        if c.w <= 0.0 {
+            break;
+        }
+        let ndc = c.xy / c.w;
+        if any(abs(ndc) >= vec2<f32>(1.0)) {
+            break;
+        }
+        let px = vec2<i32>((ndc * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5)) * view.viewport.xy);
+        let o = load_surface(px);
+        if !o.valid || o.triangle == s.triangle {
+            continue;
+        }
+        // The seen surface must face away from the light (a ray enters a solid only through
+        // such faces: the lit faces the march sees are its own surface's neighbours, or a
+        // convex object it passes behind), the sample must be behind that surface's own plane
+        // (not merely behind its rasterised depth), and by less than the thickness along the
+        // camera's ray (farther, the ray passes behind the object).
+        // Seen edge-on (a silhouette), its normal says little about which side is inside.
+        let to_cam = normalize(cam - o.position_ws);
+        if dot(o.normal_ws, l) >= 0.0 || dot(o.normal_ws, to_cam) < 0.05 {
+            continue;
+        }
+        let behind = dot(o.position_ws - q, o.normal_ws);
+        let ahead = distance(q, cam) - distance(o.position_ws, cam);
+        if behind > shadow_light.contact.w * c.w && ahead < shadow_light.contact.z * c.w {
+            return 0.0;
+        }
+    }
+    return 1.0;
+}
+
+// The map's visibility with the contact term applied as `contact.x` asks.
+fn with_contact(v: f32, s: Surface, pixel: vec2<f32>) -> f32 {
+    // Off, or shadowed already (a march would change nothing).
+    if shadow_light.contact.x == 0.0 || (shadow_light.contact.x > 0.0 && v <= 0.0) {
+        return v;
+    }
+    let c = contact_visibility(s, pixel);
+    return select(v * c, c * facet_clip(s), shadow_light.contact.x < 0.0);
+}
+
 // The visibility pass of every technique in the family: background is lit, points outside the
 // light's frustum get only the facet's own shadow (`facet_clip`); inside, the technique's
 // `filter_visibility` decides, times the facet's own shadow.
@@ -410,7 +477,7 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let lk = shadow_lookup(s);
     if !lk.inside {
-        return vec4<f32>(facet_clip(s), 1.0, 1.0, 1.0);
+        return vec4<f32>(with_contact(facet_clip(s), s, frag.xy), 1.0, 1.0, 1.0);
     }
     var v = filter_visibility(lk, frag.xy);
     // Cascades: cross-fade into the next cascade over the last `blend` of this one's range.
@@ -426,7 +493,7 @@ fn fs_visibility(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             }
         }
     }
-    v *= facet_clip(s);
+    v = with_contact(v * facet_clip(s), s, frag.xy);
     // Green, blue and alpha tint the lit image (1 = no tint): the debug view of the layers.
     var tint = vec3<f32>(1.0);
     if shadow_light.faces.w > 1.5 {

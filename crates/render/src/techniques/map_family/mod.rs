@@ -46,7 +46,7 @@ use debug::{DEBUG_VIEW_STRUCT, DEBUG_WGSL, DebugOverlay, corner_rect, set_corner
 use fit::{FitInput, LightFaces, MAX_FACES, Projection, SampleFit, pack8, sample_cascades};
 use pipelines::Pipelines;
 
-pub use params::{Cull, Frustum, MapParams};
+pub use params::{Contact, Cull, Frustum, MapParams};
 pub use pipelines::ADDITIVE;
 
 /// Format of the light's depth maps (the depth pass's attachment, read by comparison).
@@ -84,6 +84,10 @@ pub struct ShadowLightGpu {
     /// The shadow camera's forward direction (xyz); w the emitter's size for `facet_clip`
     /// (see [`emitter_size`]).
     pub camera_fwd: Vec4,
+    /// Contact shadows: samples (0 off; negative: the contact term alone), the march's length
+    /// and the thickness (fractions of the distance from the camera), the angle one pixel
+    /// spans.
+    pub contact: Vec4,
 }
 
 /// Matches `DepthFace` in `common.wgsl`: the layer the depth pass draws (x).
@@ -98,7 +102,7 @@ pub struct DepthFaceGpu {
 pub const STRUCTS: &[SharedStruct] = &[
     crate::shared::shared_struct!(ShadowLightGpu as "ShadowLight" {
         view_proj, params, texel, kernel, light_ws, faces, splits, cascade_texel, camera_ws,
-        camera_fwd
+        camera_fwd, contact
     }),
     crate::shared::shared_struct!(DepthFaceGpu as "DepthFace" { index }),
     DEBUG_VIEW_STRUCT,
@@ -144,6 +148,29 @@ pub const BIAS_ARTIFACTS: &[TeachingView] = &[
         from_tuned: true,
         scene: None,
         sets: &[ViewSet::Value("frustum=scene")],
+    },
+    CONTACT_VIEWS[0],
+    CONTACT_VIEWS[1],
+];
+
+/// Contact shadows on and alone (every member has `contact`), on `pillars`, where the beams
+/// meet the pillars and the map's bias and texels lose the shadow at the joint.
+pub const CONTACT_VIEWS: [TeachingView; 2] = [
+    TeachingView {
+        slug: "contact",
+        caption: "contact=on: the map times a short march toward the light through the G-buffer (the shadows at the joints come back)",
+        section: ViewSection::Inside,
+        from_tuned: false,
+        scene: Some("pillars"),
+        sets: &[ViewSet::Value("contact=on")],
+    },
+    TeachingView {
+        slug: "contact-only",
+        caption: "contact=only: the march alone, no map: what screen-space shadows can see (contacts), and what they cannot (anything the camera does not see, long shadows)",
+        section: ViewSection::Inside,
+        from_tuned: false,
+        scene: Some("pillars"),
+        sets: &[ViewSet::Value("contact=only")],
     },
 ];
 
@@ -448,6 +475,16 @@ impl MapTechnique {
             camera_fwd: (cam.target_ws - cam.position_ws)
                 .normalize_or(glam::Vec3::NEG_Z)
                 .extend(emitter_size(light, self.soft)),
+            contact: Vec4::new(
+                match p.contact {
+                    Contact::Off => 0.0,
+                    Contact::On => p.contact_steps as f32,
+                    Contact::Only => -(p.contact_steps as f32),
+                },
+                p.contact_length,
+                p.contact_thickness,
+                ctx.pixel_angle(),
+            ),
         }
     }
 

@@ -317,12 +317,7 @@ impl RtCore {
         technique: &str,
     ) -> Result<RtCore, RenderError> {
         check_backend(gpu, technique, settings.backend)?;
-        let Some(storage) = &layouts.visibility_storage else {
-            return Err(RenderError::Input(format!(
-                "{technique}: writes the layers from compute, which needs Rgba16Float storage textures; adapter \"{}\" has none",
-                gpu.summary.name
-            )));
-        };
+        let storage = layouts.layer_storage(gpu, technique)?;
         let c = wgpu::ShaderStages::COMPUTE;
         let layout = bind_group_layout(
             gpu,
@@ -525,12 +520,7 @@ impl RtCore {
             counts: [w, h, self.samples, layers],
             frame: [0x9E37_79B9, frames, self.denoise as u32, self.mode.code()],
             dist: [0.0, *far, radius, tau],
-            pixel: [
-                2.0 * (0.5 * ctx.camera.fov_y_deg.to_radians()).tan() / h.max(1) as f32,
-                self.grazing,
-                0.0,
-                0.0,
-            ],
+            pixel: [ctx.pixel_angle(), self.grazing, 0.0, 0.0],
             ao: [
                 kind as u32,
                 if self.mode == Mode::Ambient {

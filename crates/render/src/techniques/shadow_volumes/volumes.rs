@@ -253,7 +253,14 @@ impl HardVolumes {
 fn gpu_volumes(gpu: &Gpu, triangles: u32) -> Result<GpuVolumes, RenderError> {
     let tris = triangles.max(1) as u64;
     let side_bytes = tris * MAX_SIDE_VERTICES * VEC4;
-    check_storage_size(gpu, "shadow-volumes", "volume", triangles, side_bytes)?;
+    check_storage_size(
+        gpu,
+        "shadow-volumes",
+        "volume",
+        triangles,
+        side_bytes,
+        "extrusion=cpu needs none",
+    )?;
     let st = wgpu::BufferUsages::STORAGE;
     let out = |label: &str, size: u64, usage| {
         gpu.create_buffer(&wgpu::BufferDescriptor {
@@ -274,13 +281,15 @@ fn gpu_volumes(gpu: &Gpu, triangles: u32) -> Result<GpuVolumes, RenderError> {
     })
 }
 
-/// An error naming the limit when a storage buffer of `bytes` cannot be made.
+/// An error naming the limit when a storage buffer of `bytes` cannot be made, ending with
+/// `hint` (what to use instead).
 pub fn check_storage_size(
     gpu: &Gpu,
     technique: &str,
     what: &str,
     triangles: u32,
     bytes: u64,
+    hint: &str,
 ) -> Result<(), RenderError> {
     let limits = gpu.device.limits();
     for (name, limit) in [
@@ -292,7 +301,7 @@ pub fn check_storage_size(
     ] {
         if bytes > limit {
             return Err(RenderError::Input(format!(
-                "{technique}: {triangles} triangles need a {:.0} MB {what} buffer, above this GPU's {name} ({:.0} MB); extrusion=cpu needs none",
+                "{technique}: {triangles} triangles need a {:.0} MB {what} buffer, above this GPU's {name} ({:.0} MB); {hint}",
                 bytes as f64 / 1e6,
                 limit as f64 / 1e6
             )));

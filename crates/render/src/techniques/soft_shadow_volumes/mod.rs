@@ -267,6 +267,7 @@ impl SoftShadowVolumes {
             "wedge",
             triangles,
             edges * WEDGE_BYTES,
+            "extrusion=cpu needs none",
         )?;
         let st = wgpu::BufferUsages::STORAGE;
         let indirect = st | wgpu::BufferUsages::INDIRECT;
