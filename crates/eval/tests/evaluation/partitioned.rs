@@ -57,8 +57,9 @@ fn psv_is_exact_on_every_light_of_two_lights() {
     assert_exact(&spec("examples/two-lights.toml"));
 }
 
-/// Open meshes (the bunny's holes, suzanne's loose parts), seams and self-intersections: PSV
-/// needs no adjacency and no closed mesh.
+/// Every example with meshes from `../shared/models` (the bunny's holes, suzanne's loose parts,
+/// seams, self-intersections; long-view's 200 m ground): PSV needs no adjacency and no closed
+/// mesh.
 #[test]
 fn psv_is_exact_on_the_mesh_examples() {
     for example in [
@@ -67,6 +68,8 @@ fn psv_is_exact_on_the_mesh_examples() {
         "examples/soft-bunny.toml",
         "examples/soft-cow.toml",
         "examples/lone-spot.toml",
+        "examples/soft-sun.toml",
+        "examples/long-view.toml",
     ] {
         if let Some(scene) = models_example(&spec(example)) {
             assert_exact(&scene);
