@@ -7,6 +7,8 @@ maps). Deterministic (a fixed-seed LCG): run it again and the file is the same.
     python3 scripts/long-view.py > examples/long-view.toml
 """
 
+from seeded import lcg
+
 import math
 
 SEED = 20261222
@@ -19,12 +21,6 @@ MESHES = [
 ]
 CAMERA_Z = 98.0
 
-
-def lcg(seed):
-    s = seed
-    while True:
-        s = (s * 6364136223846793005 + 1442695040888963407) % (1 << 64)
-        yield (s >> 11) / float(1 << 53)
 
 
 def main():

@@ -7,15 +7,11 @@ ground with two solids, under three lights (a sun, a point light, a spot). Deter
     python3 scripts/many-occluders.py > crates/scene/scenes/many-occluders.toml
 """
 
+from seeded import lcg
+
 LEAVES = 2400
 SEED = 20261222
 
-
-def lcg(seed):
-    s = seed
-    while True:
-        s = (s * 6364136223846793005 + 1442695040888963407) % (1 << 64)
-        yield (s >> 11) / float(1 << 53)
 
 
 def main():
