@@ -7,9 +7,9 @@ maps). Deterministic (a fixed-seed LCG): run it again and the file is the same.
     python3 scripts/long-view.py > examples/long-view.toml
 """
 
-from seeded import lcg
-
 import math
+
+from seeded import lcg
 
 SEED = 20261222
 MESHES = [
