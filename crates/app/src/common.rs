@@ -126,6 +126,16 @@ pub fn open_gpu(verbose: bool) -> Result<Gpu> {
             "adapter: {} ({}, backend {}, driver {})",
             gpu.summary.name, gpu.summary.device_type, gpu.summary.backend, gpu.summary.driver
         );
+        // The limits the techniques' refusals name (volume buffers, PSV's tree, the maps).
+        let l = gpu.device.limits();
+        eprintln!(
+            "limits: max_storage_buffer_binding_size {} MiB, max_buffer_size {} MiB, {} storage buffers per stage, {} compute invocations per workgroup, max_texture_dimension_2d {}",
+            l.max_storage_buffer_binding_size >> 20,
+            l.max_buffer_size >> 20,
+            l.max_storage_buffers_per_shader_stage,
+            l.max_compute_invocations_per_workgroup,
+            l.max_texture_dimension_2d
+        );
     }
     Ok(gpu)
 }
