@@ -14,11 +14,15 @@ use penumbra_render::technique::WithAo;
 use crate::{gpu, toml_scene};
 
 /// After its first frame, a frame of any technique allocates no buffer, texture or bind group:
-/// 50 frames without read-back of every registered technique on the default scene at 640×360,
+/// 16 frames without read-back of every registered technique on the default scene at 640×360,
 /// the camera moving a little every frame (as the viewer and `shimmer` move it), counted by the
 /// GPU context's own creation counters (a fresh context: nothing else creates through it).
+/// Sixteen, not more: a technique's per-frame state (uniform rings, pages, trees) is made anew
+/// or reused every frame, so an allocation after the first shows in the next frames; 50 took
+/// six minutes a backend on 2 cores (pcss, gtao, ray-traced the slowest, 0.5–0.7 s a frame).
 #[test]
 fn a_steady_frame_loop_allocates_nothing_after_its_first_frame() {
+    const FRAMES: usize = 16;
     let gpu = Gpu::new().expect("adapter");
     let scene = penumbra_scene::load_scene("default").expect("default");
     let sg = SceneGpu::new(&gpu, &scene);
@@ -37,7 +41,8 @@ fn a_steady_frame_loop_allocates_nothing_after_its_first_frame() {
             .render(&gpu, &sg, &view, t.as_mut(), &FrameRequest::TIMED)
             .expect("first frame");
         let before = gpu.created();
-        for k in 0..50 {
+        let start = std::time::Instant::now();
+        for k in 0..FRAMES {
             view.camera.position_ws.x += 1e-3 * k as f32;
             let request = if k % 2 == 0 {
                 FrameRequest::REALTIME
@@ -49,6 +54,11 @@ fn a_steady_frame_loop_allocates_nothing_after_its_first_frame() {
                 .expect("frame");
         }
         gpu.wait().expect("wait");
+        eprintln!(
+            "{}: {FRAMES} frames in {:.1} s",
+            info.name,
+            start.elapsed().as_secs_f64()
+        );
         assert_eq!(
             gpu.created(),
             before,
