@@ -1,14 +1,23 @@
 #!/usr/bin/env python3
-"""Builds the fuzz targets' seed corpora under fuzz/corpus/<target>/ (not committed): the
-example scenes and the built-in scenes exported (their OBJ paths pointed at the target's
-tiny.obj), small cuts of ../shared/models, a glTF scene with embedded buffers (light, camera,
-material) and the same as .glb, half-edge soups of a cube and a fin, and --set lines of every
-technique's parameters at their defaults. Usage: scripts/fuzz-corpus.py [PENUMBRA_BINARY]"""
-import base64, json, os, re, struct, subprocess, sys
+"""Builds the fuzz targets' seed corpora under fuzz/corpus/<target>/ (committed: CI's fuzzing
+starts from them, scripts/fuzz.sh): the example scenes and the built-in scenes exported (their
+OBJ paths pointed at the target's tiny.obj), a glTF scene with embedded buffers (light, camera,
+material) and the same as .glb, half-edge soups of a cube and a fin, NPY, PNG and depth files,
+and --set lines of every technique's parameters at their defaults.
+
+With --models-only, only small cuts of ../shared/models (never committed; scripts/fuzz.sh adds
+them to its scratch corpus). Usage:
+  scripts/fuzz-corpus.py [--out DIR] [--models-only] [PENUMBRA_BINARY]"""
+import argparse, base64, json, os, re, shutil, struct, subprocess, sys
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-corpus = os.path.join(root, "fuzz", "corpus")
-binary = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "target", "release", "penumbra")
+ap = argparse.ArgumentParser()
+ap.add_argument("--out", default=os.path.join(root, "fuzz", "corpus"))
+ap.add_argument("--models-only", action="store_true")
+ap.add_argument("binary", nargs="?", default=os.path.join(root, "target", "release", "penumbra"))
+args = ap.parse_args()
+corpus = args.out
+binary = args.binary
 
 
 def put(target, name, data):
@@ -22,6 +31,22 @@ def tiny(src):
     return re.sub(r'mesh\s*=\s*"[^"]*\.(obj|gltf|glb)"', 'mesh = "tiny.obj"', src)
 
 
+# OBJ: cuts of the shared models (the first 8 KB: faces past the cut point at missing vertices).
+models = os.path.join(root, "..", "shared", "models")
+if args.models_only:
+    if os.path.isdir(models):
+        for f in sorted(os.listdir(models)):
+            if f.endswith(".obj"):
+                data = open(os.path.join(models, f), "rb").read()
+                put("obj", f"{f}-head", data[:8192])
+                lines = data.split(b"\n")
+                verts = [l for l in lines if l.startswith(b"v ")][:60]
+                faces = [l for l in lines if l.startswith(b"f ")][:40]
+                put("obj", f"{f}-small", b"\n".join(verts + faces) + b"\n")
+    sys.exit(0)
+if os.path.isdir(corpus):
+    shutil.rmtree(corpus)
+
 # TOML scenes: the examples, and the built-ins exported by the binary when it is there.
 ex = os.path.join(root, "examples")
 for f in sorted(os.listdir(ex)):
@@ -31,21 +56,12 @@ if os.path.exists(binary):
     names = subprocess.run([binary, "scenes"], capture_output=True, text=True).stdout.split()
     for n in names:
         r = subprocess.run([binary, "scenes", "--export", n], capture_output=True, text=True)
-        if r.returncode == 0 and r.stdout.strip():
+        # A built-in of thousands of objects (many-occluders: 369 KB) would slow every
+        # execution it seeds: left out.
+        if r.returncode == 0 and r.stdout.strip() and len(r.stdout) <= 64 * 1024:
             put("toml_scene", f"builtin-{n}.toml", r.stdout)
 put("toml_scene", "tiny-object.toml", '[[object]]\nmesh = "tiny.obj"\n[[light]]\nkind = "point"\nposition = [0, 3, 0]\n')
 
-# OBJ: cuts of the shared models (the first 8 KB: faces past the cut point at missing vertices).
-models = os.path.join(root, "..", "shared", "models")
-if os.path.isdir(models):
-    for f in sorted(os.listdir(models)):
-        if f.endswith(".obj"):
-            data = open(os.path.join(models, f), "rb").read()
-            put("obj", f"{f}-head", data[:8192])
-            lines = data.split(b"\n")
-            verts = [l for l in lines if l.startswith(b"v ")][:60]
-            faces = [l for l in lines if l.startswith(b"f ")][:40]
-            put("obj", f"{f}-small", b"\n".join(verts + faces) + b"\n")
 put("obj", "tetra.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
 put("obj", "quad.obj", "o quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\n")
 

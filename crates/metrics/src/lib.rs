@@ -53,9 +53,9 @@ pub fn write_atomic(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> Result<
 
 /// A float32 NumPy array of the given shape (row-major, C order).
 pub fn write_npy_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
-    let n: u64 = shape.iter().product();
+    let n = outside::element_count(shape)?;
     anyhow::ensure!(
-        n as usize == data.len(),
+        n == data.len() as u64,
         "npy shape {shape:?} does not match {} values",
         data.len()
     );
@@ -74,9 +74,9 @@ pub fn write_npy_f32(path: &Path, shape: &[u64], data: &[f32]) -> Result<()> {
 
 /// A float32 NumPy array of the given shape as the bytes of an `.npy` file.
 pub fn npy_f32_bytes(shape: &[u64], data: &[f32]) -> Result<Vec<u8>> {
-    let n: u64 = shape.iter().product();
+    let n = outside::element_count(shape)?;
     anyhow::ensure!(
-        n as usize == data.len(),
+        n == data.len() as u64,
         "npy shape {shape:?} does not match {} values",
         data.len()
     );
@@ -94,6 +94,8 @@ pub fn npy_f32_bytes(shape: &[u64], data: &[f32]) -> Result<Vec<u8>> {
 /// Reads a float32 NumPy array: (shape, data).
 pub fn read_npy_f32(path: &Path) -> Result<(Vec<u64>, Vec<f32>)> {
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    // The header and its shape checked first: npyz multiplies the sizes unchecked.
+    outside::check_npy_header(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let npy = npyz::NpyFile::new(&bytes[..])
         .with_context(|| format!("{}: not an npy file", path.display()))?;
     let shape = npy.shape().to_vec();

@@ -37,7 +37,12 @@ const MAX_VALUES: u64 = 8192 * 8192 * 4;
 /// backtracks exponentially on nested brackets (the fuzzer found a one-second header of 50
 /// `[`). A plain float array's header has none: a dict of `descr`, `fortran_order` and a
 /// `shape` tuple, so more than one `{`, any `[`, or more than one `(` is refused here.
-fn check_npy_header(bytes: &[u8]) -> Result<()> {
+///
+/// And the shape is read here, each size a `u64` and their product checked: npyz multiplies
+/// the sizes unchecked (the element count, the strides), which panics under overflow checks
+/// and wraps without them (the fuzzer found `(2, 2, 444444444442, 444444444444444)`). Returns
+/// the shape; an `Err` is one line saying what overflowed or was malformed.
+pub(crate) fn check_npy_header(bytes: &[u8]) -> Result<Vec<u64>> {
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         bail!("not an npy file (no \\x93NUMPY magic)");
     }
@@ -58,15 +63,60 @@ fn check_npy_header(bytes: &[u8]) -> Result<()> {
             "npy header: only plain float arrays are read (no structured dtype, one shape tuple)"
         );
     }
-    Ok(())
+    let shape = npy_header_shape(header)?;
+    element_count(&shape)?;
+    Ok(shape)
+}
+
+/// The sizes of the header's `'shape': (…)` tuple.
+fn npy_header_shape(header: &[u8]) -> Result<Vec<u64>> {
+    let text = String::from_utf8_lossy(header);
+    let key = ["'shape'", "\"shape\""]
+        .iter()
+        .find_map(|k| text.find(k).map(|i| i + k.len()));
+    let Some(after) = key.map(|i| &text[i..]) else {
+        bail!("npy header: no 'shape' key");
+    };
+    let tuple = after
+        .trim_start()
+        .strip_prefix(':')
+        .map(str::trim_start)
+        .and_then(|t| t.strip_prefix('('))
+        .and_then(|t| t.split_once(')'))
+        .map(|(inside, _)| inside);
+    let Some(tuple) = tuple else {
+        bail!("npy header: 'shape' is not a tuple");
+    };
+    let items: Vec<&str> = tuple.split(',').map(str::trim).collect();
+    // `(5,)` ends in an empty item; `()` is a scalar.
+    let items = match items.split_last() {
+        Some((last, rest)) if last.is_empty() => rest,
+        _ => &items[..],
+    };
+    items
+        .iter()
+        .map(|item| {
+            item.parse::<u64>().map_err(|_| {
+                let shown: String = item.chars().take(24).collect();
+                anyhow::anyhow!("npy header: shape size '{shown}' is not a whole number below 2^64")
+            })
+        })
+        .collect()
+}
+
+/// The element count of an array of `shape`: Err (one line) where the product overflows `u64`.
+pub fn element_count(shape: &[u64]) -> Result<u64> {
+    shape.iter().try_fold(1u64, |n, &d| {
+        n.checked_mul(d).ok_or_else(|| {
+            anyhow::anyhow!("npy shape {shape:?}: its element count overflows 64 bits")
+        })
+    })
 }
 
 /// An NPY array of floats (f4 or f8, either byte order) of shape (H, W) or (H, W, C).
 pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
-    check_npy_header(bytes)?;
-    let npy = npyz::NpyFile::new(bytes)
-        .map_err(|e| anyhow::anyhow!("not an npy file ({})", one_line(&e.to_string())))?;
-    let shape = npy.shape().to_vec();
+    let shape = check_npy_header(bytes)?;
+    // Refused before npyz sees it: it computes strides from the shape unchecked.
     let (h, w, c) = match shape[..] {
         [h, w] => (h, w, 1),
         [h, w, c] => (h, w, c),
@@ -76,6 +126,11 @@ pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
     let Some(n) = n.filter(|&n| n <= MAX_VALUES && h > 0 && w > 0 && c > 0) else {
         bail!("npy shape {shape:?}: empty or larger than {MAX_VALUES} values");
     };
+    let npy = npyz::NpyFile::new(bytes)
+        .map_err(|e| anyhow::anyhow!("not an npy file ({})", one_line(&e.to_string())))?;
+    if npy.shape() != &shape[..] {
+        bail!("npy header: shape {:?} read as {shape:?}", npy.shape());
+    }
     if npy.order() == npyz::Order::Fortran {
         bail!("npy in Fortran (column-major) order: save it C-ordered (np.ascontiguousarray)");
     }
@@ -148,7 +203,10 @@ fn png_raw(bytes: &[u8]) -> Result<(u32, u32, usize, Raw)> {
     let (w, h) = dec.dimensions();
     let ct = dec.color_type();
     let c = ct.channel_count() as usize;
-    if (w as u64) * (h as u64) * (c as u64) > MAX_VALUES || w == 0 || h == 0 {
+    let n = (w as u64)
+        .checked_mul(h as u64)
+        .and_then(|p| p.checked_mul(c as u64));
+    if n.is_none_or(|n| n > MAX_VALUES) || w == 0 || h == 0 {
         bail!("PNG of {w}×{h}×{c}: empty or larger than {MAX_VALUES} values");
     }
     let mut buf = vec![0u8; dec.total_bytes() as usize];

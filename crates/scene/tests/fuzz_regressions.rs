@@ -203,3 +203,40 @@ fn overflowing_placements_in_gltf_are_refused() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Sizes read from a file, multiplied or negated, in checked arithmetic (an audit after the
+/// `npy` target's find): an OBJ face index of i64::MIN (negating it overflowed: a panic, since
+/// this crate checks overflow in release too), a glTF accessor of 2^40 elements without a
+/// buffer view (the reader allocated for them up front: an abort, which no panic handler
+/// catches), and one of 2^62 elements whose last lies past 2^64 bytes. Each one error line naming
+/// the file and what is wrong.
+#[test]
+fn sizes_from_a_file_are_checked_before_use() {
+    let dir = fuzzing::scratch_dir("checked-sizes");
+    let mesh_error = |file: &str| {
+        let ext = file.rsplit('.').next().expect("extension");
+        let p = dir.join(format!("input.{ext}"));
+        std::fs::write(&p, named(ext, file)).expect("write");
+        let e = penumbra_scene::load::load_mesh_file(&p)
+            .expect_err("refused")
+            .to_string();
+        assert!(!e.contains('\n'), "{e}");
+        (p.display().to_string(), e)
+    };
+    let (p, e) = mesh_error("face-index-i64-min.obj");
+    assert!(
+        e.starts_with(&format!("{p}:")) && e.contains("bad face vertex `-9223372036854775808`"),
+        "{e}"
+    );
+    let (p, e) = mesh_error("viewless-accessor-count-2-40.gltf");
+    assert_eq!(
+        e,
+        format!("{p}: accessor 0: 1099511627776 elements without a buffer view (at most 16777216)")
+    );
+    let (p, e) = mesh_error("accessor-overruns-view.gltf");
+    assert!(
+        e.starts_with(&format!("{p}:")) && e.contains("overrun its buffer view"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -40,6 +40,14 @@ pub(super) fn gltf_primitives(path: &Path) -> Result<Vec<Primitive>, SceneError>
             if prim.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
+            let accessors = [
+                prim.get(&gltf::Semantic::Positions),
+                prim.get(&gltf::Semantic::Normals),
+                prim.indices(),
+            ];
+            for a in accessors.iter().flatten() {
+                check_accessor(&label, a, &buffers)?;
+            }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let Some(pos) = reader.read_positions() else {
                 return err(format!(
@@ -109,6 +117,93 @@ fn check_glb_header(path: &Path, label: &str) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// The most elements an accessor without a buffer view (all zeros, perhaps sparse) may have:
+/// its count comes from the JSON alone, and the reader allocates for it up front (a count of
+/// 2^40 aborted the process). 16 M vertices is past any mesh penumbra draws.
+const MAX_VIEWLESS_COUNT: usize = 1 << 24;
+
+/// An accessor's claims against the bytes behind it, in checked arithmetic, before the gltf
+/// crate reads it (it computes `offset + stride × (count − 1) + size` unchecked, and
+/// allocates `count` elements first): the last element inside its view, the view inside its
+/// buffer, a sparse count within the accessor's.
+fn check_accessor(
+    label: &str,
+    a: &gltf::Accessor,
+    buffers: &[gltf::buffer::Data],
+) -> Result<(), SceneError> {
+    let i = a.index();
+    let count = a.count();
+    if let Some(sparse) = a.sparse()
+        && sparse.count() > count
+    {
+        return err(format!(
+            "{label}: accessor {i}: {} sparse values for {count} elements",
+            sparse.count()
+        ));
+    }
+    let Some(view) = a.view() else {
+        if count > MAX_VIEWLESS_COUNT {
+            return err(format!(
+                "{label}: accessor {i}: {count} elements without a buffer view (at most {MAX_VIEWLESS_COUNT})"
+            ));
+        }
+        return Ok(());
+    };
+    let size = a.size();
+    let stride = view.stride().unwrap_or(size);
+    let end = match count.checked_sub(1) {
+        None => Some(0),
+        Some(last) => stride
+            .checked_mul(last)
+            .and_then(|b| b.checked_add(a.offset()))
+            .and_then(|b| b.checked_add(size)),
+    };
+    let in_view = end.filter(|&e| e <= view.length());
+    let Some(_) = in_view else {
+        return err(format!(
+            "{label}: accessor {i}: {count} elements of {size} bytes (stride {stride}) overrun its buffer view of {} bytes",
+            view.length()
+        ));
+    };
+    let buffer_len = buffers.get(view.buffer().index()).map_or(0, |d| d.0.len());
+    if view
+        .offset()
+        .checked_add(view.length())
+        .is_none_or(|e| e > buffer_len)
+    {
+        return err(format!(
+            "{label}: buffer view {}: {} bytes at {} overrun its buffer of {buffer_len} bytes",
+            view.index(),
+            view.length(),
+            view.offset()
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses a buffer whose URI names something other than a plain file (`/dev/zero` would be
+/// read forever): the gltf crate reads whatever the path opens.
+fn check_buffer_uris(
+    label: &str,
+    doc: &gltf::Document,
+    base: Option<&Path>,
+) -> Result<(), SceneError> {
+    for b in doc.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = b.source()
+            && !uri.starts_with("data:")
+        {
+            let p = base.map_or_else(|| Path::new(uri).to_path_buf(), |d| d.join(uri));
+            if p.exists() && !p.is_file() {
+                return err(format!(
+                    "{label}: buffer {}: `{uri}` is not a plain file",
+                    b.index()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn open_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), SceneError> {
     let label = path.display().to_string();
     check_glb_header(path, &label)?;
@@ -119,6 +214,7 @@ fn open_gltf(path: &Path) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), S
         ))
     })?;
     let base = path.parent();
+    check_buffer_uris(&label, &g.document, base)?;
     let buffers = gltf::import_buffers(&g.document, base, g.blob.clone())
         .map_err(|e| SceneError(format!("{label}: glTF buffers: {e}")))?;
     Ok((g.document, buffers))

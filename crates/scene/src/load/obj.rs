@@ -72,7 +72,8 @@ fn find_bad_obj_line(src: &str) -> Option<(usize, String)> {
                     let idx = t.split('/').next().and_then(|s| s.parse::<i64>().ok());
                     match idx {
                         Some(k) if k > 0 && k <= nv => {}
-                        Some(k) if k < 0 && -k <= nv => {}
+                        // `-k` would overflow at i64::MIN.
+                        Some(k) if k < 0 && k >= -nv => {}
                         _ => {
                             return Some((
                                 i + 1,
