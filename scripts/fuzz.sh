@@ -38,13 +38,13 @@ if ! cargo +nightly --version >/dev/null 2>&1; then
   exit 2
 fi
 
-# cargo-fuzz's flags for `cargo fuzz build -s none` (cargo-fuzz 0.13, src/project.rs), but
-# 16 codegen units where it forces 1: the build is the larger cost on 2 cores.
+# cargo-fuzz's flags for `cargo fuzz build -s none` (cargo-fuzz 0.13, src/project.rs): one
+# codegen unit, as it forces (sancov otherwise blocks ThinLTO's inlining: slower executions).
 flags="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4"
 flags+=" -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table"
 flags+=" -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing"
 flags+=" -Cllvm-args=-simplifycfg-branch-fold-threshold=0 -Cllvm-args=-sanitizer-coverage-stack-depth"
-flags+=" -Cdebug-assertions -Ccodegen-units=${FUZZ_CODEGEN_UNITS:-16}"
+flags+=" -Cdebug-assertions -Ccodegen-units=1"
 build_start=$(date +%s)
 if ! RUSTFLAGS="$flags" cargo +nightly build --manifest-path fuzz/Cargo.toml --target "$triple" \
   --release --config 'profile.release.debug="line-tables-only"' --bins >fuzz/build.log 2>&1; then
@@ -67,32 +67,73 @@ for t in "${targets[@]}"; do
   done
 done
 
-failed=0
-printf '%-12s %12s %8s %8s %8s %6s\n' target executions cov ft found secs
-for t in "${targets[@]}"; do
+# Fixed randomness for the std library's HashMap keys (fuzz/fixed-random.c, preloaded) and no
+# address-space randomisation (setarch -R): with either left random, one seed's two runs
+# diverge (the maps' probing is instrumented code). And no corpus reloads on a timer.
+cc -shared -fPIC -O2 -o fuzz/target/fixed-random.so fuzz/fixed-random.c || exit 1
+if ! setarch -R true 2>/dev/null; then
+  echo "fuzz: setarch -R (util-linux) cannot turn address randomisation off here" >&2
+  exit 1
+fi
+
+# One target: its figures to fuzz/artifacts/<target>.row, its exit status to .rc.
+run_one() {
+  local t=$1 limit
   if [ -n "$campaign" ]; then
-    limit=(-max_total_time="$campaign")
+    limit=-max_total_time="$campaign"
   else
+    local runs
     runs=$(awk -v t="$t" '$1 == t { print $2 }' fuzz/runs.txt)
-    [ -n "$runs" ] || { echo "fuzz: no run count for $t in fuzz/runs.txt" >&2; exit 1; }
-    limit=(-runs="$runs")
+    if [ -z "$runs" ]; then
+      echo "fuzz: no run count for $t in fuzz/runs.txt" >&2
+      echo 1 >"fuzz/artifacts/$t.rc"
+      return
+    fi
+    limit=-runs="$runs"
   fi
   mkdir -p "fuzz/artifacts/$t"
+  local before log start rc execs cov ft found
   before=$(ls "fuzz/artifacts/$t" | wc -l)
   log="fuzz/artifacts/$t.log"
   start=$(date +%s)
-  "$bin_dir/$t" "$scratch/$t" -seed="$seed" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 \
+  LD_PRELOAD="$PWD/fuzz/target/fixed-random.so" setarch -R "$bin_dir/$t" "$scratch/$t" \
+    -seed="$seed" "$limit" -reload=0 -timeout=1 -rss_limit_mb=2048 \
     -print_final_stats=1 -close_fd_mask=1 -artifact_prefix="fuzz/artifacts/$t/" >"$log" 2>&1
   rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   found=$(($(ls "fuzz/artifacts/$t" | wc -l) - before))
-  printf '%-12s %12s %8s %8s %8s %6s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$found" "$(($(date +%s) - start))"
+  printf '%-12s %12s %8s %8s %8s %6s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$found" \
+    "$(($(date +%s) - start))" >"fuzz/artifacts/$t.row"
   if [ "$rc" -ne 0 ] || [ "$found" -gt 0 ]; then
+    echo 1 >"fuzz/artifacts/$t.rc"
+  else
+    echo 0 >"fuzz/artifacts/$t.rc"
+  fi
+}
+
+# Two targets at a time (each libFuzzer process is single-threaded; the figures of each do
+# not depend on what runs beside it).
+jobs_max="${FUZZ_JOBS:-2}"
+mkdir -p fuzz/artifacts
+for t in "${targets[@]}"; do
+  rm -f "fuzz/artifacts/$t.rc" "fuzz/artifacts/$t.row"
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do
+    wait -n
+  done
+  run_one "$t" &
+done
+wait
+
+failed=0
+printf '%-12s %12s %8s %8s %8s %6s\n' target executions cov ft found secs
+for t in "${targets[@]}"; do
+  cat "fuzz/artifacts/$t.row" 2>/dev/null || printf '%-12s did not run\n' "$t"
+  if [ "$(cat "fuzz/artifacts/$t.rc" 2>/dev/null)" != 0 ]; then
     failed=1
-    echo "fuzz: $t failed (exit $rc); see $log and fuzz/artifacts/$t/" >&2
-    grep -m3 -E 'panicked|ERROR|SUMMARY' "$log" >&2
+    echo "fuzz: $t failed; see fuzz/artifacts/$t.log and fuzz/artifacts/$t/" >&2
+    grep -m3 -E 'panicked|ERROR|SUMMARY' "fuzz/artifacts/$t.log" >&2
   fi
 done
 echo "fuzz: seed $seed"

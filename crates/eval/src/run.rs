@@ -34,6 +34,20 @@ impl Session<'_> {
         self.finish_run(started)
     }
 
+    /// A run for its scores alone: the scored frame, the scores and the heat map, without the
+    /// timed frame or FLIP (`wall_ms` and `flip_mean` NaN; the frame's measures and stages
+    /// are the scored frame's, so a figure that comes a frame late is missing). The scores
+    /// are [`Session::run`]'s, value for value: the scored frame is the first either way. What
+    /// the tests use where they assert scores only.
+    pub fn run_scored(
+        &mut self,
+        info: &'static TechniqueInfo,
+        params: Params,
+    ) -> Result<TechniqueRun> {
+        let started = self.start_run(info, params, false)?;
+        self.finish_run_with(started, false)
+    }
+
     /// A run without the timed frame (a teaching view: its cost is the scored frame's GPU
     /// time, the technique's passes by timestamp queries; `wall_ms` is NaN).
     pub fn run_untimed(
@@ -139,6 +153,11 @@ impl Session<'_> {
 
     /// The scores, FLIP and the heat map.
     pub fn finish_run(&mut self, run: StartedRun) -> Result<TechniqueRun> {
+        self.finish_run_with(run, true)
+    }
+
+    /// [`Session::finish_run`], FLIP only when `flip` (NaN otherwise).
+    fn finish_run_with(&mut self, run: StartedRun, flip: bool) -> Result<TechniqueRun> {
         let StartedRun {
             info,
             params,
@@ -171,8 +190,13 @@ impl Session<'_> {
             )
         };
         let flip_start = Instant::now();
-        let flip = flip_mean(&reference.image, &frame.color, w, h);
-        let ao_flip = info.reference.is_ambient().then(|| {
+        let with_flip = flip;
+        let flip = if with_flip {
+            flip_mean(&reference.image, &frame.color, w, h)
+        } else {
+            f64::NAN
+        };
+        let ao_flip = (with_flip && info.reference.is_ambient()).then(|| {
             let reference = self.ambient_only(&frame, &self.references[&Reference::Ao].values);
             flip_mean(&reference, &self.ambient_only(&frame, &frame.ambient), w, h)
         });

@@ -98,7 +98,8 @@ fn npy_header_shape(header: &[u8]) -> Result<Vec<u64>> {
         .map(|item| {
             item.parse::<u64>().map_err(|_| {
                 let shown: String = item.chars().take(24).collect();
-                anyhow::anyhow!("npy header: shape size '{shown}' is not a whole number below 2^64")
+                // Debug-quoted: the item may hold a line break (the fuzzer's next find).
+                anyhow::anyhow!("npy header: shape size {shown:?} is not a whole number below 2^64")
             })
         })
         .collect()

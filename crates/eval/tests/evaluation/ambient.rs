@@ -16,7 +16,7 @@ fn ao_techniques() -> Vec<&'static TechniqueInfo> {
 /// One frame's ambient layer of `info` at its defaults.
 fn ambient_of(s: &mut penumbra_eval::Session<'static>, info: &'static TechniqueInfo) -> Vec<f32> {
     let params = info.params_from(&[]).expect("defaults");
-    s.run(info, params).expect("run").frame.ambient
+    s.run_scored(info, params).expect("run").frame.ambient
 }
 
 /// An open plane with nothing above it has nothing to occlude its ambient light: every AO
@@ -97,7 +97,7 @@ fn the_ao_debug_view_shows_the_ambient_layer() {
     with_session("room", |s| {
         for info in ao_techniques() {
             let params = info.params_from(&["debug=ao".into()]).expect("debug");
-            let frame = s.run(info, params).expect("run").frame;
+            let frame = s.run_scored(info, params).expect("run").frame;
             let mut worst = 0.0f32;
             for (i, a) in frame.ambient.iter().enumerate() {
                 if a.is_finite() {
@@ -122,7 +122,7 @@ fn gtao_beats_ssao() {
             let mae = |s: &mut penumbra_eval::Session<'static>, name: &str| {
                 let info = penumbra_render::find_technique(name).expect("registered");
                 let params = info.params_from(&[]).expect("defaults");
-                s.run(info, params).expect("run").scores[0].mae
+                s.run_scored(info, params).expect("run").scores[0].mae
             };
             let (gtao, ssao) = (mae(s, "gtao"), mae(s, "ssao"));
             eprintln!("{scene}: gtao ao_mae {gtao:.4}, ssao {ssao:.4}");
@@ -145,7 +145,7 @@ fn ao_object_matches_and_simplifying_costs_little() {
             let info = penumbra_render::find_technique("ao-object").expect("registered");
             let mut mae = |sets: &[String]| {
                 let params = info.params_from(sets).expect("params");
-                s.run(info, params).expect("run").scores[0].mae
+                s.run_scored(info, params).expect("run").scores[0].mae
             };
             let full = mae(&[]);
             let simplified = mae(&["simplify=0.25".into()]);
@@ -169,7 +169,7 @@ fn ao_self_on_a_lone_closed_mesh() {
             let reference = s.reference(Reference::Ao).expect("ao").values.clone();
             let info = penumbra_render::find_technique("ao-self").expect("registered");
             let params = info.params_from(&[]).expect("defaults");
-            let run = s.run(info, params).expect("run");
+            let run = s.run_scored(info, params).expect("run");
             let mae = run.scores[0].mae;
             let (mut open, mut n) = (0.0f64, 0usize);
             for r in reference.iter().filter(|r| !r.is_nan()) {
@@ -207,7 +207,11 @@ fn tune_searches_an_ao_techniques_knobs() {
             "{} vs {plain}",
             t.default_ao_mae
         );
-        let again = s.run(info, t.best_params.clone()).expect("run").scores[0].mae;
+        let again = s
+            .run_scored(info, t.best_params.clone())
+            .expect("run")
+            .scores[0]
+            .mae;
         assert!(
             (again - t.best_ao_mae).abs() < 1e-9,
             "{again} vs {}",
@@ -233,5 +237,5 @@ fn ambient_mae(
     sets: &[String],
 ) -> f64 {
     let params = info.params_from(sets).expect("params");
-    s.run(info, params).expect("run").scores[0].mae
+    s.run_scored(info, params).expect("run").scores[0].mae
 }

@@ -77,23 +77,53 @@ pub fn with_session<R>(scene: &str, f: impl FnOnce(&mut Session<'static>) -> R) 
     with_session_at(scene, (W as u32, H as u32), 64, f)
 }
 
-/// One technique's run with `sets`, and its result rows.
+/// One technique's run with `sets` for its scores (`Session::run_scored`: the scored frame
+/// alone, no timed frame, no FLIP), and its result rows.
 pub fn run(
     session: &mut Session<'static>,
     technique: &str,
     sets: &[&str],
 ) -> (TechniqueRun, Vec<ResultRow>) {
+    run_with(session, technique, sets, false)
+}
+
+/// [`run`] as `compare` runs it (`Session::run`): a timed frame after the scored one, whose
+/// stages and measures the run reports (a figure that comes a frame late), and FLIP.
+pub fn run_full(
+    session: &mut Session<'static>,
+    technique: &str,
+    sets: &[&str],
+) -> (TechniqueRun, Vec<ResultRow>) {
+    run_with(session, technique, sets, true)
+}
+
+fn run_with(
+    session: &mut Session<'static>,
+    technique: &str,
+    sets: &[&str],
+    full: bool,
+) -> (TechniqueRun, Vec<ResultRow>) {
     let info = find_technique(technique).expect("technique");
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let params = info.params_from(&sets).expect("params");
-    let run = session.run(info, params).expect("run");
+    let run = if full {
+        session.run(info, params)
+    } else {
+        session.run_scored(info, params)
+    }
+    .expect("run");
     let rows = rows(session, &run);
     (run, rows)
 }
 
-/// The rows of `technique` with `sets` on `scene` (640×360).
+/// The rows of `technique` with `sets` on `scene` (640×360), scores only ([`run`]).
 pub fn score(scene: &str, technique: &str, sets: &[&str]) -> Vec<ResultRow> {
     with_session(scene, |s| run(s, technique, sets).1)
+}
+
+/// [`score`] with the timed frame's stages and FLIP ([`run_full`]).
+pub fn score_full(scene: &str, technique: &str, sets: &[&str]) -> Vec<ResultRow> {
+    with_session(scene, |s| run_full(s, technique, sets).1)
 }
 
 /// A shared model's example scene, or None (skipped; a failure when CI is set).

@@ -7,7 +7,7 @@ use penumbra_eval::shimmer::shimmer;
 use penumbra_eval::tune::tune;
 use penumbra_render::{REGISTRY, find_technique};
 
-use crate::common::{H, W, run, score, spec, with_session};
+use crate::common::{H, W, run, run_full, score, spec, with_session};
 
 fn wrong(r: &ResultRow) -> f64 {
     r.score.wrong_pct
@@ -99,7 +99,8 @@ fn two_lights_give_two_results_and_a_correct_image() {
     let scene = spec("examples/two-lights.toml");
     with_session(&scene, |s| {
         for info in REGISTRY {
-            let (_, rows) = run(s, info.name, &[]);
+            // FLIP is asserted: the full run.
+            let (_, rows) = run_full(s, info.name, &[]);
             if info.reference.is_ambient() {
                 assert_eq!(rows.len(), 1, "{}", info.name);
                 assert_eq!(rows[0].layer, "ambient");

@@ -4,7 +4,7 @@
 
 use penumbra_render::Reference;
 
-use crate::common::{models_example, run, spec, with_session};
+use crate::common::{models_example, run, run_full, spec, with_session};
 
 const PSV: &str = "partitioned-shadow-volumes";
 
@@ -112,7 +112,7 @@ fn many_occluders_has_them_and_psv_is_exact_there() {
 /// lit and shadowed parts of every polygon, tested per pixel against the G-buffer's point).
 fn assert_svbsp_exact(scene: &str) {
     with_session(scene, |s| {
-        let (r, rows) = run(s, "svbsp", &[]);
+        let (r, rows) = run_full(s, "svbsp", &[]);
         assert_eq!(rows.len(), s.scene.lights.len());
         for row in &rows {
             eprintln!(

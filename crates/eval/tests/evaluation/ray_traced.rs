@@ -18,7 +18,7 @@ fn ray_traced_hard_shadows_are_the_references() {
         with_session(scene, |s| {
             let params = info.params_from(&[]).expect("defaults");
             assert_eq!(info.reference_for(&params), Reference::Hard);
-            let run = s.run(info, params).expect("run");
+            let run = s.run_scored(info, params).expect("run");
             let hard = s.reference(Reference::Hard).expect("hard").values.clone();
             let masks = s.masks_for(info);
             let lights = run.scores.len();
@@ -72,7 +72,7 @@ fn ray_traced_soft_shadows_converge_to_the_area_reference() {
                 let sets: Vec<String> = sets.iter().map(|x| x.to_string()).collect();
                 let params = info.params_from(&sets).expect("params");
                 assert_eq!(info.reference_for(&params), Reference::Area);
-                let run = s.run(info, params).expect("run");
+                let run = s.run_scored(info, params).expect("run");
                 run.scores[0].penumbra_mae.expect("a penumbra")
             };
             let many = pen(s, &["samples=64"]);
@@ -95,7 +95,7 @@ fn rtao_matches_the_ao_reference() {
     for scene in &scenes {
         with_session(scene, |s| {
             let params = info.params_from(&[]).expect("defaults");
-            let mae = s.run(info, params).expect("run").scores[0].mae;
+            let mae = s.run_scored(info, params).expect("run").scores[0].mae;
             eprintln!("{scene}: rtao ao_mae {mae:.4}");
             assert!(mae <= 0.03, "{scene}: {mae}");
         });
@@ -113,7 +113,8 @@ fn hybrid_traces_a_fifth_at_most_and_is_as_right_as_rays() {
     for scene in &scenes {
         with_session(scene, |s| {
             let (_, rays) = crate::common::run(s, "ray-traced", &[]);
-            let (_, hybrid) = crate::common::run(s, "hybrid", &[]);
+            // `traced_pct` comes a frame late: the timed frame's.
+            let (_, hybrid) = crate::common::run_full(s, "hybrid", &[]);
             let traced = hybrid[0]
                 .measures
                 .get("traced_pct")

@@ -342,7 +342,7 @@ fn the_ambient_layer_is_scored_against_the_ao_reference() {
         let mut score_with = |values: Vec<f32>| {
             *GIVEN_AO.get_or_init(Default::default).lock().expect("lock") = (vis.clone(), values);
             let params = TEST_AO.params_from(&[]).expect("params");
-            let run = s.run(&TEST_AO, params).expect("run");
+            let run = s.run_scored(&TEST_AO, params).expect("run");
             (rows(s, &run), run.frame)
         };
         let (exact, exact_frame) = score_with(ao.clone());

@@ -35,18 +35,21 @@ fn falls_with_n(s: &mut penumbra_eval::Session<'static>, scene: &str) -> Visibil
 }
 
 /// Heckbert & Herf's average of hard shadows is the GPU's brute-force reference: against the
-/// area reference at 256 samples (640×360) its penumbra error falls at every step of N = 1, 4,
-/// 16, 64, 256, and at 256 at most 0.3 % of pixels are wrong, on the default scene and on the
-/// shared models. On the default scene the penumbra error at 256 is within 0.03 (measured
-/// 0.010: what remains is both estimates' sampling noise). On the models it is not, and the
-/// test does not pretend: measured 0.047 at 256 and 0.046 with both at 1024 samples, so it is
+/// area reference at 256 samples its penumbra error falls at every step of N = 1, 4, 16, 64,
+/// 256, and at 256 at most 0.3 % of pixels are wrong, on the default scene and on the shared
+/// models. On the default scene the penumbra error at 256 is within 0.03 (measured 0.010 at
+/// 640×360 and 0.0105 at 320×180: what remains is both estimates' sampling noise). Run at
+/// 320×180, the smallest size whose figures sit as far inside the bounds as 640×360's (wrong
+/// 0.006 % and 0.003 % at 256 there): its 256 passes a frame were the suite's longest test. On the models it is not, and the
+/// test does not pretend: measured 0.047 at 256 and 0.046 with both at 1024 samples (640×360;
+/// 0.014 at 320×180, where fewer of the grazing pixels fall on pixel centres), so it is
 /// bias, not noise. Half of it sits on 59 of the 990 penumbra pixels, where the base
 /// (shadow-volumes, two-sided on the open bunny and suzanne) already disagrees with the hard
 /// reference at grazing self-shadow boundaries; that is the base's error, inherited sample by
 /// sample, and the issue note reports the acceptance item as short.
 #[test]
 fn multipass_converges_to_the_area_reference() {
-    let size = (640, 360);
+    let size = (320, 180);
     with_session_at("default", size, 256, |s| {
         let r = falls_with_n(s, "default");
         let pen = r.penumbra_mae.expect("a penumbra");

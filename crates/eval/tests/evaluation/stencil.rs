@@ -7,7 +7,9 @@ use penumbra_reference::Tracer;
 use penumbra_render::{FrameOutput, Reference, find_technique};
 use penumbra_scene::{Light, LightKind, Scene};
 
-use crate::common::{H, W, gpu, gpu_turn, models_example, run, score, spec, with_session};
+use crate::common::{
+    H, W, gpu, gpu_turn, models_example, run, score, score_full, spec, with_session,
+};
 
 /// Wrong pixels (scored: surface, facing light `l`) that are *not* on a shadow boundary.
 /// A pixel is on one when, within 2 pixels, a neighbour's reference visibility differs by
@@ -161,7 +163,8 @@ fn camera_inside_a_shadow_needs_the_count_or_z_fail() {
         &["method=auto"],
         &["method=zpass", "camera_count=on"],
     ] {
-        let r = score(&scene, "shadow-volumes", sets);
+        // The stages are the timed frame's (the scored frame has no timestamps).
+        let r = score_full(&scene, "shadow-volumes", sets);
         for l in &r {
             assert!(l.score.wrong_pct <= 0.3, "{sets:?}: {l:?}");
         }

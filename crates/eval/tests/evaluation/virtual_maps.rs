@@ -3,7 +3,7 @@
 
 use penumbra_eval::TechniqueRun;
 
-use crate::common::{models_example, run, spec, with_session};
+use crate::common::{models_example, run, run_full, spec, with_session};
 
 const VSM: &str = "virtual-shadow-map";
 
@@ -20,7 +20,7 @@ fn measure(r: &TechniqueRun, key: &str) -> f64 {
 /// together no larger than cascaded's four 2048² maps.
 fn against_cascaded(scene: &str) -> (f64, f64) {
     with_session(scene, |s| {
-        let (v, rows) = run(s, VSM, &[]);
+        let (v, rows) = run_full(s, VSM, &[]);
         let (_, cascaded) = run(s, "cascaded", &["map_size=2048"]);
         assert!(
             measure(&v, "physical_bytes") <= measure(&v, "cascaded_2048_bytes"),
@@ -59,7 +59,7 @@ fn virtual_maps_halve_cascades_on_pillars() {
 #[test]
 fn a_still_second_frame_draws_no_pages() {
     with_session("pillars", |s| {
-        let (v, _) = run(s, VSM, &[]);
+        let (v, _) = run_full(s, VSM, &[]);
         // `run`'s measures are its second frame's (the timed one, the same view)
         let requested = measure(&v, "pages_requested");
         assert!(requested > 100.0, "{requested}");
@@ -76,7 +76,7 @@ fn a_still_second_frame_draws_no_pages() {
 #[test]
 fn point_and_spot_lights_are_scored() {
     for scene in ["many-occluders", "default"] {
-        let rows = with_session(scene, |s| run(s, VSM, &[]).1);
+        let rows = with_session(scene, |s| run_full(s, VSM, &[]).1);
         for r in &rows {
             assert!(r.score.wrong_pct < 1.0, "{scene}: {r:?}");
         }
