@@ -90,7 +90,7 @@ fn npy_header_shape(header: &[u8]) -> Result<Vec<u64>> {
     let items: Vec<&str> = tuple.split(',').map(str::trim).collect();
     // `(5,)` ends in an empty item; `()` is a scalar.
     let items = match items.split_last() {
-        Some(("", rest)) => rest,
+        Some((&"", rest)) => rest,
         _ => &items[..],
     };
     items
