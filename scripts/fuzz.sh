@@ -38,13 +38,14 @@ if ! cargo +nightly --version >/dev/null 2>&1; then
   exit 2
 fi
 
-# cargo-fuzz's flags for `cargo fuzz build -s none` (cargo-fuzz 0.13, src/project.rs): one
-# codegen unit, as it forces (sancov otherwise blocks ThinLTO's inlining: slower executions).
+# cargo-fuzz's flags for `cargo fuzz build -s none` (cargo-fuzz 0.13, src/project.rs), less
+# its `-Ccodegen-units=1`: fuzz/Cargo.toml's release profile says one unit for every crate
+# but the GPU crates (one unit made penumbra-render, wgpu and naga most of a 6-minute build).
 flags="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4"
 flags+=" -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table"
 flags+=" -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing"
 flags+=" -Cllvm-args=-simplifycfg-branch-fold-threshold=0 -Cllvm-args=-sanitizer-coverage-stack-depth"
-flags+=" -Cdebug-assertions -Ccodegen-units=1"
+flags+=" -Cdebug-assertions"
 build_start=$(date +%s)
 if ! RUSTFLAGS="$flags" cargo +nightly build --manifest-path fuzz/Cargo.toml --target "$triple" \
   --release --config 'profile.release.debug="line-tables-only"' --bins >fuzz/build.log 2>&1; then
@@ -113,9 +114,9 @@ run_one() {
   fi
 }
 
-# Two targets at a time (each libFuzzer process is single-threaded; the figures of each do
-# not depend on what runs beside it).
-jobs_max="${FUZZ_JOBS:-2}"
+# One target at a time (FUZZ_JOBS=2 runs two: the figures of each do not depend on what runs
+# beside it, but on this 2-core machine two took as long as one after the other).
+jobs_max="${FUZZ_JOBS:-1}"
 mkdir -p fuzz/artifacts
 for t in "${targets[@]}"; do
   rm -f "fuzz/artifacts/$t.rc" "fuzz/artifacts/$t.row"

@@ -29,8 +29,19 @@ impl Session<'_> {
     /// A technique's full run: one frame read back and scored (it also compiles the
     /// pipelines), then one timed frame without read-back, the scores, FLIP and the heat map.
     pub fn run(&mut self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
-        let mut started = self.start_run(info, params, false)?;
+        // With --verbose the scored frame is timed too, and the two frames' GPU times printed:
+        // where they agree, the first frame is already a steady one.
+        let verbose = self.opts.verbose;
+        let mut started = self.start_run(info, params, verbose)?;
+        let first = started.gpu_ms;
         self.time_run(&mut started)?;
+        if verbose && let (Some(a), Some(b)) = (first, started.gpu_ms) {
+            eprintln!(
+                "{}: GPU {a:.2} ms in the scored frame, {b:.2} ms in the timed one ({:+.1} %)",
+                info.name,
+                (a / b - 1.0) * 100.0
+            );
+        }
         self.finish_run(started)
     }
 

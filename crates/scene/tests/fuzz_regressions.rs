@@ -240,3 +240,25 @@ fn sizes_from_a_file_are_checked_before_use() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// CI's fuzzer (`gltf_export`, seed 1): a ground plane 7.7e28 wide is finite, but the distance
+/// to its far corner is not, so the camera's fitted far plane was infinite and the export
+/// wrote it as JSON null. Refused at load, naming the file.
+#[test]
+fn bounds_past_the_clip_planes_are_refused() {
+    let src = named("gltf_export", "plane-past-the-clip-planes.toml");
+    let e = penumbra_scene::load::parse_scene_toml(
+        std::str::from_utf8(&src).expect("utf-8"),
+        &penumbra_scene::load::Source {
+            label: "s.toml",
+            dir: Path::new("."),
+        },
+    )
+    .expect_err("refused")
+    .to_string();
+    assert!(
+        e.starts_with("s.toml: the scene's bounds (")
+            && e.ends_with("are too large for the camera's clip planes in f32"),
+        "{e}"
+    );
+}

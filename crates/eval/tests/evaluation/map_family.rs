@@ -99,8 +99,12 @@ fn two_lights_give_two_results_and_a_correct_image() {
     let scene = spec("examples/two-lights.toml");
     with_session(&scene, |s| {
         for info in REGISTRY {
-            // FLIP is asserted: the full run.
-            let (_, rows) = run_full(s, info.name, &[]);
+            // FLIP is asserted for the two maps: their full run; the rest need only rows.
+            let (_, rows) = if matches!(info.name, "shadow-map" | "cube-shadow-map") {
+                run_full(s, info.name, &[])
+            } else {
+                run(s, info.name, &[])
+            };
             if info.reference.is_ambient() {
                 assert_eq!(rows.len(), 1, "{}", info.name);
                 assert_eq!(rows[0].layer, "ambient");

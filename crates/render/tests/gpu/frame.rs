@@ -14,12 +14,14 @@ use penumbra_render::technique::WithAo;
 use crate::{gpu, toml_scene};
 
 /// After its first frame, a frame of any technique allocates no buffer, texture or bind group:
-/// 16 frames without read-back of every registered technique on the default scene at 640×360,
+/// 16 frames without read-back of every registered technique on the default scene at 160×90,
 /// the camera moving a little every frame (as the viewer and `shimmer` move it), counted by the
 /// GPU context's own creation counters (a fresh context: nothing else creates through it).
 /// Sixteen, not more: a technique's per-frame state (uniform rings, pages, trees) is made anew
 /// or reused every frame, so an allocation after the first shows in the next frames; 50 took
 /// six minutes a backend on 2 cores (pcss, gtao, ray-traced the slowest, 0.5–0.7 s a frame).
+/// 160×90, not 640×360: what a frame allocates follows from its size only when the size
+/// changes, which it never does here, and the per-pixel techniques' frames cost a sixteenth.
 #[test]
 fn a_steady_frame_loop_allocates_nothing_after_its_first_frame() {
     const FRAMES: usize = 16;
@@ -36,7 +38,7 @@ fn a_steady_frame_loop_allocates_nothing_after_its_first_frame() {
         };
         let params = info.params_from(&sets).expect("defaults");
         let mut t = info.build(&gpu, &renderer.layouts, &params).expect("build");
-        let mut view = View::of_scene(&scene, 640, 360);
+        let mut view = View::of_scene(&scene, 160, 90);
         renderer
             .render(&gpu, &sg, &view, t.as_mut(), &FrameRequest::TIMED)
             .expect("first frame");

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 use super::extras::{EXTRAS_KEY, LightExtras, PenumbraExtras};
-use super::{SceneError, auto_camera, err, finish_mesh, framing_camera, stem};
+use super::{SceneError, auto_camera, check_clip_planes, err, finish_mesh, framing_camera, stem};
 use crate::mesh::Mesh;
 use crate::scene::{AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
 
@@ -477,5 +477,6 @@ pub fn load_gltf_scene(path: &Path) -> Result<Scene, SceneError> {
             scene.lights = x.lights.iter().filter_map(LightExtras::light).collect();
         }
     }
+    check_clip_planes(&scene, &label)?;
     Ok(scene)
 }

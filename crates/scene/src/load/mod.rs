@@ -130,6 +130,22 @@ fn framing_camera(scene: &Scene, label: &str) -> Result<Camera, SceneError> {
     }
 }
 
+/// Refuses a scene whose camera's clip planes, fitted to its bounds, are not finite in f32
+/// (a plane 7.7e28 wide: the distance to its far corner overflows, and the export wrote its
+/// far plane as JSON null; the fuzzer's find), naming the file.
+fn check_clip_planes(scene: &Scene, label: &str) -> Result<(), SceneError> {
+    let b = scene.bounds_ws();
+    let (near, far) = scene.camera.clip_planes(&b);
+    if near.is_finite() && far.is_finite() {
+        Ok(())
+    } else {
+        err(format!(
+            "{label}: the scene's bounds ({} to {}) are too large for the camera's clip planes in f32",
+            b.min, b.max
+        ))
+    }
+}
+
 /// A camera that frames the given bounds from the front and above.
 pub fn auto_camera(bounds: &crate::mesh::Aabb) -> Camera {
     let (c, r) = if bounds.is_empty() {

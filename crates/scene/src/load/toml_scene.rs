@@ -9,7 +9,8 @@ use glam::{Mat4, Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    SceneError, Source, auto_camera, err, extension, framing_camera, load_mesh_file, stem, v3,
+    SceneError, Source, auto_camera, check_clip_planes, err, extension, framing_camera,
+    load_mesh_file, stem, v3,
 };
 use crate::mesh::Mesh;
 use crate::scene::{AO_FALLOFFS, AmbientOcclusion, Camera, Light, LightKind, Object, Scene};
@@ -186,6 +187,7 @@ fn build_scene(file: SceneFile, source: &Source) -> Result<Scene, SceneError> {
         Some(c) => build_camera(c, &format!("{label}: camera"))?,
         None => framing_camera(&scene, label)?,
     };
+    check_clip_planes(&scene, label)?;
     Ok(scene)
 }
 
