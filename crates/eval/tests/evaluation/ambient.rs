@@ -4,7 +4,7 @@
 
 use penumbra_render::{REGISTRY, Reference, TechniqueInfo};
 
-use crate::common::{spec, with_session};
+use crate::common::{spec, with_session, with_session_at};
 
 fn ao_techniques() -> Vec<&'static TechniqueInfo> {
     REGISTRY
@@ -192,10 +192,12 @@ fn ao_self_on_a_lone_closed_mesh() {
 /// run at the defaults scores and whose best parameters, run again, score its best; and the
 /// bias curve shows SSAO's own artifact: with no bias every surface occludes itself (its
 /// sample points sit on the surface, half of them "behind" it by rounding), at least five
-/// times worse than the best (measured 0.116 against 0.010 in the suite's `default` session).
+/// times worse than the best (measured 0.116 against 0.010 at 640×360, 0.193 against 0.0097 at
+/// the 320×180 it runs at).
 #[test]
 fn tune_searches_an_ao_techniques_knobs() {
-    with_session("default", |s| {
+    // 320×180: 216 frames of SSAO; the bounds are the grid's own equalities and a ratio.
+    with_session_at("default", (320, 180), 64, |s| {
         let info = penumbra_render::find_technique("ssao").expect("registered");
         let t = penumbra_eval::tune_ao::tune_ao(s, info, &[]).expect("tune");
         let names: Vec<&str> = t.axes.iter().map(|(n, _)| *n).collect();

@@ -7,7 +7,7 @@ use penumbra_eval::shimmer::shimmer;
 use penumbra_eval::tune::tune;
 use penumbra_render::{REGISTRY, find_technique};
 
-use crate::common::{H, W, run, run_full, score, spec, with_session};
+use crate::common::{H, W, run, run_full, score, spec, with_session, with_session_at};
 
 fn wrong(r: &ResultRow) -> f64 {
     r.score.wrong_pct
@@ -184,12 +184,12 @@ fn cube_shadow_map_is_right_in_the_room_and_has_no_seams() {
 }
 
 /// Stable cascades do not crawl over the world as the camera moves and turns: over 60 frames
-/// at 640×360 their flicker (surface points held still, maps following the camera) is at most a
+/// at 320×180 (its bounds are ratios of flicker, which the size scales alike) their flicker (surface points held still, maps following the camera) is at most a
 /// fifth of unstabilised cascades', for the default sample-fitted cascades and for the classic
 /// whole-slice fit (bounding spheres), and a shadow map fixed to the scene does not flicker.
 #[test]
 fn stabilised_cascades_do_not_shimmer() {
-    with_session("pillars", |s| {
+    with_session_at("pillars", (320, 180), 64, |s| {
         let mut flicker = |technique: &str, sets: &[&str]| {
             let info = find_technique(technique).expect("technique");
             let sets: Vec<String> = sets.iter().map(|x| x.to_string()).collect();

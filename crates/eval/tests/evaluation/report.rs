@@ -5,7 +5,8 @@ use penumbra_render::{REGISTRY, ViewSection};
 
 use crate::common::with_session_at;
 
-/// The report of the default scene at 320×180: an offline page whose every image exists (three
+/// The report of the default scene at 160×90 (what it checks is which files exist, not what
+/// they show): an offline page whose every image exists (three
 /// references, image and heat map per shadow technique, the AO section's images, the artifacts'
 /// heat maps and the inside views the registry declares), with the tuning curves and the
 /// sortable table.
@@ -14,7 +15,7 @@ fn report_writes_an_offline_page_with_all_its_images() {
     let out = std::env::temp_dir().join(format!("penumbra-report-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(&out).expect("dir");
-    let (r, j) = with_session_at("default", (320, 180), 4, |s| {
+    let (r, j) = with_session_at("default", (160, 90), 4, |s| {
         scene_report(s, &out, "default".into(), Teach::All).expect("report")
     });
     write_index(&out, &[r], "", "").expect("index");
@@ -67,7 +68,7 @@ fn report_writes_an_offline_page_with_all_its_images() {
     // Smoothies' inner-penumbra score is the method's: the page says so beside the zones.
     assert!(html.contains("the inner score is the method"));
     // A scene a view is about gets that view only (its scores, not the others' views).
-    let (_, j) = with_session_at("overlap", (320, 180), 4, |s| {
+    let (_, j) = with_session_at("overlap", (160, 90), 4, |s| {
         scene_report(s, &out, "overlap".into(), Teach::AboutOnly).expect("report")
     });
     let about: Vec<&str> = REGISTRY
