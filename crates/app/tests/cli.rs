@@ -504,12 +504,15 @@ fn bench_frames_writes_medians_ratios_and_a_sweep() {
             "frames",
             "--technique",
             "shadow-map,gtao,ray-traced",
+            // The file's shape, not its figures, at the smallest size and count that give
+            // every field (each technique's frames and its light sweep were 37 s at 320×180
+            // and 30 frames: the suite's longest end-to-end run).
             "--width",
-            "320",
+            "160",
             "--height",
-            "180",
+            "90",
             "--frames",
-            "30",
+            "5",
             "--warmup",
             "2",
             "--sweep-lights",
@@ -541,7 +544,7 @@ fn bench_frames_writes_medians_ratios_and_a_sweep() {
     assert_eq!(names, ["none", "shadow-map", "gtao", "ray-traced"]);
     let gpu = |r: &serde_json::Value| r["gpu_ms"]["median"].as_f64().expect("gpu median");
     for row in rows {
-        assert_eq!(row["frames"], 30);
+        assert_eq!(row["frames"], 5);
         assert!(row["wall_ms"]["median"].as_f64().is_some_and(|w| w > 0.0));
         assert!(row["wall_ms"]["p90"].as_f64() >= row["wall_ms"]["p10"].as_f64());
         assert!(row["gpu_ratio"].as_f64().is_some() && row["stages"].is_array());
