@@ -30,7 +30,8 @@ impl Session<'_> {
     /// pipelines), then one timed frame without read-back, the scores, FLIP and the heat map.
     pub fn run(&mut self, info: &'static TechniqueInfo, params: Params) -> Result<TechniqueRun> {
         // With --verbose the scored frame is timed too, and the two frames' GPU times printed:
-        // where they agree, the first frame is already a steady one.
+        // where they agreed, a run's cost could come from its scored frame. On lavapipe they do
+        // not: the first frame is 10–85 % slower (planar 3.8×), its shaders' first use.
         let verbose = self.opts.verbose;
         let mut started = self.start_run(info, params, verbose)?;
         let first = started.gpu_ms;
