@@ -269,13 +269,14 @@ fn build_light(l: &LightDef, what: &str) -> Result<Light, SceneError> {
     if direction.length() < 1e-6 {
         return err(format!("{what}: direction must not be zero"));
     }
-    // A component near f32's limit is finite, but its square is not: the length and the
-    // normalised direction overflow (the fuzzer's find: -7.7e28 exported as JSON null).
-    if !direction.normalize().is_finite() {
+    // A component near f32's limit is finite, but its square is not: the length overflows and
+    // `normalize` gives the zero vector (the fuzzer's find: z = -7.7e28, whose sun the export
+    // placed at a null translation). `try_normalize` refuses both that and NaN.
+    let Some(direction) = direction.try_normalize() else {
         return err(format!(
             "{what}: direction is too large to normalise in f32"
         ));
-    }
+    };
     let radius = l.radius.unwrap_or(0.0);
     let angular = l.angular_radius_deg.unwrap_or(0.0);
     let cone = l.cone_angle_deg.unwrap_or(30.0);
@@ -300,7 +301,7 @@ fn build_light(l: &LightDef, what: &str) -> Result<Light, SceneError> {
     Ok(Light {
         kind,
         position_ws: position,
-        direction_ws: direction.normalize(),
+        direction_ws: direction,
         radius,
         angular_radius_deg: angular,
         cone_angle_deg: cone,
