@@ -77,23 +77,19 @@ if ! setarch -R true 2>/dev/null; then
   exit 1
 fi
 
-# One target: its figures to fuzz/artifacts/<target>.row, its exit status to .rc.
-run_one() {
-  local t=$1 limit
+# One target at a time: the figures of each would not depend on what ran beside it, but on
+# this 2-core machine two at once took as long as one after the other.
+failed=0
+printf '%-12s %12s %8s %8s %8s %6s\n' target executions cov ft found secs
+for t in "${targets[@]}"; do
   if [ -n "$campaign" ]; then
     limit=-max_total_time="$campaign"
   else
-    local runs
     runs=$(awk -v t="$t" '$1 == t { print $2 }' fuzz/runs.txt)
-    if [ -z "$runs" ]; then
-      echo "fuzz: no run count for $t in fuzz/runs.txt" >&2
-      echo 1 >"fuzz/artifacts/$t.rc"
-      return
-    fi
+    [ -n "$runs" ] || { echo "fuzz: no run count for $t in fuzz/runs.txt" >&2; exit 1; }
     limit=-runs="$runs"
   fi
   mkdir -p "fuzz/artifacts/$t"
-  local before log start rc execs cov ft found
   before=$(ls "fuzz/artifacts/$t" | wc -l)
   log="fuzz/artifacts/$t.log"
   start=$(date +%s)
@@ -106,35 +102,11 @@ run_one() {
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   found=$(($(ls "fuzz/artifacts/$t" | wc -l) - before))
   printf '%-12s %12s %8s %8s %8s %6s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$found" \
-    "$(($(date +%s) - start))" >"fuzz/artifacts/$t.row"
+    "$(($(date +%s) - start))"
   if [ "$rc" -ne 0 ] || [ "$found" -gt 0 ]; then
-    echo 1 >"fuzz/artifacts/$t.rc"
-  else
-    echo 0 >"fuzz/artifacts/$t.rc"
-  fi
-}
-
-# One target at a time (FUZZ_JOBS=2 runs two: the figures of each do not depend on what runs
-# beside it, but on this 2-core machine two took as long as one after the other).
-jobs_max="${FUZZ_JOBS:-1}"
-mkdir -p fuzz/artifacts
-for t in "${targets[@]}"; do
-  rm -f "fuzz/artifacts/$t.rc" "fuzz/artifacts/$t.row"
-  while [ "$(jobs -rp | wc -l)" -ge "$jobs_max" ]; do
-    wait -n
-  done
-  run_one "$t" &
-done
-wait
-
-failed=0
-printf '%-12s %12s %8s %8s %8s %6s\n' target executions cov ft found secs
-for t in "${targets[@]}"; do
-  cat "fuzz/artifacts/$t.row" 2>/dev/null || printf '%-12s did not run\n' "$t"
-  if [ "$(cat "fuzz/artifacts/$t.rc" 2>/dev/null)" != 0 ]; then
     failed=1
-    echo "fuzz: $t failed; see fuzz/artifacts/$t.log and fuzz/artifacts/$t/" >&2
-    grep -m3 -E 'panicked|ERROR|SUMMARY' "fuzz/artifacts/$t.log" >&2
+    echo "fuzz: $t failed (exit $rc); see $log and fuzz/artifacts/$t/" >&2
+    grep -m3 -E 'panicked|ERROR|SUMMARY' "$log" >&2
   fi
 done
 echo "fuzz: seed $seed"

@@ -168,8 +168,8 @@ impl Session<'_> {
         self.finish_run_with(run, true)
     }
 
-    /// [`Session::finish_run`], FLIP only when `flip` (NaN otherwise).
-    fn finish_run_with(&mut self, run: StartedRun, flip: bool) -> Result<TechniqueRun> {
+    /// [`Session::finish_run`], FLIP only when `with_flip` (NaN otherwise).
+    fn finish_run_with(&mut self, run: StartedRun, with_flip: bool) -> Result<TechniqueRun> {
         let StartedRun {
             info,
             params,
@@ -202,7 +202,6 @@ impl Session<'_> {
             )
         };
         let flip_start = Instant::now();
-        let with_flip = flip;
         let flip = if with_flip {
             flip_mean(&reference.image, &frame.color, w, h)
         } else {

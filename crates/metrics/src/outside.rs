@@ -123,10 +123,11 @@ pub fn npy_layers(bytes: &[u8]) -> Result<Layers> {
         [h, w, c] => (h, w, c),
         _ => bail!("npy shape {shape:?}: expected (height, width) or (height, width, channels)"),
     };
-    let n = h.checked_mul(w).and_then(|p| p.checked_mul(c));
-    let Some(n) = n.filter(|&n| n <= MAX_VALUES && h > 0 && w > 0 && c > 0) else {
+    // The product fits: `check_npy_header` counted the elements in checked arithmetic.
+    let n = h * w * c;
+    if n > MAX_VALUES || n == 0 {
         bail!("npy shape {shape:?}: empty or larger than {MAX_VALUES} values");
-    };
+    }
     let npy = npyz::NpyFile::new(bytes)
         .map_err(|e| anyhow::anyhow!("not an npy file ({})", one_line(&e.to_string())))?;
     if npy.shape() != &shape[..] {

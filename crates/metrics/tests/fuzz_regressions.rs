@@ -7,14 +7,7 @@ use std::path::{Path, PathBuf};
 use penumbra_metrics::fuzzing;
 
 fn inputs(target: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz-regressions")
-        .join(target);
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
-        .unwrap_or_default();
-    v.sort();
-    v
+    penumbra_scene::fuzzing::regression_inputs(Path::new(env!("CARGO_MANIFEST_DIR")), target)
 }
 
 fn bytes(p: &Path) -> Vec<u8> {

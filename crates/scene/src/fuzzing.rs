@@ -26,6 +26,17 @@ pub fn scratch_dir(tag: &str) -> PathBuf {
     d
 }
 
+/// The regression inputs a crate keeps for fuzz target `target`
+/// (`<crate_dir>/tests/fuzz-regressions/<target>/`), sorted; none where the folder is missing.
+pub fn regression_inputs(crate_dir: &Path, target: &str) -> Vec<PathBuf> {
+    let dir = crate_dir.join("tests/fuzz-regressions").join(target);
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
 /// An error is one non-empty line (the CLI prints it as `error: …`).
 pub fn assert_one_line(e: &impl Display) {
     let s = e.to_string();

@@ -7,14 +7,7 @@ use std::path::{Path, PathBuf};
 use penumbra_scene::fuzzing;
 
 fn inputs(target: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fuzz-regressions")
-        .join(target);
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
-        .unwrap_or_default();
-    v.sort();
-    v
+    penumbra_scene::fuzzing::regression_inputs(Path::new(env!("CARGO_MANIFEST_DIR")), target)
 }
 
 fn named(target: &str, name: &str) -> Vec<u8> {
@@ -259,6 +252,28 @@ fn bounds_past_the_clip_planes_are_refused() {
     assert!(
         e.starts_with("s.toml: the scene's bounds (")
             && e.ends_with("are too large for the camera's clip planes in f32"),
+        "{e}"
+    );
+}
+
+/// CI's fuzzer again (`gltf_export`, seed 1): a sun's direction with z = -7.7e28 is finite,
+/// but its length is not, so it normalised to the zero vector and the export placed the sun
+/// at a null translation. Refused at load, naming the light.
+#[test]
+fn a_direction_past_f32_squares_is_refused() {
+    let src = named("gltf_export", "direction-past-f32-squares.toml");
+    let e = penumbra_scene::load::parse_scene_toml(
+        std::str::from_utf8(&src).expect("utf-8"),
+        &penumbra_scene::load::Source {
+            label: "s.toml",
+            dir: Path::new("."),
+        },
+    )
+    .expect_err("refused")
+    .to_string();
+    assert!(
+        e.starts_with("s.toml: light[1]")
+            && e.ends_with("direction is too large to normalise in f32"),
         "{e}"
     );
 }

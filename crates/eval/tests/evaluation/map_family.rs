@@ -184,9 +184,10 @@ fn cube_shadow_map_is_right_in_the_room_and_has_no_seams() {
 }
 
 /// Stable cascades do not crawl over the world as the camera moves and turns: over 60 frames
-/// at 320×180 (its bounds are ratios of flicker, which the size scales alike) their flicker (surface points held still, maps following the camera) is at most a
-/// fifth of unstabilised cascades', for the default sample-fitted cascades and for the classic
+/// their flicker (surface points held still, maps following the camera) is at most a fifth
+/// of unstabilised cascades', for the default sample-fitted cascades and for the classic
 /// whole-slice fit (bounding spheres), and a shadow map fixed to the scene does not flicker.
+/// At 320×180: the bounds are ratios of flicker, which the image size scales alike.
 #[test]
 fn stabilised_cascades_do_not_shimmer() {
     with_session_at("pillars", (320, 180), 64, |s| {

@@ -40,10 +40,10 @@ fn falls_with_n(s: &mut penumbra_eval::Session<'static>, scene: &str) -> Visibil
 /// models. On the default scene the penumbra error at 256 is within 0.03 (measured 0.010 at
 /// 640×360 and 0.0105 at 320×180: what remains is both estimates' sampling noise). Run at
 /// 320×180, the smallest size whose figures sit as far inside the bounds as 640×360's (wrong
-/// 0.006 % and 0.003 % at 256 there): its 256 passes a frame were the suite's longest test. On the models it is not, and the
-/// test does not pretend: measured 0.047 at 256 and 0.046 with both at 1024 samples (640×360;
-/// 0.014 at 320×180, where fewer of the grazing pixels fall on pixel centres), so it is
-/// bias, not noise. Half of it sits on 59 of the 990 penumbra pixels, where the base
+/// 0.006 % and 0.003 % at 256 there): its 256 passes a frame were the suite's longest test.
+/// On the models it is not, and the test does not pretend: measured 0.047 at 256 and 0.046
+/// with both at 1024 samples (640×360; 0.014 at 320×180, where fewer of the grazing pixels
+/// fall on pixel centres), so it is bias, not noise. Half of it sits on 59 of the 990 penumbra pixels, where the base
 /// (shadow-volumes, two-sided on the open bunny and suzanne) already disagrees with the hard
 /// reference at grazing self-shadow boundaries; that is the base's error, inherited sample by
 /// sample, and the issue note reports the acceptance item as short.
